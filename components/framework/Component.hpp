@@ -1,0 +1,102 @@
+#pragma once
+// Component: the unit of flight software. Life cycle:
+//   construct (no work) → init(InitContext) once: the ONLY place memory may be taken (from the
+//   InitArena) and telemetry channels registered → step(CycleContext) periodically from a rate
+//   group: bounded work, no allocation, no blocking, no exceptions.
+// A component that has not been initialised asserts when stepped (a forgotten configuration step
+// is a fault, as in F Prime). Each component reports its static memory: its object plus what it
+// took from the arena.
+#include <cstddef>
+#include <cstdint>
+
+#include "components/framework/Events.hpp"
+#include "components/framework/InitArena.hpp"
+#include "components/framework/Status.hpp"
+#include "components/framework/Telemetry.hpp"
+#include "platform/os/Clock.hpp"
+
+namespace slipnav {
+
+// Per-cycle work budget in abstract work units (pixels, cells, examples). Sliceable jobs take
+// units until the budget is spent and resume on the next cycle.
+class WorkBudget {
+ public:
+  explicit WorkBudget(std::uint32_t units = 0) : limit_(units) {}
+  // Takes n units if available; false (and nothing taken) when they do not fit.
+  bool take(std::uint32_t n) {
+    if (limit_ == 0) {  // 0 = unlimited
+      used_ += n;
+      return true;
+    }
+    if (n > limit_ - used_) return false;
+    used_ += n;
+    return true;
+  }
+  std::uint32_t remaining() const { return limit_ == 0 ? 0xFFFFFFFFu : limit_ - used_; }
+  std::uint32_t used() const { return used_; }
+  std::uint32_t limit() const { return limit_; }
+  bool exhausted() const { return limit_ != 0 && used_ >= limit_; }
+
+ private:
+  std::uint32_t limit_;
+  std::uint32_t used_ = 0;
+};
+
+struct CycleContext {
+  std::uint64_t tick = 0;       // master tick index
+  std::int64_t now_ns = 0;      // the tick's scheduled time
+  WorkBudget* budget = nullptr;  // this member's budget for this cycle (never null when stepped)
+};
+
+struct InitContext {
+  InitArena* arena = nullptr;
+  EventLog* events = nullptr;
+  TelemetryTable* telemetry = nullptr;
+  Clock* clock = nullptr;
+  std::uint16_t component_id = 0;
+};
+
+class Component {
+ public:
+  explicit Component(const char* name) : name_(name) {}
+  virtual ~Component() = default;
+  Component(const Component&) = delete;
+  Component& operator=(const Component&) = delete;
+
+  Status init(const InitContext& ctx);
+  void step(const CycleContext& ctx);
+
+  const char* name() const { return name_; }
+  std::uint16_t id() const { return id_; }
+  bool initialized() const { return initialized_; }
+  std::int64_t last_step_ns() const { return last_step_ns_; }
+  std::uint64_t steps() const { return steps_; }
+  std::size_t arena_bytes() const { return arena_bytes_; }
+  // sizeof the concrete object (its inline fixed-capacity storage).
+  virtual std::size_t object_bytes() const = 0;
+  std::size_t static_memory_bytes() const { return object_bytes() + arena_bytes_; }
+
+ protected:
+  virtual Status on_init(const InitContext& ctx) = 0;
+  virtual void on_step(const CycleContext& ctx) = 0;
+
+  void emit(Severity severity, std::uint16_t code, std::int64_t a0 = 0, std::int64_t a1 = 0,
+            std::int64_t a2 = 0, std::int64_t a3 = 0);
+  ChannelId add_channel(const char* suffix, const char* units);  // "<component>.<suffix>"
+  void publish(ChannelId id, double value);
+  Clock* clock() const { return clock_; }
+  std::int64_t now_ns() const { return clock_ == nullptr ? 0 : clock_->now_ns(); }
+
+ private:
+  const char* name_;
+  EventLog* events_ = nullptr;
+  TelemetryTable* telemetry_ = nullptr;
+  Clock* clock_ = nullptr;
+  std::uint16_t id_ = 0;
+  bool initialized_ = false;
+  std::int64_t last_step_ns_ = -1;
+  std::uint64_t steps_ = 0;
+  std::size_t arena_bytes_ = 0;
+};
+
+}  // namespace slipnav

@@ -1,0 +1,7 @@
+# The slipnav program: subcommands for replay, simulation, training, evaluation and the demo.
+add_library(slipnav_cli STATIC CliArgs.cpp)
+target_link_libraries(slipnav_cli PUBLIC slipnav_warnings)
+
+add_executable(slipnav main.cpp ReferenceRun.cpp)
+target_link_libraries(slipnav PRIVATE slipnav_cli slipnav_ground slipnav_reference slipnav_framework
+  slipnav_counting_alloc)

@@ -1,0 +1,9 @@
+#pragma once
+// The slipnav program's subcommands. Each is `int run_<name>(int argc, char** argv)` with argv[0]
+// the subcommand name; it returns the process exit status (0 ok, 1 failure, 2 usage).
+namespace slipnav::app {
+
+int run_demo(int argc, char** argv);
+int run_replay_reference(int argc, char** argv);
+
+}  // namespace slipnav::app

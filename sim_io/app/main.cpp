@@ -1,0 +1,39 @@
+// slipnav: command-line entry point. Dispatches to the subcommands listed in kCommands.
+#include <cstdio>
+#include <cstring>
+
+#include "sim_io/app/Commands.hpp"
+
+namespace {
+
+struct Command {
+  const char* name;
+  int (*run)(int, char**);
+  const char* help;
+};
+
+constexpr Command kCommands[] = {
+    {"demo", slipnav::app::run_demo, "the main job on its built-in default; writes out/demo/"},
+    {"replay-reference", slipnav::app::run_replay_reference,
+     "run the reference topology on the simulated clock (framework check)"},
+};
+
+void usage() {
+  std::fprintf(stderr, "usage: slipnav <command> [options]\n\ncommands:\n");
+  for (const Command& c : kCommands) std::fprintf(stderr, "  %-18s %s\n", c.name, c.help);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2 || std::strcmp(argv[1], "--help") == 0 || std::strcmp(argv[1], "-h") == 0) {
+    usage();
+    return argc < 2 ? 2 : 0;
+  }
+  for (const Command& c : kCommands) {
+    if (std::strcmp(argv[1], c.name) == 0) return c.run(argc - 1, argv + 1);
+  }
+  std::fprintf(stderr, "slipnav: unknown command '%s'\n", argv[1]);
+  usage();
+  return 2;
+}

@@ -1,0 +1,9 @@
+# Google Benchmark programs (make bench): each compares our code with its reference in one run.
+if(NOT SLIPNAV_BUILD_BENCH OR SLIPNAV_UNIT_TESTS_ONLY)
+  return()
+endif()
+slipnav_add_bench(bench_framework bench_framework.cpp)
+target_link_libraries(bench_framework PRIVATE slipnav_framework slipnav_reference)
+# Smoke: every benchmark binary runs (one short repetition) as a test.
+add_test(NAME bench.framework_smoke COMMAND bench_framework --benchmark_min_time=0.01)
+set_tests_properties(bench.framework_smoke PROPERTIES LABELS "bench")

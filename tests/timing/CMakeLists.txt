@@ -1,0 +1,20 @@
+# Deterministic timing tests (label timing): scheduling on the simulated clock and instruction
+# budgets counted by callgrind. Never wall time.
+if(SLIPNAV_UNIT_TESTS_ONLY OR NOT SLIPNAV_BUILD_TESTS)
+  return()
+endif()
+add_executable(timing_probe timing_probe.cpp)
+target_link_libraries(timing_probe PRIVATE slipnav_framework slipnav_reference slipnav_warnings)
+
+# Scheduler unit tests on the simulated clock carry the timing label too.
+add_test(NAME timing.scheduler_sim_clock COMMAND test_framework --gtest_filter=Scheduler*)
+set_tests_properties(timing.scheduler_sim_clock PROPERTIES LABELS "timing")
+
+# One cycle of 1000 filter samples: about 30-40 instructions a sample (budget check, 3-tap filter, running sum) plus scheduler overhead.
+add_test(NAME timing.reference_cycle_instructions
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/callgrind-budget.sh $<TARGET_FILE:timing_probe> cycle 20000 60000)
+# A tick with nothing due: the scheduler's own overhead stays small.
+add_test(NAME timing.idle_tick_instructions
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/callgrind-budget.sh $<TARGET_FILE:timing_probe> idle 10 400)
+set_tests_properties(timing.reference_cycle_instructions timing.idle_tick_instructions
+  PROPERTIES LABELS "timing" TIMEOUT 300)
