@@ -1,0 +1,28 @@
+#pragma once
+// Slip quantities shared by the estimator, the associator, the regressors and the predictor.
+#include <cstdint>
+
+namespace slipnav {
+
+enum class SlipAxis : std::uint8_t { X = 0, Y = 1, Yaw = 2 };
+constexpr int kSlipAxes = 3;
+
+// Slip measured over one step (between consecutive stereo frames), percent of commanded motion.
+struct SlipMeasurement {
+  std::int64_t start_ns = 0;
+  std::int64_t end_ns = 0;
+  double slip_pct[kSlipAxes] = {0, 0, 0};
+  double commanded_forward_m = 0;  // normaliser
+  double x_world_m = 0, y_world_m = 0;  // where the step happened (end of step)
+  double pitch_rad = 0, roll_rad = 0;   // rover attitude during the step (IMU)
+  bool valid = false;
+};
+
+// A prediction for one map cell along a query heading.
+struct SlipPrediction {
+  double slip_pct[kSlipAxes] = {0, 0, 0};
+  double sigma_pct[kSlipAxes] = {0, 0, 0};
+  bool known = false;  // false: no valid answer (never read as zero slip)
+};
+
+}  // namespace slipnav

@@ -1,0 +1,43 @@
+#pragma once
+// Terrain-class evidence shared by the classifier, the map-cell index and the slip predictor.
+#include <cstdint>
+
+#include "components/framework/Status.hpp"
+#include "components/interfaces/Image.hpp"
+
+namespace slipnav {
+
+constexpr int kMaxTerrainClasses = 8;
+constexpr int kNoClass = -1;
+
+// P(terrain | appearance) over the model's classes (probabilities sum to 1 when valid).
+struct ClassDistribution {
+  std::int32_t class_count = 0;
+  float p[kMaxTerrainClasses] = {};
+  std::int32_t best = kNoClass;  // winner-take-all class, kNoClass when invalid
+  float confidence = 0.0f;       // p[best]
+  bool valid() const { return best != kNoClass && class_count > 0; }
+};
+
+// Range bands of the classifiers (thesis 2.8): < 2, 2-3, 3-4, 4-5, >= 5 m.
+constexpr int kRangeBands = 5;
+inline int range_band(float range_m) {
+  if (!(range_m >= 0.0f)) return kRangeBands - 1;  // NaN / negative: treat as farthest (least trust)
+  if (range_m < 2.0f) return 0;
+  if (range_m < 3.0f) return 1;
+  if (range_m < 4.0f) return 2;
+  if (range_m < 5.0f) return 3;
+  return 4;
+}
+
+// What the map-cell index calls to classify a patch it cut (no allocation: the implementation
+// owns fixed scratch buffers taken at init).
+class PatchClassifier {
+ public:
+  virtual ~PatchClassifier() = default;
+  virtual Status classify(const ConstImageU8& patch, float range_m, ClassDistribution& out) = 0;
+  virtual std::int32_t class_count() const = 0;
+  virtual const char* class_name(std::int32_t c) const = 0;
+};
+
+}  // namespace slipnav
