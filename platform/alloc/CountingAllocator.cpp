@@ -18,7 +18,9 @@
 #endif
 
 #if defined(SLIPNAV_HEAP_HOOKS)
-#include <sanitizer/allocator_interface.h>
+// Declared by the sanitizer runtime (sanitizer/allocator_interface.h ships with clang, not gcc).
+extern "C" int __sanitizer_install_malloc_and_free_hooks(void (*malloc_hook)(const volatile void*, std::size_t),
+                                                         void (*free_hook)(const volatile void*));
 #endif
 
 namespace {
