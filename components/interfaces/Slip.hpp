@@ -25,4 +25,13 @@ struct SlipPrediction {
   bool known = false;  // false: no valid answer (never read as zero slip)
 };
 
+// Per-terrain slip behaviour f(Z | T, G): what the slip predictor asks of the learned regressors.
+// predict() returns false when the model has no valid answer for that input (far from its data).
+class SlipModel {
+ public:
+  virtual ~SlipModel() = default;
+  virtual bool predict(std::int32_t terrain_class, SlipAxis axis, double pitch_rad, double roll_rad,
+                       double& slip_pct, double& sigma_pct) const = 0;
+};
+
 }  // namespace slipnav
