@@ -1,0 +1,66 @@
+#pragma once
+// GridPlanner: A* over an 8-connected grid of traversal costs (geometric cost + slip cost).
+// Inputs: per-cell extra cost c ≥ 0 (kLethalCost or more = blocked), cell size, start, goal.
+// A step between neighbours a → b costs its length × (1 + (c_a + c_b) / 2); the octile distance
+// is an admissible heuristic, so the path is optimal for that cost. Diagonal steps may not cut
+// the corner of a blocked cell. Ties break deterministically (lower f, then higher g, then lower
+// index), so the same costs always give the same path.
+// Memory: g-values, parents, state and an indexed binary heap for max_cells, all from the
+// InitArena at init; plan() allocates nothing and expands each cell at most once (bounded).
+#include <cstddef>
+#include <cstdint>
+
+#include "components/framework/InitArena.hpp"
+#include "components/framework/Status.hpp"
+
+namespace slipnav {
+
+struct GridCell {
+  std::int32_t x = 0;
+  std::int32_t y = 0;
+};
+
+struct PlanQuery {
+  const float* cell_cost = nullptr;  // width × height, row-major (index = y · width + x)
+  std::int32_t width = 0;
+  std::int32_t height = 0;
+  double cell_m = 1.0;
+  GridCell start;
+  GridCell goal;
+  float lethal_cost = 1.0e30f;
+};
+
+struct PlanResult {
+  GridCell* cells = nullptr;  // the path from start to goal (points into the planner's buffer)
+  std::int32_t length = 0;    // number of cells in the path
+  double cost = 0.0;          // accumulated cost
+  double length_m = 0.0;      // geometric length
+  std::uint32_t expansions = 0;
+};
+
+class GridPlanner {
+ public:
+  Status init(InitArena& arena, std::int32_t max_cells);
+  // Empty when the goal cannot be reached; InvalidArgument for a bad query.
+  Status plan(const PlanQuery& query, PlanResult& result);
+
+ private:
+  bool heap_less(std::int32_t a, std::int32_t b) const;
+  void heap_push_or_decrease(std::int32_t cell);
+  std::int32_t heap_pop();
+  void sift_up(std::int32_t pos);
+  void sift_down(std::int32_t pos);
+  void heap_swap(std::int32_t i, std::int32_t j);
+
+  std::int32_t max_cells_ = 0;
+  double* g_ = nullptr;
+  double* f_ = nullptr;
+  std::int32_t* parent_ = nullptr;
+  std::int32_t* heap_ = nullptr;      // heap of cell indices
+  std::int32_t* heap_pos_ = nullptr;  // cell → position in heap, -1 not in heap
+  std::uint8_t* closed_ = nullptr;
+  GridCell* path_ = nullptr;
+  std::int32_t heap_size_ = 0;
+};
+
+}  // namespace slipnav

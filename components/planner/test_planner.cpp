@@ -1,0 +1,112 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "components/planner/GridPlanner.hpp"
+#include "platform/alloc/CountingAllocator.hpp"
+
+namespace slipnav {
+namespace {
+
+struct Grid {
+  Grid(int w, int h) : width(w), height(h), cost(static_cast<std::size_t>(w * h), 0.0f) {}
+  float& at(int x, int y) { return cost[static_cast<std::size_t>(y * width + x)]; }
+  PlanQuery query(GridCell s, GridCell g) const {
+    PlanQuery q;
+    q.cell_cost = cost.data();
+    q.width = width;
+    q.height = height;
+    q.cell_m = 0.4;
+    q.start = s;
+    q.goal = g;
+    return q;
+  }
+  int width, height;
+  std::vector<float> cost;
+};
+
+class PlannerTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    ASSERT_TRUE(arena.reserve(4 << 20));
+    ASSERT_EQ(planner.init(arena, 100 * 100), Status::Ok);
+  }
+  InitArena arena;
+  GridPlanner planner;
+};
+
+}  // namespace
+
+TEST_F(PlannerTest, FreeGridGivesOctileShortestPath) {
+  Grid grid(20, 20);
+  PlanResult r;
+  ASSERT_EQ(planner.plan(grid.query({0, 0}, {10, 4}), r), Status::Ok);
+  EXPECT_NEAR(r.length_m, 0.4 * (6 + 4 * std::sqrt(2.0)), 1e-9);
+  EXPECT_EQ(r.cells[0].x, 0);
+  EXPECT_EQ(r.cells[r.length - 1].x, 10);
+  EXPECT_EQ(r.cells[r.length - 1].y, 4);
+  for (int i = 1; i < r.length; ++i) {  // consecutive cells are neighbours
+    EXPECT_LE(std::abs(r.cells[i].x - r.cells[i - 1].x), 1);
+    EXPECT_LE(std::abs(r.cells[i].y - r.cells[i - 1].y), 1);
+  }
+}
+
+TEST_F(PlannerTest, DetoursAroundWallAndExpensiveCells) {
+  Grid grid(20, 20);
+  for (int y = 0; y < 15; ++y) grid.at(10, y) = 1.0e30f;  // wall with a gap at the top
+  PlanResult r;
+  ASSERT_EQ(planner.plan(grid.query({2, 2}, {18, 2}), r), Status::Ok);
+  bool crossed_in_gap = false;
+  for (int i = 0; i < r.length; ++i) {
+    EXPECT_FALSE(r.cells[i].x == 10 && r.cells[i].y < 15);
+    if (r.cells[i].x == 10) crossed_in_gap = true;
+  }
+  EXPECT_TRUE(crossed_in_gap);
+  // An expensive (sandy) band on the straight line: the cheap detour wins when it is worth it.
+  Grid band(20, 9);
+  for (int y = 0; y < 7; ++y) band.at(10, y) = 50.0f;
+  PlanResult straight;
+  ASSERT_EQ(planner.plan(band.query({2, 3}, {18, 3}), straight), Status::Ok);
+  for (int i = 0; i < straight.length; ++i) EXPECT_FALSE(straight.cells[i].x == 10 && straight.cells[i].y < 7);
+}
+
+TEST_F(PlannerTest, UnreachableGoalAndBadQueries) {
+  Grid grid(10, 10);
+  for (int y = 0; y < 10; ++y) grid.at(5, y) = 1.0e30f;
+  PlanResult r;
+  EXPECT_EQ(planner.plan(grid.query({0, 0}, {9, 9}), r), Status::Empty);
+  EXPECT_EQ(planner.plan(grid.query({0, 0}, {10, 9}), r), Status::InvalidArgument);
+  grid.at(0, 0) = std::nanf("");
+  EXPECT_EQ(planner.plan(grid.query({0, 0}, {3, 3}), r), Status::Empty);  // NaN cost = blocked
+  Grid big(200, 200);
+  EXPECT_EQ(planner.plan(big.query({0, 0}, {1, 1}), r), Status::CapacityExceeded);
+}
+
+TEST_F(PlannerTest, DeterministicAndAllocationFree) {
+  ASSERT_TRUE(heap::counting_works());
+  Grid grid(60, 60);
+  for (int y = 0; y < 60; ++y) {
+    for (int x = 0; x < 60; ++x) grid.at(x, y) = static_cast<float>(((x * 7 + y * 13) % 11) / 5.0);
+  }
+  const PlanQuery q = grid.query({1, 1}, {58, 57});
+  PlanResult a;
+  PlanResult b;
+  std::vector<GridCell> first;
+  {
+    heap::ScopedCount count;
+    ASSERT_EQ(planner.plan(q, a), Status::Ok);
+    EXPECT_EQ(count.allocations(), 0u);
+  }
+  first.assign(a.cells, a.cells + a.length);
+  const double cost = a.cost;
+  ASSERT_EQ(planner.plan(q, b), Status::Ok);
+  ASSERT_EQ(b.length, static_cast<std::int32_t>(first.size()));
+  EXPECT_EQ(b.cost, cost);
+  for (int i = 0; i < b.length; ++i) {
+    EXPECT_EQ(b.cells[i].x, first[static_cast<std::size_t>(i)].x);
+    EXPECT_EQ(b.cells[i].y, first[static_cast<std::size_t>(i)].y);
+  }
+}
+
+}  // namespace slipnav
