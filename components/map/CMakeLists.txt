@@ -1,0 +1,5 @@
+# Gravity-levelled, vehicle-centred elevation map with per-cell slopes (thesis 2.6.2).
+add_library(slipnav_map STATIC ElevationMap.cpp SlopeScoring.cpp)
+target_link_libraries(slipnav_map PUBLIC slipnav_framework slipnav_interfaces)
+
+slipnav_add_gtest(NAME test_elevation_map SOURCES test_elevation_map.cpp LIBS slipnav_map LABELS "unit")
