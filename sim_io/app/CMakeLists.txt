@@ -5,3 +5,6 @@ target_link_libraries(slipnav_cli PUBLIC slipnav_warnings)
 add_executable(slipnav main.cpp ReferenceRun.cpp)
 target_link_libraries(slipnav PRIVATE slipnav_cli slipnav_ground slipnav_reference slipnav_framework
   slipnav_counting_alloc)
+target_link_libraries(slipnav PRIVATE slipnav_slip_tools)
+target_link_libraries(slipnav PRIVATE slipnav_stereo_tools)
+target_link_libraries(slipnav PRIVATE slipnav_terrain_tools)

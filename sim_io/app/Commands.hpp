@@ -5,5 +5,9 @@ namespace slipnav::app {
 
 int run_demo(int argc, char** argv);
 int run_replay_reference(int argc, char** argv);
+int run_lwpr_eval(int argc, char** argv);  // sim_io/slip_tools/LwprEval.cpp
+int run_stereo_eval(int argc, char** argv);  // sim_io/stereo_tools
+int run_train_terrain(int argc, char** argv);  // sim_io/terrain_tools
+int run_eval_terrain(int argc, char** argv);   // sim_io/terrain_tools
 
 }  // namespace slipnav::app

@@ -16,6 +16,14 @@ constexpr Command kCommands[] = {
     {"demo", slipnav::app::run_demo, "the main job on its built-in default; writes out/demo/"},
     {"replay-reference", slipnav::app::run_replay_reference,
      "run the reference topology on the simulated clock (framework check)"},
+    {"lwpr-eval", slipnav::app::run_lwpr_eval,
+     "train/test our LWPR on CSV data (or --cross); writes DIR/metrics.json"},
+    {"stereo-eval", slipnav::app::run_stereo_eval,
+     "our stereo matcher vs OpenCV SGBM/BM on a pair with ground truth; writes DIR/metrics.json"},
+    {"train-terrain", slipnav::app::run_train_terrain,
+     "train the texton terrain classifier (folders|masks layout); writes a model file"},
+    {"eval-terrain", slipnav::app::run_eval_terrain,
+     "score a terrain model on a data set; writes DIR/metrics.json and DIR/confusion.png"},
 };
 
 void usage() {

@@ -1,0 +1,502 @@
+// SgmMatcher: census + 5-path semi-global matching over fixed row buffers. See SgmMatcher.hpp.
+#include "components/stereo/SgmMatcher.hpp"
+
+#include <cstring>
+
+#include "components/framework/Assert.hpp"
+
+namespace slipnav {
+namespace {
+
+// GCC/Clang generic vectors: SSE2 on x86-64, NEON on aarch64/armhf, plain scalar code elsewhere
+// (s390x builds without vector facilities lower them to scalar operations).
+typedef std::int16_t v8s __attribute__((vector_size(16)));
+
+inline v8s ld(const std::int16_t* p) {
+  v8s v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+inline void st(std::int16_t* p, v8s v) { std::memcpy(p, &v, sizeof v); }
+inline v8s splat(int s) {
+  const auto t = static_cast<std::int16_t>(s);
+  return v8s{t, t, t, t, t, t, t, t};
+}
+inline v8s vmin(v8s a, v8s b) { return a < b ? a : b; }
+inline std::int16_t hmin(v8s v) {
+  std::int16_t m = v[0];
+  for (int i = 1; i < 8; ++i) m = v[i] < m ? v[i] : m;
+  return m;
+}
+
+constexpr std::int16_t kBig = 0x3FFF;      // pad value of path arrays (never the minimum)
+constexpr std::int16_t kSumMax = 0x7FFF;   // masked lanes in the winner search
+constexpr std::int16_t kNoCost = 64;       // cost of a disparity that does not exist (d > x)
+constexpr int kCensusBits = 62;            // 9x7 window without its centre
+constexpr int kHalfW = 4, kHalfH = 3;
+
+inline std::int32_t round16(std::int32_t d) { return (d + 15) / 16 * 16; }
+
+// Census matching cost of one row: c[x * dp + d] = popcount(l[x] ^ r[x - d]) for d <= x, d < nd.
+template <typename Dummy = void>
+inline __attribute__((always_inline)) void cost_kernel(const std::uint64_t* cl, const std::uint64_t* cr,
+                                                       std::int16_t* cost, std::int32_t w,
+                                                       std::int32_t nd, std::int32_t dp) {
+  for (std::int32_t x = 0; x < w; ++x) {
+    std::int16_t* c = cost + static_cast<std::ptrdiff_t>(x) * dp;
+    const std::uint64_t l = cl[x];
+    const std::int32_t dm = x + 1 < nd ? x + 1 : nd;
+    const std::uint64_t* r = cr + x;
+    for (std::int32_t d = 0; d < dm; ++d) c[d] = static_cast<std::int16_t>(__builtin_popcountll(l ^ r[-d]));
+    for (std::int32_t d = dm; d < dp; ++d) c[d] = kNoCost;
+  }
+}
+
+void cost_generic(const std::uint64_t* cl, const std::uint64_t* cr, std::int16_t* cost, std::int32_t w,
+                  std::int32_t nd, std::int32_t dp) {
+  cost_kernel(cl, cr, cost, w, nd, dp);
+}
+
+#if (defined(__x86_64__) || defined(__i386__)) && defined(__GNUC__)
+#define SLIPNAV_STEREO_X86_POPCNT 1
+__attribute__((target("popcnt"))) void cost_popcnt(const std::uint64_t* cl, const std::uint64_t* cr,
+                                                   std::int16_t* cost, std::int32_t w, std::int32_t nd,
+                                                   std::int32_t dp) {
+  cost_kernel(cl, cr, cost, w, nd, dp);
+}
+#endif
+
+std::int16_t* slot(std::int16_t* base, std::int32_t index, std::int32_t ls) {
+  return base + static_cast<std::ptrdiff_t>(index) * ls + 8;
+}
+
+}  // namespace
+
+std::size_t SgmMatcher::arena_bytes(const SgmConfig& c) {
+  const std::size_t w = static_cast<std::size_t>(c.max_width);
+  const std::size_t d = static_cast<std::size_t>(round16(c.max_disparities));
+  const std::size_t ls = d + 16;
+  std::size_t b = 0;
+  auto add = [&b](std::size_t bytes) { b += (bytes + 63) / 64 * 64; };
+  add(7 * (w + 2 * kHalfW));      // pad rows
+  add(8 * w);                     // planes
+  add(8 * w);                     // census left
+  add(8 * w);                     // census right
+  add(2 * w * d);                 // cost
+  add(2 * w * d);                 // raw
+  for (int i = 0; i < 2 * c.cost_radius + 1; ++i) add(2 * w * d);  // ring
+  add(2 * w * d);                 // sum
+  for (int i = 0; i < 6; ++i) {
+    add(2 * (w + 2) * ls);
+    add(2 * (w + 2));
+  }
+  add(2 * 3 * ls);                // horizontal slots
+  add(4 * w);                     // edge flags
+  add(4 * w);                     // disparity row
+  for (int i = 0; i < 3; ++i) add(2 * w);  // best, right cost, right disparity
+  return b + 64;
+}
+
+Status SgmMatcher::init(InitArena& arena, const SgmConfig& config) {
+  if (initialized_) return Status::AlreadyInitialized;
+  if (config.max_width < 16 || config.max_width > 8192 || config.max_height < 8 || config.max_height > 8192 ||
+      config.max_disparities < 1 || config.max_disparities > kMaxDisparities || config.p1 < 0 ||
+      config.p2 < config.p1 || config.p2_min < config.p1 || config.p2_min > config.p2 || config.uniqueness_pct < 0 ||
+      config.uniqueness_pct >= 100 || config.cost_radius < 0 || config.cost_radius > 2 ||
+      5 * (config.p2 + 64 * (2 * config.cost_radius + 1) * (2 * config.cost_radius + 1)) > 32000) {
+    // The last bound keeps the five path costs and their sum inside int16.
+    return Status::InvalidArgument;
+  }
+  config_ = config;
+  cap_w_ = config.max_width;
+  cap_h_ = config.max_height;
+  cap_d_ = round16(config.max_disparities);
+  ls_ = cap_d_ + 16;
+  const std::size_t w = static_cast<std::size_t>(cap_w_);
+  const std::size_t wd = w * static_cast<std::size_t>(cap_d_);
+  const std::size_t slots = (w + 2) * static_cast<std::size_t>(ls_);
+  pad_rows_ = arena.take<std::uint8_t>(7 * (w + 2 * kHalfW));
+  planes_ = arena.take<std::uint8_t>(8 * w);
+  census_l_ = arena.take<std::uint64_t>(w);
+  census_r_ = arena.take<std::uint64_t>(w);
+  cost_ = arena.take<std::int16_t>(wd);
+  sum_ = arena.take<std::int16_t>(wd);
+  raw_ = arena.take<std::int16_t>(wd);
+  bool ok_all = pad_rows_ && planes_ && census_l_ && census_r_ && cost_ && sum_ && raw_;
+  for (int i = 0; i < 2 * config.cost_radius + 1; ++i) {
+    ring_[i] = arena.take<std::int16_t>(wd);
+    ok_all = ok_all && ring_[i];
+  }
+  for (int b = 0; b < 2; ++b) {
+    for (int k = 0; k < 3; ++k) {
+      lpath_[b][k] = arena.take<std::int16_t>(slots);
+      lmin_[b][k] = arena.take<std::int16_t>(w + 2);
+      ok_all = ok_all && lpath_[b][k] && lmin_[b][k];
+    }
+  }
+  std::int16_t* h = arena.take<std::int16_t>(3 * static_cast<std::size_t>(ls_));
+  std::uint8_t* edges = arena.take<std::uint8_t>(4 * w);
+  disp_row_ = arena.take<float>(w);
+  best_d_ = arena.take<std::int16_t>(w);
+  right_cost_ = arena.take<std::int16_t>(w);
+  right_disp_ = arena.take<std::int16_t>(w);
+  ok_all = ok_all && h && edges && disp_row_ && best_d_ && right_cost_ && right_disp_;
+  if (!ok_all) return Status::CapacityExceeded;
+  lh_[0] = h;  // [0], [1]: ping-pong; the zero slot lives at index 2
+  lh_[1] = h + ls_;
+  for (int k = 0; k < 3; ++k) edge_up_[k] = edges + static_cast<std::size_t>(k) * w;
+  edge_h_ = edges + 3 * w;
+#ifdef SLIPNAV_STEREO_X86_POPCNT
+  __builtin_cpu_init();
+  use_popcnt_ = __builtin_cpu_supports("popcnt") != 0;
+#endif
+  initialized_ = true;
+  return Status::Ok;
+}
+
+Status SgmMatcher::begin(ConstImageU8 left, ConstImageU8 right, std::int32_t num_disparities, ImageF32 out) {
+  if (!initialized_) {
+    ++rejected_;
+    return Status::NotInitialized;
+  }
+  if (!left.valid() || !right.valid() || left.channels != 1 || right.channels != 1 || left.width != right.width ||
+      left.height != right.height || left.width > cap_w_ || left.height > cap_h_ || left.width < 2 * kHalfW + 1 ||
+      left.height < 2 * kHalfH + 1 || num_disparities < 1 || num_disparities > cap_d_ || out.data == nullptr ||
+      out.width != left.width || out.height != left.height || out.stride_floats < out.width) {
+    ++rejected_;
+    active_ = false;
+    return Status::InvalidArgument;
+  }
+  left_ = left;
+  right_ = right;
+  out_ = out;
+  w_ = left.width;
+  h_ = left.height;
+  nd_ = num_disparities;
+  dp_ = round16(num_disparities);
+  row_ = 0;
+  next_raw_ = 0;
+  reset_row_state();
+  active_ = true;
+  return Status::Ok;
+}
+
+void SgmMatcher::reset_row_state() {
+  // Path arrays: data 0 (a path starts with L = C), pads kBig, minima 0.
+  for (int b = 0; b < 2; ++b) {
+    for (int k = 0; k < 3; ++k) {
+      for (std::int32_t s = 0; s < w_ + 2; ++s) {
+        std::int16_t* p = slot(lpath_[b][k], s, ls_);
+        for (std::int32_t d = -8; d < 0; ++d) p[d] = kBig;
+        for (std::int32_t d = 0; d < dp_; ++d) p[d] = 0;
+        for (std::int32_t d = dp_; d < ls_ - 8; ++d) p[d] = kBig;
+        lmin_[b][k][s] = 0;
+      }
+    }
+  }
+  std::int16_t* h = lh_[0] - 0;
+  for (int s = 0; s < 3; ++s) {
+    std::int16_t* p = h + static_cast<std::ptrdiff_t>(s) * ls_ + 8;
+    for (std::int32_t d = -8; d < 0; ++d) p[d] = kBig;
+    for (std::int32_t d = 0; d < dp_; ++d) p[d] = 0;
+    for (std::int32_t d = dp_; d < ls_ - 8; ++d) p[d] = kBig;
+  }
+  cur_ = 0;
+}
+
+bool SgmMatcher::run_slice(WorkBudget& budget) {
+  if (!active_) return true;
+  while (row_ < h_) {
+    if (!budget.take(units_per_row())) return false;
+    process_row(row_);
+    ++row_;
+  }
+  active_ = false;
+  ++frames_;
+  return true;
+}
+
+Status SgmMatcher::match(ConstImageU8 left, ConstImageU8 right, std::int32_t num_disparities, ImageF32 out) {
+  const Status s = begin(left, right, num_disparities, out);
+  if (!ok(s)) return s;
+  WorkBudget unlimited(0);
+  while (!run_slice(unlimited)) {
+  }
+  return Status::Ok;
+}
+
+void SgmMatcher::census_row(const ConstImageU8& img, std::int32_t y, std::uint64_t* out) {
+  const std::int32_t w = w_;
+  const std::int32_t pw = w + 2 * kHalfW;
+  for (std::int32_t dy = -kHalfH; dy <= kHalfH; ++dy) {
+    std::int32_t sy = y + dy;
+    sy = sy < 0 ? 0 : (sy >= h_ ? h_ - 1 : sy);
+    const std::uint8_t* src = img.row(sy);
+    std::uint8_t* dst = pad_rows_ + static_cast<std::ptrdiff_t>(dy + kHalfH) * pw;
+    std::memcpy(dst + kHalfW, src, static_cast<std::size_t>(w));
+    for (int i = 0; i < kHalfW; ++i) {
+      dst[i] = src[0];
+      dst[kHalfW + w + i] = src[w - 1];
+    }
+  }
+  std::memset(planes_, 0, static_cast<std::size_t>(8 * w));
+  const std::uint8_t* centre = pad_rows_ + static_cast<std::ptrdiff_t>(kHalfH) * pw + kHalfW;
+  int bit = 0;
+  for (std::int32_t dy = -kHalfH; dy <= kHalfH; ++dy) {
+    for (std::int32_t dx = -kHalfW; dx <= kHalfW; ++dx) {
+      if (dy == 0 && dx == 0) continue;
+      const std::uint8_t* nb = pad_rows_ + static_cast<std::ptrdiff_t>(dy + kHalfH) * pw + kHalfW + dx;
+      std::uint8_t* pl = planes_ + static_cast<std::ptrdiff_t>(bit >> 3) * w;
+      for (std::int32_t x = 0; x < w; ++x) {
+        pl[x] = static_cast<std::uint8_t>((pl[x] << 1) | (nb[x] < centre[x] ? 1 : 0));
+      }
+      ++bit;
+    }
+  }
+  SLIPNAV_ASSERT(bit == kCensusBits);
+  for (std::int32_t x = 0; x < w; ++x) {
+    std::uint64_t v = 0;
+    for (int j = 0; j < 8; ++j) v |= static_cast<std::uint64_t>(planes_[j * w + x]) << (8 * j);
+    out[x] = v;
+  }
+}
+
+void SgmMatcher::raw_cost_row(std::int32_t y) {
+  census_row(left_, y, census_l_);
+  census_row(right_, y, census_r_);
+  const std::int32_t r = config_.cost_radius;
+  std::int16_t* dst = ring_[y % (2 * r + 1)];
+  std::int16_t* raw = r == 0 ? dst : raw_;
+#ifdef SLIPNAV_STEREO_X86_POPCNT
+  if (use_popcnt_) {
+    cost_popcnt(census_l_, census_r_, raw, w_, nd_, dp_);
+  } else {
+    cost_generic(census_l_, census_r_, raw, w_, nd_, dp_);
+  }
+#else
+  cost_generic(census_l_, census_r_, raw, w_, nd_, dp_);
+#endif
+  if (r == 0) return;
+  // Horizontal box at fixed d (border columns replicated).
+  const std::ptrdiff_t dp = dp_;
+  const std::ptrdiff_t lo = r * dp, hi = static_cast<std::ptrdiff_t>(w_ - r) * dp;
+  if (r == 1) {
+    for (std::ptrdiff_t i = lo; i < hi; ++i) dst[i] = static_cast<std::int16_t>(raw[i - dp] + raw[i] + raw[i + dp]);
+  } else {
+    for (std::ptrdiff_t i = lo; i < hi; ++i) {
+      dst[i] = static_cast<std::int16_t>(raw[i - 2 * dp] + raw[i - dp] + raw[i] + raw[i + dp] + raw[i + 2 * dp]);
+    }
+  }
+  for (std::int32_t x = 0; x < w_; ++x) {
+    if (x == r && w_ - r > r) x = w_ - r;  // the interior is done
+    for (std::ptrdiff_t d = 0; d < dp; ++d) {
+      std::int32_t acc = 0;
+      for (std::int32_t k = -r; k <= r; ++k) {
+        std::int32_t xx = x + k;
+        xx = xx < 0 ? 0 : (xx >= w_ ? w_ - 1 : xx);
+        acc += raw[xx * dp + d];
+      }
+      dst[x * dp + d] = static_cast<std::int16_t>(acc);
+    }
+  }
+}
+
+void SgmMatcher::cost_row(std::int32_t y) {
+  const std::int32_t r = config_.cost_radius, k = 2 * r + 1;
+  const std::int32_t last = y + r < h_ ? y + r : h_ - 1;
+  while (next_raw_ <= last) {
+    raw_cost_row(next_raw_);
+    ++next_raw_;
+  }
+  const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(w_) * dp_;
+  if (r == 0) {
+    std::memcpy(cost_, ring_[y % k], static_cast<std::size_t>(n) * sizeof(std::int16_t));
+    return;
+  }
+  const std::int16_t* rows[5];
+  for (std::int32_t j = -r; j <= r; ++j) {
+    std::int32_t yy = y + j;
+    yy = yy < 0 ? 0 : (yy >= h_ ? h_ - 1 : yy);
+    rows[j + r] = ring_[yy % k];
+  }
+  if (r == 1) {
+    const std::int16_t *a = rows[0], *b = rows[1], *c = rows[2];
+    for (std::ptrdiff_t i = 0; i < n; ++i) cost_[i] = static_cast<std::int16_t>(a[i] + b[i] + c[i]);
+  } else {
+    const std::int16_t *a = rows[0], *b = rows[1], *c = rows[2], *d = rows[3], *e = rows[4];
+    for (std::ptrdiff_t i = 0; i < n; ++i) cost_[i] = static_cast<std::int16_t>(a[i] + b[i] + c[i] + d[i] + e[i]);
+  }
+}
+
+void SgmMatcher::process_row(std::int32_t y) {
+  const std::int32_t w = w_, dp = dp_, ls = ls_;
+  cost_row(y);
+
+  // Edge flags for the adaptive P2 (left image).
+  const std::uint8_t* il = left_.row(y);
+  const std::uint8_t* iu = left_.row(y > 0 ? y - 1 : 0);
+  const int thr = config_.edge_threshold;
+  for (std::int32_t x = 0; x < w; ++x) {
+    const int c = il[x];
+    const int xl = x > 0 ? x - 1 : 0, xr = x + 1 < w ? x + 1 : w - 1;
+    const int a0 = c - iu[xl], a1 = c - iu[x], a2 = c - iu[xr], ah = c - il[xl];
+    edge_up_[0][x] = static_cast<std::uint8_t>((a0 < 0 ? -a0 : a0) >= thr);
+    edge_up_[1][x] = static_cast<std::uint8_t>((a1 < 0 ? -a1 : a1) >= thr);
+    edge_up_[2][x] = static_cast<std::uint8_t>((a2 < 0 ? -a2 : a2) >= thr);
+    edge_h_[x] = static_cast<std::uint8_t>((ah < 0 ? -ah : ah) >= thr);
+  }
+
+  const int prev = cur_ ^ 1;  // the row above was written into [cur_ ^ 1] ... swap below
+  const int cur = cur_;
+  const v8s p1v = splat(config_.p1);
+  const std::int16_t p2 = config_.p2, p2e = config_.p2_min;
+  std::int16_t* hzero = lh_[0] + 2 * static_cast<std::ptrdiff_t>(ls) + 8;
+  std::int16_t hmin_prev = 0;
+
+  // Forward pass: left-to-right, top-left, top, top-right.
+  for (std::int32_t x = 0; x < w; ++x) {
+    const std::int16_t* c = cost_ + static_cast<std::ptrdiff_t>(x) * dp;
+    std::int16_t* s = sum_ + static_cast<std::ptrdiff_t>(x) * dp;
+    const std::int16_t* lp[4];
+    std::int16_t* lo[4];
+    std::int16_t mp[4];
+    std::int16_t p2k[4];
+    lp[0] = x == 0 ? hzero : lh_[(x - 1) & 1] + 8;
+    lo[0] = lh_[x & 1] + 8;
+    mp[0] = x == 0 ? 0 : hmin_prev;
+    p2k[0] = edge_h_[x] ? p2e : p2;
+    for (int k = 0; k < 3; ++k) {
+      lp[k + 1] = slot(lpath_[prev][k], x + k, ls);  // slot index = x + dx + 1 with dx = k - 1
+      lo[k + 1] = slot(lpath_[cur][k], x + 1, ls);
+      mp[k + 1] = lmin_[prev][k][x + k];
+      p2k[k + 1] = edge_up_[k][x] ? p2e : p2;
+    }
+    v8s mpv[4], mp2v[4], mins[4];
+    for (int k = 0; k < 4; ++k) {
+      mpv[k] = splat(mp[k]);
+      mp2v[k] = splat(mp[k] + p2k[k]);
+      mins[k] = splat(kBig);
+    }
+    for (std::int32_t d = 0; d < dp; d += 8) {
+      const v8s cv = ld(c + d);
+      v8s acc = splat(0);
+      for (int k = 0; k < 4; ++k) {
+        const std::int16_t* q = lp[k] + d;
+        v8s m = vmin(ld(q), vmin(ld(q - 1), ld(q + 1)) + p1v);
+        m = vmin(m, mp2v[k]);
+        const v8s l = cv + m - mpv[k];
+        st(lo[k] + d, l);
+        mins[k] = vmin(mins[k], l);
+        acc += l;
+      }
+      st(s + d, acc);
+    }
+    hmin_prev = hmin(mins[0]);
+    for (int k = 0; k < 3; ++k) lmin_[cur][k][x + 1] = hmin(mins[k + 1]);
+  }
+
+  // Backward pass: right-to-left path, then winner, uniqueness, sub-pixel, right-image votes.
+  for (std::int32_t x = 0; x < w; ++x) {
+    right_cost_[x] = kSumMax;
+    right_disp_[x] = -1;
+  }
+  const int uniq = config_.uniqueness_pct;
+  const v8s lane = v8s{0, 1, 2, 3, 4, 5, 6, 7};
+  hmin_prev = 0;
+  for (std::int32_t x = w - 1; x >= 0; --x) {
+    const std::int16_t* c = cost_ + static_cast<std::ptrdiff_t>(x) * dp;
+    std::int16_t* s = sum_ + static_cast<std::ptrdiff_t>(x) * dp;
+    const std::int16_t* lpb = x == w - 1 ? hzero : lh_[(x + 1) & 1] + 8;
+    std::int16_t* lob = lh_[x & 1] + 8;
+    const std::int16_t p2b = (x + 1 < w && edge_h_[x + 1]) ? p2e : p2;
+    const v8s mpv = splat(hmin_prev), mp2v = splat(hmin_prev + p2b);
+    v8s mins = splat(kBig);
+    for (std::int32_t d = 0; d < dp; d += 8) {
+      const std::int16_t* q = lpb + d;
+      v8s m = vmin(ld(q), vmin(ld(q - 1), ld(q + 1)) + p1v);
+      m = vmin(m, mp2v);
+      const v8s l = ld(c + d) + m - mpv;
+      st(lob + d, l);
+      mins = vmin(mins, l);
+      st(s + d, ld(s + d) + l);
+    }
+    hmin_prev = hmin(mins);
+
+    // Winner over d in [0, dmax].
+    const std::int32_t dmax = x < nd_ - 1 ? x : nd_ - 1;
+    const std::int32_t dend = (dmax / 8 + 1) * 8;
+    const v8s dmaxv = splat(dmax);
+    v8s best = splat(kSumMax), bidx = splat(0), dv = lane;
+    for (std::int32_t d = 0; d < dend; d += 8) {
+      v8s v = ld(s + d);
+      v = dv > dmaxv ? splat(kSumMax) : v;
+      const v8s lt = v < best;
+      best = lt ? v : best;
+      bidx = lt ? dv : bidx;
+      dv += 8;
+    }
+    std::int16_t min_s = kSumMax, bd = 0;
+    for (int i = 0; i < 8; ++i) {
+      if (best[i] < min_s || (best[i] == min_s && bidx[i] < bd)) {
+        min_s = best[i];
+        bd = bidx[i];
+      }
+    }
+    bool valid = true;
+    if (uniq > 0 && dmax >= 2) {
+      const v8s bdv = splat(bd);
+      v8s second = splat(kSumMax);
+      dv = lane;
+      for (std::int32_t d = 0; d < dend; d += 8) {
+        v8s v = ld(s + d);
+        const v8s diff = dv - bdv;
+        const v8s near = (diff >= splat(-1)) & (diff <= splat(1));
+        v = (dv > dmaxv) | near ? splat(kSumMax) : v;
+        second = vmin(second, v);
+        dv += 8;
+      }
+      const std::int32_t sec = hmin(second);
+      valid = sec * (100 - uniq) >= static_cast<std::int32_t>(min_s) * 100;
+    }
+    if (!valid) {
+      disp_row_[x] = kInvalid;
+      best_d_[x] = -1;
+      continue;
+    }
+    float disp = static_cast<float>(bd);
+    if (config_.subpixel && bd > 0 && bd < dmax) {
+      const std::int32_t sm = s[bd - 1], sp = s[bd + 1], s0 = s[bd];
+      std::int32_t den = sm + sp - 2 * s0;
+      den = den < 1 ? 1 : den;
+      disp += static_cast<float>(sm - sp) / static_cast<float>(2 * den);
+    }
+    disp_row_[x] = disp;
+    best_d_[x] = bd;
+    const std::int32_t xr = x - bd;
+    if (right_cost_[xr] > min_s) {
+      right_cost_[xr] = min_s;
+      right_disp_[xr] = bd;
+    }
+  }
+
+  // Left-right consistency (as OpenCV: both roundings of the disparity must disagree).
+  float* out = out_.row(y);
+  const int maxdiff = config_.lr_max_diff;
+  for (std::int32_t x = 0; x < w; ++x) {
+    float d1 = disp_row_[x];
+    if (maxdiff >= 0 && d1 >= 0.0f) {
+      const std::int32_t lo = static_cast<std::int32_t>(d1);
+      const std::int32_t hi = static_cast<float>(lo) < d1 ? lo + 1 : lo;
+      const std::int32_t xa = x - lo, xb = x - hi;
+      const bool bad_a = xa >= 0 && xa < w && right_disp_[xa] >= 0 &&
+                         (right_disp_[xa] - lo > maxdiff || lo - right_disp_[xa] > maxdiff);
+      const bool bad_b = xb >= 0 && xb < w && right_disp_[xb] >= 0 &&
+                         (right_disp_[xb] - hi > maxdiff || hi - right_disp_[xb] > maxdiff);
+      if (bad_a && bad_b) d1 = kInvalid;
+    }
+    out[x] = d1;
+  }
+  cur_ ^= 1;
+}
+
+}  // namespace slipnav
