@@ -1,0 +1,29 @@
+# Slip ground tools: `slipnav lwpr-eval`, the dense LWPR reference, the MLP baseline (Eigen),
+# slip-curve evaluation and plotting (OpenCV). Ground side: may allocate.
+add_library(slipnav_slip_tools STATIC LwprEval.cpp)
+target_link_libraries(slipnav_slip_tools PUBLIC slipnav_lwpr slipnav_ground slipnav_cli Eigen3::Eigen)
+
+slipnav_add_gtest(NAME test_slip_tools SOURCES test_slip_tools.cpp
+  LIBS slipnav_slip_tools LABELS "unit")
+
+# Benchmark (tests/bench/bench_lwpr.cpp): ours vs the dense reference in one run.
+slipnav_add_bench(bench_lwpr ${PROJECT_SOURCE_DIR}/tests/bench/bench_lwpr.cpp)
+if(TARGET bench_lwpr)
+  target_link_libraries(bench_lwpr PRIVATE slipnav_lwpr Eigen3::Eigen)
+  add_test(NAME bench.lwpr_smoke COMMAND bench_lwpr --benchmark_min_time=0.01)
+  set_tests_properties(bench.lwpr_smoke PROPERTIES LABELS "bench")
+endif()
+
+# Instruction budgets counted by callgrind (tests/timing/lwpr_probe.cpp, label timing), for 200 calls:
+# at most 10,500 instructions per update and 5,500 per prediction (half the Edinburgh LWPR's
+# 21,000 and 11,000); measured 7,700 and 2,800.
+if(SLIPNAV_BUILD_TESTS AND NOT SLIPNAV_UNIT_TESTS_ONLY)
+  add_executable(lwpr_probe ${PROJECT_SOURCE_DIR}/tests/timing/lwpr_probe.cpp)
+  target_link_libraries(lwpr_probe PRIVATE slipnav_lwpr slipnav_warnings)
+  add_test(NAME timing.lwpr_update_instructions
+    COMMAND ${PROJECT_SOURCE_DIR}/tests/timing/callgrind-budget.sh $<TARGET_FILE:lwpr_probe> update 600000 2100000)
+  add_test(NAME timing.lwpr_predict_instructions
+    COMMAND ${PROJECT_SOURCE_DIR}/tests/timing/callgrind-budget.sh $<TARGET_FILE:lwpr_probe> predict 200000 1100000)
+  set_tests_properties(timing.lwpr_update_instructions timing.lwpr_predict_instructions
+    PROPERTIES LABELS "timing" TIMEOUT 300)
+endif()
