@@ -1,0 +1,387 @@
+#include "components/patch_index/MapCellIndex.hpp"
+
+#include <cmath>
+
+namespace slipnav {
+
+Status MapCellIndex::on_init(const InitContext& ctx) {
+  if (!map_.initialized() || !ring_.initialized()) return Status::NotInitialized;  // add them first
+  if (config_.max_views_per_cell < 1 || config_.max_views_per_cell > kMaxViewsPerCell) return Status::InvalidArgument;
+  if (config_.patch_min_px < 2 || config_.patch_max_px < config_.patch_min_px || config_.patch_max_px > 256) {
+    return Status::InvalidArgument;
+  }
+  if (config_.patch_channels != 1 && config_.patch_channels != 3) return Status::InvalidArgument;
+  if (!(config_.better_view_factor >= 1.0f)) return Status::InvalidArgument;
+  cells_ = map_.cell_count();
+  entries_ = ctx.arena->take<Entry>(static_cast<std::size_t>(cells_));
+  patch_ = ctx.arena->take<std::uint8_t>(static_cast<std::size_t>(config_.patch_max_px) * config_.patch_max_px *
+                                         config_.patch_channels);
+  counted_generation_ = ctx.arena->take<std::uint32_t>(ring_.slots());
+  if (entries_ == nullptr || patch_ == nullptr || counted_generation_ == nullptr) return Status::CapacityExceeded;
+  ch_received_ = add_channel("images_received", "count");
+  ch_processed_ = add_channel("images_processed", "count");
+  ch_patches_ = add_channel("patches_classified", "count");
+  ch_cells_ = add_channel("cells_classified", "count");
+  ch_pixels_ = add_channel("pixels_classified", "px");
+  return Status::Ok;
+}
+
+void MapCellIndex::on_step(const CycleContext& ctx) {
+  (void)process(*ctx.budget);
+  publish(ch_received_, static_cast<double>(images_received_));
+  publish(ch_processed_, static_cast<double>(images_processed_));
+  publish(ch_patches_, static_cast<double>(patches_classified_));
+  publish(ch_cells_, static_cast<double>(cells_classified_));
+  publish(ch_pixels_, static_cast<double>(pixels_classified_));
+}
+
+MapCellIndex::Entry& MapCellIndex::entry(std::int32_t cell) {
+  Entry& e = entries_[cell];
+  const std::uint64_t key = map_.cell_key(cell);
+  if (!e.key_valid || e.key != key) {  // the slot now holds another world cell (map scrolled)
+    e = Entry{};
+    e.key = key;
+    e.key_valid = true;
+  }
+  return e;
+}
+
+Status MapCellIndex::add_view(const ImageHandle& handle) {
+  if (entries_ == nullptr) return Status::NotInitialized;
+  if (!handle.valid() || handle.slot >= ring_.slots()) return Status::InvalidArgument;
+  if (pending_.full()) {
+    ++pending_drops_;
+    emit(Severity::Warning, patch_index_event::kPendingFull, handle.slot, handle.generation);
+    return Status::CapacityExceeded;
+  }
+  pending_.push(handle);
+  ++images_received_;
+  return Status::Ok;
+}
+
+void MapCellIndex::setup_projector(const ImageMeta& meta, std::int32_t width, std::int32_t height,
+                                   Projector& p) const {
+  const Pose3 cw = meta.camera_pose.inverse();  // camera <- world
+  p.r_cw = cw.q.normalized().toRotationMatrix();
+  p.t_cw = cw.t;
+  p.cam_w = meta.camera_pose.t;
+  p.cam = meta.camera;
+  p.width = width;
+  p.height = height;
+}
+
+bool MapCellIndex::project(const Projector& p, std::int32_t cell, float quad[8], float& area, float& range) const {
+  if (!map_.has_height(cell)) return false;
+  double x0, y0, x1, y1;
+  map_.cell_bounds(cell, x0, y0, x1, y1);
+  const double z = map_.cell(cell).mean_z;
+  const double xs[4] = {x0, x1, x1, x0};
+  const double ys[4] = {y0, y0, y1, y1};
+  const double umax = p.width - 1, vmax = p.height - 1;
+  for (int k = 0; k < 4; ++k) {
+    Eigen::Vector3d pc;
+    pc.noalias() = p.r_cw * Eigen::Vector3d(xs[k], ys[k], z);
+    pc += p.t_cw;
+    if (!(pc.z() > config_.near_m)) return false;
+    const double u = p.cam.fx * pc.x() / pc.z() + p.cam.cx;
+    const double v = p.cam.fy * pc.y() / pc.z() + p.cam.cy;
+    if (!(u >= 0 && v >= 0 && u <= umax && v <= vmax)) return false;
+    quad[2 * k] = static_cast<float>(u);
+    quad[2 * k + 1] = static_cast<float>(v);
+  }
+  double a = 0;  // shoelace
+  for (int k = 0; k < 4; ++k) {
+    const int n = (k + 1) & 3;
+    a += static_cast<double>(quad[2 * k]) * quad[2 * n + 1] - static_cast<double>(quad[2 * n]) * quad[2 * k + 1];
+  }
+  area = static_cast<float>(std::fabs(0.5 * a));
+  range = static_cast<float>((Eigen::Vector3d(0.5 * (x0 + x1), 0.5 * (y0 + y1), z) - p.cam_w).norm());
+  return true;
+}
+
+void MapCellIndex::record(std::int32_t cell, const ImageHandle& view, float area, float range) {
+  Entry& e = entry(cell);
+  // Forget views that are no longer in the ring (keeps the K slots for live images).
+  for (std::int32_t i = 0; i < e.n_obs;) {
+    if (!ring_.current(e.obs[i].view) || e.obs[i].view.slot == view.slot) {
+      e.obs[i] = e.obs[e.n_obs - 1];
+      --e.n_obs;
+    } else {
+      ++i;
+    }
+  }
+  CellObservation o;
+  o.view = view;
+  o.range_m = range;
+  o.footprint_px2 = area;
+  if (e.n_obs < config_.max_views_per_cell) {
+    e.obs[e.n_obs++] = o;
+    ++observations_recorded_;
+    return;
+  }
+  std::int32_t worst = 0;
+  for (std::int32_t i = 1; i < e.n_obs; ++i) {
+    if (e.obs[i].footprint_px2 < e.obs[worst].footprint_px2) worst = i;
+  }
+  if (area > e.obs[worst].footprint_px2) {
+    e.obs[worst] = o;
+    ++observations_recorded_;
+  }
+}
+
+bool MapCellIndex::projection_step(WorkBudget& budget) {
+  // Bounded: at most kMaxPendingViews + 1 jobs and cells_ cells per job per call.
+  for (std::size_t jobs = 0; jobs <= kMaxPendingViews; ++jobs) {
+    if (!job_active_) {
+      ImageHandle h;
+      if (!pending_.pop(h)) return true;
+      ImageMeta meta;
+      ImageView view;
+      const Status st = ring_.pin(h, view);
+      if (!ok(st)) {  // overwritten before it was indexed
+        ++stale_views_;
+        emit(Severity::Debug, patch_index_event::kStaleView, h.slot, h.generation);
+        continue;
+      }
+      meta = *view.meta;
+      const std::int32_t w = view.image.width, ht = view.image.height;
+      ring_.unpin(h);
+      setup_projector(meta, w, ht, job_);
+      job_view_ = h;
+      job_cursor_ = 0;
+      job_active_ = true;
+    }
+    if (!ring_.current(job_view_)) {  // overwritten mid-job: its observations would be stale
+      ++stale_views_;
+      job_active_ = false;
+      continue;
+    }
+    while (job_cursor_ < cells_) {
+      if (!budget.take(config_.project_cost_units)) return false;
+      const std::int32_t cell = job_cursor_++;
+      ++cells_projected_;
+      float quad[8], area = 0, range = 0;
+      if (project(job_, cell, quad, area, range) && area >= config_.min_footprint_px2) {
+        record(cell, job_view_, area, range);
+      }
+    }
+    job_active_ = false;
+  }
+  return pending_.empty() && !job_active_;
+}
+
+void MapCellIndex::cut_patch(const ConstImageU8& image, const float quad[8], std::int32_t side,
+                             std::int32_t channels) {
+  const float umax = static_cast<float>(image.width - 1), vmax = static_cast<float>(image.height - 1);
+  const float inv = 1.0f / static_cast<float>(side);
+  const std::int32_t ic = image.channels;
+  for (std::int32_t r = 0; r < side; ++r) {
+    const float t = (static_cast<float>(r) + 0.5f) * inv;
+    // Points along the quad's two sides at this row (bilinear interpolation of the corners).
+    const float lu = quad[0] + (quad[6] - quad[0]) * t, lv = quad[1] + (quad[7] - quad[1]) * t;
+    const float ru = quad[2] + (quad[4] - quad[2]) * t, rv = quad[3] + (quad[5] - quad[3]) * t;
+    std::uint8_t* out = patch_ + static_cast<std::size_t>(r) * side * channels;
+    for (std::int32_t c = 0; c < side; ++c) {
+      const float s = (static_cast<float>(c) + 0.5f) * inv;
+      float u = lu + (ru - lu) * s, v = lv + (rv - lv) * s;
+      u = u < 0 ? 0 : (u > umax ? umax : u);
+      v = v < 0 ? 0 : (v > vmax ? vmax : v);
+      std::int32_t x = static_cast<std::int32_t>(u), y = static_cast<std::int32_t>(v);
+      if (x > image.width - 2) x = image.width - 2 < 0 ? 0 : image.width - 2;
+      if (y > image.height - 2) y = image.height - 2 < 0 ? 0 : image.height - 2;
+      const float fu = u - static_cast<float>(x), fv = v - static_cast<float>(y);
+      const std::uint8_t* p0 = image.row(y) + x * ic;
+      const std::uint8_t* p1 = image.row(y + 1 < image.height ? y + 1 : y) + x * ic;
+      const std::int32_t dx = x + 1 < image.width ? ic : 0;
+      float px[3];
+      for (std::int32_t k = 0; k < ic && k < 3; ++k) {
+        px[k] = (1 - fv) * ((1 - fu) * p0[k] + fu * p0[k + dx]) + fv * ((1 - fu) * p1[k] + fu * p1[k + dx]);
+      }
+      if (channels == 1) {
+        const float g = ic == 3 ? 0.114f * px[0] + 0.587f * px[1] + 0.299f * px[2] : px[0];  // BGR
+        out[c] = static_cast<std::uint8_t>(g + 0.5f);
+      } else {
+        for (std::int32_t k = 0; k < 3; ++k) {
+          const float val = ic == 3 ? px[k] : px[0];
+          out[c * 3 + k] = static_cast<std::uint8_t>(val + 0.5f);
+        }
+      }
+    }
+  }
+}
+
+CellTerrainState MapCellIndex::classify_cell(std::int32_t cell, WorkBudget& budget) {
+  Entry& e = entry(cell);
+  const CellSlope& slope = map_.slope(cell);
+  if (slope.known && slope.obstacle) {
+    ++obstacle_skips_;
+    return CellTerrainState::Obstacle;
+  }
+  const bool have = e.result.state == CellTerrainState::Classified;
+  if (have && e.result.classes.confidence >= config_.confidence_threshold) return CellTerrainState::Classified;
+  // Candidates, best first (largest footprint, then closest); bounded by K.
+  for (std::int32_t attempt = 0; attempt < config_.max_views_per_cell && e.n_obs > 0; ++attempt) {
+    std::int32_t best = -1;
+    for (std::int32_t i = 0; i < e.n_obs; ++i) {
+      if (!ring_.current(e.obs[i].view)) continue;
+      if (best < 0 || e.obs[i].footprint_px2 > e.obs[best].footprint_px2 ||
+          (e.obs[i].footprint_px2 == e.obs[best].footprint_px2 && e.obs[i].range_m < e.obs[best].range_m)) {
+        best = i;
+      }
+    }
+    if (best < 0) break;
+    const CellObservation o = e.obs[best];
+    if (have) {  // low confidence: only a clearly better, different view is worth a look
+      if (o.view == e.result.view || o.footprint_px2 < config_.better_view_factor * e.result.footprint_px2) {
+        return CellTerrainState::Classified;
+      }
+    }
+    std::int32_t side = static_cast<std::int32_t>(std::lround(std::sqrt(static_cast<double>(o.footprint_px2))));
+    if (side < config_.patch_min_px) side = config_.patch_min_px;
+    if (side > config_.patch_max_px) side = config_.patch_max_px;
+    const std::uint32_t cost = static_cast<std::uint32_t>(side * side);
+    if (!budget.take(cost)) {
+      if (budget.used() != 0) return CellTerrainState::NeedsBudget;
+      (void)budget.take(budget.remaining());  // a patch larger than a whole cycle runs alone
+    }
+    ScopedImagePin pin(ring_, o.view);
+    if (!ok(pin.status())) {  // overwritten since: drop the observation, try the next best
+      ++stale_views_;
+      e.obs[best] = e.obs[e.n_obs - 1];
+      --e.n_obs;
+      continue;
+    }
+    Projector p;
+    setup_projector(*pin.view().meta, pin.view().image.width, pin.view().image.height, p);
+    float quad[8], area = 0, range = 0;
+    if (!project(p, cell, quad, area, range)) {  // height changed: no longer fully visible
+      e.obs[best] = e.obs[e.n_obs - 1];
+      --e.n_obs;
+      continue;
+    }
+    const std::int32_t channels = config_.patch_channels;
+    cut_patch(pin.view().image, quad, side, channels);
+    const ConstImageU8 patch(patch_, side, side, side * channels, channels);
+    ClassDistribution classes;
+    const Status st = classifier_.classify(patch, range, classes);
+    ++patches_classified_;
+    pixels_classified_ += cost;
+    footprint_pixels_ += static_cast<std::uint64_t>(area);
+    if (counted_generation_[o.view.slot] != o.view.generation) {
+      counted_generation_[o.view.slot] = o.view.generation;
+      ++images_processed_;
+    }
+    if (!ok(st) || !classes.valid()) {
+      ++classifier_failures_;
+      emit(Severity::Warning, patch_index_event::kClassifierFailed, cell, static_cast<std::int64_t>(st));
+      if (!have) e.result.state = CellTerrainState::ClassifierFailed;
+      return CellTerrainState::ClassifierFailed;
+    }
+    if (have) {
+      ++relooks_;
+    } else {
+      ++cells_classified_;
+    }
+    const std::uint16_t looks = e.result.looks;
+    e.result.classes = classes;
+    e.result.state = CellTerrainState::Classified;
+    e.result.view = o.view;
+    e.result.range_m = range;
+    e.result.footprint_px2 = area;
+    e.result.patch_px = side;
+    e.result.looks = static_cast<std::uint16_t>(looks + 1);
+    return CellTerrainState::Classified;
+  }
+  return have ? CellTerrainState::Classified : CellTerrainState::NoView;
+}
+
+Status MapCellIndex::to_status(CellTerrainState s) const {
+  switch (s) {
+    case CellTerrainState::Classified: return Status::Ok;
+    case CellTerrainState::NoView: return Status::Empty;
+    case CellTerrainState::Obstacle: return Status::Unsupported;
+    case CellTerrainState::OutOfMap: return Status::InvalidArgument;
+    case CellTerrainState::NeedsBudget: return Status::Timeout;
+    case CellTerrainState::ClassifierFailed: return Status::BadData;
+    case CellTerrainState::Unknown: return Status::Empty;
+  }
+  return Status::Empty;
+}
+
+Status MapCellIndex::query_index(std::int32_t cell, WorkBudget& budget, CellTerrain& out) {
+  out = CellTerrain{};
+  if (entries_ == nullptr) return Status::NotInitialized;
+  if (cell < 0 || cell >= cells_) {
+    out.state = CellTerrainState::OutOfMap;
+    return Status::InvalidArgument;
+  }
+  const CellTerrainState s = classify_cell(cell, budget);
+  out = entries_[cell].result;
+  if (s != CellTerrainState::Classified) out.state = s;
+  return to_status(s);
+}
+
+Status MapCellIndex::query(double x_m, double y_m, WorkBudget& budget, CellTerrain& out) {
+  return query_index(map_.index_of(x_m, y_m), budget, out);
+}
+
+CellTerrain MapCellIndex::cached(std::int32_t cell) const {
+  if (entries_ == nullptr || cell < 0 || cell >= cells_) return CellTerrain{};
+  const Entry& e = entries_[cell];
+  if (!e.key_valid || e.key != map_.cell_key(cell)) return CellTerrain{};
+  return e.result;
+}
+
+std::int32_t MapCellIndex::observation_count(std::int32_t cell) const {
+  if (entries_ == nullptr || cell < 0 || cell >= cells_) return 0;
+  const Entry& e = entries_[cell];
+  if (!e.key_valid || e.key != map_.cell_key(cell)) return 0;
+  return e.n_obs;
+}
+
+const CellObservation* MapCellIndex::observations(std::int32_t cell) const {
+  if (observation_count(cell) == 0) return nullptr;
+  return entries_[cell].obs;
+}
+
+void MapCellIndex::query_region(double x0_m, double y0_m, double x1_m, double y1_m) {
+  if (!std::isfinite(x0_m) || !std::isfinite(y0_m) || !std::isfinite(x1_m) || !std::isfinite(y1_m)) {
+    region_active_ = false;
+    return;
+  }
+  const double h = map_.cell_m();
+  // Cells whose centre lies in the box.
+  rgx0_ = static_cast<std::int64_t>(std::ceil(std::fmin(x0_m, x1_m) / h - 0.5));
+  rgx1_ = static_cast<std::int64_t>(std::floor(std::fmax(x0_m, x1_m) / h - 0.5));
+  rgy0_ = static_cast<std::int64_t>(std::ceil(std::fmin(y0_m, y1_m) / h - 0.5));
+  rgy1_ = static_cast<std::int64_t>(std::floor(std::fmax(y0_m, y1_m) / h - 0.5));
+  rgx_ = rgx0_;
+  rgy_ = rgy0_;
+  region_active_ = rgx1_ >= rgx0_ && rgy1_ >= rgy0_;
+}
+
+bool MapCellIndex::region_step(WorkBudget& budget) {
+  if (!region_active_) return true;
+  const double h = map_.cell_m();
+  // Bounded: each iteration advances the cursor by one cell or returns.
+  const std::int64_t total = (rgx1_ - rgx0_ + 1) * (rgy1_ - rgy0_ + 1);
+  for (std::int64_t n = 0; n < total && region_active_; ++n) {
+    const std::int32_t cell = map_.index_of((static_cast<double>(rgx_) + 0.5) * h, (static_cast<double>(rgy_) + 0.5) * h);
+    if (cell >= 0) {
+      if (classify_cell(cell, budget) == CellTerrainState::NeedsBudget) return false;
+    }
+    if (++rgx_ > rgx1_) {
+      rgx_ = rgx0_;
+      if (++rgy_ > rgy1_) region_active_ = false;
+    }
+  }
+  return !region_active_;
+}
+
+bool MapCellIndex::process(WorkBudget& budget) {
+  if (entries_ == nullptr) return true;
+  if (!projection_step(budget)) return false;
+  return region_step(budget);
+}
+
+}  // namespace slipnav

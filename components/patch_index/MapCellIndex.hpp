@@ -1,0 +1,194 @@
+#pragma once
+// MapCellIndex: the patch-centred architecture of thesis 2.7 (ALGORITHMS.md 3). The map, not the
+// image, decides which pixels are ever processed.
+//
+// Each map cell keeps up to K observations (image handle = ring slot + generation, range from the
+// camera, projected footprint area in pixels), recorded when an image arrives: add_view() queues
+// the image, and the sliced projection job projects every cell that has a height (its four corners
+// at the cell's mean height, pinhole + camera pose) and records it when all corners land inside
+// the image. Nothing is classified then.
+// When a cell's terrain is asked for (query(), or a region query by the planner / slip predictor,
+// at any time after the images arrived) the index picks the best still-valid view (largest
+// footprint, then closest), re-projects the cell with the current height, cuts the patch with its
+// own bilinear sampling of the footprint quad into a fixed buffer (side = sqrt(footprint area),
+// clamped to [patch_min_px, patch_max_px]; grey or colour), runs the PatchClassifier with the
+// view's range (the classifier picks its range band), and caches the ClassDistribution, its
+// confidence and the view. A cached cell is looked at again only when its confidence is below
+// confidence_threshold AND a better view exists (footprint >= better_view_factor x the cached
+// one); the new result then replaces the cached one. Obstacle cells (map flag), cells with no
+// valid view and cells outside the query region are never processed.
+// Work units (WorkBudget): projecting one cell of a new image costs project_cost_units; cutting
+// and classifying a patch costs its pixel count (side^2). A patch is never split: when the whole
+// cycle's budget is smaller than one patch, the patch still runs alone in a fresh cycle.
+// Counters (accessors, telemetry channels "patch_index.*"): images_received, images_processed
+// (distinct images any of whose pixels were classified), patches_classified, cells_classified
+// (cells that got their first result), pixels_classified, plus stale views and skips.
+//
+// Per-frame call sequence (flight thread, 5 Hz perception group), after the map got the frame:
+//   map.recentre(pose); map.insert(points...); map.update_slopes(budget);   // ElevationMap
+//   while (ring.poll(h)) index.add_view(h);      // queue; projection happens in process()
+//   index.process(budget);                       // also run by step(): projections, then the
+//                                                // active region query, resumed across cycles
+//   index.query_region(x0, y0, x1, y1);          // planner / predictor: classify a region lazily
+//   index.query(x, y, budget, terrain)           // one cell now (Ok = terrain.classes valid)
+//   index.cached(index_of_cell)                  // what is known, no work
+// Limits: K <= kMaxViewsPerCell, pending views <= kMaxPendingViews, map cells as the map's.
+// Memory from the InitArena at init; no allocation afterwards.
+#include <cstddef>
+#include <cstdint>
+
+#include "components/framework/Component.hpp"
+#include "components/framework/RingBuffer.hpp"
+#include "components/image_ring/ImageRing.hpp"
+#include "components/interfaces/Terrain.hpp"
+#include "components/map/ElevationMap.hpp"
+
+namespace slipnav {
+
+struct MapCellIndexConfig {
+  std::int32_t max_views_per_cell = 4;      // K
+  std::int32_t patch_max_px = 64;           // patch side cap (the fixed buffer is max x max x ch)
+  std::int32_t patch_min_px = 4;
+  std::int32_t patch_channels = 1;          // 1: grey patches (BGR converted), 3: colour
+  float min_footprint_px2 = 16.0f;          // smaller projections are not recorded
+  float near_m = 0.1f;                      // corners nearer than this to the camera: not visible
+  float confidence_threshold = 0.6f;        // below: look again if a better view exists
+  float better_view_factor = 1.5f;
+  std::uint32_t project_cost_units = 4;     // work units per cell projected for a new image
+};
+
+struct CellObservation {
+  ImageHandle view;
+  float range_m = 0;
+  float footprint_px2 = 0;
+};
+
+enum class CellTerrainState : std::uint8_t {
+  Unknown = 0,      // never asked / nothing yet
+  Classified,       // classes valid
+  NoView,           // no still-valid image sees the cell (or it has no height)
+  Obstacle,         // the map flags the cell: not processed
+  OutOfMap,
+  NeedsBudget,      // asked, but this cycle's budget is spent: ask again / keep processing
+  ClassifierFailed,
+};
+
+struct CellTerrain {
+  ClassDistribution classes;
+  CellTerrainState state = CellTerrainState::Unknown;
+  ImageHandle view;          // the image the classes came from
+  float range_m = 0;
+  float footprint_px2 = 0;
+  std::int32_t patch_px = 0;  // side of the patch that was classified
+  std::uint16_t looks = 0;    // classifications of this cell (1 + re-looks)
+};
+
+namespace patch_index_event {
+constexpr std::uint16_t kPendingFull = 0x0701;      // args: slot, generation
+constexpr std::uint16_t kClassifierFailed = 0x0702;  // args: cell, status
+constexpr std::uint16_t kStaleView = 0x0703;         // args: slot, generation
+}  // namespace patch_index_event
+
+class MapCellIndex final : public Component {
+ public:
+  static constexpr std::int32_t kMaxViewsPerCell = 8;
+  static constexpr std::size_t kMaxPendingViews = 32;
+
+  MapCellIndex(const ElevationMap& map, ImageRing& ring, PatchClassifier& classifier,
+               const MapCellIndexConfig& config = MapCellIndexConfig{})
+      : Component("patch_index"), map_(map), ring_(ring), classifier_(classifier), config_(config) {}
+  std::size_t object_bytes() const override { return sizeof(*this); }
+  const MapCellIndexConfig& config() const { return config_; }
+
+  // Queues a newly arrived image for projection. CapacityExceeded (counted, event) when the queue
+  // of pending images is full; InvalidArgument on an invalid handle.
+  Status add_view(const ImageHandle& handle);
+  // Starts (or replaces) the region query: every cell whose centre lies in [x0, x1] x [y0, y1]
+  // (world, m) is classified by process() as budget allows.
+  void query_region(double x0_m, double y0_m, double x1_m, double y1_m);
+  bool region_active() const { return region_active_; }
+  // Sliced work: pending projections first, then the region query. Returns true when both are done.
+  bool process(WorkBudget& budget);
+  std::size_t pending_views() const { return pending_.size() + (job_active_ ? 1 : 0); }
+
+  // One cell now (world x, y or storage index). Ok: terrain.classes valid (cached or fresh).
+  // Empty: no valid view. Unsupported: obstacle. InvalidArgument: outside the map. Timeout: the
+  // budget is spent (ask again next cycle). BadData: the classifier failed.
+  Status query(double x_m, double y_m, WorkBudget& budget, CellTerrain& out);
+  Status query_index(std::int32_t cell, WorkBudget& budget, CellTerrain& out);
+  // The cached result, no work (state Unknown if the slot now holds another world cell).
+  CellTerrain cached(std::int32_t cell) const;
+  std::int32_t observation_count(std::int32_t cell) const;
+  const CellObservation* observations(std::int32_t cell) const;
+
+  // Counters.
+  std::uint64_t images_received() const { return images_received_; }
+  std::uint64_t images_processed() const { return images_processed_; }
+  std::uint64_t patches_classified() const { return patches_classified_; }
+  std::uint64_t cells_classified() const { return cells_classified_; }
+  std::uint64_t pixels_classified() const { return pixels_classified_; }
+  std::uint64_t footprint_pixels() const { return footprint_pixels_; }
+  std::uint64_t observations_recorded() const { return observations_recorded_; }
+  std::uint64_t cells_projected() const { return cells_projected_; }
+  std::uint64_t stale_views() const { return stale_views_; }
+  std::uint64_t obstacle_skips() const { return obstacle_skips_; }
+  std::uint64_t relooks() const { return relooks_; }
+  std::uint64_t classifier_failures() const { return classifier_failures_; }
+  std::uint64_t pending_drops() const { return pending_drops_; }
+
+ protected:
+  Status on_init(const InitContext& ctx) override;
+  void on_step(const CycleContext& ctx) override;
+
+ private:
+  struct Entry {
+    std::uint64_t key = 0;
+    bool key_valid = false;
+    std::uint8_t n_obs = 0;
+    CellObservation obs[kMaxViewsPerCell];
+    CellTerrain result;
+  };
+  // Projection of one cell's footprint into a view.
+  struct Projector {
+    Eigen::Matrix3d r_cw = Eigen::Matrix3d::Identity();
+    Eigen::Vector3d t_cw = Eigen::Vector3d::Zero();
+    Eigen::Vector3d cam_w = Eigen::Vector3d::Zero();
+    PinholeCamera cam;
+    std::int32_t width = 0, height = 0;
+  };
+  Entry& entry(std::int32_t cell);
+  void setup_projector(const ImageMeta& meta, std::int32_t width, std::int32_t height, Projector& p) const;
+  bool project(const Projector& p, std::int32_t cell, float quad[8], float& area, float& range) const;
+  void record(std::int32_t cell, const ImageHandle& view, float area, float range);
+  bool projection_step(WorkBudget& budget);
+  bool region_step(WorkBudget& budget);
+  CellTerrainState classify_cell(std::int32_t cell, WorkBudget& budget);
+  Status to_status(CellTerrainState s) const;
+  void cut_patch(const ConstImageU8& image, const float quad[8], std::int32_t side, std::int32_t channels);
+
+  const ElevationMap& map_;
+  ImageRing& ring_;
+  PatchClassifier& classifier_;
+  MapCellIndexConfig config_;
+  std::int32_t cells_ = 0;
+  Entry* entries_ = nullptr;
+  std::uint8_t* patch_ = nullptr;
+  std::uint32_t* counted_generation_ = nullptr;  // per ring slot: generation already counted
+  RingBuffer<ImageHandle, kMaxPendingViews> pending_;
+  // Projection job.
+  bool job_active_ = false;
+  ImageHandle job_view_;
+  Projector job_;
+  std::int32_t job_cursor_ = 0;
+  // Region job (global cell coordinates, robust to map scrolling).
+  bool region_active_ = false;
+  std::int64_t rgx0_ = 0, rgy0_ = 0, rgx1_ = -1, rgy1_ = -1, rgx_ = 0, rgy_ = 0;
+
+  std::uint64_t images_received_ = 0, images_processed_ = 0, patches_classified_ = 0, cells_classified_ = 0;
+  std::uint64_t pixels_classified_ = 0, footprint_pixels_ = 0, observations_recorded_ = 0, cells_projected_ = 0;
+  std::uint64_t stale_views_ = 0, obstacle_skips_ = 0, relooks_ = 0, classifier_failures_ = 0, pending_drops_ = 0;
+  ChannelId ch_received_ = kInvalidChannel, ch_processed_ = kInvalidChannel, ch_patches_ = kInvalidChannel,
+            ch_cells_ = kInvalidChannel, ch_pixels_ = kInvalidChannel;
+};
+
+}  // namespace slipnav

@@ -1,0 +1,339 @@
+// MapCellIndex on a synthetic 9-image panorama of a flat, two-terrain ground plane: observations,
+// lazy classification, the pixel savings against whole-image classification, caching, re-looks
+// from better views, stale views, obstacle skipping, slicing and map scrolling.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <vector>
+
+#include "components/map/TestHarness.hpp"
+#include "components/patch_index/MapCellIndex.hpp"
+#include "components/patch_index/MeanIntensityClassifier.hpp"
+#include "components/patch_index/SyntheticPanorama.hpp"
+
+namespace slipnav {
+namespace {
+
+constexpr std::int32_t kW = 320, kH = 240;
+const double kHfov = 70.0 * synth::kPi / 180.0;
+
+void add_terrain_classes(MeanIntensityClassifier& c) {
+  ASSERT_TRUE(c.add_class("smooth", 185.0f, 6.0f));
+  ASSERT_TRUE(c.add_class("rough", 85.0f, 30.0f));
+}
+
+struct Rig {
+  explicit Rig(const MapCellIndexConfig& icfg = MapCellIndexConfig{}, std::uint16_t slots = 16)
+      : ring(ring_config(slots)), index(map, ring, classifier, icfg) {
+    add_terrain_classes(classifier);
+    EXPECT_EQ(h.init(map), Status::Ok);
+    EXPECT_EQ(h.init(ring), Status::Ok);
+    EXPECT_EQ(h.init(index), Status::Ok);
+    h.seal();
+  }
+  static ImageRingConfig ring_config(std::uint16_t slots) {
+    ImageRingConfig c;
+    c.slots = slots;
+    c.max_width = kW;
+    c.max_height = kH;
+    c.max_channels = 1;
+    return c;
+  }
+  void ground(double cx = 0, double cy = 0) {
+    const auto pts = synth::plane_points(cx, cy, 6.0, 3);
+    ASSERT_EQ(map.insert(pts.data(), pts.size(), Eigen::Vector3d(cx, cy, 1.5)), Status::Ok);
+    WorkBudget unlimited(0);
+    ASSERT_TRUE(map.update_slopes(unlimited));
+  }
+  ImageHandle publish(const synth::PanoramaFrame& f) {
+    ImageHandle out;
+    EXPECT_EQ(ring.write(ConstImageU8(f.pixels.data(), kW, kH, kW, 1), f.meta, &out), Status::Ok);
+    return out;
+  }
+  void publish_and_index(const std::vector<synth::PanoramaFrame>& frames) {
+    for (const auto& f : frames) (void)publish(f);
+    ImageHandle hdl;
+    while (ring.poll(hdl)) EXPECT_EQ(index.add_view(hdl), Status::Ok);
+    WorkBudget unlimited(0);
+    EXPECT_TRUE(index.process(unlimited));
+  }
+  testing_support::InitHarness h{1 << 23};
+  ElevationMap map;
+  ImageRing ring;
+  MeanIntensityClassifier classifier;
+  MapCellIndex index;
+};
+
+const std::vector<synth::PanoramaFrame>& nine() {
+  static const auto frames = synth::panorama(9, kW, kH, kHfov);
+  return frames;
+}
+
+TEST(MapCellIndex, PanoramaCellsAreClassifiedFromAFractionOfThePixels) {
+  Rig r;
+  r.ground();
+  r.publish_and_index(nine());
+  EXPECT_EQ(r.index.images_received(), 9u);
+  EXPECT_EQ(r.index.cells_projected(), 9u * 900u);
+  EXPECT_EQ(r.index.patches_classified(), 0u);  // nothing classified until asked
+  int observed = 0;
+  for (std::int32_t i = 0; i < r.map.cell_count(); ++i) observed += r.index.observation_count(i) > 0;
+  EXPECT_GT(observed, 850);  // all but the cells under the mast
+
+  r.index.query_region(-6, -6, 6, 6);
+  WorkBudget unlimited(0);
+  EXPECT_TRUE(r.index.process(unlimited));
+  EXPECT_EQ(r.index.cells_classified(), static_cast<std::uint64_t>(observed));
+  EXPECT_EQ(r.index.patches_classified(), static_cast<std::uint64_t>(observed));
+  // Correct terrain for the cells not straddling the boundary.
+  int right = 0, scored = 0;
+  for (std::int32_t i = 0; i < r.map.cell_count(); ++i) {
+    const CellTerrain t = r.index.cached(i);
+    if (t.state != CellTerrainState::Classified) continue;
+    double cx, cy;
+    r.map.cell_centre(i, cx, cy);
+    const int truth = synth::terrain_at(cx, cy);
+    bool mixed = false;
+    for (double dx : {-0.2, 0.2}) {
+      for (double dy : {-0.2, 0.2}) mixed |= synth::terrain_at(cx + dx, cy + dy) != truth;
+    }
+    if (mixed) continue;
+    ++scored;
+    right += t.classes.best == truth;
+  }
+  EXPECT_GT(scored, 700);
+  EXPECT_GE(right, scored * 98 / 100);
+  // Pixels: the patch-centred path against classifying all 9 images whole.
+  const double whole = 9.0 * kW * kH;
+  const double fraction = static_cast<double>(r.index.pixels_classified()) / whole;
+  std::printf("patch-centred: %llu px classified of %.0f (%.1f%%), %llu patches, images_processed=%llu, "
+              "footprint px=%llu\n",
+              static_cast<unsigned long long>(r.index.pixels_classified()), whole, 100 * fraction,
+              static_cast<unsigned long long>(r.index.patches_classified()),
+              static_cast<unsigned long long>(r.index.images_processed()),
+              static_cast<unsigned long long>(r.index.footprint_pixels()));
+  // The thesis reports about a third of the images' worth for its panorama; this geometry (mast
+  // 1.5 m, 34 deg down, 70 deg lenses, 9 x 40 deg) needs 38%: well below classifying them whole.
+  EXPECT_LT(fraction, 0.45);
+  EXPECT_GT(fraction, 0.02);
+  EXPECT_LE(r.index.images_processed(), 9u);
+  EXPECT_GE(r.index.images_processed(), 1u);
+  EXPECT_EQ(r.classifier.pixels(), r.index.pixels_classified());
+  // Asking again costs nothing: everything is cached and confident.
+  const std::uint64_t patches = r.index.patches_classified();
+  r.index.query_region(-6, -6, 6, 6);
+  EXPECT_TRUE(r.index.process(unlimited));
+  EXPECT_EQ(r.index.patches_classified(), patches);
+  // Telemetry.
+  CycleContext ctx;
+  WorkBudget b(0);
+  ctx.budget = &b;
+  r.index.step(ctx);
+  const ChannelId id = r.h.telemetry.find("patch_index.images_received");
+  ASSERT_NE(id, kInvalidChannel);
+  EXPECT_DOUBLE_EQ(r.h.telemetry.channel(id).value, 9.0);
+  const ChannelId px = r.h.telemetry.find("patch_index.images_processed");
+  ASSERT_NE(px, kInvalidChannel);
+  EXPECT_DOUBLE_EQ(r.h.telemetry.channel(px).value, static_cast<double>(r.index.images_processed()));
+}
+
+TEST(MapCellIndex, PicksTheLargestFootprintAndUsesItsRangeBand) {
+  Rig r;
+  r.ground();
+  r.publish_and_index(nine());
+  const std::int32_t cell = r.map.index_of(2.2, 0.2);
+  ASSERT_GE(r.index.observation_count(cell), 1);
+  float best = 0;
+  for (std::int32_t k = 0; k < r.index.observation_count(cell); ++k) {
+    if (r.index.observations(cell)[k].footprint_px2 > best) best = r.index.observations(cell)[k].footprint_px2;
+  }
+  WorkBudget unlimited(0);
+  CellTerrain t;
+  ASSERT_EQ(r.index.query(2.2, 0.2, unlimited, t), Status::Ok);
+  EXPECT_FLOAT_EQ(t.footprint_px2, best);
+  EXPECT_NEAR(t.range_m, std::sqrt(2.2 * 2.2 + 0.2 * 0.2 + 1.5 * 1.5), 0.05);
+  EXPECT_EQ(r.classifier.calls_in_band(range_band(t.range_m)), 1u);
+  EXPECT_EQ(t.classes.best, 0);
+  EXPECT_EQ(t.looks, 1u);
+  // A cell under the mast is not seen by any image.
+  EXPECT_EQ(r.index.query(0.2, 0.2, unlimited, t), Status::Empty);
+  EXPECT_EQ(t.state, CellTerrainState::NoView);
+  EXPECT_EQ(r.index.query(50.0, 0.0, unlimited, t), Status::InvalidArgument);
+}
+
+TEST(MapCellIndex, ObstacleCellsAreNeverProcessed) {
+  Rig r;
+  r.ground();
+  // A 0.5 m rock in one cell.
+  std::vector<MapPoint> rock;
+  for (int k = 0; k < 20; ++k) rock.push_back({2.61f + 0.01f * k, 1.01f + 0.005f * k, 0.5f});
+  ASSERT_EQ(r.map.insert(rock.data(), rock.size(), Eigen::Vector3d(0, 0, 1.5)), Status::Ok);
+  WorkBudget unlimited(0);
+  ASSERT_TRUE(r.map.update_slopes(unlimited));
+  ASSERT_TRUE(r.map.slope_at(2.7, 1.1, 0).obstacle);
+  r.publish_and_index(nine());
+  r.index.query_region(1.6, 0.0, 3.6, 2.0);
+  EXPECT_TRUE(r.index.process(unlimited));
+  EXPECT_GT(r.index.obstacle_skips(), 0u);
+  CellTerrain t;
+  EXPECT_EQ(r.index.query(2.7, 1.1, unlimited, t), Status::Unsupported);
+  EXPECT_EQ(r.index.cached(r.map.index_of(2.7, 1.1)).state, CellTerrainState::Unknown);
+  // Outside the region nothing was touched.
+  EXPECT_EQ(r.index.cached(r.map.index_of(-3.0, -3.0)).state, CellTerrainState::Unknown);
+  EXPECT_LE(r.index.cells_classified(), 25u);
+}
+
+TEST(MapCellIndex, LowConfidenceLooksAgainOnlyWhenABetterViewArrives) {
+  MapCellIndexConfig cfg;
+  cfg.confidence_threshold = 1.5f;  // never confident: re-looks are allowed whenever a view is better
+  Rig r(cfg);
+  r.ground();
+  const PinholeCamera cam = synth::camera(kW, kH, kHfov);
+  synth::PanoramaFrame far;
+  far.meta.camera = cam;
+  far.meta.camera_pose = synth::mast_camera(-2.5, 0.0, 1.5, 0.0, 0.35);
+  far.pixels = synth::render(far.meta.camera_pose, cam);
+  r.publish_and_index({far});
+  WorkBudget unlimited(0);
+  CellTerrain t;
+  ASSERT_EQ(r.index.query(2.2, -1.0, unlimited, t), Status::Ok);
+  const ImageHandle first = t.view;
+  const float first_area = t.footprint_px2;
+  ASSERT_EQ(r.index.query(2.2, -1.0, unlimited, t), Status::Ok);  // same view: no re-look
+  EXPECT_EQ(r.index.relooks(), 0u);
+  EXPECT_EQ(t.looks, 1u);
+  synth::PanoramaFrame near = far;
+  near.meta.camera_pose = synth::mast_camera(0.0, 0.0, 1.5, 0.0, 0.6);
+  near.pixels = synth::render(near.meta.camera_pose, cam);
+  r.publish_and_index({near});
+  ASSERT_EQ(r.index.query(2.2, -1.0, unlimited, t), Status::Ok);
+  EXPECT_EQ(r.index.relooks(), 1u);
+  EXPECT_NE(t.view, first);
+  EXPECT_GT(t.footprint_px2, 1.5f * first_area);
+  EXPECT_EQ(t.looks, 2u);
+  EXPECT_EQ(r.index.cells_classified(), 1u);
+  EXPECT_EQ(r.index.patches_classified(), 2u);
+}
+
+TEST(MapCellIndex, OverwrittenImagesAreNotUsed) {
+  Rig r(MapCellIndexConfig{}, 4);
+  r.ground();
+  const auto& frames = nine();
+  r.publish_and_index({frames[0]});
+  const std::int32_t cell = r.map.index_of(3.0, -0.2);  // seen by image 0 (yaw 0)
+  ASSERT_GE(r.index.observation_count(cell), 1);
+  // Four more images (looking elsewhere) overwrite the whole 4-slot ring.
+  for (int k = 3; k <= 6; ++k) (void)r.publish(frames[static_cast<std::size_t>(k)]);
+  WorkBudget unlimited(0);
+  CellTerrain t;
+  const std::uint64_t stale0 = r.ring.stale_lookups();
+  EXPECT_EQ(r.index.query(3.0, -0.2, unlimited, t), Status::Empty);
+  EXPECT_EQ(r.index.patches_classified(), 0u);
+  EXPECT_GE(r.ring.stale_lookups(), stale0);
+}
+
+TEST(MapCellIndex, SlicedProcessingStaysWithinBudgetAndMatchesOneShot) {
+  Rig sliced, whole;
+  sliced.ground();
+  whole.ground();
+  const auto& frames = nine();
+  for (const auto& f : frames) (void)sliced.publish(f);
+  ImageHandle hdl;
+  while (sliced.ring.poll(hdl)) ASSERT_EQ(sliced.index.add_view(hdl), Status::Ok);
+  whole.publish_and_index(frames);
+  sliced.index.query_region(-6, -6, 6, 6);
+  whole.index.query_region(-6, -6, 6, 6);
+  WorkBudget unlimited(0);
+  ASSERT_TRUE(whole.index.process(unlimited));
+  int cycles = 0;
+  const std::uint32_t limit = 6000;  // larger than one max patch (64 x 64)
+  for (;;) {
+    WorkBudget b(limit);
+    const bool done = sliced.index.process(b);
+    EXPECT_LE(b.used(), limit);
+    ++cycles;
+    if (done) break;
+    ASSERT_LT(cycles, 1000);
+  }
+  EXPECT_GT(cycles, 10);
+  EXPECT_EQ(sliced.index.patches_classified(), whole.index.patches_classified());
+  for (std::int32_t i = 0; i < sliced.map.cell_count(); ++i) {
+    const CellTerrain a = sliced.index.cached(i), b = whole.index.cached(i);
+    ASSERT_EQ(a.state, b.state);
+    EXPECT_EQ(a.classes.best, b.classes.best);
+    EXPECT_FLOAT_EQ(a.classes.confidence, b.classes.confidence);
+  }
+  // A budget smaller than one patch still makes progress (one patch per fresh cycle).
+  Rig tiny;
+  tiny.ground();
+  tiny.publish_and_index({frames[0]});
+  tiny.index.query_region(1.0, -0.8, 2.6, 0.8);
+  int tcycles = 0;
+  for (; tcycles < 200; ++tcycles) {
+    WorkBudget b(10);
+    if (tiny.index.process(b)) break;
+  }
+  EXPECT_LT(tcycles, 200);
+  EXPECT_GT(tiny.index.patches_classified(), 4u);
+}
+
+TEST(MapCellIndex, ScrollingTheMapForgetsCellsThatLeft) {
+  Rig r;
+  r.ground();
+  r.publish_and_index(nine());
+  WorkBudget unlimited(0);
+  CellTerrain t;
+  ASSERT_EQ(r.index.query(4.2, 4.2, unlimited, t), Status::Ok);
+  const std::int32_t cell = r.map.index_of(4.2, 4.2);
+  r.map.recentre(-8.0, -8.0);  // (4.2, 4.2) leaves the window; its slot holds another cell now
+  EXPECT_EQ(r.index.cached(cell).state, CellTerrainState::Unknown);
+  EXPECT_EQ(r.index.observation_count(cell), 0);
+  EXPECT_EQ(r.index.query(4.2, 4.2, unlimited, t), Status::InvalidArgument);
+}
+
+TEST(MapCellIndex, BadInputAndFailingClassifier) {
+  Rig r;
+  EXPECT_EQ(r.index.add_view(ImageHandle{}), Status::InvalidArgument);
+  ImageHandle h;
+  h.slot = 3;
+  h.generation = 77;  // never published
+  for (std::size_t k = 0; k < MapCellIndex::kMaxPendingViews; ++k) ASSERT_EQ(r.index.add_view(h), Status::Ok);
+  EXPECT_EQ(r.index.add_view(h), Status::CapacityExceeded);
+  EXPECT_EQ(r.index.pending_drops(), 1u);
+  WorkBudget unlimited(0);
+  EXPECT_TRUE(r.index.process(unlimited));  // stale views are dropped, counted
+  EXPECT_EQ(r.index.stale_views(), MapCellIndex::kMaxPendingViews);
+  r.index.query_region(NAN, 0, 1, 1);
+  EXPECT_FALSE(r.index.region_active());
+
+  // A classifier with no classes fails every call: reported, counted, no crash.
+  testing_support::InitHarness hh(1 << 23);
+  ElevationMap map;
+  ImageRing ring(Rig::ring_config(16));
+  MeanIntensityClassifier empty;
+  MapCellIndex index(map, ring, empty);
+  ASSERT_EQ(hh.init(map), Status::Ok);
+  ASSERT_EQ(hh.init(ring), Status::Ok);
+  ASSERT_EQ(hh.init(index), Status::Ok);
+  const auto pts = synth::plane_points(0, 0, 6.0, 3);
+  ASSERT_EQ(map.insert(pts.data(), pts.size(), Eigen::Vector3d(0, 0, 1.5)), Status::Ok);
+  ASSERT_TRUE(map.update_slopes(unlimited));
+  ImageHandle out;
+  ASSERT_EQ(ring.write(ConstImageU8(nine()[0].pixels.data(), kW, kH, kW, 1), nine()[0].meta, &out), Status::Ok);
+  ASSERT_EQ(index.add_view(out), Status::Ok);
+  ASSERT_TRUE(index.process(unlimited));
+  CellTerrain t;
+  EXPECT_EQ(index.query(3.0, 0.2, unlimited, t), Status::BadData);
+  EXPECT_EQ(index.classifier_failures(), 1u);
+  // Components initialised in the wrong order are refused.
+  testing_support::InitHarness h2(1 << 20);
+  ElevationMap m2;
+  ImageRing r2(Rig::ring_config(2));
+  MapCellIndex early(m2, r2, empty);
+  EXPECT_EQ(h2.init(early), Status::NotInitialized);
+}
+
+}  // namespace
+}  // namespace slipnav
