@@ -5,6 +5,7 @@
 #include <cstdint>
 
 #include "components/framework/Status.hpp"
+#include "platform/can/CanBusEvent.hpp"
 #include "platform/can/CanFrame.hpp"
 
 namespace slipnav {
@@ -44,6 +45,28 @@ class CanBus {
   virtual Status set_filters(const CanFilter* filters, std::size_t count) = 0;
   virtual CanBusState state() const = 0;
   virtual const CanBusStats& stats() const = 0;
+  // Oldest pending bus event (state change, error frame, overflow, interface down/up, malformed
+  // log line); false when none. Backends that observe nothing keep this default.
+  virtual bool poll_event(CanBusEvent& out) {
+    (void)out;
+    return false;
+  }
 };
+
+inline const char* to_string(CanBusState state) {
+  switch (state) {
+    case CanBusState::ErrorActive: return "error-active";
+    case CanBusState::ErrorPassive: return "error-passive";
+    case CanBusState::BusOff: return "bus-off";
+    case CanBusState::Down: return "down";
+  }
+  return "unknown";
+}
+
+// True when frame passes filter (same frame format, identifier bits under the mask equal).
+inline bool can_filter_matches(const CanFilter& filter, const CanFrame& frame) {
+  if (filter.extended != frame.extended) return false;
+  return (frame.id & filter.mask) == (filter.id & filter.mask);
+}
 
 }  // namespace slipnav

@@ -1,0 +1,98 @@
+#pragma once
+// SocketCanBus: the Linux SocketCAN backend (PF_CAN, SOCK_RAW, CAN_RAW), non-blocking.
+//   - receive(out, deadline_ns): recvmsg(MSG_DONTWAIT); when nothing is queued, ppoll() until the
+//     deadline (absolute, on the bus's Clock). Kernel receive stamps (SO_TIMESTAMPNS, CLOCK_REALTIME)
+//     are either kept as they are (StampSource::Kernel, what candump logs) or moved onto the bus's
+//     clock preserving the frame's age (StampSource::KernelOnClock, the default for flight code);
+//     StampSource::Clock stamps with the clock at reception. The kernel's drop counter
+//     (SO_RXQ_OVFL) feeds rx_dropped.
+//   - Acceptance filters go to the kernel (CAN_RAW_FILTER) and are checked again in user space.
+//   - Controller error frames (CAN_RAW_ERR_FILTER, mask configurable) drive the state: bus-off,
+//     error-passive, restart, controller overflow; each is queued as a CanBusEvent (poll_event(), or
+//     CanBusMonitor turns them into framework events). They reach receive() only if asked.
+//   - send(): ENOBUFS/EAGAIN (transmit queue full) -> CapacityExceeded, counted in tx_dropped, event.
+//   - Interface down (ENETDOWN) -> state Down, event; the socket is kept and the link is checked
+//     every reopen_interval_ns (SIOCGIFFLAGS); when it is up again the bus resumes. Interface removed
+//     (ENODEV/ENXIO, or absent at open()) -> socket closed and reopened (bind, filters, options
+//     restored) once the interface exists again. The program never needs restarting.
+// All memory is inline; after open() no heap is used (socket calls only).
+#include <cstddef>
+#include <cstdint>
+
+#include "platform/can/CanBus.hpp"
+#include "platform/can/CanBusCommon.hpp"
+#include "platform/os/Clock.hpp"
+
+namespace slipnav {
+
+enum class StampSource : std::uint8_t { KernelOnClock = 0, Kernel, Clock };
+
+struct SocketCanConfig {
+  const char* iface = "can0";
+  std::uint32_t error_mask = can_err::kAllClasses;  // CAN_RAW_ERR_FILTER classes reported
+  bool deliver_error_frames = false;               // error frames also returned by receive()
+  bool receive_own_messages = false;               // CAN_RAW_RECV_OWN_MSGS
+  bool local_loopback = true;                      // CAN_RAW_LOOPBACK: other local sockets see ours
+  int rcvbuf_bytes = 0;                            // > 0: SO_RCVBUFFORCE (root) or SO_RCVBUF
+  StampSource stamps = StampSource::KernelOnClock;
+  std::int64_t reopen_interval_ns = 100000000;  // how often a down/absent interface is re-checked
+};
+
+struct SocketCanStats {
+  std::uint64_t reopens = 0;         // sockets (re)created after the interface came back
+  std::uint64_t down_events = 0;
+  std::uint64_t up_events = 0;
+  std::uint64_t polls = 0;
+  std::uint64_t kernel_drops = 0;    // SO_RXQ_OVFL total
+};
+
+class SocketCanBus final : public CanBus {
+ public:
+  explicit SocketCanBus(Clock& clock) : clock_(clock) {}
+  ~SocketCanBus() override { close(); }
+  SocketCanBus(const SocketCanBus&) = delete;
+  SocketCanBus& operator=(const SocketCanBus&) = delete;
+
+  // Opens and binds the socket. IoError when the interface does not exist (the bus then stays Down
+  // and keeps trying to reopen it); InvalidArgument for a bad name; Unsupported without PF_CAN.
+  Status open(const SocketCanConfig& config);
+  void close();
+  bool is_open() const { return fd_ >= 0; }
+  int fd() const { return fd_; }
+  const SocketCanStats& socket_stats() const { return sstats_; }
+  std::uint64_t events_overwritten() const { return events_.overwritten(); }
+  // Re-checks the interface now (normally done by send/receive every reopen_interval_ns).
+  void check_interface();
+
+  Status send(const CanFrame& frame) override;
+  Status receive(CanFrame& out, std::int64_t deadline_ns) override;
+  Status set_filters(const CanFilter* filters, std::size_t count) override;
+  CanBusState state() const override { return tracker_.state(); }
+  const CanBusStats& stats() const override { return stats_; }
+  bool poll_event(CanBusEvent& out) override { return events_.pop(out); }
+
+ private:
+  Status open_socket();  // creates, configures and binds fd_ for iface_
+  Status apply_filters();
+  void mark_down(int err, bool gone);
+  void mark_up(bool reopened);
+  void maybe_recover(bool force);
+  bool link_is_up();
+
+  Clock& clock_;
+  SocketCanConfig config_;
+  char iface_[16] = {};
+  bool configured_ = false;
+  int fd_ = -1;
+  int ifindex_ = 0;
+  std::int64_t next_check_ns_ = 0;
+  std::uint32_t last_ovfl_ = 0;
+  CanFilterSet filters_;
+  CanStateTracker tracker_;
+  CanBusStats stats_;
+  SocketCanStats sstats_;
+  CanBusEventQueue events_;
+  alignas(8) unsigned char cmsg_buf_[128] = {};
+};
+
+}  // namespace slipnav
