@@ -1,0 +1,501 @@
+// Unit tests of the onboard terrain classifier: chi-square k-NN, texton histograms, exact fast
+// nearest-texton search, range bands, model file (round trip and every rejection path), the
+// classifier itself, the neighbourhood vote, and no heap after init.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "components/terrain/TerrainClassifier.hpp"
+#include "components/terrain/TerrainFeatures.hpp"
+#include "components/terrain/TerrainModel.hpp"
+#include "platform/alloc/CountingAllocator.hpp"
+
+namespace slipnav::terrain {
+namespace {
+
+struct Rng {
+  std::uint64_t s;
+  std::uint32_t next() {
+    s = s * 6364136223846793005ull + 1442695040888963407ull;
+    return static_cast<std::uint32_t>(s >> 33);
+  }
+  int range(int lo, int hi) { return lo + static_cast<int>(next() % static_cast<std::uint32_t>(hi - lo + 1)); }
+};
+
+// Class 0: smooth ramps; class 1: speckle noise; class 2: stripes.
+std::vector<std::uint8_t> make_patch(int cls, int w, int h, std::uint64_t seed, int channels = 1) {
+  Rng r{seed};
+  std::vector<std::uint8_t> p(static_cast<std::size_t>(w) * h * channels);
+  const int base = r.range(40, 200);
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      int v = base;
+      if (cls == 0) v = base + (x + y) / 3 + r.range(-2, 2);
+      if (cls == 1) v = base + r.range(-50, 50);
+      if (cls == 2) v = base + (((x / 2) % 2) != 0 ? 40 : -40) + r.range(-3, 3);
+      v = v < 0 ? 0 : (v > 255 ? 255 : v);
+      for (int c = 0; c < channels; ++c) p[(static_cast<std::size_t>(y) * w + x) * channels + c] = static_cast<std::uint8_t>(v);
+    }
+  }
+  return p;
+}
+
+ConstImageU8 view(const std::vector<std::uint8_t>& p, int w, int h, int channels = 1) {
+  return ConstImageU8(p.data(), w, h, w * channels, channels);
+}
+
+// A small trained-by-hand model: textons are neighbourhood vectors picked from sample patches, the
+// database the features of further patches (bands 0 and 2 filled, others empty).
+struct SyntheticModel {
+  ModelMeta meta;
+  std::vector<std::int16_t> textons;
+  std::vector<float> hist;
+  std::vector<std::int32_t> labels;
+  std::vector<std::uint8_t> bytes;
+
+  explicit SyntheticModel(int per_band_per_class = 6) {
+    meta.features.channels = 1;
+    meta.features.normalise = Normalise::PatchMeanStd;
+    meta.features.lbp = 1;
+    meta.features.grad = 1;
+    const int classes = 3;
+    const int per_class = 8;
+    meta.class_count = classes;
+    std::snprintf(meta.class_names[0], kClassNameBytes, "smooth");
+    std::snprintf(meta.class_names[1], kClassNameBytes, "speckle");
+    std::snprintf(meta.class_names[2], kClassNameBytes, "stripes");
+    std::vector<std::int16_t> plane(scratch_plane_elems(32 * 32));
+    std::vector<std::uint8_t> gray(32 * 32);
+    FeatureScratch scratch{plane.data(), gray.data(), 32 * 32};
+    std::vector<std::int16_t> vecs(32 * 32 * 25);
+    for (int c = 0; c < classes; ++c) {
+      const auto p = make_patch(c, 32, 32, 100 + c);
+      const int n = extract_texton_vectors(view(p, 32, 32), meta.features, scratch, vecs.data(), 32 * 32);
+      for (int k = 0; k < per_class; ++k) {
+        const int pick = (k * 97 + 13) % n;
+        textons.insert(textons.end(), vecs.begin() + pick * 25, vecs.begin() + pick * 25 + 25);
+      }
+    }
+    meta.features.texton_count = static_cast<std::uint32_t>(classes * per_class);
+    meta.texton_count = classes * per_class;
+    meta.dim = 25;
+    meta.feature_length = meta.features.feature_length();
+    std::vector<float> norms(textons.size() / 25);
+    std::vector<std::int32_t> ids(textons.size() / 25);
+    build_texton_index(textons.data(), meta.texton_count, 25, norms.data(), ids.data());
+    TextonIndex index{textons.data(), norms.data(), ids.data(), meta.texton_count, 25};
+    std::vector<float> f(static_cast<std::size_t>(meta.feature_length));
+    for (int b : {0, 2}) {
+      for (int c = 0; c < classes; ++c) {
+        for (int i = 0; i < per_band_per_class; ++i) {
+          const auto p = make_patch(c, 32, 32, 1000 + 31 * i + 7 * c + b);
+          EXPECT_EQ(compute_features(view(p, 32, 32), meta.features, index, scratch, f.data()), Status::Ok);
+          hist.insert(hist.end(), f.begin(), f.end());
+          labels.push_back(c);
+        }
+      }
+      meta.band_n[b] = classes * per_band_per_class;
+    }
+    bytes.resize(model_file_bytes(meta));
+    const std::size_t n = serialise_model(meta, textons.data(), hist.data(), labels.data(), bytes.data(), bytes.size());
+    EXPECT_EQ(n, bytes.size());
+  }
+};
+
+void put_u32(std::vector<std::uint8_t>& b, std::size_t at, std::uint32_t v) {
+  for (int i = 0; i < 4; ++i) b[at + i] = static_cast<std::uint8_t>(v >> (8 * i));
+}
+void refresh_crc(std::vector<std::uint8_t>& b) {
+  put_u32(b, 12, crc32(b.data() + kModelHeaderBytes, b.size() - kModelHeaderBytes));
+}
+
+TEST(TerrainRangeBand, ThesisBandsAndEdges) {
+  ModelMeta m;
+  EXPECT_EQ(m.band_of(0.0f), 0);
+  EXPECT_EQ(m.band_of(1.99f), 0);
+  EXPECT_EQ(m.band_of(2.0f), 1);
+  EXPECT_EQ(m.band_of(2.99f), 1);
+  EXPECT_EQ(m.band_of(3.0f), 2);
+  EXPECT_EQ(m.band_of(4.0f), 3);
+  EXPECT_EQ(m.band_of(4.999f), 3);
+  EXPECT_EQ(m.band_of(5.0f), 4);
+  EXPECT_EQ(m.band_of(40.0f), 4);
+  EXPECT_EQ(m.band_of(NAN), 4);
+  EXPECT_EQ(m.band_of(-1.0f), 4);
+  for (float r = 0.0f; r < 8.0f; r += 0.05f) EXPECT_EQ(m.band_of(r), range_band(r)) << r;
+}
+
+TEST(TerrainChiSquare, KnownValuesAndProperties) {
+  const float a[3] = {0.5f, 0.5f, 0.0f};
+  const float b[3] = {1.0f, 0.0f, 0.0f};
+  EXPECT_NEAR(chi_square(a, b, 3), 0.25f / 1.5f + 0.25f / 0.5f, 1e-6f);
+  EXPECT_FLOAT_EQ(chi_square(a, b, 3), chi_square(b, a, 3));
+  EXPECT_EQ(chi_square(a, a, 3), 0.0f);
+  const float z[3] = {0.0f, 0.0f, 0.0f};
+  EXPECT_NEAR(chi_square(a, z, 3), 1.0f, 1e-6f);  // sum of a: each term a_i^2 / a_i
+}
+
+TEST(TerrainKnn, VotesNearestAndTies) {
+  // 1-D "histograms": distance to query 0.5 grows with |v - 0.5|.
+  const float q[2] = {0.5f, 0.5f};
+  std::vector<float> db;
+  std::vector<std::int32_t> labels;
+  const float vals[8] = {0.9f, 0.55f, 0.45f, 0.1f, 0.6f, 0.4f, 0.95f, 0.55f};
+  const std::int32_t lab[8] = {2, 1, 0, 2, 0, 1, 2, 0};
+  for (int i = 0; i < 8; ++i) {
+    db.push_back(vals[i]);
+    db.push_back(1.0f - vals[i]);
+    labels.push_back(lab[i]);
+  }
+  KnnResult r;
+  ASSERT_EQ(knn_vote(q, db.data(), labels.data(), 8, 2, 3, 3, r), Status::Ok);
+  // Nearest three: 0.55 (idx 1, label 1), 0.45 (idx 2, label 0), 0.55 (idx 7, label 0); idx 1 and 7
+  // tie exactly and 0.45 is at the same distance in chi-square up to rounding; the first is idx 1 or 2.
+  EXPECT_EQ(r.k_used, 3);
+  EXPECT_EQ(r.votes[0] + r.votes[1] + r.votes[2], 3);
+  EXPECT_EQ(r.votes[2], 0);
+  ASSERT_EQ(knn_vote(q, db.data(), labels.data(), 8, 2, 3, 7, r), Status::Ok);
+  EXPECT_EQ(r.votes[0], 3);
+  EXPECT_EQ(r.votes[1], 2);
+  EXPECT_EQ(r.votes[2], 2);  // 0.9 and 0.1 are in, 0.95 is the farthest and out
+  // Exact ties keep the lower database index: two identical rows, k = 1.
+  const float dup[4] = {0.3f, 0.7f, 0.3f, 0.7f};
+  const std::int32_t dl[2] = {1, 0};
+  ASSERT_EQ(knn_vote(q, dup, dl, 2, 2, 2, 1, r), Status::Ok);
+  EXPECT_EQ(r.nearest_class, 1);
+  // k larger than the database uses all of it; bad arguments are refused.
+  ASSERT_EQ(knn_vote(q, dup, dl, 2, 2, 2, 7, r), Status::Ok);
+  EXPECT_EQ(r.k_used, 2);
+  EXPECT_EQ(knn_vote(q, dup, dl, 2, 2, 2, 0, r), Status::InvalidArgument);
+  EXPECT_EQ(knn_vote(q, dup, dl, 0, 2, 2, 1, r), Status::InvalidArgument);
+  const std::int32_t bad[2] = {5, 0};
+  EXPECT_EQ(knn_vote(q, dup, bad, 2, 2, 2, 1, r), Status::BadData);
+}
+
+TEST(TerrainHistogram, TwoTextonsSplitPatch) {
+  FeatureConfig cfg;
+  cfg.channels = 1;
+  cfg.normalise = Normalise::None;
+  cfg.texton_count = 2;
+  std::vector<std::int16_t> textons(50, 0);
+  for (int j = 25; j < 50; ++j) textons[j] = 200;
+  float norms[2];
+  std::int32_t ids[2];
+  build_texton_index(textons.data(), 2, 25, norms, ids);
+  const TextonIndex index{textons.data(), norms, ids, 2, 25};
+  // 14 x 5 patch: columns 0..6 are 0, 7..13 are 200. Valid centres x = 2..11 on row 2: x = 2..6 are
+  // nearer the dark texton (at most 2 bright columns of 5), x = 7..11 nearer the bright one.
+  std::vector<std::uint8_t> p(14 * 5, 0);
+  for (int y = 0; y < 5; ++y) {
+    for (int x = 7; x < 14; ++x) p[y * 14 + x] = 200;
+  }
+  std::vector<std::int16_t> plane(scratch_plane_elems(70));
+  std::vector<std::uint8_t> gray(70);
+  FeatureScratch scratch{plane.data(), gray.data(), 70};
+  float f[2];
+  ASSERT_EQ(compute_features(view(p, 14, 5), cfg, index, scratch, f), Status::Ok);
+  EXPECT_FLOAT_EQ(f[0], 0.5f);
+  EXPECT_FLOAT_EQ(f[1], 0.5f);
+  // 6 dark columns of 13: x = 2..7 dark? column 6 dark, 7 bright: centre 7 covers 5..9 = 2 dark -> bright.
+  for (int y = 0; y < 5; ++y) p[y * 14 + 7] = 0;  // now columns 0..7 dark: centre 7 covers 3 dark
+  ASSERT_EQ(compute_features(view(p, 14, 5), cfg, index, scratch, f), Status::Ok);
+  EXPECT_FLOAT_EQ(f[0], 0.6f);
+  EXPECT_FLOAT_EQ(f[1], 0.4f);
+  // Weight scales the block; too-small and too-large patches are refused.
+  cfg.w_texton = 2.0f;
+  ASSERT_EQ(compute_features(view(p, 14, 5), cfg, index, scratch, f), Status::Ok);
+  EXPECT_FLOAT_EQ(f[0] + f[1], 2.0f);
+  EXPECT_EQ(compute_features(view(p, 4, 5), cfg, index, scratch, f), Status::InvalidArgument);
+  std::vector<std::uint8_t> big(20 * 20, 0);
+  EXPECT_EQ(compute_features(view(big, 20, 20), cfg, index, scratch, f), Status::CapacityExceeded);
+}
+
+TEST(TerrainTextonSearch, FastIsIdenticalToNaiveOnRandomAndTiedDictionaries) {
+  Rng r{42};
+  for (int trial = 0; trial < 6; ++trial) {
+    const int dim = trial % 2 == 0 ? 25 : 75;
+    const int count = 180;
+    std::vector<std::int16_t> t(static_cast<std::size_t>(count) * dim);
+    for (auto& v : t) v = static_cast<std::int16_t>(r.range(-200, 200));
+    // Duplicates and equal-distance textons: exact ties must go to the lowest index, as naive.
+    for (int k = 0; k < 20; ++k) {
+      const int src = r.range(0, count - 1);
+      const int dst = r.range(0, count - 1);
+      std::memcpy(&t[static_cast<std::size_t>(dst) * dim], &t[static_cast<std::size_t>(src) * dim], sizeof(std::int16_t) * dim);
+    }
+    std::vector<float> norms(count);
+    std::vector<std::int32_t> ids(count);
+    build_texton_index(t.data(), count, dim, norms.data(), ids.data());
+    const TextonIndex index{t.data(), norms.data(), ids.data(), count, dim};
+    std::int32_t prev = -1;
+    std::vector<std::int16_t> x(static_cast<std::size_t>(dim));
+    for (int q = 0; q < 3000; ++q) {
+      if (q % 3 == 0) {  // exactly on a texton, or a texton plus small noise
+        const int k = r.range(0, count - 1);
+        for (int j = 0; j < dim; ++j) x[j] = static_cast<std::int16_t>(t[static_cast<std::size_t>(k) * dim + j] + (q % 2 ? r.range(-3, 3) : 0));
+      } else {
+        for (auto& v : x) v = static_cast<std::int16_t>(r.range(-260, 260));
+      }
+      const std::int32_t naive = nearest_texton_naive(x.data(), t.data(), count, dim);
+      ASSERT_EQ(nearest_texton_fast(x.data(), index, prev, nullptr), naive) << "trial " << trial << " query " << q;
+      ASSERT_EQ(nearest_texton_fast(x.data(), index, -1, nullptr), naive);
+      ASSERT_EQ(nearest_texton_fast(x.data(), index, q % count, nullptr), naive);
+      prev = naive;
+    }
+  }
+}
+
+TEST(TerrainTextonSearch, PatchFeaturesIdenticalAndCheaper) {
+  SyntheticModel m;
+  InitArena arena;
+  TerrainCapacities caps;
+  caps.max_patch_width = 64;
+  caps.max_patch_height = 64;
+  ASSERT_TRUE(arena.reserve(TerrainClassifier::arena_bytes(caps, m.meta)));
+  TerrainClassifier c;
+  ASSERT_EQ(c.init(arena, caps, m.bytes.data(), m.bytes.size()), Status::Ok);
+  std::uint64_t fast_evals = 0;
+  std::uint64_t naive_evals = 0;
+  for (int i = 0; i < 30; ++i) {
+    const auto p = make_patch(i % 3, 32, 32, 5000 + i);
+    ClassDistribution a;
+    ClassDistribution b;
+    std::uint64_t e0 = c.distance_evals();
+    ASSERT_EQ(c.classify_band(view(p, 32, 32), 0, a, SearchMode::Fast), Status::Ok);
+    std::vector<float> fa(c.last_features(), c.last_features() + m.meta.feature_length);
+    fast_evals += c.distance_evals() - e0;
+    e0 = c.distance_evals();
+    ASSERT_EQ(c.classify_band(view(p, 32, 32), 0, b, SearchMode::Naive), Status::Ok);
+    naive_evals += c.distance_evals() - e0;
+    for (int j = 0; j < m.meta.feature_length; ++j) ASSERT_EQ(fa[j], c.last_features()[j]);
+    EXPECT_EQ(a.best, b.best);
+    for (int k = 0; k < 3; ++k) EXPECT_EQ(a.p[k], b.p[k]);
+  }
+  EXPECT_LT(fast_evals, naive_evals);
+}
+
+TEST(TerrainModelFile, RoundTripAndLittleEndianLayout) {
+  SyntheticModel m;
+  const auto& b = m.bytes;
+  EXPECT_EQ(std::memcmp(b.data(), "SNTX", 4), 0);
+  EXPECT_EQ(b[4], 1);  // version 1, little-endian
+  EXPECT_EQ(b[5], 0);
+  EXPECT_EQ(b[16], 1);  // channels = 1, little-endian
+  const std::uint32_t payload = b[8] | (b[9] << 8) | (b[10] << 16) | (static_cast<std::uint32_t>(b[11]) << 24);
+  EXPECT_EQ(payload, b.size() - kModelHeaderBytes);
+  ModelMeta meta;
+  std::vector<std::int16_t> t(m.textons.size());
+  std::vector<float> h(m.hist.size());
+  std::vector<std::int32_t> l(m.labels.size());
+  char why[160];
+  ASSERT_EQ(parse_model(b.data(), b.size(), meta, t.data(), h.data(), l.data(), why, sizeof why), Status::Ok) << why;
+  EXPECT_EQ(t, m.textons);
+  EXPECT_EQ(h, m.hist);
+  EXPECT_EQ(l, m.labels);
+  EXPECT_EQ(meta.class_count, 3);
+  EXPECT_STREQ(meta.class_names[1], "speckle");
+  EXPECT_EQ(meta.band_n[0], 18);
+  EXPECT_EQ(meta.band_n[1], 0);
+  EXPECT_EQ(meta.features.lbp, 1u);
+  // CRC-32 check value of "123456789".
+  const std::uint8_t digits[9] = {'1', '2', '3', '4', '5', '6', '7', '8', '9'};
+  EXPECT_EQ(crc32(digits, 9), 0xCBF43926u);
+}
+
+TEST(TerrainModelFile, RejectsDamagedAndMismatchedFiles) {
+  SyntheticModel m;
+  ModelMeta meta;
+  char why[160];
+  auto parse = [&](const std::vector<std::uint8_t>& b) {
+    why[0] = '\0';
+    return parse_model(b.data(), b.size(), meta, nullptr, nullptr, nullptr, why, sizeof why);
+  };
+  ASSERT_EQ(parse(m.bytes), Status::Ok);
+  // Truncated anywhere.
+  for (std::size_t keep : {std::size_t{0}, std::size_t{10}, std::size_t{16}, m.bytes.size() / 2, m.bytes.size() - 1}) {
+    std::vector<std::uint8_t> b(m.bytes.begin(), m.bytes.begin() + static_cast<std::ptrdiff_t>(keep));
+    EXPECT_EQ(parse(b), Status::BadData) << keep;
+    EXPECT_NE(std::strlen(why), 0u);
+  }
+  {  // a flipped bit in the payload
+    auto b = m.bytes;
+    b[b.size() / 2] ^= 0x10;
+    EXPECT_EQ(parse(b), Status::ChecksumMismatch);
+    EXPECT_NE(std::strstr(why, "checksum"), nullptr);
+  }
+  {  // wrong version
+    auto b = m.bytes;
+    put_u32(b, 4, 2);
+    EXPECT_EQ(parse(b), Status::VersionMismatch);
+    EXPECT_NE(std::strstr(why, "version"), nullptr);
+  }
+  {  // wrong magic
+    auto b = m.bytes;
+    b[0] = 'X';
+    EXPECT_EQ(parse(b), Status::BadData);
+    EXPECT_NE(std::strstr(why, "magic"), nullptr);
+  }
+  {  // appended bytes (size field no longer matches)
+    auto b = m.bytes;
+    b.push_back(0);
+    EXPECT_EQ(parse(b), Status::BadData);
+  }
+  {  // consistent CRC but inconsistent content: a class count of 9
+    auto b = m.bytes;
+    put_u32(b, 16 + 4 * 18, 9);
+    refresh_crc(b);
+    EXPECT_EQ(parse(b), Status::BadData);
+    EXPECT_NE(std::strstr(why, "class count"), nullptr);
+  }
+  {  // consistent CRC but a texton dimension that does not match the feature configuration
+    auto b = m.bytes;
+    const std::size_t dim_at = 16 + 4 * 19 + 3 * kClassNameBytes + 4;
+    put_u32(b, dim_at, 24);
+    refresh_crc(b);
+    EXPECT_EQ(parse(b), Status::BadData);
+  }
+  {  // the classifier refuses it too, with the message, and stays uninitialised
+    auto b = m.bytes;
+    b[b.size() / 3] ^= 0xFF;
+    InitArena arena;
+    ASSERT_TRUE(arena.reserve(1 << 20));
+    TerrainClassifier c;
+    EXPECT_EQ(c.init(arena, TerrainCapacities{}, b.data(), b.size(), why, sizeof why), Status::ChecksumMismatch);
+    EXPECT_FALSE(c.initialized());
+    ClassDistribution d;
+    const auto p = make_patch(0, 32, 32, 1);
+    EXPECT_EQ(c.classify(view(p, 32, 32), 1.0f, d), Status::NotInitialized);
+    EXPECT_FALSE(d.valid());
+  }
+}
+
+TEST(TerrainClassifier, ClassifiesBandsFallbackAndBadInput) {
+  SyntheticModel m;
+  InitArena arena;
+  TerrainCapacities caps;
+  caps.max_patch_width = 48;
+  caps.max_patch_height = 48;
+  ASSERT_TRUE(arena.reserve(TerrainClassifier::arena_bytes(caps, m.meta)));
+  TerrainClassifier c;
+  char why[160];
+  {  // capacities smaller than the model are refused
+    InitArena small;
+    ASSERT_TRUE(small.reserve(TerrainClassifier::arena_bytes(caps, m.meta)));
+    TerrainClassifier tight;
+    TerrainCapacities t = caps;
+    t.max_textons = 10;
+    EXPECT_EQ(tight.init(small, t, m.bytes.data(), m.bytes.size(), why, sizeof why), Status::CapacityExceeded);
+    t = caps;
+    t.max_train_histograms = 5;
+    EXPECT_EQ(tight.init(small, t, m.bytes.data(), m.bytes.size(), why, sizeof why), Status::CapacityExceeded);
+  }
+  ASSERT_EQ(c.init(arena, caps, m.bytes.data(), m.bytes.size(), why, sizeof why), Status::Ok) << why;
+  EXPECT_EQ(c.class_count(), 3);
+  EXPECT_STREQ(c.class_name(2), "stripes");
+  EXPECT_STREQ(c.class_name(7), "?");
+  // Empty bands fall back to the nearest filled one (nearer first).
+  EXPECT_EQ(c.band_source(0), 0);
+  EXPECT_EQ(c.band_source(1), 0);
+  EXPECT_EQ(c.band_source(2), 2);
+  EXPECT_EQ(c.band_source(3), 2);
+  EXPECT_EQ(c.band_source(4), 2);
+  int correct = 0;
+  for (int i = 0; i < 30; ++i) {
+    const int cls = i % 3;
+    const auto p = make_patch(cls, 32, 32, 9000 + i);
+    ClassDistribution d;
+    ASSERT_EQ(c.classify(view(p, 32, 32), 1.0f + 0.2f * static_cast<float>(i), d), Status::Ok);
+    ASSERT_TRUE(d.valid());
+    float sum = 0.0f;
+    for (int k = 0; k < 3; ++k) {
+      sum += d.p[k];
+      EXPECT_GT(d.p[k], 0.0f);  // smoothed: never exactly zero
+    }
+    EXPECT_NEAR(sum, 1.0f, 1e-5f);
+    EXPECT_EQ(d.confidence, d.p[d.best]);
+    EXPECT_LE(d.confidence, (7.0f + 0.5f) / (7.0f + 1.5f) + 1e-6f);
+    correct += d.best == cls ? 1 : 0;
+  }
+  EXPECT_GE(correct, 27);
+  // Colour patches are converted to gray for a gray model; the same texture gives the same answer.
+  const auto g = make_patch(1, 32, 32, 77, 1);
+  const auto bgr = make_patch(1, 32, 32, 77, 3);
+  ClassDistribution dg;
+  ClassDistribution dc;
+  ASSERT_EQ(c.classify(view(g, 32, 32), 1.0f, dg), Status::Ok);
+  ASSERT_EQ(c.classify(view(bgr, 32, 32, 3), 1.0f, dc), Status::Ok);
+  EXPECT_EQ(dg.best, dc.best);
+  // Bad input: Status, counted, no crash.
+  const std::uint64_t rejected = c.rejected();
+  ClassDistribution d;
+  EXPECT_EQ(c.classify(view(g, 4, 32), 1.0f, d), Status::InvalidArgument);
+  EXPECT_FALSE(d.valid());
+  std::vector<std::uint8_t> big(64 * 64, 0);
+  EXPECT_EQ(c.classify(view(big, 64, 64), 1.0f, d), Status::InvalidArgument);
+  EXPECT_EQ(c.classify(ConstImageU8(nullptr, 32, 32, 32, 1), 1.0f, d), Status::InvalidArgument);
+  EXPECT_EQ(c.classify(ConstImageU8(g.data(), 32, 32, 32, 2), 1.0f, d), Status::InvalidArgument);
+  EXPECT_EQ(c.classify_band(view(g, 32, 32), 7, d), Status::InvalidArgument);
+  EXPECT_EQ(c.rejected(), rejected + 5);
+  EXPECT_EQ(c.init(arena, caps, m.bytes.data(), m.bytes.size()), Status::AlreadyInitialized);
+}
+
+TEST(TerrainNoHeap, ClassifyAfterInitAllocatesNothing) {
+  ASSERT_TRUE(heap::counting_works());
+  SyntheticModel m;
+  InitArena arena;
+  TerrainCapacities caps;
+  ASSERT_TRUE(arena.reserve(TerrainClassifier::arena_bytes(caps, m.meta)));
+  TerrainClassifier c;
+  ASSERT_EQ(c.init(arena, caps, m.bytes.data(), m.bytes.size()), Status::Ok);
+  arena.seal();
+  std::vector<std::vector<std::uint8_t>> patches;
+  for (int i = 0; i < 12; ++i) patches.push_back(make_patch(i % 3, 16 + i * 4, 32, 300 + i));
+  ClassDistribution grid[12];
+  ClassDistribution voted[12];
+  std::uint64_t allocations = 0;
+  {
+    heap::ScopedCount count;
+    for (int rep = 0; rep < 5; ++rep) {
+      for (int i = 0; i < 12; ++i) {
+        if (c.classify(view(patches[static_cast<std::size_t>(i)], 16 + i * 4, 32), 0.5f * static_cast<float>(i), grid[i]) != Status::Ok) {
+          grid[i] = ClassDistribution{};
+        }
+      }
+      if (c.classify(ConstImageU8(nullptr, 0, 0, 0, 1), 1.0f, grid[0]) == Status::Ok) grid[0] = ClassDistribution{};
+      if (neighbourhood_vote(grid, 4, 3, 1, 2.0f, voted) != Status::Ok) voted[0] = ClassDistribution{};
+    }
+    allocations = count.allocations();
+  }
+  EXPECT_EQ(allocations, 0u);
+  EXPECT_GE(c.classified(), 55u);
+}
+
+TEST(TerrainNeighbourhoodVote, OutlierFollowsItsNeighbours) {
+  ClassDistribution in[9];
+  for (auto& d : in) {
+    d.class_count = 2;
+    d.p[0] = 0.8f;
+    d.p[1] = 0.2f;
+    finish_distribution(d);
+  }
+  in[4].p[0] = 0.3f;
+  in[4].p[1] = 0.7f;
+  finish_distribution(in[4]);
+  in[8] = ClassDistribution{};  // invalid cell: ignored, stays invalid
+  ClassDistribution out[9];
+  ASSERT_EQ(neighbourhood_vote(in, 3, 3, 1, 1.0f, out), Status::Ok);
+  EXPECT_EQ(out[4].best, 0);
+  EXPECT_NEAR(out[4].p[0], (7 * 0.8f + 0.3f) / 8.0f, 1e-6f);
+  EXPECT_FALSE(out[8].valid());
+  // radius 0 is the identity on valid cells.
+  ASSERT_EQ(neighbourhood_vote(in, 3, 3, 0, 1.0f, out), Status::Ok);
+  EXPECT_EQ(out[4].best, 1);
+  EXPECT_EQ(neighbourhood_vote(in, 3, 3, -1, 1.0f, out), Status::InvalidArgument);
+  EXPECT_EQ(neighbourhood_vote(in, 3, 3, 1, 1.0f, in), Status::InvalidArgument);
+}
+
+}  // namespace
+}  // namespace slipnav::terrain
