@@ -1,0 +1,201 @@
+#include "components/slip/SlipEstimator.hpp"
+
+#include <cmath>
+
+namespace slipnav {
+
+Status SlipEstimator::on_init(const InitContext& ctx) {
+  const RoverModel& r = config_.rover;
+  if (r.wheel_count < 2 || r.wheel_count > kMaxWheels || (r.wheel_count % 2) != 0 || !(r.wheel_radius_m > 0.0) ||
+      !(r.track_width_m > 0.0) || !(config_.min_forward_m > 0.0) || !(config_.min_yaw_command_rad > 0.0) ||
+      config_.average_steps < 1 || config_.average_steps > kMaxAverage || config_.max_wheel_age_ns <= 0) {
+    return Status::InvalidArgument;
+  }
+  static const char* const kNames[kSlipAxes] = {"slip_x", "slip_y", "slip_yaw"};
+  for (int a = 0; a < kSlipAxes; ++a) ch_slip_[a] = add_channel(kNames[a], "%");
+  ch_measured_ = add_channel("steps_measured", "count");
+  ch_dropped_ = add_channel("steps_dropped", "count");
+  ch_bad_ = add_channel("bad_inputs", "count");
+  if (ctx.events != nullptr) {
+    (void)ctx.events->name_code(event_code::kSlipStepDropped, "slip.step_dropped");
+    (void)ctx.events->name_code(event_code::kSlipBadInput, "slip.bad_input");
+  }
+  return Status::Ok;
+}
+
+void SlipEstimator::on_step(const CycleContext&) {
+  if (last_.valid) {
+    for (int a = 0; a < kSlipAxes; ++a) publish(ch_slip_[a], last_.slip_pct[a]);
+  }
+  publish(ch_measured_, static_cast<double>(measured_));
+  publish(ch_dropped_, static_cast<double>(dropped_no_motion_ + dropped_wheels_));
+  publish(ch_bad_, static_cast<double>(bad_inputs_));
+}
+
+void SlipEstimator::bad_input(std::int64_t what, std::int64_t stamp_ns) {
+  ++bad_inputs_;
+  emit(Severity::Warning, event_code::kSlipBadInput, what, stamp_ns);
+}
+
+Status SlipEstimator::on_wheels(const WheelState& w) {
+  if (wheel_samples_ > 0 && w.stamp_ns <= wheel_last_.stamp_ns) {
+    bad_input(1, w.stamp_ns);
+    return Status::BadData;
+  }
+  for (int i = 0; i < kMaxWheels; ++i) {
+    if (w.valid[i] && !std::isfinite(w.angle_rad[i])) {
+      bad_input(1, w.stamp_ns);
+      return Status::BadData;
+    }
+  }
+  wheel_prev_ = wheel_last_;
+  wheel_last_ = w;
+  if (wheel_samples_ < 2) ++wheel_samples_;
+  return Status::Ok;
+}
+
+Status SlipEstimator::on_imu(const ImuSample& imu) {
+  if (!imu.valid) return Status::Ok;  // the driver says so; nothing to average
+  if (!std::isfinite(imu.pitch_rad) || !std::isfinite(imu.roll_rad)) {
+    bad_input(2, imu.stamp_ns);
+    return Status::BadData;
+  }
+  if (started_) {
+    imu_pitch_sum_ += imu.pitch_rad;
+    imu_roll_sum_ += imu.roll_rad;
+    ++imu_count_;
+  }
+  return Status::Ok;
+}
+
+void SlipEstimator::integrate_command_to(std::int64_t stamp_ns) {
+  if (!started_) return;
+  const std::int64_t from = command_since_ns_ > start_pose_.stamp_ns ? command_since_ns_ : start_pose_.stamp_ns;
+  if (stamp_ns > from && command_.valid) {
+    const double dt = static_cast<double>(stamp_ns - from) * 1e-9;
+    cmd_forward_m_ += command_.forward_mps * dt;
+    cmd_yaw_rad_ += command_.yaw_rate_rad_s * dt;
+  }
+  if (stamp_ns > command_since_ns_) command_since_ns_ = stamp_ns;
+}
+
+Status SlipEstimator::on_command(const DriveCommand& cmd) {
+  if (cmd.valid && (!std::isfinite(cmd.forward_mps) || !std::isfinite(cmd.yaw_rate_rad_s))) {
+    bad_input(3, cmd.stamp_ns);
+    return Status::BadData;
+  }
+  if (cmd.stamp_ns < command_since_ns_) {
+    bad_input(3, cmd.stamp_ns);
+    return Status::BadData;
+  }
+  integrate_command_to(cmd.stamp_ns);
+  command_ = cmd;
+  command_since_ns_ = cmd.stamp_ns;
+  return Status::Ok;
+}
+
+// Wheel angles at stamp: interpolated between the last two samples when the stamp lies between
+// them, the last sample when the stamp is after it (within max_wheel_age_ns), else false.
+bool SlipEstimator::wheels_at(std::int64_t stamp_ns, WheelState& out) const {
+  if (wheel_samples_ == 0) return false;
+  const WheelState& b = wheel_last_;
+  if (stamp_ns >= b.stamp_ns) {
+    if (stamp_ns - b.stamp_ns > config_.max_wheel_age_ns) return false;
+    out = b;
+    out.stamp_ns = stamp_ns;
+    return true;
+  }
+  if (wheel_samples_ < 2 || stamp_ns < wheel_prev_.stamp_ns) return false;
+  const WheelState& a = wheel_prev_;
+  const double f = static_cast<double>(stamp_ns - a.stamp_ns) / static_cast<double>(b.stamp_ns - a.stamp_ns);
+  out = b;
+  out.stamp_ns = stamp_ns;
+  for (int i = 0; i < kMaxWheels; ++i) {
+    out.valid[i] = a.valid[i] && b.valid[i];
+    out.angle_rad[i] = a.angle_rad[i] + f * (b.angle_rad[i] - a.angle_rad[i]);
+  }
+  out.suspension_valid = a.suspension_valid && b.suspension_valid;
+  out.rocker_rad = a.rocker_rad + f * (b.rocker_rad - a.rocker_rad);
+  out.bogie_left_rad = a.bogie_left_rad + f * (b.bogie_left_rad - a.bogie_left_rad);
+  out.bogie_right_rad = a.bogie_right_rad + f * (b.bogie_right_rad - a.bogie_right_rad);
+  return true;
+}
+
+Status SlipEstimator::on_step_boundary(const Pose3& pose) {
+  const bool finite = pose.t.allFinite() && pose.q.coeffs().allFinite() && std::fabs(pose.q.norm() - 1.0) < 1e-3;
+  if (!finite || (started_ && pose.stamp_ns <= start_pose_.stamp_ns)) {
+    bad_input(4, pose.stamp_ns);
+    return Status::BadData;
+  }
+  WheelState wheels_end{};
+  const bool wheels_ok = wheels_at(pose.stamp_ns, wheels_end);
+  Status result = Status::Empty;
+  if (started_) {
+    integrate_command_to(pose.stamp_ns);
+    SlipMeasurement m;
+    m.start_ns = start_pose_.stamp_ns;
+    m.end_ns = pose.stamp_ns;
+    m.commanded_forward_m = cmd_forward_m_;
+    m.x_world_m = pose.t.x();
+    m.y_world_m = pose.t.y();
+    if (imu_count_ > 0) {
+      m.pitch_rad = imu_pitch_sum_ / imu_count_;
+      m.roll_rad = imu_roll_sum_ / imu_count_;
+    } else {
+      pose_attitude(pose, m.pitch_rad, m.roll_rad);
+    }
+    PlanarMotion predicted;
+    if (std::fabs(cmd_forward_m_) < config_.min_forward_m) {
+      ++dropped_no_motion_;
+      emit(Severity::Debug, event_code::kSlipStepDropped, 1, m.start_ns, m.end_ns);
+    } else if (!start_wheels_ok_ || !wheels_ok) {
+      ++dropped_wheels_;
+      emit(Severity::Warning, event_code::kSlipStepDropped, 3, m.start_ns, m.end_ns);
+      result = Status::Stale;
+    } else if (!ok(predict_wheel_motion(config_.rover, start_wheels_, wheels_end, config_.use_suspension, predicted))) {
+      ++dropped_wheels_;
+      emit(Severity::Warning, event_code::kSlipStepDropped, 2, m.start_ns, m.end_ns);
+      result = Status::BadData;
+    } else {
+      const PlanarMotion actual = pose_motion(start_pose_, pose);
+      const double inv_f = 100.0 / cmd_forward_m_;
+      m.slip_pct[0] = (predicted.dx_m - actual.dx_m) * inv_f;
+      m.slip_pct[1] = (predicted.dy_m - actual.dy_m) * inv_f;
+      const double dyaw_err = predicted.dyaw_rad - actual.dyaw_rad;
+      if (std::fabs(cmd_yaw_rad_) >= config_.min_yaw_command_rad) {
+        m.slip_pct[2] = dyaw_err / cmd_yaw_rad_ * 100.0;
+      } else {
+        m.slip_pct[2] = dyaw_err * 0.5 * config_.rover.track_width_m * inv_f;
+      }
+      m.valid = true;
+      recent_.push(m);
+      const std::size_t n = recent_.size() < static_cast<std::size_t>(config_.average_steps)
+                                ? recent_.size()
+                                : static_cast<std::size_t>(config_.average_steps);
+      if (n > 1) {
+        for (int a = 0; a < kSlipAxes; ++a) {
+          double s = 0.0;
+          for (std::size_t i = recent_.size() - n; i < recent_.size(); ++i) s += recent_[i].slip_pct[a];
+          m.slip_pct[a] = s / static_cast<double>(n);
+        }
+      }
+      last_ = m;
+      queue_.push(m);
+      ++measured_;
+      result = Status::Ok;
+    }
+  }
+  // Start the next step here.
+  started_ = true;
+  start_pose_ = pose;
+  start_wheels_ = wheels_end;
+  start_wheels_ok_ = wheels_ok;
+  cmd_forward_m_ = 0.0;
+  cmd_yaw_rad_ = 0.0;
+  if (command_since_ns_ < pose.stamp_ns) command_since_ns_ = pose.stamp_ns;
+  imu_pitch_sum_ = imu_roll_sum_ = 0.0;
+  imu_count_ = 0;
+  return result;
+}
+
+}  // namespace slipnav

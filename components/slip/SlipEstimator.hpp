@@ -1,0 +1,102 @@
+#pragma once
+// SlipEstimator: measured slip per step (thesis §2.2, ALGORITHMS.md §1).
+// Inputs (events, in stamp order): wheel states (on_wheels), IMU samples (on_imu), drive
+// commands (on_command), and step boundaries (on_step_boundary: the pose of the rover at each
+// stereo frame's stamp, from VO or the stream's pose.txt).
+// Per step [previous boundary, this boundary]:
+//   predicted = the kinematic model's motion from the wheel-angle deltas (Kinematics.hpp; wheel
+//               angles interpolated linearly to the boundary stamps),
+//   actual    = the pose source's motion, both in the rover frame at the step start,
+//   commanded = the integral of the drive command (forward_mps, yaw_rate_rad_s) over the step,
+//   slip X = (pred dx - act dx) / cmd forward * 100, slip Y = (pred dy - act dy) / cmd forward * 100,
+//   slip Yaw = (pred dyaw - act dyaw) / cmd dyaw * 100 when |cmd dyaw| >= min_yaw_command_rad,
+//              else (pred dyaw - act dyaw) * (track_width / 2) / cmd forward * 100 (the wheels'
+//              differential travel that the yaw error stands for, per metre commanded).
+// Positive slip: the rover made less motion than its wheels turned for (sign of the command).
+// Steps with |cmd forward| < min_forward_m are dropped (counted), as are steps without valid
+// wheel data at both ends or with stale wheel data. Optional moving average over the last
+// average_steps valid steps. Outputs: a queue of SlipMeasurement (pop_measurement), telemetry.
+// Limits: queue of kQueue measurements (oldest overwritten, counted); no allocation at all.
+#include <cstddef>
+#include <cstdint>
+
+#include "components/framework/Component.hpp"
+#include "components/framework/RingBuffer.hpp"
+#include "components/interfaces/Pose.hpp"
+#include "components/interfaces/RoverState.hpp"
+#include "components/interfaces/Slip.hpp"
+#include "components/slip/Kinematics.hpp"
+
+namespace slipnav {
+
+namespace event_code {
+constexpr std::uint16_t kSlipStepDropped = 0x5A01;  // args: reason (1 no motion, 2 wheels, 3 stale), start_ns, end_ns
+constexpr std::uint16_t kSlipBadInput = 0x5A02;     // args: input (1 wheels, 2 imu, 3 command, 4 pose), stamp_ns
+}  // namespace event_code
+
+struct SlipEstimatorConfig {
+  RoverModel rover{};
+  double min_forward_m = 0.01;          // |commanded forward| per step below this: step dropped
+  double min_yaw_command_rad = 0.02;    // |commanded yaw| per step below this: yaw normalised by distance
+  std::int32_t average_steps = 1;       // 1 = no averaging; at most kMaxAverage
+  bool use_suspension = true;           // project wheel travel with rocker/bogie angles when present
+  std::int64_t max_wheel_age_ns = 200000000;  // boundary more than this after the last wheel state: stale
+};
+
+class SlipEstimator final : public Component {
+ public:
+  static constexpr std::size_t kQueue = 32;
+  static constexpr std::int32_t kMaxAverage = 16;
+
+  explicit SlipEstimator(const SlipEstimatorConfig& config) : Component("slip_estimator"), config_(config) {}
+  std::size_t object_bytes() const override { return sizeof(*this); }
+
+  Status on_wheels(const WheelState& w);
+  Status on_imu(const ImuSample& imu);
+  Status on_command(const DriveCommand& cmd);
+  // Ends the current step at pose.stamp_ns (and starts the next). Ok: a measurement was queued;
+  // Empty: first boundary or the step was dropped; BadData / Stale: bad input (counted, event).
+  Status on_step_boundary(const Pose3& pose_world_rover);
+
+  bool pop_measurement(SlipMeasurement& out) { return queue_.pop(out); }
+  const SlipMeasurement& last_measurement() const { return last_; }
+  std::uint64_t steps_measured() const { return measured_; }
+  std::uint64_t steps_dropped_no_motion() const { return dropped_no_motion_; }
+  std::uint64_t steps_dropped_wheels() const { return dropped_wheels_; }
+  std::uint64_t bad_inputs() const { return bad_inputs_; }
+  std::uint64_t queue_overwritten() const { return queue_.overwritten(); }
+
+ protected:
+  Status on_init(const InitContext& ctx) override;
+  void on_step(const CycleContext& ctx) override;
+
+ private:
+  bool wheels_at(std::int64_t stamp_ns, WheelState& out) const;
+  void integrate_command_to(std::int64_t stamp_ns);
+  void bad_input(std::int64_t what, std::int64_t stamp_ns);
+
+  SlipEstimatorConfig config_;
+  // Wheel samples around the boundary (for interpolation).
+  WheelState wheel_prev_{}, wheel_last_{};
+  std::uint32_t wheel_samples_ = 0;
+  // Current step.
+  bool started_ = false;
+  Pose3 start_pose_{};
+  WheelState start_wheels_{};
+  bool start_wheels_ok_ = false;
+  DriveCommand command_{};
+  std::int64_t command_since_ns_ = 0;
+  double cmd_forward_m_ = 0.0;
+  double cmd_yaw_rad_ = 0.0;
+  double imu_pitch_sum_ = 0.0, imu_roll_sum_ = 0.0;
+  std::uint32_t imu_count_ = 0;
+  // Outputs.
+  RingBuffer<SlipMeasurement, kMaxAverage> recent_;
+  RingBuffer<SlipMeasurement, kQueue> queue_;
+  SlipMeasurement last_{};
+  std::uint64_t measured_ = 0, dropped_no_motion_ = 0, dropped_wheels_ = 0, bad_inputs_ = 0;
+  ChannelId ch_slip_[kSlipAxes] = {kInvalidChannel, kInvalidChannel, kInvalidChannel};
+  ChannelId ch_measured_ = kInvalidChannel, ch_dropped_ = kInvalidChannel, ch_bad_ = kInvalidChannel;
+};
+
+}  // namespace slipnav
