@@ -1,0 +1,5 @@
+# The flight topology and its glue stages (perception, slip learning, slip prediction).
+add_library(slipnav_flight STATIC DriveCommandMonitor.cpp PoseSource.cpp PerceptionStage.cpp SlipLearning.cpp
+  SlipPredictionStage.cpp FlightSystem.cpp)
+target_link_libraries(slipnav_flight PUBLIC slipnav_framework slipnav_interfaces slipnav_drivers slipnav_rover_can
+  slipnav_stereo slipnav_map slipnav_image_ring slipnav_patch_index slipnav_slip slipnav_slip_map)

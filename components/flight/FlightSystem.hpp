@@ -1,0 +1,134 @@
+#pragma once
+// FlightSystem: the flight topology of slipnav, the same on the rover and in replay.
+//
+//   100 Hz (every tick):   CanRouter → WheelEncoderDriver, ImuDriver, DriveCommandMonitor →
+//                          PoseSource → SlipLearning (SlipEstimator, TrainingAssociator, learn)
+//   20 Hz (ticks 1 mod 5): PerceptionStage (stereo sliced across runs → ElevationMap, index views)
+//   5 Hz (ticks 3, 5, 7 mod 20): ElevationMap slopes, MapCellIndex (projections, lazy patch
+//                          classification), SlipPredictionStage (slip map and cost)
+//   1 Hz (tick 50 mod 100): ImageRing telemetry, HealthMonitor
+// The camera side (a camera driver thread on the rover, the stream player in replay) calls
+// on_stereo_pair(); poses from VO / pose.txt go through poses().push(). Every member has a time
+// budget and a work budget; on the simulated clock a member's cost is its work units times a
+// per-unit cost calibrated from instruction counts (docs/architecture.md), so overruns are
+// deterministic.
+// Memory: all components are members; init() reserves one arena, initialises in order and seals.
+#include <cstdint>
+
+#include "components/flight/DriveCommandMonitor.hpp"
+#include "components/flight/OnlineSlipModel.hpp"
+#include "components/flight/PerceptionStage.hpp"
+#include "components/flight/PoseSource.hpp"
+#include "components/flight/SlipLearning.hpp"
+#include "components/flight/SlipPredictionStage.hpp"
+#include "components/framework/Health.hpp"
+#include "components/framework/Scheduler.hpp"
+#include "components/framework/Topology.hpp"
+#include "components/image_ring/ImageRing.hpp"
+#include "components/map/ElevationMap.hpp"
+#include "components/patch_index/MapCellIndex.hpp"
+#include "components/slip/SlipEstimator.hpp"
+#include "components/slip/TrainingAssociator.hpp"
+#include "platform/drivers/CanRouter.hpp"
+#include "platform/drivers/ImuDriver.hpp"
+#include "platform/drivers/WheelEncoderDriver.hpp"
+
+namespace slipnav {
+
+struct MemberBudget {
+  std::int64_t budget_ns;
+  std::uint32_t work_units;  // per run (0 = unlimited)
+  std::int64_t ns_per_unit;  // simulated cost of one unit
+};
+
+struct FlightConfig {
+  RoverModel rover{};
+  std::int32_t image_width = 320;
+  std::int32_t image_height = 240;
+  std::int32_t image_channels = 3;
+  PinholeCamera camera{};          // rectified left camera
+  double baseline_m = 0.25;
+  Pose3 rover_from_left{};         // camera-to-rover extrinsics of the (rectified) left camera
+  const StereoCalibration* calibration = nullptr;  // nullptr: images arrive rectified
+  std::int32_t num_disparities = 48;
+  std::int32_t reproject_stride = 2;
+  ElevationMapConfig map{};
+  MapCellIndexConfig index{};
+  ImageRingConfig ring{};
+  SlipEstimatorConfig estimator{};
+  TrainingAssociatorConfig associator{};
+  SlipPredictionConfig prediction{};
+  std::int64_t tick_ns = 10000000;  // 100 Hz master tick
+  MemberBudget perception{8000000, 350, 20000};
+  MemberBudget map_slopes{3000000, 900, 2000};
+  MemberBudget index_work{6000000, 60000, 80};
+  MemberBudget predict{5000000, 900, 5000};
+};
+
+class FlightSystem {
+ public:
+  FlightSystem(Clock& clock, CanBus& bus, PatchClassifier& classifier, OnlineSlipModel& model,
+               const FlightConfig& config);
+  FlightSystem(const FlightSystem&) = delete;
+  FlightSystem& operator=(const FlightSystem&) = delete;
+
+  // Wires, initialises every component (arena_bytes, once) and builds the rate groups.
+  Status init(std::size_t arena_bytes);
+  // Camera side: one stereo pair at stamp_ns. Writes both images into the ring with the pose at
+  // that stamp; a pair without a pose yet is dropped (counted).
+  Status on_stereo_pair(std::int64_t stamp_ns, const ConstImageU8& left, const ConstImageU8& right);
+
+  Scheduler& scheduler() { return scheduler_; }
+  Topology& topology() { return topology_; }
+  EventLog& events() { return events_; }
+  TelemetryTable& telemetry() { return telemetry_; }
+  PoseSource& poses() { return poses_; }
+  SlipLearning& learning() { return learning_; }
+  SlipPredictionStage& prediction() { return prediction_; }
+  const PerceptionStage& perception() const { return perception_; }
+  const ElevationMap& map() const { return map_; }
+  const MapCellIndex& index() const { return index_; }
+  const ImageRing& ring() const { return ring_; }
+  ImageRing& ring() { return ring_; }
+  const CanRouter& router() const { return router_; }
+  const WheelEncoderDriver& wheels() const { return wheels_; }
+  const ImuDriver& imu() const { return imu_; }
+  const SlipEstimator& estimator() const { return estimator_; }
+  const TrainingAssociator& associator() const { return associator_; }
+  std::uint64_t pairs_without_pose() const { return pairs_without_pose_; }
+  std::uint64_t pairs_rejected() const { return pairs_rejected_; }
+
+ private:
+  static StereoPipelineConfig stereo_config(const FlightConfig& c);
+
+  FlightConfig config_;
+  Clock& clock_;
+  EventLog events_;
+  TelemetryTable telemetry_;
+  Topology topology_;
+  Scheduler scheduler_;
+  CanRouter router_;
+  WheelEncoderDriver wheels_;
+  ImuDriver imu_;
+  DriveCommandMonitor drive_;
+  PoseSource poses_;
+  SlipEstimator estimator_;
+  TrainingAssociator associator_;
+  SlipLearning learning_;
+  ImageRing ring_;
+  ElevationMap map_;
+  MapCellIndex index_;
+  PerceptionStage perception_;
+  SlipPredictionStage prediction_;
+  HealthMonitor health_;
+  RateGroup fast_{"100Hz", 1, 0};
+  RateGroup perception_group_{"20Hz", 5, 1};
+  RateGroup slopes_group_{"5Hz-map", 20, 3};
+  RateGroup index_group_{"5Hz-index", 20, 5};
+  RateGroup predict_group_{"5Hz-predict", 20, 7};
+  RateGroup slow_{"1Hz", 100, 50};
+  std::uint64_t pairs_without_pose_ = 0;
+  std::uint64_t pairs_rejected_ = 0;
+};
+
+}  // namespace slipnav

@@ -1,0 +1,144 @@
+#include "components/flight/PerceptionStage.hpp"
+
+#include <cmath>
+
+namespace slipnav {
+
+Status PerceptionStage::on_init(const InitContext& ctx) {
+  if (config_.width <= 0 || config_.height <= 0) return Status::InvalidArgument;
+  const Status s = stereo_.init(*ctx.arena, config_.stereo, config_.calibration);
+  if (s != Status::Ok) return s;
+  const std::size_t pixels = static_cast<std::size_t>(config_.width) * static_cast<std::size_t>(config_.height);
+  grey_[0] = ctx.arena->take<std::uint8_t>(pixels);
+  grey_[1] = ctx.arena->take<std::uint8_t>(pixels);
+  points_capacity_ = config_.stereo.reproject.capacity;
+  points_buf_ = ctx.arena->take<MapPoint>(points_capacity_);
+  if (grey_[0] == nullptr || grey_[1] == nullptr || points_buf_ == nullptr) return Status::CapacityExceeded;
+  ch_frames_ = add_channel("frames", "count");
+  ch_points_ = add_channel("points", "count");
+  return Status::Ok;
+}
+
+void PerceptionStage::collect_announcements() {
+  ImageHandle h;
+  // Bounded by the ring's announcement queue.
+  for (std::size_t i = 0; i < ImageRing::kQueueDepth && ring_.poll(h); ++i) {
+    ImageMeta meta;
+    if (ring_.meta(h, meta) != Status::Ok) continue;
+    if (meta.camera_id == 0) {
+      pending_left_ = h;
+      pending_left_stamp_ = meta.stamp_ns;
+    } else if (meta.camera_id == 1 && pending_left_.valid() && meta.stamp_ns == pending_left_stamp_) {
+      if (next_.ready) {
+        ++dropped_;
+        emit(Severity::Warning, event_code::kPerceptionPairDropped, next_.stamp_ns);
+      }
+      next_.left = pending_left_;
+      next_.right = h;
+      next_.stamp_ns = meta.stamp_ns;
+      next_.ready = true;
+      pending_left_ = ImageHandle{};
+    }
+  }
+}
+
+bool PerceptionStage::to_grey(const ImageView& view, std::uint8_t* dst) {
+  const ConstImageU8& im = view.image;
+  if (im.width != config_.width || im.height != config_.height || (im.channels != 1 && im.channels != 3)) return false;
+  for (std::int32_t y = 0; y < im.height; ++y) {
+    const std::uint8_t* src = im.row(y);
+    std::uint8_t* out = dst + static_cast<std::size_t>(y) * static_cast<std::size_t>(im.width);
+    if (im.channels == 1) {
+      for (std::int32_t x = 0; x < im.width; ++x) out[x] = src[x];
+    } else {
+      // BGR → grey, ITU-R BT.601 weights in 8.8 fixed point (exact and platform independent).
+      for (std::int32_t x = 0; x < im.width; ++x) {
+        const std::uint32_t b = src[3 * x], g = src[3 * x + 1], r = src[3 * x + 2];
+        out[x] = static_cast<std::uint8_t>((29u * b + 150u * g + 77u * r + 128u) >> 8);
+      }
+    }
+  }
+  return true;
+}
+
+bool PerceptionStage::start_frame(const Pair& pair) {
+  ImageView left, right;
+  if (ring_.pin(pair.left, left) != Status::Ok) return false;
+  if (ring_.pin(pair.right, right) != Status::Ok) {
+    ring_.unpin(pair.left);
+    return false;
+  }
+  const bool ok_l = to_grey(left, grey_[0]);
+  const bool ok_r = to_grey(right, grey_[1]);
+  current_meta_ = *left.meta;
+  ring_.unpin(pair.right);
+  ring_.unpin(pair.left);
+  if (!ok_l || !ok_r) return false;
+
+  // Gravity in the rover frame: the IMU's when valid, else from the pose's attitude (degraded).
+  double gravity[3] = {0.0, 0.0, -1.0};
+  const ImuSample& imu = imu_.sample();
+  if (imu.valid) {
+    for (int i = 0; i < 3; ++i) gravity[i] = imu.gravity_dir[i];
+  } else {
+    const Eigen::Vector3d g = current_meta_.rover_pose.q.conjugate() * Eigen::Vector3d(0.0, 0.0, -1.0);
+    for (int i = 0; i < 3; ++i) gravity[i] = g[i];
+    ++degraded_;
+    emit(Severity::Warning, event_code::kPerceptionDegradedLevel, pair.stamp_ns);
+  }
+  const ConstImageU8 l(grey_[0], config_.width, config_.height, config_.width, 1);
+  const ConstImageU8 r(grey_[1], config_.width, config_.height, config_.width, 1);
+  const Status s = stereo_.begin(l, r, gravity);
+  if (s != Status::Ok) {
+    emit(Severity::Warning, event_code::kPerceptionFrameFailed, pair.stamp_ns, static_cast<std::int64_t>(s));
+    return false;
+  }
+  current_ = pair;
+  ++started_;
+  return true;
+}
+
+void PerceptionStage::finish_frame() {
+  const Pose3& rover = current_meta_.rover_pose;
+  // The levelled rover frame differs from the world only by the heading and the position.
+  Pose3 world_from_level;
+  world_from_level.stamp_ns = rover.stamp_ns;
+  world_from_level.q = Eigen::Quaterniond(Eigen::AngleAxisd(rover.yaw_rad(), Eigen::Vector3d::UnitZ()));
+  world_from_level.t = rover.t;
+  const Reprojector& pts = stereo_.points();
+  std::size_t n = pts.size() < points_capacity_ ? pts.size() : points_capacity_;
+  for (std::size_t i = 0; i < n; ++i) {
+    points_buf_[i].x = pts.points()[i].x_m;
+    points_buf_[i].y = pts.points()[i].y_m;
+    points_buf_[i].z = pts.points()[i].z_m;
+  }
+  map_.recentre(rover.t.x(), rover.t.y());
+  const Eigen::Vector3d sensor = current_meta_.camera_pose.t;
+  const Status s = map_.insert(points_buf_, n, world_from_level, sensor);
+  if (s != Status::Ok && s != Status::BadData) {
+    emit(Severity::Warning, event_code::kPerceptionFrameFailed, current_.stamp_ns, static_cast<std::int64_t>(s));
+  }
+  (void)index_.add_view(current_.left);  // refusals are counted and reported by the index
+  points_ += n;
+  ++completed_;
+  last_stamp_ns_ = current_.stamp_ns;
+  publish(ch_frames_, static_cast<double>(completed_));
+  publish(ch_points_, static_cast<double>(n));
+}
+
+void PerceptionStage::on_step(const CycleContext& ctx) {
+  collect_announcements();
+  // Bounded: at most two frames started per cycle (a failed start lets the next pair try).
+  for (int attempt = 0; attempt < 2 && !busy_ && next_.ready; ++attempt) {
+    const Pair pair = next_;
+    next_.ready = false;
+    busy_ = start_frame(pair);
+  }
+  if (!busy_) return;
+  if (stereo_.run_slice(*ctx.budget)) {
+    busy_ = false;
+    finish_frame();
+  }
+}
+
+}  // namespace slipnav

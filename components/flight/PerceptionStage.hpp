@@ -1,0 +1,86 @@
+#pragma once
+// PerceptionStage: turns each stereo pair in the ImageRing into map evidence (5 Hz group).
+//   ring announcements → pair (left camera 0 + right camera 1, same stamp) → grey copies into
+//   fixed buffers (the ring slots are pinned only for the copy) → StereoPipeline (rectify, SGM,
+//   reproject into the levelled rover frame), sliced across cycles by the work budget →
+//   ElevationMap (recentred on the rover, points mapped by the rover's yaw and position) →
+//   MapCellIndex.add_view(left image): the cells it sees now know where to cut their patch.
+// Inputs: ImageRing (images with rover/camera poses), ImuDriver (gravity direction for levelling).
+// A pair arriving while a frame is in work waits (one pending pair; an older pending pair is
+// dropped and counted). Missing or stale gravity: levelled with the pose's attitude instead
+// (degraded flag + event), never with a guess of level ground.
+#include <cstdint>
+
+#include "components/framework/Component.hpp"
+#include "components/image_ring/ImageRing.hpp"
+#include "components/map/ElevationMap.hpp"
+#include "components/patch_index/MapCellIndex.hpp"
+#include "components/stereo/StereoPipeline.hpp"
+#include "platform/drivers/ImuDriver.hpp"
+
+namespace slipnav {
+
+struct PerceptionConfig {
+  StereoPipelineConfig stereo{};
+  const StereoCalibration* calibration = nullptr;  // nullptr: images are rectified already
+  std::int32_t width = 320;
+  std::int32_t height = 240;
+};
+
+namespace event_code {
+constexpr std::uint16_t kPerceptionPairDropped = 0x0E01;  // args: stamp_ns
+constexpr std::uint16_t kPerceptionDegradedLevel = 0x0E02;  // args: stamp_ns
+constexpr std::uint16_t kPerceptionFrameFailed = 0x0E03;  // args: stamp_ns, status
+}  // namespace event_code
+
+class PerceptionStage final : public Component {
+ public:
+  PerceptionStage(ImageRing& ring, ElevationMap& map, MapCellIndex& index, const ImuDriver& imu,
+                  const PerceptionConfig& config)
+      : Component("perception"), ring_(ring), map_(map), index_(index), imu_(imu), config_(config) {}
+  std::size_t object_bytes() const override { return sizeof(*this); }
+
+  std::uint64_t frames_started() const { return started_; }
+  std::uint64_t frames_completed() const { return completed_; }
+  std::uint64_t pairs_dropped() const { return dropped_; }
+  std::uint64_t degraded_levelling() const { return degraded_; }
+  std::uint64_t points_inserted() const { return points_; }
+  std::int64_t last_frame_stamp_ns() const { return last_stamp_ns_; }
+  const StereoPipeline& stereo() const { return stereo_; }
+
+ protected:
+  Status on_init(const InitContext& ctx) override;
+  void on_step(const CycleContext& ctx) override;
+
+ private:
+  struct Pair {
+    ImageHandle left, right;
+    std::int64_t stamp_ns = 0;
+    bool ready = false;
+  };
+  void collect_announcements();
+  bool start_frame(const Pair& pair);
+  void finish_frame();
+  bool to_grey(const ImageView& view, std::uint8_t* dst);
+
+  ImageRing& ring_;
+  ElevationMap& map_;
+  MapCellIndex& index_;
+  const ImuDriver& imu_;
+  PerceptionConfig config_;
+  StereoPipeline stereo_;
+  std::uint8_t* grey_[2] = {nullptr, nullptr};
+  MapPoint* points_buf_ = nullptr;
+  std::size_t points_capacity_ = 0;
+  ImageHandle pending_left_;
+  std::int64_t pending_left_stamp_ = 0;
+  Pair next_;
+  Pair current_;
+  ImageMeta current_meta_{};
+  bool busy_ = false;
+  std::uint64_t started_ = 0, completed_ = 0, dropped_ = 0, degraded_ = 0, points_ = 0;
+  std::int64_t last_stamp_ns_ = -1;
+  ChannelId ch_frames_ = kInvalidChannel, ch_points_ = kInvalidChannel;
+};
+
+}  // namespace slipnav

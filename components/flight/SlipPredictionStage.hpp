@@ -1,0 +1,83 @@
+#pragma once
+// SlipPredictionStage: the slip map ahead of the rover (5 Hz group, after the map and the index).
+// Each cycle it keeps a region query on the map window running in the MapCellIndex (cells are
+// classified lazily, from their best view, within the index's budget), then visits cells
+// round-robin within its own work budget (one unit a cell): a cell with terrain evidence and a
+// known slope gets f(Z|A,G) = Σ_T P(T|A) f(Z|T,G) along the rover's heading (SlipPredictor), stored
+// in the SlipMap with its cost; other cells are stored unknown (never zero slip). The evidence of
+// cells seen from afar is remembered by the TrainingAssociator (learning from experience).
+// Each cell's first prediction in each range band is logged (pop_record) for scoring.
+#include <cstdint>
+
+#include "components/flight/PoseSource.hpp"
+#include "components/framework/Component.hpp"
+#include "components/framework/SpscQueue.hpp"
+#include "components/map/ElevationMap.hpp"
+#include "components/patch_index/MapCellIndex.hpp"
+#include "components/slip/TrainingAssociator.hpp"
+#include "components/slip_map/SlipMap.hpp"
+#include "components/slip_map/SlipPredictor.hpp"
+
+namespace slipnav {
+
+struct PredictionRecord {
+  std::int64_t stamp_ns = 0;
+  float cell_x_m = 0, cell_y_m = 0, range_m = 0;
+  float p[kMaxTerrainClasses] = {};
+  std::int32_t class_count = 0;
+  std::int32_t best_class = kNoClass;
+  float pitch_rad = 0, roll_rad = 0;
+  float slip_x_pct = 0, slip_yaw_pct = 0, sigma_x_pct = 0;
+  bool known = false;
+};
+
+struct SlipPredictionConfig {
+  SlipPredictorConfig predictor{};
+  SlipCostConfig cost{};
+  std::uint32_t cells_per_cycle = 0;  // 0 = the whole window (also bounded by the work budget)
+};
+
+class SlipPredictionStage final : public Component {
+ public:
+  static constexpr std::size_t kRecordQueue = 4096;
+
+  SlipPredictionStage(const ElevationMap& map, MapCellIndex& index, const PoseSource& poses, const SlipModel& model,
+                      TrainingAssociator& associator, const SlipPredictionConfig& config)
+      : Component("slip_prediction"),
+        map_(map),
+        index_(index),
+        poses_(poses),
+        model_(model),
+        associator_(associator),
+        config_(config) {}
+  std::size_t object_bytes() const override { return sizeof(*this); }
+
+  const SlipMap& slip_map() const { return slip_map_; }
+  bool pop_record(PredictionRecord& out) { return records_.try_pop(out); }
+  std::uint64_t predictions_known() const { return known_; }
+  std::uint64_t predictions_unknown() const { return unknown_; }
+  std::uint64_t records_dropped() const { return records_.dropped(); }
+
+ protected:
+  Status on_init(const InitContext& ctx) override;
+  void on_step(const CycleContext& ctx) override;
+
+ private:
+  void visit(std::int32_t cell, const Pose3& rover, std::int64_t stamp_ns);
+
+  const ElevationMap& map_;
+  MapCellIndex& index_;
+  const PoseSource& poses_;
+  const SlipModel& model_;
+  TrainingAssociator& associator_;
+  SlipPredictionConfig config_;
+  SlipMap slip_map_;
+  std::uint64_t* logged_key_ = nullptr;  // per storage cell: the world cell its band mask is for
+  std::uint8_t* logged_bands_ = nullptr;
+  std::int32_t cursor_ = 0;
+  SpscQueue<PredictionRecord, kRecordQueue> records_;
+  std::uint64_t known_ = 0, unknown_ = 0;
+  ChannelId ch_known_ = kInvalidChannel;
+};
+
+}  // namespace slipnav
