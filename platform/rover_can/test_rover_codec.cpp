@@ -57,7 +57,7 @@ TEST(RoverCodec, WheelDdByteLayoutIsMotorola) {
   ASSERT_EQ(encode_wheel_encoder(m, f), Status::Ok);
   EXPECT_EQ(f.id, 0x211u);
   const std::uint8_t expect[7] = {0xDE, 0xAD, 0xBE, 0xEF, 0x01, 0x02, 0x3A};
-  for (int i = 0; i < 7; ++i) EXPECT_EQ(f.data[i], expect[i]) << i;
+  for (int i = 0; i < 7; ++i) { EXPECT_EQ(f.data[i], expect[i]) << i; }
   WheelEncoderMsg d;
   ASSERT_EQ(decode_wheel_encoder(f, d), Status::Ok);
   EXPECT_EQ(d.ticks, 0xDEADBEEFu);
