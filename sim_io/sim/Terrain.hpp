@@ -1,0 +1,59 @@
+#pragma once
+// Simulated terrain: a height field (e.g. 40 x 40 m at 5 cm) with a terrain-class map, built per
+// scenario from a seed. Cell (i, j) covers x in origin_x + [i, i+1)·res, y in origin_y + [j, j+1)·res;
+// its value is the height at the cell centre. Ground tool: heap allowed.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "sim_io/sim/SlipModel.hpp"
+
+namespace slipnav::sim {
+
+enum class TextureStyle : std::uint8_t { Sand, Soil, Gravel, Bedrock, Rocks, Asphalt, Woodchip, Grass };
+
+struct TerrainClass {
+  std::string name;
+  TextureStyle style = TextureStyle::Soil;
+  SoilParams soil;
+  ClassSlip slip;
+};
+
+struct Terrain {
+  int nx = 0, ny = 0;
+  double res_m = 0.05;
+  double origin_x = 0, origin_y = 0;
+  std::vector<float> height;       // nx * ny, row-major by y (index j * nx + i)
+  std::vector<std::uint8_t> cls;   // class id per cell
+  std::vector<TerrainClass> classes;
+
+  double size_x() const { return nx * res_m; }
+  double size_y() const { return ny * res_m; }
+  bool inside(double x, double y) const;
+  double height_at(double x, double y) const;  // bilinear between cell centres, clamped at edges
+  int class_at(double x, double y) const;      // nearest cell
+  // Height gradient (dz/dx, dz/dy) by central differences over +-half_m.
+  void gradient(double x, double y, double half_m, double& gx, double& gy) const;
+};
+
+struct Scenario {
+  std::string name;
+  Terrain terrain;
+  std::vector<double> waypoints_x, waypoints_y;  // driven in order
+  bool loop = true;                              // back to the first waypoint after the last
+  double start_x = 0, start_y = 0, start_yaw = 0;
+  bool has_goal = false;
+  double goal_x = 0, goal_y = 0;
+  double speed_mps = 0.2;
+  bool earth = false;  // sky colour, gravity kept the same
+};
+
+// Smooth value noise in [-1, 1] on a lattice of cell_m (and its fractal sum), deterministic.
+double value_noise(double x, double y, double cell_m, std::uint64_t salt);
+double fbm(double x, double y, double cell_m, int octaves, std::uint64_t salt);
+
+// Known: "mars-yard", "lagr-offroad", "sandy-slope". False for an unknown name.
+bool make_scenario(const std::string& name, std::uint64_t seed, Scenario& out);
+const char* scenario_names();  // for usage text
+
+}  // namespace slipnav::sim
