@@ -8,3 +8,4 @@ target_link_libraries(slipnav PRIVATE slipnav_cli slipnav_ground slipnav_referen
 target_link_libraries(slipnav PRIVATE slipnav_slip_tools)
 target_link_libraries(slipnav PRIVATE slipnav_stereo_tools)
 target_link_libraries(slipnav PRIVATE slipnav_terrain_tools)
+target_link_libraries(slipnav PRIVATE slipnav_sim_cli)

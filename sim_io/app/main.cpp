@@ -14,6 +14,7 @@ struct Command {
 
 constexpr Command kCommands[] = {
     {"demo", slipnav::app::run_demo, "the main job on its built-in default; writes out/demo/"},
+    {"simulate", slipnav::app::run_simulate, "simulate a terrain traverse and write a recorded stream"},
     {"replay-reference", slipnav::app::run_replay_reference,
      "run the reference topology on the simulated clock (framework check)"},
     {"lwpr-eval", slipnav::app::run_lwpr_eval,
