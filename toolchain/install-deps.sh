@@ -6,7 +6,7 @@ PKGS=(
   libeigen3-dev libopencv-dev
   libgtest-dev libgmock-dev googletest libbenchmark-dev
   valgrind python3
-  can-utils user-mode-linux busybox-static
+  can-utils user-mode-linux busybox-static iproute2
   clang libclang-rt-14-dev clang-format clang-tidy
 )
 missing=()

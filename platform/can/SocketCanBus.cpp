@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstddef>
 #include <cstring>
 
 namespace slipnav {
@@ -218,104 +219,109 @@ void SocketCanBus::check_interface() {
   }
 }
 
-Status SocketCanBus::send(const CanFrame& frame) {
-  if (!configured_) return Status::NotInitialized;
-  if (frame.dlc > 8 || frame.error || (!frame.extended && frame.id > CAN_SFF_MASK) || frame.id > CAN_EFF_MASK) {
-    ++stats_.tx_errors;
-    return Status::InvalidArgument;
-  }
-  maybe_recover(false);
-  if (fd_ < 0 || tracker_.state() == CanBusState::Down) {
-    ++stats_.tx_errors;
-    return Status::IoError;
-  }
-  can_frame cf;
-  to_can_frame(frame, cf);
-  for (int attempt = 0; attempt < 4; ++attempt) {
-    const ssize_t n = ::send(fd_, &cf, sizeof(cf), MSG_DONTWAIT);
-    if (n == static_cast<ssize_t>(sizeof(cf))) {
-      ++stats_.tx_frames;
-      return Status::Ok;
-    }
-    if (n >= 0) break;  // a short write of a frame never happens on CAN_RAW; treat as an error
-    const int e = errno;
-    if (e == EINTR) continue;
-    if (e == ENOBUFS || e == EAGAIN) {
-      ++stats_.tx_dropped;
-      events_.push(clock_.now_ns(), CanBusEventKind::TxDropped, 1, static_cast<std::int64_t>(stats_.tx_dropped));
-      return Status::CapacityExceeded;
-    }
-    ++stats_.tx_errors;
-    if (e == ENETDOWN) {
-      mark_down(e, false);
-    } else if (errno_means_gone(e)) {
-      mark_down(e, true);
-    }
-    return Status::IoError;
-  }
+static_assert(sizeof(can_frame) == 16 && offsetof(can_frame, data) == 8, "classic CAN frame layout");
+
+namespace {
+bool frame_sendable(const CanFrame& frame) {
+  return frame.dlc <= 8 && !frame.error && (frame.extended || frame.id <= CAN_SFF_MASK) && frame.id <= CAN_EFF_MASK;
+}
+}  // namespace
+
+Status SocketCanBus::tx_error(int e) {
   ++stats_.tx_errors;
+  if (e == ENETDOWN) {
+    mark_down(e, false);
+  } else if (errno_means_gone(e)) {
+    mark_down(e, true);
+  }
   return Status::IoError;
 }
 
-Status SocketCanBus::receive(CanFrame& out, std::int64_t deadline_ns) {
+Status SocketCanBus::send(const CanFrame& frame) {
+  std::size_t sent = 0;
+  return send_batch(&frame, 1, sent);
+}
+
+Status SocketCanBus::send_batch(const CanFrame* frames, std::size_t count, std::size_t& sent) {
+  sent = 0;
   if (!configured_) return Status::NotInitialized;
-  // Bounded: each pass either returns, consumes one queued frame, or waits once.
-  for (int pass = 0; pass < 256; ++pass) {
-    maybe_recover(false);
-    if (fd_ < 0) {
-      // No socket (interface absent): wait for the deadline or the next re-check, whichever is first.
-      const std::int64_t now = clock_.now_ns();
-      if (now >= deadline_ns) return Status::Empty;
-      clock_.sleep_until_ns(next_check_ns_ < deadline_ns ? next_check_ns_ : deadline_ns);
+  if (count > kTxBatch || (frames == nullptr && count > 0)) return Status::InvalidArgument;
+  for (std::size_t i = 0; i < count; ++i) {
+    if (!frame_sendable(frames[i])) {
+      ++stats_.tx_errors;
+      return Status::InvalidArgument;
+    }
+  }
+  if (count == 0) return Status::Ok;
+  maybe_recover(false);
+  if (fd_ < 0 || tracker_.state() == CanBusState::Down) {
+    stats_.tx_errors += count;
+    return Status::IoError;
+  }
+  mmsghdr msgs[kTxBatch];
+  iovec iov[kTxBatch];
+  for (std::size_t i = 0; i < count; ++i) {
+    can_frame cf;
+    to_can_frame(frames[i], cf);
+    std::memcpy(&tx_raw_[i], &cf, sizeof(cf));
+    iov[i].iov_base = &tx_raw_[i];
+    iov[i].iov_len = sizeof(can_frame);
+    std::memset(&msgs[i], 0, sizeof(mmsghdr));
+    msgs[i].msg_hdr.msg_iov = &iov[i];
+    msgs[i].msg_hdr.msg_iovlen = 1;
+  }
+  // Bounded: each pass sends at least one frame or returns.
+  for (std::size_t pass = 0; pass < count + 4 && sent < count; ++pass) {
+    const int n = ::sendmmsg(fd_, msgs + sent, static_cast<unsigned>(count - sent), MSG_DONTWAIT);
+    if (n > 0) {
+      sent += static_cast<std::size_t>(n);
+      stats_.tx_frames += static_cast<std::uint64_t>(n);
       continue;
     }
-    can_frame cf;
-    iovec iov{&cf, sizeof(cf)};
-    msghdr msg{};
-    msg.msg_iov = &iov;
-    msg.msg_iovlen = 1;
-    msg.msg_control = cmsg_buf_;
-    msg.msg_controllen = sizeof(cmsg_buf_);
-    const ssize_t n = ::recvmsg(fd_, &msg, MSG_DONTWAIT);
-    if (n < 0) {
-      const int e = errno;
-      if (e == EINTR) continue;
-      if (e == EAGAIN || e == EWOULDBLOCK) {
-        const std::int64_t now = clock_.now_ns();
-        if (now >= deadline_ns) return Status::Empty;
-        std::int64_t wait_ns = deadline_ns - now;
-        if (tracker_.state() == CanBusState::Down && next_check_ns_ - now < wait_ns) {
-          wait_ns = next_check_ns_ > now ? next_check_ns_ - now : 0;
-        }
-        pollfd pfd{fd_, POLLIN, 0};
-        timespec ts{static_cast<time_t>(wait_ns / 1000000000LL), static_cast<long>(wait_ns % 1000000000LL)};
-        ++sstats_.polls;
-        const int r = ::ppoll(&pfd, 1, &ts, nullptr);
-        if (r < 0 && errno != EINTR) {
-          ++stats_.rx_errors;
-          return Status::IoError;
-        }
-        if (r == 0 && tracker_.state() != CanBusState::Down && clock_.now_ns() >= deadline_ns) return Status::Empty;
-        // A simulated clock does not move while we wait: let it reach the deadline.
-        if (r == 0) clock_.sleep_until_ns(now + wait_ns);
-        continue;
-      }
-      if (e == ENETDOWN) {
-        mark_down(e, false);
-        return Status::IoError;
-      }
-      if (errno_means_gone(e)) {
-        mark_down(e, true);
-        return Status::IoError;
-      }
-      ++stats_.rx_errors;
-      return Status::IoError;
+    const int e = n < 0 ? errno : EIO;
+    if (e == EINTR) continue;
+    if (e == ENOBUFS || e == EAGAIN) {
+      const std::size_t refused = count - sent;
+      stats_.tx_dropped += refused;
+      events_.push(clock_.now_ns(), CanBusEventKind::TxDropped, static_cast<std::int64_t>(refused),
+                   static_cast<std::int64_t>(stats_.tx_dropped));
+      return Status::CapacityExceeded;
     }
-    if (n != static_cast<ssize_t>(sizeof(cf))) {
+    return tx_error(e);
+  }
+  return sent == count ? Status::Ok : Status::IoError;
+}
+
+int SocketCanBus::fill_batch() {
+  mmsghdr msgs[kRxBatch];
+  iovec iov[kRxBatch];
+  for (std::size_t i = 0; i < kRxBatch; ++i) {
+    iov[i].iov_base = &rx_raw_[i];
+    iov[i].iov_len = sizeof(can_frame);
+    std::memset(&msgs[i], 0, sizeof(mmsghdr));
+    msgs[i].msg_hdr.msg_iov = &iov[i];
+    msgs[i].msg_hdr.msg_iovlen = 1;
+    msgs[i].msg_hdr.msg_control = rx_cmsg_[i];
+    msgs[i].msg_hdr.msg_controllen = kCmsgBytes;
+  }
+  const int n = ::recvmmsg(fd_, msgs, static_cast<unsigned>(kRxBatch), MSG_DONTWAIT, nullptr);
+  if (n <= 0) return n < 0 ? -errno : -EAGAIN;
+  // One look at the clocks per batch (system calls are what a busy bus costs).
+  std::int64_t clock_now = 0, real_now = 0;
+  if (config_.stamps == StampSource::KernelOnClock) {
+    clock_now = clock_.now_ns();
+    real_now = realtime_ns();
+  } else if (config_.stamps == StampSource::Clock) {
+    clock_now = clock_.now_ns();
+  }
+  for (int i = 0; i < n; ++i) {
+    rx_valid_[i] = msgs[i].msg_len == sizeof(can_frame);
+    if (!rx_valid_[i]) {
       ++stats_.rx_errors;
       continue;
     }
     std::int64_t kernel_ns = -1;
+    msghdr& msg = msgs[i].msg_hdr;
     for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c != nullptr; c = CMSG_NXTHDR(&msg, c)) {
       if (c->cmsg_level != SOL_SOCKET) continue;
       if (c->cmsg_type == SCM_TIMESTAMPNS && c->cmsg_len >= CMSG_LEN(sizeof(timespec))) {
@@ -334,34 +340,93 @@ Status SocketCanBus::receive(CanFrame& out, std::int64_t deadline_ns) {
         }
       }
     }
-    if (tracker_.state() == CanBusState::Down) mark_up(false);  // frames flow again
-    CanFrame f;
+    can_frame cf;
+    std::memcpy(&cf, &rx_raw_[i], sizeof(cf));
+    CanFrame& f = rx_frames_[i];
     from_can_frame(cf, f);
     switch (config_.stamps) {
       case StampSource::Kernel:
         f.stamp_ns = kernel_ns >= 0 ? kernel_ns : realtime_ns();
         break;
       case StampSource::KernelOnClock: {
-        const std::int64_t now = clock_.now_ns();
-        std::int64_t age = kernel_ns >= 0 ? realtime_ns() - kernel_ns : 0;
+        std::int64_t age = kernel_ns >= 0 ? real_now - kernel_ns : 0;
         if (age < 0) age = 0;
-        f.stamp_ns = now - age;
+        f.stamp_ns = clock_now - age;
         break;
       }
       case StampSource::Clock:
-        f.stamp_ns = clock_.now_ns();
+        f.stamp_ns = clock_now;
         break;
     }
-    if (f.error) {
-      tracker_.on_error_frame(f, stats_, events_);
-      if (!config_.deliver_error_frames) continue;
-    } else if (!filters_.accepts(f)) {
-      ++stats_.filtered;
+  }
+  rx_count_ = static_cast<std::size_t>(n);
+  rx_pos_ = 0;
+  return n;
+}
+
+Status SocketCanBus::receive(CanFrame& out, std::int64_t deadline_ns) {
+  if (!configured_) return Status::NotInitialized;
+  // Bounded: each pass hands out or drops one batched frame, reads one batch, or waits once.
+  for (int pass = 0; pass < 512; ++pass) {
+    if (rx_pos_ < rx_count_) {
+      const std::size_t i = rx_pos_++;
+      if (!rx_valid_[i]) continue;
+      if (tracker_.state() == CanBusState::Down) mark_up(false);  // frames flow again
+      const CanFrame& f = rx_frames_[i];
+      if (f.error) {
+        tracker_.on_error_frame(f, stats_, events_);
+        if (!config_.deliver_error_frames) continue;
+      } else if (!filters_.accepts(f)) {
+        ++stats_.filtered;
+        continue;
+      }
+      out = f;
+      ++stats_.rx_frames;
+      return Status::Ok;
+    }
+    maybe_recover(false);
+    if (fd_ < 0) {
+      // No socket (interface absent): wait for the deadline or the next re-check, whichever is first.
+      const std::int64_t now = clock_.now_ns();
+      if (now >= deadline_ns) return Status::Empty;
+      clock_.sleep_until_ns(next_check_ns_ < deadline_ns ? next_check_ns_ : deadline_ns);
       continue;
     }
-    out = f;
-    ++stats_.rx_frames;
-    return Status::Ok;
+    const int n = fill_batch();
+    if (n > 0) continue;
+    const int e = -n;
+    if (e == EINTR) continue;
+    if (e == EAGAIN || e == EWOULDBLOCK) {
+      const std::int64_t now = clock_.now_ns();
+      if (now >= deadline_ns) return Status::Empty;
+      std::int64_t wait_ns = deadline_ns - now;
+      const bool down = tracker_.state() == CanBusState::Down;
+      if (down && next_check_ns_ - now < wait_ns) wait_ns = next_check_ns_ > now ? next_check_ns_ - now : 0;
+      pollfd pfd{fd_, POLLIN, 0};
+      timespec ts{static_cast<time_t>(wait_ns / 1000000000LL), static_cast<long>(wait_ns % 1000000000LL)};
+      ++sstats_.polls;
+      const int r = ::ppoll(&pfd, 1, &ts, nullptr);
+      if (r < 0 && errno != EINTR) {
+        ++stats_.rx_errors;
+        return Status::IoError;
+      }
+      if (r == 0) {
+        // Timed out. A simulated clock does not move while we wait: let it reach the deadline.
+        clock_.sleep_until_ns(now + wait_ns);
+        if (!down && wait_ns == deadline_ns - now) return Status::Empty;
+      }
+      continue;
+    }
+    if (e == ENETDOWN) {
+      mark_down(e, false);
+      return Status::IoError;
+    }
+    if (errno_means_gone(e)) {
+      mark_down(e, true);
+      return Status::IoError;
+    }
+    ++stats_.rx_errors;
+    return Status::IoError;
   }
   return Status::Empty;
 }

@@ -1,7 +1,9 @@
 #pragma once
 // SocketCanBus: the Linux SocketCAN backend (PF_CAN, SOCK_RAW, CAN_RAW), non-blocking.
-//   - receive(out, deadline_ns): recvmsg(MSG_DONTWAIT); when nothing is queued, ppoll() until the
-//     deadline (absolute, on the bus's Clock). Kernel receive stamps (SO_TIMESTAMPNS, CLOCK_REALTIME)
+//   - receive(out, deadline_ns): frames are read in batches of up to kRxBatch with one
+//     recvmmsg(MSG_DONTWAIT) and handed out one per call; when nothing is queued, ppoll() until the
+//     deadline (absolute, on the bus's Clock). Batching matters: a 100 Hz reader of a busy bus
+//     makes a few system calls per cycle instead of one per frame. Kernel receive stamps (SO_TIMESTAMPNS, CLOCK_REALTIME)
 //     are either kept as they are (StampSource::Kernel, what candump logs) or moved onto the bus's
 //     clock preserving the frame's age (StampSource::KernelOnClock, the default for flight code);
 //     StampSource::Clock stamps with the clock at reception. The kernel's drop counter
@@ -10,6 +12,7 @@
 //   - Controller error frames (CAN_RAW_ERR_FILTER, mask configurable) drive the state: bus-off,
 //     error-passive, restart, controller overflow; each is queued as a CanBusEvent (poll_event(), or
 //     CanBusMonitor turns them into framework events). They reach receive() only if asked.
+//   - send_batch(): up to kTxBatch frames with one sendmmsg().
 //   - send(): ENOBUFS/EAGAIN (transmit queue full) -> CapacityExceeded, counted in tx_dropped, event.
 //   - Interface down (ENETDOWN) -> state Down, event; the socket is kept and the link is checked
 //     every reopen_interval_ns (SIOCGIFFLAGS); when it is up again the bus resumes. Interface removed
@@ -48,6 +51,8 @@ struct SocketCanStats {
 
 class SocketCanBus final : public CanBus {
  public:
+  static constexpr std::size_t kRxBatch = 64;
+  static constexpr std::size_t kTxBatch = 64;
   explicit SocketCanBus(Clock& clock) : clock_(clock) {}
   ~SocketCanBus() override { close(); }
   SocketCanBus(const SocketCanBus&) = delete;
@@ -65,6 +70,9 @@ class SocketCanBus final : public CanBus {
   void check_interface();
 
   Status send(const CanFrame& frame) override;
+  // Sends frames[0..count) (count <= kTxBatch) with one system call; sent says how many left.
+  // Same statuses as send(); on CapacityExceeded the frames not sent are counted in tx_dropped.
+  Status send_batch(const CanFrame* frames, std::size_t count, std::size_t& sent);
   Status receive(CanFrame& out, std::int64_t deadline_ns) override;
   Status set_filters(const CanFilter* filters, std::size_t count) override;
   CanBusState state() const override { return tracker_.state(); }
@@ -78,6 +86,8 @@ class SocketCanBus final : public CanBus {
   void mark_up(bool reopened);
   void maybe_recover(bool force);
   bool link_is_up();
+  int fill_batch();  // frames read (> 0), or -errno
+  Status tx_error(int err);
 
   Clock& clock_;
   SocketCanConfig config_;
@@ -92,7 +102,21 @@ class SocketCanBus final : public CanBus {
   CanBusStats stats_;
   SocketCanStats sstats_;
   CanBusEventQueue events_;
-  alignas(8) unsigned char cmsg_buf_[128] = {};
+  // Receive batch: raw frames, their control messages and the converted frames not yet handed out.
+  struct RawFrame {
+    std::uint32_t can_id;
+    std::uint8_t len;
+    std::uint8_t pad[3];
+    std::uint8_t data[8];
+  };
+  static constexpr std::size_t kCmsgBytes = 96;
+  RawFrame rx_raw_[kRxBatch] = {};
+  alignas(8) unsigned char rx_cmsg_[kRxBatch][kCmsgBytes] = {};
+  CanFrame rx_frames_[kRxBatch];
+  bool rx_valid_[kRxBatch] = {};
+  std::size_t rx_count_ = 0;
+  std::size_t rx_pos_ = 0;
+  RawFrame tx_raw_[kTxBatch] = {};
 };
 
 }  // namespace slipnav

@@ -1,0 +1,25 @@
+# Real-kernel SocketCAN tests (label socketcan): test_socketcan runs inside user-mode-linux against
+# vcan0 (run-in-uml.sh boots it, loads can/can-raw/can-dev/vcan, passes the result out through a
+# file). Each CTest test boots UML once (~3 s idle, ~15 s on a loaded machine) and runs a gtest filter. Skips (77) when the machine
+# cannot boot UML.
+if(SLIPNAV_UNIT_TESTS_ONLY OR NOT SLIPNAV_BUILD_TESTS)
+  return()
+endif()
+add_executable(test_socketcan test_socketcan.cpp)
+target_link_libraries(test_socketcan PRIVATE slipnav_can slipnav_counting_alloc GTest::gtest GTest::gtest_main
+  Threads::Threads slipnav_warnings)
+
+set(_uml ${CMAKE_CURRENT_SOURCE_DIR}/run-in-uml.sh)
+set(_out ${CMAKE_BINARY_DIR}/test-out/socketcan)
+# Two boots: the backend + can-utils interop tests, and the reception benchmark.
+foreach(suite backend bench)
+  if(suite STREQUAL "backend")
+    set(_filter "SocketCan.*:Interop.*")
+  else()
+    set(_filter "RxBench.*")
+  endif()
+  add_test(NAME socketcan.${suite}
+    COMMAND bash ${_uml} ${_out}/${suite} 100 $<TARGET_FILE:test_socketcan> --gtest_filter=${_filter}
+      --gtest_output=xml:${_out}/${suite}/results.xml)
+  set_tests_properties(socketcan.${suite} PROPERTIES LABELS "socketcan" SKIP_RETURN_CODE 77 TIMEOUT 120)
+endforeach()
