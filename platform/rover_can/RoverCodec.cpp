@@ -55,13 +55,25 @@ bool get_checked(const FrameWords& w, const SignalSpec& s, double& out) {
 
 }  // namespace
 
-std::uint8_t crc8_sae_j1850(const std::uint8_t* bytes, std::size_t n, std::uint8_t crc) {
-  for (std::size_t i = 0; i < n; ++i) {
-    crc = static_cast<std::uint8_t>(crc ^ bytes[i]);
-    for (int b = 0; b < 8; ++b) {
-      crc = (crc & 0x80u) ? static_cast<std::uint8_t>((crc << 1) ^ 0x1Du) : static_cast<std::uint8_t>(crc << 1);
+namespace {
+
+// CRC-8/SAE-J1850 byte table (polynomial 0x1D, MSB first), built at compile time.
+struct Crc8Table {
+  std::uint8_t v[256];
+  constexpr Crc8Table() : v() {
+    for (int i = 0; i < 256; ++i) {
+      std::uint8_t c = static_cast<std::uint8_t>(i);
+      for (int b = 0; b < 8; ++b) c = (c & 0x80u) ? static_cast<std::uint8_t>((c << 1) ^ 0x1Du) : static_cast<std::uint8_t>(c << 1);
+      v[i] = c;
     }
   }
+};
+constexpr Crc8Table kCrc8;
+
+}  // namespace
+
+std::uint8_t crc8_sae_j1850(const std::uint8_t* bytes, std::size_t n, std::uint8_t crc) {
+  for (std::size_t i = 0; i < n; ++i) crc = kCrc8.v[crc ^ bytes[i]];
   return crc;
 }
 
