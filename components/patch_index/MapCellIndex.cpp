@@ -172,39 +172,64 @@ bool MapCellIndex::projection_step(WorkBudget& budget) {
 
 void MapCellIndex::cut_patch(const ConstImageU8& image, const float quad[8], std::int32_t side,
                              std::int32_t channels) {
+  // Bilinear sampling of the footprint quad: output (c, r) maps to the bilinear blend of the four
+  // corners at s = (c + 0.5) / side, t = (r + 0.5) / side; along a row that is linear in s, so the
+  // image position advances by a constant step. Pixel interpolation in 8-bit fixed point.
   const float umax = static_cast<float>(image.width - 1), vmax = static_cast<float>(image.height - 1);
+  const std::int32_t xmax = image.width > 1 ? image.width - 2 : 0;
+  const std::int32_t ymax = image.height > 1 ? image.height - 2 : 0;
+  const std::int32_t dx = image.width > 1 ? image.channels : 0;
+  const std::int64_t dy = image.height > 1 ? image.stride : 0;
   const float inv = 1.0f / static_cast<float>(side);
   const std::int32_t ic = image.channels;
   for (std::int32_t r = 0; r < side; ++r) {
     const float t = (static_cast<float>(r) + 0.5f) * inv;
-    // Points along the quad's two sides at this row (bilinear interpolation of the corners).
     const float lu = quad[0] + (quad[6] - quad[0]) * t, lv = quad[1] + (quad[7] - quad[1]) * t;
     const float ru = quad[2] + (quad[4] - quad[2]) * t, rv = quad[3] + (quad[5] - quad[3]) * t;
+    const float du = (ru - lu) * inv, dv = (rv - lv) * inv;
+    float u = lu + 0.5f * du, v = lv + 0.5f * dv;
     std::uint8_t* out = patch_ + static_cast<std::size_t>(r) * side * channels;
-    for (std::int32_t c = 0; c < side; ++c) {
-      const float s = (static_cast<float>(c) + 0.5f) * inv;
-      float u = lu + (ru - lu) * s, v = lv + (rv - lv) * s;
-      u = u < 0 ? 0 : (u > umax ? umax : u);
-      v = v < 0 ? 0 : (v > vmax ? vmax : v);
-      std::int32_t x = static_cast<std::int32_t>(u), y = static_cast<std::int32_t>(v);
-      if (x > image.width - 2) x = image.width - 2 < 0 ? 0 : image.width - 2;
-      if (y > image.height - 2) y = image.height - 2 < 0 ? 0 : image.height - 2;
-      const float fu = u - static_cast<float>(x), fv = v - static_cast<float>(y);
+    if (ic == 1 && channels == 1) {  // grey to grey: the common case, kept tight
+      // The quad's corners are inside the image (project() checked), so every sample, a convex
+      // blend of them, is too: only the +1 neighbour needs the integer clamp. Locals, because the
+      // uint8_t stores may alias anything and would force reloads.
+      const std::uint8_t* const base = image.data;
+      const std::int64_t stride = image.stride;
+      for (std::int32_t c = 0; c < side; ++c, u += du, v += dv) {
+        std::int32_t x = static_cast<std::int32_t>(u), y = static_cast<std::int32_t>(v);
+        x = x < 0 ? 0 : (x > xmax ? xmax : x);
+        y = y < 0 ? 0 : (y > ymax ? ymax : y);
+        const std::int32_t wx = static_cast<std::int32_t>((u - static_cast<float>(x)) * 256.0f);
+        const std::int32_t wy = static_cast<std::int32_t>((v - static_cast<float>(y)) * 256.0f);
+        const std::uint8_t* p0 = base + y * stride + x;
+        const std::uint8_t* p1 = p0 + dy;
+        const std::int32_t top = (p0[0] << 8) + (p0[dx] - p0[0]) * wx;
+        const std::int32_t bot = (p1[0] << 8) + (p1[dx] - p1[0]) * wx;
+        const std::int32_t val = ((top << 8) + (bot - top) * wy + 32768) >> 16;
+        out[c] = static_cast<std::uint8_t>(val < 0 ? 0 : (val > 255 ? 255 : val));
+      }
+      continue;
+    }
+    for (std::int32_t c = 0; c < side; ++c, u += du, v += dv) {
+      const float uc = u < 0 ? 0 : (u > umax ? umax : u);
+      const float vc = v < 0 ? 0 : (v > vmax ? vmax : v);
+      std::int32_t x = static_cast<std::int32_t>(uc), y = static_cast<std::int32_t>(vc);
+      if (x > xmax) x = xmax;
+      if (y > ymax) y = ymax;
+      const std::uint32_t wx = static_cast<std::uint32_t>((uc - static_cast<float>(x)) * 256.0f + 0.5f);
+      const std::uint32_t wy = static_cast<std::uint32_t>((vc - static_cast<float>(y)) * 256.0f + 0.5f);
       const std::uint8_t* p0 = image.row(y) + x * ic;
-      const std::uint8_t* p1 = image.row(y + 1 < image.height ? y + 1 : y) + x * ic;
-      const std::int32_t dx = x + 1 < image.width ? ic : 0;
-      float px[3];
-      for (std::int32_t k = 0; k < ic && k < 3; ++k) {
-        px[k] = (1 - fv) * ((1 - fu) * p0[k] + fu * p0[k + dx]) + fv * ((1 - fu) * p1[k] + fu * p1[k + dx]);
+      const std::uint8_t* p1 = p0 + dy;
+      std::uint32_t px[3];
+      for (std::int32_t k = 0; k < ic; ++k) {
+        const std::uint32_t top = p0[k] * (256u - wx) + p0[k + dx] * wx;
+        const std::uint32_t bot = p1[k] * (256u - wx) + p1[k + dx] * wx;
+        px[k] = (top * (256u - wy) + bot * wy + 32768u) >> 16;
       }
       if (channels == 1) {
-        const float g = ic == 3 ? 0.114f * px[0] + 0.587f * px[1] + 0.299f * px[2] : px[0];  // BGR
-        out[c] = static_cast<std::uint8_t>(g + 0.5f);
+        out[c] = static_cast<std::uint8_t>(ic == 3 ? (29u * px[0] + 150u * px[1] + 77u * px[2] + 128u) >> 8 : px[0]);
       } else {
-        for (std::int32_t k = 0; k < 3; ++k) {
-          const float val = ic == 3 ? px[k] : px[0];
-          out[c * 3 + k] = static_cast<std::uint8_t>(val + 0.5f);
-        }
+        for (std::int32_t k = 0; k < 3; ++k) out[c * 3 + k] = static_cast<std::uint8_t>(ic == 3 ? px[k] : px[0]);
       }
     }
   }

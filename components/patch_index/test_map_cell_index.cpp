@@ -335,5 +335,122 @@ TEST(MapCellIndex, BadInputAndFailingClassifier) {
   EXPECT_EQ(h2.init(early), Status::NotInitialized);
 }
 
+// Records the last patch it was given (copy into a fixed buffer) and answers class 0.
+class RecordingClassifier final : public PatchClassifier {
+ public:
+  Status classify(const ConstImageU8& patch, float range_m, ClassDistribution& out) override {
+    w = patch.width;
+    h = patch.height;
+    ch = patch.channels;
+    range = range_m;
+    for (std::int32_t y = 0; y < h; ++y) {
+      for (std::int32_t x = 0; x < w * ch; ++x) px[static_cast<std::size_t>(y) * w * ch + x] = patch.row(y)[x];
+    }
+    out = ClassDistribution{};
+    out.class_count = 1;
+    out.p[0] = 1.0f;
+    out.best = 0;
+    out.confidence = 1.0f;
+    return Status::Ok;
+  }
+  std::int32_t class_count() const override { return 1; }
+  const char* class_name(std::int32_t) const override { return "any"; }
+  double mean(std::int32_t k) const {
+    double s = 0;
+    for (std::int32_t i = 0; i < w * h; ++i) s += px[static_cast<std::size_t>(i) * ch + k];
+    return s / (w * h);
+  }
+  std::uint8_t px[64 * 64 * 3] = {};
+  std::int32_t w = 0, h = 0, ch = 0;
+  float range = 0;
+};
+
+// Ramp image I(u, v) = (u + 2 v) / 4 (grey) or B = u / 2, G = 100, R = v (colour).
+std::vector<std::uint8_t> ramp(std::int32_t channels) {
+  std::vector<std::uint8_t> img(static_cast<std::size_t>(kW) * kH * channels);
+  for (std::int32_t v = 0; v < kH; ++v) {
+    for (std::int32_t u = 0; u < kW; ++u) {
+      std::uint8_t* p = &img[(static_cast<std::size_t>(v) * kW + u) * channels];
+      if (channels == 1) {
+        p[0] = static_cast<std::uint8_t>((u + 2 * v) / 4);
+      } else {
+        p[0] = static_cast<std::uint8_t>(u / 2);
+        p[1] = 100;
+        p[2] = static_cast<std::uint8_t>(v);
+      }
+    }
+  }
+  return img;
+}
+
+// The patch is cut where the cell projects: its mean equals the ramp at the projected cell
+// centre (the ramp is linear, so the footprint's mean is its centre's value), and its corners
+// follow the projected corners.
+void check_patch_sampling(std::int32_t image_channels, std::int32_t patch_channels) {
+  testing_support::InitHarness hh(1 << 23);
+  ElevationMap map;
+  ImageRingConfig rc = Rig::ring_config(4);
+  rc.max_channels = 3;
+  ImageRing ring(rc);
+  RecordingClassifier rec;
+  MapCellIndexConfig cfg;
+  cfg.patch_channels = patch_channels;
+  MapCellIndex index(map, ring, rec, cfg);
+  ASSERT_EQ(hh.init(map), Status::Ok);
+  ASSERT_EQ(hh.init(ring), Status::Ok);
+  ASSERT_EQ(hh.init(index), Status::Ok);
+  const auto pts = synth::plane_points(0, 0, 6.0, 3, 0.1);  // ground at z = 0.1
+  ASSERT_EQ(map.insert(pts.data(), pts.size(), Eigen::Vector3d(0, 0, 1.5)), Status::Ok);
+  WorkBudget unlimited(0);
+  ASSERT_TRUE(map.update_slopes(unlimited));
+  ImageMeta meta;
+  meta.camera = synth::camera(kW, kH, 70.0 * synth::kPi / 180.0);
+  meta.camera_pose = synth::mast_camera(0, 0, 1.5, 0.3, 0.6);
+  const auto img = ramp(image_channels);
+  ImageHandle h;
+  ASSERT_EQ(ring.write(ConstImageU8(img.data(), kW, kH, kW * image_channels, image_channels), meta, &h), Status::Ok);
+  ASSERT_EQ(index.add_view(h), Status::Ok);
+  ASSERT_TRUE(index.process(unlimited));
+  const Pose3 cw = meta.camera_pose.inverse();
+  int checked = 0;
+  for (double x : {1.4, 2.2, 3.4}) {
+    for (double y : {-0.2, 0.6, 1.4}) {
+      CellTerrain t;
+      if (!ok(index.query(x, y, unlimited, t))) continue;
+      ++checked;
+      double cx, cy, x0, y0, x1, y1;
+      map.cell_centre(map.index_of(x, y), cx, cy);
+      map.cell_bounds(map.index_of(x, y), x0, y0, x1, y1);
+      // The sampling grid is the bilinear blend of the projected corners: its mean position is
+      // the corners' mean, and the ramp is linear, so the patch mean is the ramp there.
+      double u = 0, v = 0;
+      for (const auto& corner : {Eigen::Vector2d(x0, y0), Eigen::Vector2d(x1, y0), Eigen::Vector2d(x1, y1),
+                                 Eigen::Vector2d(x0, y1)}) {
+        const Eigen::Vector3d pc = cw.apply(Eigen::Vector3d(corner.x(), corner.y(), 0.1));
+        u += 0.25 * (meta.camera.fx * pc.x() / pc.z() + meta.camera.cx);
+        v += 0.25 * (meta.camera.fy * pc.y() / pc.z() + meta.camera.cy);
+      }
+      EXPECT_EQ(rec.ch, patch_channels);
+      EXPECT_EQ(rec.w, t.patch_px);
+      EXPECT_NEAR(rec.range, (Eigen::Vector3d(cx, cy, 0.1) - meta.camera_pose.t).norm(), 1e-3);
+      // Tolerance: 8-bit rounding of the ramp and of the interpolation.
+      if (image_channels == 1) {
+        EXPECT_NEAR(rec.mean(0), (u + 2 * v) / 4, 0.8) << x << "," << y;
+      } else if (patch_channels == 3) {
+        EXPECT_NEAR(rec.mean(0), u / 2, 0.8);
+        EXPECT_NEAR(rec.mean(1), 100, 0.01);
+        EXPECT_NEAR(rec.mean(2), v, 0.8);
+      } else {
+        EXPECT_NEAR(rec.mean(0), (29 * (u / 2) + 150 * 100 + 77 * v) / 256, 0.8);  // BGR -> grey
+      }
+    }
+  }
+  EXPECT_GE(checked, 6);
+}
+
+TEST(MapCellIndex, PatchIsCutFromTheCellsFootprintGrey) { check_patch_sampling(1, 1); }
+TEST(MapCellIndex, PatchIsCutFromTheCellsFootprintColour) { check_patch_sampling(3, 3); }
+TEST(MapCellIndex, ColourImagesGiveGreyPatchesWhenConfigured) { check_patch_sampling(3, 1); }
+
 }  // namespace
 }  // namespace slipnav

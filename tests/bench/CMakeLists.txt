@@ -7,3 +7,8 @@ target_link_libraries(bench_framework PRIVATE slipnav_framework slipnav_referenc
 # Smoke: every benchmark binary runs (one short repetition) as a test.
 add_test(NAME bench.framework_smoke COMMAND bench_framework --benchmark_min_time=0.01)
 set_tests_properties(bench.framework_smoke PROPERTIES LABELS "bench")
+# Map slopes (ours vs cv::solve) and patch-centred vs whole-image classification (engineer "map").
+slipnav_add_bench(bench_map_slopes bench_map_slopes.cpp)
+target_link_libraries(bench_map_slopes PRIVATE slipnav_map opencv_core)
+slipnav_add_bench(bench_patch_index bench_patch_index.cpp)
+target_link_libraries(bench_patch_index PRIVATE slipnav_patch_index)
