@@ -9,4 +9,4 @@ target_compile_options(slipnav_stereo PRIVATE $<$<CONFIG:Release>:-O3>)
 slipnav_add_gtest(NAME test_stereo SOURCES test_sgm_matcher.cpp test_rectifier.cpp test_reprojector.cpp
   LIBS slipnav_stereo opencv_imgproc)
 slipnav_add_gtest(NAME test_noheap_stereo SOURCES test_noheap_stereo.cpp
-  LIBS slipnav_stereo slipnav_counting_alloc LABELS "unit;noheap")
+  LIBS slipnav_stereo slipnav_counting_alloc LABELS "noheap")

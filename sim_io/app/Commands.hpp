@@ -8,6 +8,7 @@ int run_replay_reference(int argc, char** argv);
 int run_simulate(int argc, char** argv);  // sim_io/sim: terrain simulator writing a recorded stream
 int run_lwpr_eval(int argc, char** argv);  // sim_io/slip_tools/LwprEval.cpp
 int run_stereo_eval(int argc, char** argv);  // sim_io/stereo_tools
+int run_calibrate_stereo(int argc, char** argv);  // sim_io/stereo_tools
 int run_train_terrain(int argc, char** argv);  // sim_io/terrain_tools
 int run_eval_terrain(int argc, char** argv);   // sim_io/terrain_tools
 

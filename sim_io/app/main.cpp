@@ -21,6 +21,8 @@ constexpr Command kCommands[] = {
      "train/test our LWPR on CSV data (or --cross); writes DIR/metrics.json"},
     {"stereo-eval", slipnav::app::run_stereo_eval,
      "our stereo matcher vs OpenCV SGBM/BM on a pair with ground truth; writes DIR/metrics.json"},
+    {"calibrate-stereo", slipnav::app::run_calibrate_stereo,
+     "chessboard stereo calibration (OpenCV) to calibration.yaml, with the reprojection error"},
     {"train-terrain", slipnav::app::run_train_terrain,
      "train the texton terrain classifier (folders|masks layout); writes a model file"},
     {"eval-terrain", slipnav::app::run_eval_terrain,
