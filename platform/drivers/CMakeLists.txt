@@ -9,3 +9,12 @@ slipnav_add_gtest(NAME test_drivers_noheap SOURCES test_drivers_noheap.cpp
 # End-to-end fault injection through the can-bus engineer's LoopbackCanBus.
 slipnav_add_gtest(NAME test_drivers_faults SOURCES test_drivers_faults.cpp
   LIBS slipnav_drivers slipnav_can LABELS "unit")
+# The simulator's path: encoded frames -> candump log -> CanLogReplayBus -> router -> drivers.
+slipnav_add_gtest(NAME test_drivers_replay SOURCES test_drivers_replay.cpp
+  LIBS slipnav_drivers slipnav_can LABELS "unit")
+# A real foreign vehicle bus (../shared/data/can_logs/vehicle_candump.log) into the receive path.
+slipnav_add_gtest(NAME test_drivers_realdata SOURCES test_drivers_realdata.cpp
+  LIBS slipnav_drivers slipnav_can LABELS "unit;realdata")
+if(TARGET test_drivers_realdata)
+  target_compile_definitions(test_drivers_realdata PRIVATE SLIPNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()

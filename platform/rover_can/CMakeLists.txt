@@ -13,7 +13,7 @@ target_link_libraries(slipnav_dbc PUBLIC slipnav_warnings)
 slipnav_add_gtest(NAME test_rover_dbc SOURCES test_rover_dbc.cpp
   LIBS slipnav_rover_can slipnav_dbc LABELS "unit")
 slipnav_add_gtest(NAME test_rover_dbc_realdata SOURCES test_dbc_realdata.cpp
-  LIBS slipnav_rover_can slipnav_dbc LABELS "unit;realdata")
+  LIBS slipnav_rover_can slipnav_dbc slipnav_can LABELS "unit;realdata")
 foreach(t test_rover_dbc test_rover_dbc_realdata)
   if(TARGET ${t})
     target_compile_definitions(${t} PRIVATE SLIPNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

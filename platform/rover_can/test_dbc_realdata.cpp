@@ -3,6 +3,7 @@
 // Cross-checks three independent decodings of every frame: the generic bit-walking extractor, the
 // codec's word-based helpers driven by a SignalSpec built from the parsed DBC, and the byte
 // arithmetic a reader of the DBC would do by hand (Motorola 16-bit: data[0] << 8 | data[1]).
+// Lines are parsed by a tiny test-local parser and cross-checked with platform/can's candump parser.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -11,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "platform/can/CandumpLog.hpp"
 #include "platform/rover_can/DbcFile.hpp"
 #include "platform/rover_can/RoverSignals.hpp"
 
@@ -128,6 +130,14 @@ void decode_log(const std::string& name, std::size_t min_wheel_frames) {
     LogFrame f;
     ASSERT_TRUE(parse_candump(line, f)) << "line " << lines << ": " << line;
     ++frames;
+    // Cross-check with the platform's candump parser (platform/can/CandumpLog.hpp).
+    candump::Record rec;
+    ASSERT_EQ(candump::parse_line(line.c_str(), line.size(), rec), candump::LineKind::Frame) << line;
+    EXPECT_EQ(rec.frame.id, f.id);
+    EXPECT_EQ(rec.frame.extended, f.extended);
+    EXPECT_EQ(static_cast<int>(rec.frame.dlc), f.dlc);
+    for (int i = 0; i < f.dlc; ++i) { EXPECT_EQ(rec.frame.data[i], f.data[i]); }
+    EXPECT_NEAR(static_cast<double>(rec.frame.stamp_ns) * 1e-9, f.stamp_s, 1e-6);
     const dbc::Message* m = db.find(f.id);
     if (m == nullptr) continue;
     // Every signal of every known frame: the generic extractor and the codec helpers agree.
