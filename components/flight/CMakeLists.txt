@@ -2,4 +2,4 @@
 add_library(slipnav_flight STATIC DriveCommandMonitor.cpp PoseSource.cpp PerceptionStage.cpp SlipLearning.cpp
   SlipPredictionStage.cpp FlightSystem.cpp)
 target_link_libraries(slipnav_flight PUBLIC slipnav_framework slipnav_interfaces slipnav_drivers slipnav_rover_can
-  slipnav_stereo slipnav_map slipnav_image_ring slipnav_patch_index slipnav_slip slipnav_slip_map)
+  slipnav_stereo slipnav_map slipnav_image_ring slipnav_patch_index slipnav_slip slipnav_slip_map slipnav_slip_regressor)

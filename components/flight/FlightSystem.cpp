@@ -31,8 +31,7 @@ StereoPipelineConfig FlightSystem::stereo_config(const FlightConfig& c) {
   return s;
 }
 
-FlightSystem::FlightSystem(Clock& clock, CanBus& bus, PatchClassifier& classifier, OnlineSlipModel& model,
-                           const FlightConfig& config)
+FlightSystem::FlightSystem(Clock& clock, CanBus& bus, PatchClassifier& classifier, const FlightConfig& config)
     : config_(config),
       clock_(clock),
       topology_(clock, events_, telemetry_),
@@ -43,12 +42,16 @@ FlightSystem::FlightSystem(Clock& clock, CanBus& bus, PatchClassifier& classifie
       drive_(),
       poses_(),
       estimator_(config.estimator),
-      learning_(estimator_, associator_, wheels_, imu_, drive_, poses_, &model, config.associator),
+      regressor_(config.regressor),
+      slip_model_(regressor_),
+      learning_(estimator_, associator_, wheels_, imu_, drive_, poses_, &slip_model_, config.associator),
       ring_(config.ring),
       map_(config.map),
       index_(map_, ring_, classifier, config.index),
       perception_(ring_, map_, index_, imu_, perception_config(config, stereo_config(config))),
-      prediction_(map_, index_, poses_, model, associator_, config.prediction) {}
+      prediction_(map_, index_, poses_, slip_model_, associator_, config.prediction) {
+  slip_model_.set_frozen(!config.learning);
+}
 
 Status FlightSystem::init(std::size_t arena_bytes) {
   Status s = wheels_.attach(router_);
@@ -56,7 +59,7 @@ Status FlightSystem::init(std::size_t arena_bytes) {
   if (s == Status::Ok) s = drive_.attach(router_);
   if (s != Status::Ok) return s;
   // Init order matters: the map before the index and the predictor (they size from it).
-  Component* order[] = {&router_, &wheels_, &imu_,        &drive_,      &poses_,  &estimator_, &learning_,
+  Component* order[] = {&router_, &wheels_, &imu_,        &drive_,      &poses_,  &estimator_, &regressor_, &learning_,
                         &ring_,   &map_,    &perception_, &index_,      &prediction_, &health_};
   for (Component* c : order) {
     s = topology_.add(*c);
@@ -68,6 +71,7 @@ Status FlightSystem::init(std::size_t arena_bytes) {
   auto add = [](RateGroup& g, Component& c, const MemberBudget& b) { return g.add(c, b.budget_ns, b.work_units, b.ns_per_unit); };
   const MemberBudget light{1000000, 0, 0};
   Component* fast_members[] = {&router_, &wheels_, &imu_, &drive_, &poses_, &estimator_, &learning_};
+  if (s == Status::Ok) s = add(slow_, regressor_, light);
   for (Component* c : fast_members) {
     s = add(fast_, *c, light);
     if (s != Status::Ok) return s;

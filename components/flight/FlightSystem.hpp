@@ -2,7 +2,8 @@
 // FlightSystem: the flight topology of slipnav, the same on the rover and in replay.
 //
 //   100 Hz (every tick):   CanRouter → WheelEncoderDriver, ImuDriver, DriveCommandMonitor →
-//                          PoseSource → SlipLearning (SlipEstimator, TrainingAssociator, learn)
+//                          PoseSource → SlipEstimator → SlipLearning (TrainingAssociator →
+//                          SlipRegressor: per-class LWPR learned online)
 //   20 Hz (ticks 1 mod 5): PerceptionStage (stereo sliced across runs → ElevationMap, index views)
 //   5 Hz (ticks 3, 5, 7 mod 20): ElevationMap slopes, MapCellIndex (projections, lazy patch
 //                          classification), SlipPredictionStage (slip map and cost)
@@ -19,6 +20,7 @@
 #include "components/flight/OnlineSlipModel.hpp"
 #include "components/flight/PerceptionStage.hpp"
 #include "components/flight/PoseSource.hpp"
+#include "components/flight/RegressorSlipModel.hpp"
 #include "components/flight/SlipLearning.hpp"
 #include "components/flight/SlipPredictionStage.hpp"
 #include "components/framework/Health.hpp"
@@ -58,6 +60,8 @@ struct FlightConfig {
   SlipEstimatorConfig estimator{};
   TrainingAssociatorConfig associator{};
   SlipPredictionConfig prediction{};
+  SlipRegressorConfig regressor{};  // model_path: loaded at init when set
+  bool learning = true;             // false: the regressors are frozen (held-out evaluation)
   std::int64_t tick_ns = 10000000;  // 100 Hz master tick
   MemberBudget perception{8000000, 350, 20000};
   MemberBudget map_slopes{3000000, 900, 2000};
@@ -67,8 +71,7 @@ struct FlightConfig {
 
 class FlightSystem {
  public:
-  FlightSystem(Clock& clock, CanBus& bus, PatchClassifier& classifier, OnlineSlipModel& model,
-               const FlightConfig& config);
+  FlightSystem(Clock& clock, CanBus& bus, PatchClassifier& classifier, const FlightConfig& config);
   FlightSystem(const FlightSystem&) = delete;
   FlightSystem& operator=(const FlightSystem&) = delete;
 
@@ -85,6 +88,8 @@ class FlightSystem {
   PoseSource& poses() { return poses_; }
   SlipLearning& learning() { return learning_; }
   SlipPredictionStage& prediction() { return prediction_; }
+  SlipRegressor& regressor() { return regressor_; }
+  RegressorSlipModel& slip_model() { return slip_model_; }
   const PerceptionStage& perception() const { return perception_; }
   const ElevationMap& map() const { return map_; }
   const MapCellIndex& index() const { return index_; }
@@ -114,6 +119,8 @@ class FlightSystem {
   PoseSource poses_;
   SlipEstimator estimator_;
   TrainingAssociator associator_;
+  SlipRegressor regressor_;
+  RegressorSlipModel slip_model_;
   SlipLearning learning_;
   ImageRing ring_;
   ElevationMap map_;

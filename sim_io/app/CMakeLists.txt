@@ -6,6 +6,8 @@ add_executable(slipnav main.cpp ReferenceRun.cpp)
 target_link_libraries(slipnav PRIVATE slipnav_cli slipnav_ground slipnav_reference slipnav_framework
   slipnav_counting_alloc)
 target_link_libraries(slipnav PRIVATE slipnav_slip_tools)
+target_link_libraries(slipnav PRIVATE slipnav_run)
 target_link_libraries(slipnav PRIVATE slipnav_stereo_tools)
 target_link_libraries(slipnav PRIVATE slipnav_terrain_tools)
 target_link_libraries(slipnav PRIVATE slipnav_sim_cli)
+target_link_libraries(slipnav PRIVATE slipnav_replay)

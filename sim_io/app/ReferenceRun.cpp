@@ -100,11 +100,5 @@ int run_replay_reference(int argc, char** argv) {
   return run_reference_topology(out, duration);
 }
 
-int run_demo(int argc, char** argv) {
-  CliArgs args(argc, argv);
-  const std::string out = args.get("--out", "out/demo");
-  if (!args.ok()) return 2;
-  return run_reference_topology(out, 30.0);
-}
 
 }  // namespace slipnav::app

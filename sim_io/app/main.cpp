@@ -14,11 +14,18 @@ struct Command {
 
 constexpr Command kCommands[] = {
     {"demo", slipnav::app::run_demo, "the main job on its built-in default; writes out/demo/"},
+    {"replay", slipnav::app::run_replay, "run the flight topology over a recorded stream; summary, CSV, figures"},
+    {"train-sim-terrain", slipnav::app::run_train_sim_terrain,
+     "train the terrain classifier from simulated streams (images + truth)"},
     {"simulate", slipnav::app::run_simulate, "simulate a terrain traverse and write a recorded stream"},
     {"replay-reference", slipnav::app::run_replay_reference,
      "run the reference topology on the simulated clock (framework check)"},
+    {"run", slipnav::app::run_run,
+     "onboard run mode: --config rover.yaml [--check]; runs until SIGINT/SIGTERM (docs/deploy.md)"},
     {"lwpr-eval", slipnav::app::run_lwpr_eval,
      "train/test our LWPR on CSV data (or --cross); writes DIR/metrics.json"},
+    {"slip-curves", slipnav::app::run_slip_curves,
+     "learned slip-vs-slope curves per terrain vs truth (LWPR, MLP); PNG + metrics.json"},
     {"stereo-eval", slipnav::app::run_stereo_eval,
      "our stereo matcher vs OpenCV SGBM/BM on a pair with ground truth; writes DIR/metrics.json"},
     {"calibrate-stereo", slipnav::app::run_calibrate_stereo,

@@ -42,6 +42,7 @@ Scores score(std::vector<PredictionRecord>& records, const std::vector<TruthStep
     r.has_true_slip = true;
     r.true_slip_x_pct = it->slip_x_pct;
     r.true_slip_yaw_pct = it->slip_yaw_pct;
+    r.arrival_ns = it->end_ns;
     if (!r.known) continue;  // unknown predictions are counted apart, never as zero slip
     const double e = r.slip_x_pct - r.true_slip_x_pct;
     ++s.slip_pairs;

@@ -25,6 +25,7 @@ struct PredictionRecord {
   std::int32_t true_class = kNoClass;
   bool has_true_slip = false;
   double true_slip_x_pct = 0, true_slip_yaw_pct = 0;
+  std::int64_t arrival_ns = 0;  // end of the step the truth came from
 };
 
 struct TruthStep {

@@ -1,0 +1,427 @@
+#include "sim_io/replay/Replay.hpp"
+
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cinttypes>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <map>
+#include <memory>
+#include <vector>
+
+#include "components/flight/FlightSystem.hpp"
+#include "components/terrain/TerrainClassifier.hpp"
+#include "platform/alloc/CountingAllocator.hpp"
+#include "sim_io/app/CliArgs.hpp"
+#include "sim_io/ground/GroundWriters.hpp"
+#include "sim_io/replay/Evaluation.hpp"
+#include "sim_io/replay/ReplayFigures.hpp"
+#include "sim_io/replay/Truth.hpp"
+#include "sim_io/stream/StreamPlayer.hpp"
+
+namespace slipnav::replay {
+
+namespace {
+
+constexpr std::int64_t kTickNs = 10000000;
+constexpr std::size_t kSlots = 4;
+constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
+
+bool file_exists(const std::string& p) {
+  struct stat st {};
+  return ::stat(p.c_str(), &st) == 0 && S_ISREG(st.st_mode);
+}
+
+class Sink final : public stream::ReplaySink {
+ public:
+  explicit Sink(FlightSystem& sys) : sys_(sys) {}
+  void on_can_frame(const CanFrame&) override {}  // CAN goes through the StreamCanBus backend
+  void on_stereo(stream::StereoSlot& slot) override {
+    (void)sys_.on_stereo_pair(slot.stamp_ns, slot.left, slot.right);  // refusals are counted there
+    slot.state = stream::StereoSlot::State::Free;
+  }
+
+ private:
+  FlightSystem& sys_;
+};
+
+std::uint64_t fnv1a(const std::string& s, std::uint64_t h = 1469598103934665603ULL) {
+  for (unsigned char c : s) {
+    h ^= c;
+    h *= 1099511628211ULL;
+  }
+  return h;
+}
+
+void progress(double done_s, double total_s, bool final_line) {
+  const int width = 40;
+  const double f = total_s > 0 ? std::min(1.0, done_s / total_s) : 1.0;
+  const int filled = static_cast<int>(f * width);
+  std::fprintf(stdout, "\r  replay [");
+  for (int i = 0; i < width; ++i) std::fputc(i < filled ? '#' : '.', stdout);
+  std::fprintf(stdout, "] %3d%%  %.1f / %.1f s", static_cast<int>(f * 100.0), done_s, total_s);
+  if (final_line) std::fputc('\n', stdout);
+  std::fflush(stdout);
+}
+
+}  // namespace
+
+int run_replay(const ReplayOptions& opt, ReplaySummary* out_summary, std::string* err) {
+  auto fail = [&](const std::string& m) {
+    if (err) *err = m;
+    return 1;
+  };
+  if (!app::make_dirs(opt.out_dir)) return fail("cannot create " + opt.out_dir);
+
+  // ---- init (may allocate) ----
+  stream::StreamPlayer player;
+  stream::PlayerOptions popts;
+  popts.deliver_can = false;
+  if (!player.open(opt.stream_dir, popts)) {
+    std::string m = "stream " + opt.stream_dir + " cannot be replayed";
+    for (const auto& f : player.faults()) m += "\n  " + f.str();
+    return fail(m);
+  }
+  const stream::StreamData& data = player.data();
+  for (const auto& f : player.faults()) std::fprintf(stderr, "slipnav: replay: %s\n", f.str().c_str());
+  if (!data.has_calibration) return fail(opt.stream_dir + "/calibration.yaml: missing or unreadable");
+
+  const std::string terrain_path = opt.models_dir + "/terrain.model";
+  if (opt.models_dir.empty() || !file_exists(terrain_path)) {
+    return fail("no terrain model at " + terrain_path + " (train one: slipnav train-sim-terrain)");
+  }
+  InitArena classifier_arena;
+  if (!classifier_arena.reserve(160u << 20)) return fail("cannot reserve the classifier arena");
+  terrain::TerrainClassifier classifier;
+  terrain::TerrainCapacities caps;
+  char why[256] = {};
+  if (classifier.init_from_file(classifier_arena, caps, terrain_path.c_str(), why, sizeof(why)) != Status::Ok) {
+    return fail(terrain_path + ": " + why);
+  }
+  classifier_arena.seal();
+
+  const stream::StereoCalibration& cal = data.calibration;
+  FlightConfig fc;
+  fc.rover = data.meta.rover;
+  fc.estimator.rover = data.meta.rover;
+  fc.image_width = data.meta.camera.width;
+  fc.image_height = data.meta.camera.height;
+  fc.image_channels = data.meta.camera.channels;
+  fc.camera.fx = cal.K1[0];
+  fc.camera.fy = cal.K1[4];
+  fc.camera.cx = cal.K1[2];
+  fc.camera.cy = cal.K1[5];
+  fc.camera.width = cal.width;
+  fc.camera.height = cal.height;
+  fc.baseline_m = cal.baseline_m();
+  fc.rover_from_left = cal.rover_from_left;
+  bool rectified = true;
+  for (double d : cal.D1) rectified = rectified && d == 0.0;
+  for (double d : cal.D2) rectified = rectified && d == 0.0;
+  for (int i = 0; i < 9; ++i) rectified = rectified && cal.R[i] == (i % 4 == 0 ? 1.0 : 0.0);
+  StereoCalibration stereo_cal;
+  if (!rectified) {
+    std::memcpy(stereo_cal.k1, cal.K1, sizeof(cal.K1));
+    std::memcpy(stereo_cal.k2, cal.K2, sizeof(cal.K2));
+    for (int i = 0; i < 5; ++i) {
+      stereo_cal.d1[i] = cal.D1[i];
+      stereo_cal.d2[i] = cal.D2[i];
+    }
+    std::memcpy(stereo_cal.r, cal.R, sizeof(cal.R));
+    std::memcpy(stereo_cal.t, cal.T, sizeof(cal.T));
+    stereo_cal.image_width = cal.width;
+    stereo_cal.image_height = cal.height;
+    fc.calibration = &stereo_cal;
+  }
+  fc.ring.max_width = fc.image_width;
+  fc.ring.max_height = fc.image_height;
+  fc.ring.max_channels = fc.image_channels;
+  fc.index.patch_channels = static_cast<std::int32_t>(classifier.meta().features.channels);
+  fc.regressor.class_count = classifier.class_count();
+  const std::string slip_model_in = opt.models_dir + "/slip.model";
+  if (file_exists(slip_model_in)) fc.regressor.model_path = slip_model_in.c_str();
+  fc.learning = opt.learn;
+
+  SimClock clock(0);
+  stream::StreamCanBus bus(data.can);
+  auto sys = std::make_unique<FlightSystem>(clock, bus, classifier, fc);
+  const Status init = sys->init(96u << 20);
+  if (init != Status::Ok) {
+    const Component* f = sys->topology().failed_component();
+    std::string m = std::string("flight topology init failed in ") + (f ? f->name() : "wiring") + ": " + to_string(init);
+    if (f == &sys->regressor()) m += std::string(" (") + sys->regressor().last_error() + ")";
+    return fail(m);
+  }
+
+  StreamTruth truth;
+  std::string truth_err;
+  const bool has_truth = load_truth(opt.stream_dir, truth, &truth_err);
+  // Truth class id → model class index, by name.
+  std::vector<std::int32_t> truth_to_model(truth.class_names.size(), kNoClass);
+  for (std::size_t t = 0; t < truth.class_names.size(); ++t) {
+    for (std::int32_t c = 0; c < classifier.class_count(); ++c) {
+      if (truth.class_names[t] == classifier.class_name(c)) truth_to_model[t] = c;
+    }
+  }
+
+  // Stereo slots: the I/O side decodes PNGs into them.
+  std::vector<std::vector<std::uint8_t>> buffers(2 * kSlots);
+  stream::StereoSlot slots[kSlots];
+  const std::size_t plane = static_cast<std::size_t>(fc.image_width) * static_cast<std::size_t>(fc.image_height) *
+                            static_cast<std::size_t>(fc.image_channels);
+  for (std::size_t i = 0; i < kSlots; ++i) {
+    for (int k = 0; k < 2; ++k) {
+      buffers[2 * i + static_cast<std::size_t>(k)].assign(plane, 0);
+      ImageU8& im = k == 0 ? slots[i].left : slots[i].right;
+      im.data = buffers[2 * i + static_cast<std::size_t>(k)].data();
+      im.width = fc.image_width;
+      im.height = fc.image_height;
+      im.channels = fc.image_channels;
+      im.stride = fc.image_width * fc.image_channels;
+    }
+  }
+
+  std::FILE* events_file = std::fopen((opt.out_dir + "/events.log").c_str(), "w");
+  if (events_file == nullptr) return fail("cannot write " + opt.out_dir + "/events.log");
+  ground::TelemetryCsv telemetry_csv;
+  if (!telemetry_csv.open(opt.out_dir + "/telemetry.csv", sys->telemetry())) return fail("cannot write telemetry.csv");
+  stream::ReplayPacer pacer(opt.rate, player.start_ns());
+
+  Sink sink(*sys);
+  const std::int64_t t0 = player.start_ns() / kTickNs * kTickNs;
+  std::int64_t t_end = player.end_ns();
+  if (opt.max_duration_s > 0) t_end = std::min<std::int64_t>(t_end, t0 + static_cast<std::int64_t>(opt.max_duration_s * 1e9));
+  clock.set_ns(t0);
+  sys->scheduler().start(t0);
+  const bool show_progress = opt.progress && isatty(STDOUT_FILENO) != 0;
+  const double total_s = static_cast<double>(t_end - t0) * 1e-9;
+
+  std::vector<PredictionRecord> records_raw;
+  std::vector<MeasuredStep> measured;
+  std::vector<Pose3> path;
+  std::size_t pose_cursor = 0;
+  int last_pct = -1;
+  heap::reset_counts_for_tests();
+  const std::uint64_t heap_before = heap::armed_allocations_total();
+
+  // ---- the flight loop ----
+  while (sys->scheduler().next_tick_ns() <= t_end) {
+    const std::int64_t t = sys->scheduler().next_tick_ns();
+    // I/O side (disarmed): decode due images, hand over due poses.
+    (void)player.prefetch(t, slots, kSlots);
+    while (pose_cursor < data.poses.size() && data.poses[pose_cursor].stamp_ns <= t) {
+      if (!sys->poses().push(data.poses[pose_cursor])) break;  // queue full: the rest next tick
+      ++pose_cursor;
+    }
+    pacer.pace(t);
+    // Flight side (armed): deliveries and the tick.
+    heap::arm_this_thread();
+    (void)player.deliver(t, sink, slots, kSlots);
+    sys->scheduler().run_next_tick();
+    heap::disarm_this_thread();
+    // Ground side: outputs.
+    slipnav::PredictionRecord r;
+    while (sys->prediction().pop_record(r)) {
+      PredictionRecord e;
+      e.stamp_ns = r.stamp_ns;
+      e.cell_x_m = r.cell_x_m;
+      e.cell_y_m = r.cell_y_m;
+      e.range_m = r.range_m;
+      for (int c = 0; c < kMaxTerrainClasses; ++c) e.p[static_cast<std::size_t>(c)] = r.p[c];
+      e.best_class = r.best_class;
+      e.pitch_deg = r.pitch_rad * kRadToDeg;
+      e.roll_deg = r.roll_rad * kRadToDeg;
+      e.slip_x_pct = r.slip_x_pct;
+      e.slip_yaw_pct = r.slip_yaw_pct;
+      e.sigma_x_pct = r.sigma_x_pct;
+      e.known = r.known;
+      records_raw.push_back(e);
+    }
+    MeasuredStep m;
+    while (sys->learning().pop_measured(m)) measured.push_back(m);
+    if (sys->scheduler().ticks() % 10 == 0 && sys->poses().has_pose()) path.push_back(sys->poses().latest());
+    if (sys->scheduler().ticks() % 100 == 0) telemetry_csv.snapshot(sys->telemetry(), clock.now_ns());
+    ground::drain_events(sys->events(), sys->topology(), events_file);
+    if (show_progress) {
+      const double done = static_cast<double>(t - t0) * 1e-9;
+      const int pct = static_cast<int>(100.0 * done / std::max(total_s, 1e-9));
+      if (pct != last_pct) {
+        progress(done, total_s, false);
+        last_pct = pct;
+      }
+    }
+  }
+  if (show_progress) progress(total_s, total_s, true);
+  const std::uint64_t heap_after = heap::armed_allocations_total() - heap_before;
+  telemetry_csv.snapshot(sys->telemetry(), clock.now_ns());
+  telemetry_csv.close();
+  ground::drain_events(sys->events(), sys->topology(), events_file);
+  std::fclose(events_file);
+
+  // ---- scoring and outputs ----
+  struct TruthCtx {
+    const StreamTruth* truth;
+    const std::vector<std::int32_t>* map;
+  } tctx{&truth, &truth_to_model};
+  auto truth_class = [](const void* user, double x, double y) -> std::int32_t {
+    const auto* c = static_cast<const TruthCtx*>(user);
+    const std::int32_t t = c->truth->class_at(x, y);
+    if (t < 0 || static_cast<std::size_t>(t) >= c->map->size()) return kNoClass;
+    // Only cells that are one class (an honest label for a 0.4 m patch) are scored.
+    const double cell = 0.4;
+    const double x0 = std::floor(x / cell) * cell, y0 = std::floor(y / cell) * cell;
+    if (c->truth->purity(x0, y0, cell, t) < 0.75) return kNoClass;
+    return (*c->map)[static_cast<std::size_t>(t)];
+  };
+  const Scores scores = score(records_raw, has_truth ? truth.steps : std::vector<TruthStep>{}, 0.4,
+                             has_truth ? +truth_class : nullptr, &tctx);
+
+  std::string csv = "stamp_ns,cell_x_m,cell_y_m,range_m";
+  for (std::int32_t c = 0; c < classifier.class_count(); ++c) csv += std::string(",p_") + classifier.class_name(c);
+  csv += ",best_class,pitch_deg,roll_deg,pred_slip_x_pct,pred_slip_yaw_pct,sigma_x_pct,known,true_class,"
+         "true_slip_x_pct,true_slip_yaw_pct\n";
+  char buf[256];
+  for (const PredictionRecord& e : records_raw) {
+    std::snprintf(buf, sizeof(buf), "%" PRId64 ",%.2f,%.2f,%.3f", e.stamp_ns, e.cell_x_m, e.cell_y_m, e.range_m);
+    csv += buf;
+    for (std::int32_t c = 0; c < classifier.class_count(); ++c) {
+      std::snprintf(buf, sizeof(buf), ",%.4f", static_cast<double>(e.p[static_cast<std::size_t>(c)]));
+      csv += buf;
+    }
+    const char* best = e.best_class >= 0 ? classifier.class_name(e.best_class) : "";
+    const char* tc = e.true_class >= 0 ? classifier.class_name(e.true_class) : "";
+    std::snprintf(buf, sizeof(buf), ",%s,%.3f,%.3f,", best, e.pitch_deg, e.roll_deg);
+    csv += buf;
+    if (e.known) {
+      std::snprintf(buf, sizeof(buf), "%.3f,%.3f,%.3f,1,", e.slip_x_pct, e.slip_yaw_pct, e.sigma_x_pct);
+    } else {
+      std::snprintf(buf, sizeof(buf), ",,,0,");
+    }
+    csv += buf;
+    csv += tc;
+    if (e.has_true_slip) {
+      std::snprintf(buf, sizeof(buf), ",%.3f,%.3f\n", e.true_slip_x_pct, e.true_slip_yaw_pct);
+    } else {
+      std::snprintf(buf, sizeof(buf), ",,\n");
+    }
+    csv += buf;
+  }
+  {
+    std::FILE* f = std::fopen((opt.out_dir + "/slip_predictions.csv").c_str(), "w");
+    if (f == nullptr) return fail("cannot write slip_predictions.csv");
+    std::fwrite(csv.data(), 1, csv.size(), f);
+    std::fclose(f);
+  }
+  {
+    std::FILE* f = std::fopen((opt.out_dir + "/measured_steps.csv").c_str(), "w");
+    if (f == nullptr) return fail("cannot write measured_steps.csv");
+    std::fprintf(f, "start_ns,end_ns,x_m,y_m,pitch_deg,roll_deg,slip_x_pct,slip_y_pct,slip_yaw_pct,commanded_m,paired,"
+                    "learned,seen_range_m,seen_class\n");
+    for (const MeasuredStep& m : measured) {
+      const SlipMeasurement& s = m.measurement;
+      std::fprintf(f, "%" PRId64 ",%" PRId64 ",%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.4f,%d,%d,%.2f,%s\n", s.start_ns,
+                   s.end_ns, s.x_world_m, s.y_world_m, s.pitch_rad * kRadToDeg, s.roll_rad * kRadToDeg, s.slip_pct[0],
+                   s.slip_pct[1], s.slip_pct[2], s.commanded_forward_m, m.paired ? 1 : 0, m.learned ? 1 : 0,
+                   m.paired ? m.example.seen_range_m : 0.0f,
+                   m.paired && m.example.classes.best >= 0 ? classifier.class_name(m.example.classes.best) : "");
+    }
+    std::fclose(f);
+  }
+  if (!opt.save_models_dir.empty()) {
+    if (!app::make_dirs(opt.save_models_dir)) return fail("cannot create " + opt.save_models_dir);
+    const std::string p = opt.save_models_dir + "/slip.model";
+    if (sys->regressor().save(p.c_str()) != Status::Ok) return fail(p + ": " + sys->regressor().last_error());
+  }
+
+  char digest[32];
+  std::snprintf(digest, sizeof(digest), "%016" PRIx64, fnv1a(csv));
+  ReplaySummary sum;
+  sum.cycles = sys->scheduler().ticks();
+  sum.deadline_overruns = sys->scheduler().deadline_overruns();
+  sum.heap_allocations_after_init = heap_after;
+  sum.images_received = sys->index().images_received();
+  sum.images_processed = sys->index().images_processed();
+  sum.cells_classified = sys->index().cells_classified();
+  sum.patches_classified = sys->index().patches_classified();
+  sum.steps_measured = sys->learning().steps_measured();
+  sum.examples_learned = sys->learning().examples_learned();
+  sum.predictions_logged = records_raw.size();
+  sum.output_digest = digest;
+
+  ground::JsonObject j;
+  j.add("stream", opt.stream_dir)
+      .add("cycles", sum.cycles)
+      .add("deadline_overruns", sum.deadline_overruns)
+      .add("heap_allocations_after_init", sum.heap_allocations_after_init)
+      .add("heap_counting_active", heap::counting_works())
+      .add("images_received", sum.images_received)
+      .add("images_processed", sum.images_processed)
+      .add("patches_classified", sum.patches_classified)
+      .add("cells_classified", sum.cells_classified)
+      .add("stereo_frames", sys->perception().frames_completed())
+      .add("steps_measured", sum.steps_measured)
+      .add("examples_paired", sys->learning().examples_paired())
+      .add("examples_learned", sum.examples_learned)
+      .add("learning", opt.learn)
+      .add("slip_model_fields", static_cast<std::uint64_t>(sys->regressor().total_fields()))
+      .add("predictions_logged", sum.predictions_logged)
+      .add("predictions_scored", scores.slip_pairs)
+      .add("static_memory_bytes", static_cast<std::uint64_t>(sys->topology().static_memory_bytes()))
+      .add("arena_bytes_used", static_cast<std::uint64_t>(sys->topology().arena().used_bytes()))
+      .add("events", sys->events().emitted())
+      .add("warnings_or_worse", sys->events().count_at_least(Severity::Warning));
+  if (has_truth && scores.class_cells > 0) {
+    sum.terrain_accuracy = scores.terrain_accuracy;
+    j.add("terrain_accuracy", scores.terrain_accuracy);
+  } else {
+    j.add_null("terrain_accuracy");
+  }
+  if (has_truth && scores.slip_pairs > 0) {
+    sum.slip_x_rmse_pct = scores.slip_x_rmse_pct;
+    j.add("slip_x_rmse_pct", scores.slip_x_rmse_pct);
+    j.add("slip_x_rmse_within_6m_pct", scores.slip_x_rmse_within_6m_pct);
+  } else {
+    j.add_null("slip_x_rmse_pct");
+  }
+  ground::JsonObject bands_rmse, bands_acc, bands_n;
+  for (int b = 0; b < kRangeBands; ++b) {
+    const BandScore& bs = scores.by_band[static_cast<std::size_t>(b)];
+    if (has_truth && bs.slip_pairs > 0) {
+      bands_rmse.add(band_name(b), bs.slip_x_rmse_pct);
+    } else {
+      bands_rmse.add_null(band_name(b));
+    }
+    if (has_truth && bs.class_cells > 0) {
+      bands_acc.add(band_name(b), bs.terrain_accuracy);
+    } else {
+      bands_acc.add_null(band_name(b));
+    }
+    bands_n.add(band_name(b), bs.slip_pairs);
+  }
+  j.add_raw("slip_x_rmse_pct_by_range", bands_rmse.str(0));
+  j.add_raw("terrain_accuracy_by_range", bands_acc.str(0));
+  j.add_raw("scored_pairs_by_range", bands_n.str(0));
+  j.add("output_digest", sum.output_digest);
+  if (!j.write(opt.out_dir + "/summary.json")) return fail("cannot write summary.json");
+
+  if (opt.figures) {
+    FigureInputs fin;
+    fin.records = &records_raw;
+    fin.measured = &measured;
+    fin.path = &path;
+    fin.truth = has_truth ? &truth : nullptr;
+    fin.scores = &scores;
+    fin.class_count = classifier.class_count();
+    for (std::int32_t c = 0; c < classifier.class_count(); ++c) fin.class_names.push_back(classifier.class_name(c));
+    fin.system = sys.get();
+    fin.t0_ns = t0;
+    std::string ferr;
+    if (!write_figures(opt.out_dir, fin, &ferr)) std::fprintf(stderr, "slipnav: replay: figures: %s\n", ferr.c_str());
+  }
+  if (out_summary) *out_summary = sum;
+  return 0;
+}
+
+}  // namespace slipnav::replay

@@ -1,0 +1,176 @@
+// Subcommands: `slipnav replay`, `slipnav train-sim-terrain`, `slipnav demo`.
+#include <sys/stat.h>
+
+#include <chrono>
+#include <cstdio>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "sim_io/app/CliArgs.hpp"
+#include "sim_io/app/Commands.hpp"
+#include "sim_io/replay/Replay.hpp"
+#include "sim_io/replay/SimTerrainTraining.hpp"
+#include "sim_io/sim/Simulator.hpp"
+
+namespace slipnav::app {
+
+namespace {
+
+std::vector<std::string> split_list(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    if (!item.empty()) out.push_back(item);
+  }
+  return out;
+}
+
+void print_summary(const replay::ReplaySummary& s, const std::string& out) {
+  std::printf("  %llu cycles, %llu overruns, %llu heap allocations after init; %llu images, %llu processed, %llu cells "
+              "classified; %llu steps measured, %llu learned",
+              static_cast<unsigned long long>(s.cycles), static_cast<unsigned long long>(s.deadline_overruns),
+              static_cast<unsigned long long>(s.heap_allocations_after_init),
+              static_cast<unsigned long long>(s.images_received), static_cast<unsigned long long>(s.images_processed),
+              static_cast<unsigned long long>(s.cells_classified), static_cast<unsigned long long>(s.steps_measured),
+              static_cast<unsigned long long>(s.examples_learned));
+  if (s.terrain_accuracy >= 0) std::printf("; terrain accuracy %.1f%%", 100.0 * s.terrain_accuracy);
+  if (s.slip_x_rmse_pct >= 0) std::printf("; slip X RMSE %.1f%%", s.slip_x_rmse_pct);
+  std::printf("\n  -> %s/summary.json\n", out.c_str());
+}
+
+}  // namespace
+
+int run_replay(int argc, char** argv) {
+  CliArgs a(argc, argv);
+  replay::ReplayOptions o;
+  if (a.positional().empty()) {
+    std::fprintf(stderr,
+                 "usage: slipnav replay STREAM --out DIR [--models DIR] [--freeze] [--save-models DIR] [--rate R]\n"
+                 "       [--duration-s S] [--no-figures] [--no-progress]\n");
+    return 2;
+  }
+  o.stream_dir = a.positional().front();
+  o.out_dir = a.get("--out", "out/replay");
+  o.models_dir = a.get("--models", "out/models");
+  o.save_models_dir = a.get("--save-models", "");
+  o.learn = !a.has("--freeze");
+  o.figures = !a.has("--no-figures");
+  o.progress = !a.has("--no-progress");
+  o.rate = a.get_double("--rate", 0.0);
+  o.max_duration_s = a.get_double("--duration-s", 0.0);
+  if (!a.ok()) return 2;
+  replay::ReplaySummary s;
+  std::string err;
+  if (replay::run_replay(o, &s, &err) != 0) {
+    std::fprintf(stderr, "slipnav: replay: %s\n", err.c_str());
+    return 1;
+  }
+  print_summary(s, o.out_dir);
+  return s.heap_allocations_after_init == 0 ? 0 : 1;
+}
+
+int run_train_sim_terrain(int argc, char** argv) {
+  CliArgs a(argc, argv);
+  const std::string streams = a.require("--streams");
+  const std::string out = a.require("--out");
+  replay::SimPatchOptions o;
+  o.channels = static_cast<int>(a.get_int("--channels", 3));
+  o.image_stride = static_cast<int>(a.get_int("--image-stride", 2));
+  o.max_per_class = static_cast<int>(a.get_int("--max-per-class", 2500));
+  if (!a.ok()) return 2;
+  std::string report, err;
+  if (!replay::train_sim_terrain(split_list(streams), out, o, &report, &err)) {
+    std::fprintf(stderr, "slipnav: train-sim-terrain: %s\n", err.c_str());
+    return 1;
+  }
+  std::printf("slipnav: terrain model %s: %s\n", out.c_str(), report.c_str());
+  return 0;
+}
+
+// The main job on its built-in default: simulate two training traverses and one held-out traverse
+// of the mars-yard scenario, train the terrain classifier from the training streams' images and
+// truth, learn slip online by replaying the training streams, then replay the held-out traverse
+// with the models frozen and write its figures and summary into out/demo/.
+int run_demo(int argc, char** argv) {
+  CliArgs a(argc, argv);
+  const std::string out = a.get("--out", "out/demo");
+  const double duration = a.get_double("--duration-s", 90.0);
+  const std::string scenario = a.get("--scenario", "mars-yard");
+  if (!a.ok()) return 2;
+  if (!make_dirs(out + "/streams") || !make_dirs(out + "/models")) {
+    std::fprintf(stderr, "slipnav: demo: cannot create %s\n", out.c_str());
+    return 1;
+  }
+  const auto t_start = std::chrono::steady_clock::now();
+  auto elapsed = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  };
+  const std::uint64_t seeds[3] = {11, 12, 13};
+  std::vector<std::string> streams;
+  for (int i = 0; i < 3; ++i) {
+    sim::SimConfig cfg;
+    cfg.scenario = scenario;
+    cfg.seed = seeds[i];
+    cfg.duration_s = duration;
+    cfg.out_dir = out + "/streams/" + scenario + "-" + std::to_string(seeds[i]);
+    std::printf("slipnav demo: [%.0f s] simulating %s (seed %llu, %.0f s of rover time)\n", elapsed(),
+                cfg.out_dir.c_str(), static_cast<unsigned long long>(seeds[i]), duration);
+    std::fflush(stdout);
+    sim::SimResult r;
+    if (!sim::simulate(cfg, r)) {
+      std::fprintf(stderr, "slipnav: demo: simulate failed: %s\n", r.error.c_str());
+      return 1;
+    }
+    streams.push_back(cfg.out_dir);
+  }
+  const std::vector<std::string> train = {streams[0], streams[1]};
+  std::printf("slipnav demo: [%.0f s] training the terrain classifier from %s and %s\n", elapsed(), train[0].c_str(),
+              train[1].c_str());
+  std::fflush(stdout);
+  std::string report, err;
+  replay::SimPatchOptions po;
+  if (!replay::train_sim_terrain(train, out + "/models/terrain.model", po, &report, &err)) {
+    std::fprintf(stderr, "slipnav: demo: terrain training failed: %s\n", err.c_str());
+    return 1;
+  }
+  std::printf("  %s\n", report.c_str());
+  for (std::size_t i = 0; i < train.size(); ++i) {
+    replay::ReplayOptions o;
+    o.stream_dir = train[i];
+    o.out_dir = out + "/train-replay-" + std::to_string(i + 1);
+    o.models_dir = out + "/models";
+    o.save_models_dir = out + "/models";
+    o.learn = true;
+    o.figures = false;
+    std::printf("slipnav demo: [%.0f s] learning slip from experience: replay of %s\n", elapsed(), train[i].c_str());
+    std::fflush(stdout);
+    replay::ReplaySummary s;
+    if (replay::run_replay(o, &s, &err) != 0) {
+      std::fprintf(stderr, "slipnav: demo: replay failed: %s\n", err.c_str());
+      return 1;
+    }
+    print_summary(s, o.out_dir);
+  }
+  replay::ReplayOptions o;
+  o.stream_dir = streams[2];
+  o.out_dir = out;
+  o.models_dir = out + "/models";
+  o.learn = false;
+  std::printf("slipnav demo: [%.0f s] held-out traverse %s with the learned models frozen\n", elapsed(),
+              streams[2].c_str());
+  std::fflush(stdout);
+  replay::ReplaySummary s;
+  if (replay::run_replay(o, &s, &err) != 0) {
+    std::fprintf(stderr, "slipnav: demo: replay failed: %s\n", err.c_str());
+    return 1;
+  }
+  print_summary(s, out);
+  std::printf("slipnav demo: done in %.0f s. Results in %s/: summary.json, slip_predictions.csv, slip_map.png, "
+              "terrain_overlay.png, slip_vs_truth.png, error_by_range.png, events.log, telemetry.csv\n",
+              elapsed(), out.c_str());
+  return s.heap_allocations_after_init == 0 ? 0 : 1;
+}
+
+}  // namespace slipnav::app

@@ -1,0 +1,30 @@
+#pragma once
+// Training the terrain classifier from simulated streams (ground tool, `slipnav train-sim-terrain`):
+// the truth class map and heights say what every 0.4 m map cell is; each cell visible in a left
+// image (true pose, calibration) is cut as the onboard index cuts it — its footprint quad resampled
+// to a square of sqrt(footprint area) pixels (8..64) — labelled where the cell is one class
+// (purity >= 0.9), with its range from the camera, then trained by terrain_tools::train_from_patches.
+#include <string>
+#include <vector>
+
+#include "sim_io/terrain_tools/TerrainTraining.hpp"
+
+namespace slipnav::replay {
+
+struct SimPatchOptions {
+  int image_stride = 2;          // every n-th stereo frame
+  int channels = 3;              // 1 grey, 3 BGR
+  double min_range_m = 1.0, max_range_m = 9.0;
+  int max_per_class = 2500;      // deterministic subsampling above this
+};
+
+// Appends the patches of one stream. class_names: the vocabulary (empty: filled from the truth).
+bool collect_sim_patches(const std::string& stream_dir, const SimPatchOptions& options,
+                         std::vector<std::string>& class_names, std::vector<terrain_tools::TrainPatch>& out,
+                         std::string* err);
+
+// Trains a model from several streams and writes it. report receives per-class patch counts.
+bool train_sim_terrain(const std::vector<std::string>& streams, const std::string& model_path,
+                       const SimPatchOptions& options, std::string* report, std::string* err);
+
+}  // namespace slipnav::replay
