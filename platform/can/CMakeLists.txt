@@ -11,7 +11,8 @@ target_link_libraries(slipnav_can PUBLIC slipnav_can_iface slipnav_framework sli
 # libFuzzer helper (slipnav_add_fuzzer); see tests/fuzz/README.md. Defined here so that every
 # folder processed after platform/can can add a fuzzer with one line.
 include(${PROJECT_SOURCE_DIR}/tests/fuzz/SlipnavFuzz.cmake)
-slipnav_add_fuzzer(NAME fuzz_candump SOURCES ${PROJECT_SOURCE_DIR}/tests/fuzz/fuzz_candump.cpp LIBS slipnav_can)
+slipnav_add_fuzzer(NAME fuzz_candump SOURCES ${PROJECT_SOURCE_DIR}/tests/fuzz/fuzz_candump.cpp LIBS slipnav_can
+  SEEDS ${PROJECT_SOURCE_DIR}/tests/fuzz/seeds/fuzz_candump)
 
 slipnav_add_gtest(NAME test_can
   SOURCES test_candump.cpp test_loopback.cpp test_replay_record.cpp

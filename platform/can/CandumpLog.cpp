@@ -15,6 +15,8 @@ int hex_value(char c) {
 }
 
 bool is_blank(char c) { return c == ' ' || c == '\t'; }
+// Interface names: printable ASCII without blanks (what the kernel accepts and a log line can hold).
+bool is_name_char(char c) { return c > ' ' && c < 0x7F; }
 
 LineKind malformed(CandumpError e, CandumpError* error) {
   if (error != nullptr) *error = e;
@@ -81,7 +83,10 @@ LineKind parse_line(const char* line, std::size_t len, Record& out, CandumpError
 
   // interface
   const std::size_t iface_start = i;
-  while (i < len && !is_blank(line[i])) ++i;
+  while (i < len && !is_blank(line[i])) {
+    if (!is_name_char(line[i])) return malformed(CandumpError::BadInterface, error);
+    ++i;
+  }
   const std::size_t iface_len = i - iface_start;
   if (iface_len == 0 || iface_len >= kIfaceCapacity || i >= len || line[i] != ' ') {
     return malformed(CandumpError::BadInterface, error);
@@ -171,7 +176,7 @@ std::size_t format_line(const CanFrame& frame, const char* iface, char* buf, std
   if (buf == nullptr || iface == nullptr || frame.stamp_ns < 0 || frame.dlc > 8) return 0;
   std::size_t iface_len = 0;
   while (iface_len < kIfaceCapacity && iface[iface_len] != '\0') {
-    if (is_blank(iface[iface_len]) || iface[iface_len] == '\n' || iface[iface_len] == '\r') return 0;
+    if (!is_name_char(iface[iface_len])) return 0;
     ++iface_len;
   }
   if (iface_len == 0 || iface_len >= kIfaceCapacity) return 0;

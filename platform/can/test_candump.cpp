@@ -122,6 +122,8 @@ TEST(Candump, MalformedLinesSayWhy) {
   EXPECT_EQ(parse_error("(1.0)can0 123#00"), CandumpError::BadInterface);
   EXPECT_EQ(parse_error("(1.0) can0"), CandumpError::BadInterface);
   EXPECT_EQ(parse_error("(1.0) abcdefghijklmnop 123#00"), CandumpError::BadInterface);
+  EXPECT_EQ(parse_error(std::string("(1.0) ca\0n 123#00", 16)), CandumpError::BadInterface);
+  EXPECT_EQ(parse_error("(1.0) ca\x01n 123#00"), CandumpError::BadInterface);
   EXPECT_EQ(parse_error("(1.0) can0 12#00"), CandumpError::BadId);
   EXPECT_EQ(parse_error("(1.0) can0 1234#00"), CandumpError::BadId);
   EXPECT_EQ(parse_error("(1.0) can0 800#00"), CandumpError::BadId);
