@@ -23,3 +23,5 @@ foreach(suite backend bench)
       --gtest_output=xml:${_out}/${suite}/results.xml)
   set_tests_properties(socketcan.${suite} PROPERTIES LABELS "socketcan" SKIP_RETURN_CODE 77 TIMEOUT 120)
 endforeach()
+# The 8,000 frames/s run needs the CPU to itself.
+set_tests_properties(socketcan.bench PROPERTIES RUN_SERIAL TRUE)
