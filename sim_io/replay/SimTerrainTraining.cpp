@@ -131,8 +131,31 @@ bool train_sim_terrain(const std::vector<std::string>& streams, const std::strin
     if (err) *err = "no training patches found in the streams";
     return false;
   }
-  std::vector<int> counts(names.size(), 0);
-  for (const auto& p : patches) ++counts[static_cast<std::size_t>(p.class_id)];
+  std::vector<int> all_counts(names.size(), 0);
+  for (const auto& p : patches) ++all_counts[static_cast<std::size_t>(p.class_id)];
+  // The model's vocabulary: the classes the training streams actually show (a class never seen
+  // cannot be learned; the replay scores its cells as unknown-class).
+  std::vector<int> remap(names.size(), -1);
+  std::vector<std::string> present;
+  std::vector<int> counts;
+  for (std::size_t c = 0; c < names.size(); ++c) {
+    if (all_counts[c] < 20) continue;
+    remap[c] = static_cast<int>(present.size());
+    present.push_back(names[c]);
+    counts.push_back(all_counts[c]);
+  }
+  std::vector<terrain_tools::TrainPatch> kept;
+  for (auto& p : patches) {
+    if (remap[static_cast<std::size_t>(p.class_id)] < 0) continue;
+    p.class_id = remap[static_cast<std::size_t>(p.class_id)];
+    kept.push_back(std::move(p));
+  }
+  patches.swap(kept);
+  names = present;
+  if (names.size() < 2) {
+    if (err) *err = "fewer than two terrain classes with training patches";
+    return false;
+  }
   terrain_tools::TrainConfig cfg;
   cfg.class_names = names;
   cfg.features.channels = static_cast<std::uint32_t>(opt.channels);
