@@ -96,4 +96,30 @@ SlopeScore score_slopes(const ElevationMap& map, const TruthHeightGrid& truth, d
   return score;
 }
 
+SlopeScore score_slopes_gradients(const ElevationMap& map, TruthGradientFn truth, const void* user,
+                                  double rover_x_m, double rover_y_m, double heading_rad) {
+  SlopeScore score;
+  if (truth == nullptr) return score;
+  constexpr double kDeg = 57.29577951308232;
+  const double ch = std::cos(heading_rad), sh = std::sin(heading_rad);
+  for (std::int32_t i = 0; i < map.cell_count(); ++i) {
+    double cx, cy, gx, gy;
+    map.cell_centre(i, cx, cy);
+    if (!truth(user, cx, cy, gx, gy)) continue;
+    const double tp = std::atan(gx * ch + gy * sh), tr = std::atan(-gx * sh + gy * ch);
+    const float range = static_cast<float>(std::hypot(cx - rover_x_m, cy - rover_y_m));
+    SlopeErrorBand& b = score.band[range_band(range)];
+    ++b.cells;
+    ++score.all.cells;
+    const SlopeSample s = map.slope_sample(i, heading_rad);
+    if (!s.known) continue;
+    const double ep = (s.pitch_rad - tp) * kDeg, er = (s.roll_rad - tr) * kDeg;
+    add(b, ep, er);
+    add(score.all, ep, er);
+  }
+  for (auto& b : score.band) finish(b);
+  finish(score.all);
+  return score;
+}
+
 }  // namespace slipnav

@@ -40,4 +40,13 @@ bool truth_slope(const ElevationMap& map, std::int32_t index, const TruthHeightG
 SlopeScore score_slopes(const ElevationMap& map, const TruthHeightGrid& truth, double rover_x_m, double rover_y_m,
                         double heading_rad);
 
+// Same scoring against per-cell truth gradients (e.g. the simulator's truth/ slopes, dz/dx and
+// dz/dy per 0.4 m cell: see sim_io/replay/Truth.hpp). `truth` answers the gradient at a world
+// point (false: no truth there). Note the scale: the map's slope is a plane over its
+// neighbourhood (3 x 3 cells by default), the truth's is per cell, so rough terrain shows a
+// scale difference that is not an estimation error.
+using TruthGradientFn = bool (*)(const void* user, double x_m, double y_m, double& dzdx, double& dzdy);
+SlopeScore score_slopes_gradients(const ElevationMap& map, TruthGradientFn truth, const void* user,
+                                  double rover_x_m, double rover_y_m, double heading_rad);
+
 }  // namespace slipnav

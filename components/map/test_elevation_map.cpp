@@ -359,5 +359,30 @@ TEST(SlopeScoring, HillAgainstTruthFieldPerRangeBand) {
   EXPECT_GT(wrong.all.mean_abs_pitch_deg, 8.0);  // about atan(0.2) = 11.3 deg off
 }
 
+TEST(SlopeScoring, AgainstPerCellTruthGradients) {
+  MapFixture f;
+  Lcg rng;
+  const double slope = std::tan(12 * kDeg);
+  f.fill(sample_surface([&](double x, double y) { return slope * y + 0.01 * x; }, 0, 0, 6.0, 3, 0.01, rng));
+  struct Truth {
+    double gx, gy;
+  } truth{0.01, slope};
+  auto fn = [](const void* user, double x, double, double& gx, double& gy) {
+    if (x > 5.0) return false;  // no truth in the last column band
+    const Truth* t = static_cast<const Truth*>(user);
+    gx = t->gx;
+    gy = t->gy;
+    return true;
+  };
+  const SlopeScore s = score_slopes_gradients(f.map, fn, &truth, 0, 0, kPi / 2);
+  EXPECT_EQ(s.all.cells, 30u * 27u);
+  EXPECT_LT(s.all.rms_pitch_deg, 0.5);
+  EXPECT_LT(s.all.rms_roll_deg, 0.5);
+  truth.gy = 0;  // a wrong truth: the error shows up as the full 12 degrees
+  const SlopeScore w = score_slopes_gradients(f.map, fn, &truth, 0, 0, kPi / 2);
+  EXPECT_NEAR(w.all.mean_abs_pitch_deg, 12.0, 0.5);
+  EXPECT_EQ(score_slopes_gradients(f.map, nullptr, nullptr, 0, 0, 0).all.cells, 0u);
+}
+
 }  // namespace
 }  // namespace slipnav
