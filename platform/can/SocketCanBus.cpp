@@ -91,13 +91,20 @@ Status SocketCanBus::open(const SocketCanConfig& config) {
   return Status::Ok;
 }
 
-void SocketCanBus::close() {
+void SocketCanBus::close_socket() {
   if (fd_ >= 0) ::close(fd_);
   fd_ = -1;
 }
 
+void SocketCanBus::close() {
+  close_socket();
+  configured_ = false;
+  rx_count_ = 0;
+  rx_pos_ = 0;
+}
+
 Status SocketCanBus::open_socket() {
-  close();
+  close_socket();
   const int fd = ::socket(PF_CAN, SOCK_RAW | SOCK_NONBLOCK | SOCK_CLOEXEC, CAN_RAW);
   if (fd < 0) return (errno == EAFNOSUPPORT || errno == EPROTONOSUPPORT) ? Status::Unsupported : Status::IoError;
   ifreq ifr{};
@@ -128,7 +135,7 @@ Status SocketCanBus::open_socket() {
   addr.can_ifindex = ifindex_;
   if (ok) ok = ::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof(addr)) == 0;
   if (!ok) {
-    close();
+    close_socket();
     return Status::IoError;
   }
   last_ovfl_ = 0;
@@ -171,7 +178,7 @@ bool SocketCanBus::link_is_up() {
 }
 
 void SocketCanBus::mark_down(int err, bool gone) {
-  if (gone) close();
+  if (gone) close_socket();
   if (tracker_.state() != CanBusState::Down) {
     ++sstats_.down_events;
     events_.push(clock_.now_ns(), CanBusEventKind::InterfaceDown, err);
@@ -202,7 +209,7 @@ void SocketCanBus::check_interface() {
     // Still down, or removed and perhaps re-created under a new index: start over with a new socket.
     ifreq ifr{};
     std::memcpy(ifr.ifr_name, iface_, std::strlen(iface_) + 1);
-    if (::ioctl(fd_, SIOCGIFINDEX, &ifr) != 0 || ifr.ifr_ifindex != ifindex_) close();
+    if (::ioctl(fd_, SIOCGIFINDEX, &ifr) != 0 || ifr.ifr_ifindex != ifindex_) close_socket();
   }
   if (fd_ < 0) {
     if (open_socket() != Status::Ok) {

@@ -61,6 +61,7 @@ class SocketCanBus final : public CanBus {
   // Opens and binds the socket. IoError when the interface does not exist (the bus then stays Down
   // and keeps trying to reopen it); InvalidArgument for a bad name; Unsupported without PF_CAN.
   Status open(const SocketCanConfig& config);
+  // Closes the socket and forgets the configuration (open() may be called again).
   void close();
   bool is_open() const { return fd_ >= 0; }
   int fd() const { return fd_; }
@@ -81,6 +82,7 @@ class SocketCanBus final : public CanBus {
 
  private:
   Status open_socket();  // creates, configures and binds fd_ for iface_
+  void close_socket();
   Status apply_filters();
   void mark_down(int err, bool gone);
   void mark_up(bool reopened);

@@ -154,6 +154,14 @@ TEST(SocketCan, SendsAndReceivesEveryFrameKindWithKernelStamps) {
   CanFrame bad;
   bad.id = 0x800;
   EXPECT_EQ(tx.send(bad), Status::InvalidArgument);
+  EXPECT_EQ(tx.open(config()), Status::AlreadyInitialized);
+  tx.close();
+  EXPECT_FALSE(tx.is_open());
+  EXPECT_EQ(tx.send(frames[0]), Status::NotInitialized);
+  ASSERT_EQ(tx.open(config()), Status::Ok);  // open again after close
+  ASSERT_EQ(tx.send(frames[0]), Status::Ok);
+  ASSERT_EQ(rx.receive(out, clock.now_ns() + 500 * kMs), Status::Ok);
+  EXPECT_TRUE(same_frame(out, frames[0]));
 }
 
 TEST(SocketCan, ReceiveWaitsForTheDeadlineAndWakesOnAFrame) {
