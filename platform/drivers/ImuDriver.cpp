@@ -121,7 +121,8 @@ void ImuDriver::try_complete() {
   if (!(std::fabs(norm - 1.0) <= config_.gravity_norm_tolerance)) {
     ++counters_.implausible;
     emit(Severity::Warning, ev::kImuImplausible, pending_counter_, static_cast<std::int64_t>(norm * 1e6));
-    return;  // the previous sample stays, and goes stale if this persists
+    sample_.valid = false;  // the previous sample is kept for inspection but no longer valid
+    return;
   }
   // The worst of the three frames' statuses.
   ImuStatus st = ImuStatus::Ok;

@@ -7,7 +7,8 @@
 // A sample is published when its three frames have arrived; a newer counter on any frame before
 // the others arrive abandons the older sample (counted, event). Checks: codec range checks
 // (BadData), checksum, per-frame rolling counter (lost frames counted, repeats discarded),
-// |gravity| within gravity_norm_tolerance of 1 (else the sample is rejected), device status
+// |gravity| within gravity_norm_tolerance of 1 (else the sample is rejected and the previous one
+// flagged invalid until a good sample arrives), device status
 // (Saturated / NotAligned / SelfTestFail make the sample invalid), time going backwards.
 // Staleness: in step(), no complete sample for timeout_ns -> sample().valid = false (event).
 // No heap; O(1) per frame.

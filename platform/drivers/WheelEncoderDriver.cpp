@@ -124,6 +124,7 @@ Status WheelEncoderDriver::wheel_frame(const CanFrame& frame) {
         wh.suspect_raw = msg.ticks;
         wh.suspect_ns = t;
         wh.counter = msg.counter;
+        state_.valid[msg.wheel] = false;  // until a frame resolves the doubt
         return Status::BadData;
       }
     }
@@ -222,7 +223,7 @@ void WheelEncoderDriver::on_step(const CycleContext& ctx) {
       state_.valid[w] = false;
       state_.rate_rad_s[w] = 0;
     } else {
-      state_.valid[w] = usable(wh.status);
+      state_.valid[w] = usable(wh.status) && !wh.suspect;
     }
     if (state_.valid[w]) ++valid;
   }

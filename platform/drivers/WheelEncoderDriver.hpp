@@ -13,7 +13,8 @@
 // length or out-of-range values are rejected by the codec (BadData/ChecksumMismatch, counted).
 // A tick step beyond max_wheel_rate is an encoder glitch: the frame is rejected; if the next
 // frame agrees with the old baseline it was a one-off, if it agrees with the rejected frame the
-// count really jumped and the wheel continues from there (the one interval is lost). Staleness: in step(), a wheel with no accepted frame for
+// count really jumped and the wheel continues from there (the one interval is lost). Until that
+// next frame the wheel is reported invalid. Staleness: in step(), a wheel with no accepted frame for
 // timeout_ns (or a fault status) is flagged valid=false - the last angle is kept but never
 // reported as valid - with an event on each transition.
 // Outputs: state() (WheelState), per-wheel counters. No heap; O(1) per frame.

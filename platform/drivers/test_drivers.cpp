@@ -239,6 +239,7 @@ TEST(WheelEncoderDriver, ImplausibleTickJumpIsRejectedAndRebaselined) {
   ASSERT_TRUE(rig->bus.inject(f));
   rig->cycle(17 * kPeriod);
   EXPECT_EQ(rig->wheels.counters(0).glitches, 2u);
+  EXPECT_FALSE(rig->wheels.state().valid[0]) << "a wheel in doubt is not valid";
   drive(*rig, &n, 1, 18, 5);
   EXPECT_NEAR(rig->wheels.state().angle_rad[0] - before2, 6 * 0.01, 2 * kRadPerTick);
   EXPECT_EQ(rig->wheels.counters(0).glitches, 2u);
@@ -352,6 +353,7 @@ TEST(ImuDriver, ImplausibleGravityAndBadStatusAreNotUsed) {
   EXPECT_EQ(rig->imu.counters().implausible, 1u);
   EXPECT_EQ(rig->imu.counters().samples, 1u);
   EXPECT_NEAR(rig->imu.sample().pitch_rad, 0.1, 0.001) << "previous sample kept";
+  EXPECT_FALSE(rig->imu.sample().valid) << "but not trusted";
   imu_cycle(*rig, 3, 0.05, 0, 2, rover_can::ImuStatus::Saturated);
   EXPECT_FALSE(rig->imu.sample().valid);
   EXPECT_EQ(rig->imu.device_status(), rover_can::ImuStatus::Saturated);
