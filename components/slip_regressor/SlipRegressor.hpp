@@ -44,14 +44,15 @@ struct SlipRegressorConfig {
   const char* model_path = nullptr;                  // loaded at init when set
   bool missing_model_ok = true;                      // absent file: start empty (a damaged one never)
 
-  // Inputs in degrees scaled by 10 deg, output by 10 %; fields start about 5 deg wide
-  // (init_D 4 on the scaled inputs); answers only where some field's activation exceeds 0.01.
+  // Inputs in degrees scaled by 10 deg, output by 10 %; the library's init_D = 25 on the scaled
+  // inputs (fields start about 2 deg wide, sigma = 10/sqrt(25)); answers only where some field's
+  // activation exceeds 0.01 (about 3 sigma from its centre).
   static LwprConfig default_lwpr() {
     LwprConfig c;
     c.n_in = 2;
     c.norm_in[0] = c.norm_in[1] = 10.0;
     c.norm_out = 10.0;
-    c.init_d = 4.0;
+    c.init_d = 25.0;
     c.init_alpha = 50.0;
     c.predict_cutoff = 0.01;
     return c;

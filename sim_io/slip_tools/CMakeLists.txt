@@ -1,7 +1,8 @@
 # Slip ground tools: `slipnav lwpr-eval`, the dense LWPR reference, the MLP baseline (Eigen),
 # slip-curve evaluation and plotting (OpenCV). Ground side: may allocate.
-add_library(slipnav_slip_tools STATIC LwprEval.cpp)
-target_link_libraries(slipnav_slip_tools PUBLIC slipnav_lwpr slipnav_ground slipnav_cli Eigen3::Eigen)
+add_library(slipnav_slip_tools STATIC LwprEval.cpp Mlp.cpp SlipCurves.cpp)
+target_link_libraries(slipnav_slip_tools PUBLIC slipnav_lwpr slipnav_slip_regressor slipnav_sim slipnav_ground
+  slipnav_cli Eigen3::Eigen opencv_core opencv_imgproc opencv_imgcodecs)
 
 slipnav_add_gtest(NAME test_slip_tools SOURCES test_slip_tools.cpp
   LIBS slipnav_slip_tools LABELS "unit")
