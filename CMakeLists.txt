@@ -97,3 +97,6 @@ slipnav_add_subdirs(platform)
 slipnav_add_subdirs(components)
 slipnav_add_subdirs(sim_io)
 slipnav_add_subdirs(tests)
+
+# Install rules and the Debian package (CPack): cmake/SlipnavPackaging.cmake.
+include(cmake/SlipnavPackaging.cmake)

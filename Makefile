@@ -3,7 +3,8 @@
 JOBS ?= $(shell nproc)
 DEPS := toolchain/install-deps.sh
 
-.PHONY: deps build test test-host test-asan demo bench fuzz cross-aarch64 cross-armhf clean format tidy
+.PHONY: deps build test test-host test-asan demo bench fuzz cross-aarch64 cross-armhf cross-s390x-check \
+  package-arm64 resources clean format tidy
 
 deps:
 	@$(DEPS)
@@ -30,17 +31,34 @@ fuzz: deps
 	cmake --preset fuzz
 	cmake --build --preset fuzz -j $(JOBS)
 
-cross-aarch64: deps
+# Cross builds against a Debian bookworm sysroot (built once per machine, cached), unit tests under
+# qemu-user. CROSS_JOBS defaults to JOBS.
+CROSS_JOBS ?= $(JOBS)
+cross-aarch64:
+	toolchain/install-cross-deps.sh arm64
 	toolchain/make-sysroot.sh arm64
 	cmake --preset cross-aarch64
-	cmake --build --preset cross-aarch64 -j $(JOBS)
+	cmake --build --preset cross-aarch64 -j $(CROSS_JOBS)
 	ctest --preset cross-aarch64
 
-cross-armhf: deps
+cross-armhf:
+	toolchain/install-cross-deps.sh armhf
 	toolchain/make-sysroot.sh armhf
 	cmake --preset cross-armhf
-	cmake --build --preset cross-armhf -j $(JOBS)
+	cmake --build --preset cross-armhf -j $(CROSS_JOBS)
 	ctest --preset cross-armhf
+
+# Big-endian check: the CAN codec and model-file tests built for s390x, run under qemu-s390x.
+cross-s390x-check:
+	JOBS=$(CROSS_JOBS) toolchain/s390x-check.sh $(S390X_TARGETS)
+
+# The arm64 Debian package (CPack): build/cross-aarch64/slipnav_<version>_arm64.deb.
+package-arm64: cross-aarch64
+	cd build/cross-aarch64 && cpack -G DEB
+
+# docs/resources.md: static memory, binary sizes per architecture, instructions per cycle.
+resources: build
+	toolchain/resource-figures.sh
 
 format:
 	git ls-files '*.cpp' '*.hpp' | xargs clang-format -i

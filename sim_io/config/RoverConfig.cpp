@@ -1,0 +1,328 @@
+#include "sim_io/config/RoverConfig.hpp"
+
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <fstream>
+#include <initializer_list>
+#include <set>
+#include <sstream>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+namespace slipnav::config {
+
+std::string RoverConfig::model_path(const std::string& name) const {
+  if (name.empty()) return "";
+  if (name[0] == '/' || models.dir.empty()) return name;
+  return models.dir + "/" + name;
+}
+
+std::string ConfigError::message() const {
+  std::string m = file.empty() ? std::string("config") : file;
+  m += ": ";
+  if (!key.empty()) m += "key '" + key + "': ";
+  m += reason;
+  return m;
+}
+
+namespace {
+
+const char* type_name(const cv::FileNode& n) {
+  if (n.isInt()) return "an integer";
+  if (n.isReal()) return "a number";
+  if (n.isString()) return "a string";
+  if (n.isMap()) return "a map";
+  if (n.isSeq()) return "a list";
+  return "nothing";
+}
+
+std::string quote(const std::string& s) { return "'" + s + "'"; }
+
+// OpenCV's YAML reader keeps a trailing comment in an unquoted string ("can0   # the bus"); YAML
+// says a '#' after whitespace starts a comment, so cut it there and trim.
+std::string strip_comment(std::string s) {
+  for (std::size_t i = 1; i < s.size(); ++i) {
+    if (s[i] == '#' && (s[i - 1] == ' ' || s[i - 1] == '\t')) {
+      s.resize(i);
+      break;
+    }
+  }
+  while (!s.empty() && (s.back() == ' ' || s.back() == '\t')) s.pop_back();
+  return s;
+}
+
+// Reads keys from the parsed tree; remembers each key it was asked about so that anything else in
+// the file is reported as unknown. The first problem wins and stops further reads.
+class Reader {
+ public:
+  Reader(const cv::FileNode& root, ConfigError& error) : root_(root), error_(error) {}
+
+  bool failed() const { return failed_; }
+
+  void read_int(const std::string& key, int& value, int lo, int hi) {
+    cv::FileNode n = find(key);
+    if (n.empty() || failed_) return;
+    if (!n.isInt()) return fail(key, std::string("expects an integer, got ") + type_name(n));
+    const int v = static_cast<int>(n);
+    if (v < lo || v > hi) {
+      return fail(key, "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " + std::to_string(v));
+    }
+    value = v;
+  }
+
+  void read_double(const std::string& key, double& value, double lo, double hi, bool lo_open = false) {
+    cv::FileNode n = find(key);
+    if (n.empty() || failed_) return;
+    if (!n.isInt() && !n.isReal()) return fail(key, std::string("expects a number, got ") + type_name(n));
+    const double v = static_cast<double>(n);
+    if (!std::isfinite(v) || v < lo || v > hi || (lo_open && v <= lo)) {
+      std::ostringstream os;
+      os << "must be in " << (lo_open ? "(" : "[") << lo << ", " << hi << "], got " << v;
+      return fail(key, os.str());
+    }
+    value = v;
+  }
+
+  void read_bytes(const std::string& key, std::uint64_t& value, double lo, double hi) {
+    double v = static_cast<double>(value);
+    read_double(key, v, lo, hi);
+    if (failed_ || find(key).empty()) return;
+    if (v != std::floor(v)) return fail(key, "expects a whole number of bytes");
+    value = static_cast<std::uint64_t>(v);
+  }
+
+  void read_bool(const std::string& key, bool& value) {
+    cv::FileNode n = find(key);
+    if (n.empty() || failed_) return;
+    if (n.isInt()) {
+      const int v = static_cast<int>(n);
+      if (v != 0 && v != 1) return fail(key, "expects true/false (or 1/0), got " + std::to_string(v));
+      value = v == 1;
+      return;
+    }
+    if (n.isString()) {
+      const std::string s = strip_comment(static_cast<std::string>(n));
+      if (s == "true" || s == "yes" || s == "on") {
+        value = true;
+        return;
+      }
+      if (s == "false" || s == "no" || s == "off") {
+        value = false;
+        return;
+      }
+      return fail(key, "expects true/false, got " + quote(s));
+    }
+    fail(key, std::string("expects true/false, got ") + type_name(n));
+  }
+
+  void read_string(const std::string& key, std::string& value) {
+    cv::FileNode n = find(key);
+    if (n.empty() || failed_) return;
+    if (!n.isString()) return fail(key, std::string("expects a string, got ") + type_name(n));
+    value = strip_comment(static_cast<std::string>(n));
+  }
+
+  void read_choice(const std::string& key, std::string& value, std::initializer_list<const char*> choices) {
+    std::string v = value;
+    read_string(key, v);
+    if (failed_) return;
+    std::string list;
+    for (const char* c : choices) {
+      if (v == c) {
+        value = v;
+        return;
+      }
+      list += list.empty() ? c : std::string(", ") + c;
+    }
+    fail(key, "must be one of " + list + ", got " + quote(v));
+  }
+
+  // After every read: anything in the file not asked about is unknown; duplicated keys refused.
+  void check_unknown() {
+    if (failed_) return;
+    check_level(root_, "");
+  }
+
+  void fail(const std::string& key, const std::string& reason) {
+    if (failed_) return;
+    failed_ = true;
+    error_.key = key;
+    error_.reason = reason;
+  }
+
+ private:
+  cv::FileNode find(const std::string& key) {
+    known_.insert(key);
+    const std::size_t dot = key.find('.');
+    if (dot == std::string::npos) return root_[key];
+    const std::string section = key.substr(0, dot);
+    known_.insert(section);
+    cv::FileNode s = root_[section];
+    if (s.empty()) return cv::FileNode();
+    if (!s.isMap()) {
+      fail(section, std::string("expects a map of keys, got ") + type_name(s));
+      return cv::FileNode();
+    }
+    return s[key.substr(dot + 1)];
+  }
+
+  void check_level(const cv::FileNode& node, const std::string& prefix) {
+    std::set<std::string> seen;
+    for (const std::string& k : node.keys()) {
+      const std::string full = prefix.empty() ? k : prefix + "." + k;
+      if (!seen.insert(k).second) return fail(full, "given more than once");
+      if (known_.count(full) == 0) return fail(full, "unknown key (a typo? see docs/deploy.md for the keys)");
+      const cv::FileNode child = node[k];
+      if (prefix.empty() && child.isMap()) {
+        check_level(child, full);
+        if (failed_) return;
+      }
+    }
+  }
+
+  cv::FileNode root_;
+  ConfigError& error_;
+  std::set<std::string> known_;
+  bool failed_ = false;
+};
+
+bool is_dir(const std::string& p) {
+  struct stat st{};
+  return stat(p.c_str(), &st) == 0 && S_ISDIR(st.st_mode);
+}
+
+bool is_readable_file(const std::string& p) {
+  struct stat st{};
+  return stat(p.c_str(), &st) == 0 && S_ISREG(st.st_mode) && access(p.c_str(), R_OK) == 0;
+}
+
+void read_all(Reader& r, RoverConfig& c) {
+  r.read_int("config_version", c.config_version, 1, 1);
+  r.read_int("tick_hz", c.tick_hz, 1, 1000);
+  r.read_double("duration_s", c.duration_s, 0.0, 1e9);
+  r.read_bytes("arena_bytes", c.arena_bytes, 4096.0, 2147483648.0);
+  r.read_double("health_max_silence_s", c.health_max_silence_s, 0.0, 3600.0, true);
+
+  r.read_choice("can.backend", c.can.backend, {"socketcan", "log", "loopback"});
+  r.read_string("can.interface", c.can.interface);
+  r.read_string("can.log_path", c.can.log_path);
+
+  r.read_choice("camera.source", c.camera.source, {"none", "image_dir", "v4l2"});
+  r.read_string("camera.image_dir", c.camera.image_dir);
+  r.read_string("camera.device", c.camera.device);
+  r.read_double("camera.rate_hz", c.camera.rate_hz, 0.0, 100.0, true);
+
+  r.read_int("realtime.fifo_priority", c.realtime.fifo_priority, 0, 99);
+  r.read_bool("realtime.lock_memory", c.realtime.lock_memory);
+  r.read_int("realtime.cpu", c.realtime.cpu, -1, 1023);
+
+  r.read_bool("record.enabled", c.record.enabled);
+  r.read_string("record.out_dir", c.record.out_dir);
+  r.read_string("record.run_name", c.record.run_name);
+  r.read_double("record.telemetry_period_s", c.record.telemetry_period_s, 0.0, 3600.0, true);
+
+  r.read_string("models.dir", c.models.dir);
+  r.read_string("models.terrain", c.models.terrain);
+  r.read_string("models.slip", c.models.slip);
+  r.read_string("models.stereo_calibration", c.models.stereo_calibration);
+  r.check_unknown();
+}
+
+}  // namespace
+
+bool validate_rover_config(const RoverConfig& c, ConfigError& error) {
+  auto fail = [&](const char* key, const std::string& reason) {
+    error.key = key;
+    error.reason = reason;
+    return false;
+  };
+  if (c.config_version != 1) return fail("config_version", "must be 1");
+  if (c.tick_hz < 1 || c.tick_hz > 1000) return fail("tick_hz", "must be in [1, 1000]");
+  if (1000000000 % c.tick_hz != 0) {
+    return fail("tick_hz", "must divide one second into whole nanoseconds (e.g. 10, 50, 100, 200, 500)");
+  }
+  if (c.health_max_silence_s * c.tick_hz < 2.0) {
+    return fail("health_max_silence_s", "must cover at least two master ticks");
+  }
+  if (c.can.backend == "socketcan") {
+    if (c.can.interface.empty()) return fail("can.interface", "must name a SocketCAN interface (e.g. can0)");
+    if (c.can.interface.size() >= 16) return fail("can.interface", "longer than 15 characters (IFNAMSIZ)");
+  }
+  if (c.can.backend == "log") {
+    if (c.can.log_path.empty()) return fail("can.log_path", "required when can.backend is log");
+    if (!is_readable_file(c.can.log_path)) return fail("can.log_path", "cannot read " + quote(c.can.log_path));
+  }
+  if (c.camera.source == "image_dir") {
+    if (c.camera.image_dir.empty()) return fail("camera.image_dir", "required when camera.source is image_dir");
+    if (!is_dir(c.camera.image_dir)) return fail("camera.image_dir", "no such directory " + quote(c.camera.image_dir));
+  }
+  if (c.camera.source == "v4l2" && c.camera.device.empty()) {
+    return fail("camera.device", "required when camera.source is v4l2");
+  }
+  if (c.record.enabled && c.record.out_dir.empty()) return fail("record.out_dir", "required when record.enabled");
+  if (c.record.run_name.find('/') != std::string::npos) return fail("record.run_name", "must not contain '/'");
+  const struct {
+    const char* key;
+    const std::string& name;
+  } models[] = {{"models.terrain", c.models.terrain},
+                {"models.slip", c.models.slip},
+                {"models.stereo_calibration", c.models.stereo_calibration}};
+  for (const auto& m : models) {
+    if (m.name.empty()) continue;
+    const std::string p = c.model_path(m.name);
+    if (!is_readable_file(p)) return fail(m.key, "model file " + quote(p) + " not found or not readable");
+  }
+  return true;
+}
+
+bool parse_rover_config(const std::string& yaml, const std::string& name, RoverConfig& out, ConfigError& error) {
+  error = ConfigError{};
+  error.file = name;
+  out = RoverConfig{};
+  out.source_path = name;
+  std::string text = yaml;
+  if (text.rfind("%YAML", 0) != 0) text = "%YAML:1.0\n" + text;
+  try {
+    cv::FileStorage fs(text, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
+    if (!fs.isOpened()) {
+      error.reason = "not a YAML file";
+      return false;
+    }
+    const cv::FileNode root = fs.root();
+    if (!root.empty() && !root.isMap()) {
+      error.reason = "the top level must be a map of keys";
+      return false;
+    }
+    Reader reader(root, error);
+    read_all(reader, out);
+    if (reader.failed()) return false;
+  } catch (const cv::Exception& e) {
+    error.reason = std::string("YAML parse error: ") + e.err;
+    return false;
+  }
+  return validate_rover_config(out, error);
+}
+
+bool load_rover_config(const std::string& path, RoverConfig& out, ConfigError& error) {
+  error = ConfigError{};
+  error.file = path;
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    error.reason = "cannot open the file";
+    return false;
+  }
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (text.str().find_first_not_of(" \t\r\n") == std::string::npos) {
+    // An empty file means "all defaults"; still validated.
+    out = RoverConfig{};
+    out.source_path = path;
+    return validate_rover_config(out, error);
+  }
+  return parse_rover_config(text.str(), path, out, error);
+}
+
+}  // namespace slipnav::config

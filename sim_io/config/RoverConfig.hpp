@@ -1,0 +1,84 @@
+#pragma once
+// RoverConfig: the onboard configuration, one YAML file read once at init (OpenCV FileStorage;
+// never on the periodic path). Every key has a default (the values below); a file needs only the
+// keys it changes. The loader refuses a bad file before anything starts, with one message naming
+// the key and why: a parse error, an unknown key (a typo must not silently become a default), a
+// key given twice, a value of the wrong type or out of range, a missing model file.
+//
+// The documented default file is toolchain/rover.yaml (installed as /etc/slipnav/rover.yaml);
+// docs/deploy.md lists every key. OpenCV's YAML reader wants a "%YAML:1.0" first line; a file
+// without one is read as if it had it (parse-error line numbers then count that added line).
+//
+// Adding a key: a field here with its default, one read_*() line in RoverConfig.cpp (which also
+// makes it a known key), a line in toolchain/rover.yaml and docs/deploy.md.
+#include <cstdint>
+#include <string>
+
+namespace slipnav::config {
+
+struct CanConfig {
+  std::string backend = "socketcan";  // socketcan | log (replay a candump log) | loopback
+  std::string interface = "can0";     // SocketCAN interface (backend socketcan), < 16 characters
+  std::string log_path;               // candump -l file (backend log)
+};
+
+struct CameraConfig {
+  std::string source = "none";  // none | image_dir | v4l2
+  std::string image_dir;        // a recorded stream's image directory (source image_dir)
+  std::string device = "/dev/video0";  // V4L2 device (source v4l2)
+  double rate_hz = 2.0;         // expected frame rate (0 < rate_hz <= 100)
+};
+
+struct RealtimeConfig {
+  int fifo_priority = 50;    // SCHED_FIFO priority 1..99 of the flight thread; 0 = normal scheduling
+  bool lock_memory = true;   // mlockall(MCL_CURRENT | MCL_FUTURE)
+  int cpu = -1;              // pin the flight thread to this CPU; -1 = no affinity
+};
+
+struct RecordConfig {
+  bool enabled = true;
+  std::string out_dir = "/var/lib/slipnav/record";  // a run writes <out_dir>/<run_name>/
+  std::string run_name;                // empty: "run-<monotonic seconds>"
+  double telemetry_period_s = 1.0;     // telemetry.csv snapshot and events.log drain period
+};
+
+struct ModelsConfig {
+  std::string dir = "/usr/share/slipnav/models";  // relative model names are resolved here
+  std::string terrain;             // terrain classifier model file; empty = not used
+  std::string slip;                // slip regressor model file; empty = not used
+  std::string stereo_calibration;  // stereo calibration file; empty = not used
+};
+
+struct RoverConfig {
+  int config_version = 1;           // must be 1
+  std::string source_path;          // the file this was read from (empty for defaults)
+  int tick_hz = 100;                // scheduler master tick, 1..1000 Hz
+  double duration_s = 0.0;          // 0 = run until SIGINT/SIGTERM
+  std::uint64_t arena_bytes = 64ull << 20;  // init arena, 4 KiB .. 2 GiB
+  double health_max_silence_s = 0.5;        // a component silent this long is flagged stale
+  CanConfig can;
+  CameraConfig camera;
+  RealtimeConfig realtime;
+  RecordConfig record;
+  ModelsConfig models;
+
+  // A model file's full path: name as is when absolute, else models.dir/name; "" when name is "".
+  std::string model_path(const std::string& name) const;
+};
+
+struct ConfigError {
+  std::string key;     // dotted key ("can.interface"); "" for file-level problems
+  std::string reason;  // why it was refused
+  std::string message() const;  // "<file>: key 'can.interface': <reason>"
+  std::string file;
+};
+
+// Reads and validates `path`. On success fills `out` and returns true; on failure fills `error`
+// (out is left in an unspecified but valid state) and returns false. Never throws.
+bool load_rover_config(const std::string& path, RoverConfig& out, ConfigError& error);
+// Same, from YAML text in memory (tests); `name` labels messages.
+bool parse_rover_config(const std::string& yaml, const std::string& name, RoverConfig& out, ConfigError& error);
+// Checks the cross-key rules and the model files of an already filled config (the loaders call it).
+bool validate_rover_config(const RoverConfig& config, ConfigError& error);
+
+}  // namespace slipnav::config

@@ -1,0 +1,177 @@
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <fstream>
+#include <string>
+
+#include "sim_io/config/RoverConfig.hpp"
+
+namespace slipnav::config {
+
+namespace {
+
+// Parses `yaml`; expects a refusal naming `key` with a reason containing `reason_part`.
+void expect_refused(const std::string& yaml, const std::string& key, const std::string& reason_part) {
+  RoverConfig c;
+  ConfigError e;
+  EXPECT_FALSE(parse_rover_config(yaml, "test.yaml", c, e)) << yaml;
+  EXPECT_EQ(e.key, key) << yaml << " -> " << e.message();
+  EXPECT_NE(e.reason.find(reason_part), std::string::npos) << yaml << " -> " << e.message();
+  EXPECT_NE(e.message().find("test.yaml"), std::string::npos);
+  if (!key.empty()) {
+    EXPECT_NE(e.message().find("'" + key + "'"), std::string::npos) << e.message();
+  }
+}
+
+RoverConfig parse_ok(const std::string& yaml) {
+  RoverConfig c;
+  ConfigError e;
+  EXPECT_TRUE(parse_rover_config(yaml, "test.yaml", c, e)) << e.message();
+  return c;
+}
+
+std::string temp_dir() {
+  char tmpl[] = "/tmp/slipnav-config-XXXXXX";
+  const char* d = mkdtemp(tmpl);
+  return d == nullptr ? std::string("/tmp") : std::string(d);
+}
+
+}  // namespace
+
+TEST(RoverConfig, MissingKeysTakeTheDocumentedDefaults) {
+  const RoverConfig c = parse_ok("tick_hz: 50\n");
+  const RoverConfig d;
+  EXPECT_EQ(c.tick_hz, 50);
+  EXPECT_EQ(c.can.interface, d.can.interface);
+  EXPECT_EQ(c.can.backend, "socketcan");
+  EXPECT_EQ(c.realtime.fifo_priority, 50);
+  EXPECT_TRUE(c.realtime.lock_memory);
+  EXPECT_EQ(c.realtime.cpu, -1);
+  EXPECT_EQ(c.arena_bytes, 64ull << 20);
+  EXPECT_DOUBLE_EQ(c.record.telemetry_period_s, 1.0);
+  EXPECT_EQ(c.camera.source, "none");
+}
+
+TEST(RoverConfig, TrailingCommentsAreNotPartOfStrings) {
+  const RoverConfig c = parse_ok("can:\n  interface: vcan0   # the test bus\n  backend: loopback # x\n");
+  EXPECT_EQ(c.can.interface, "vcan0");
+  EXPECT_EQ(c.can.backend, "loopback");
+}
+
+TEST(RoverConfig, ReadsEveryKindOfValue) {
+  const RoverConfig c = parse_ok(
+      "%YAML:1.0\n---\n"
+      "tick_hz: 200\nduration_s: 2.5\narena_bytes: 1048576\n"
+      "can:\n  backend: loopback\n  interface: vcan0\n"
+      "realtime:\n  fifo_priority: 0\n  lock_memory: false\n  cpu: 1\n"
+      "record:\n  enabled: 0\n  out_dir: /tmp/x\n  telemetry_period_s: 0.25\n");
+  EXPECT_EQ(c.tick_hz, 200);
+  EXPECT_DOUBLE_EQ(c.duration_s, 2.5);
+  EXPECT_EQ(c.arena_bytes, 1048576u);
+  EXPECT_EQ(c.can.backend, "loopback");
+  EXPECT_EQ(c.can.interface, "vcan0");
+  EXPECT_EQ(c.realtime.fifo_priority, 0);
+  EXPECT_FALSE(c.realtime.lock_memory);
+  EXPECT_EQ(c.realtime.cpu, 1);
+  EXPECT_FALSE(c.record.enabled);
+  EXPECT_DOUBLE_EQ(c.record.telemetry_period_s, 0.25);
+}
+
+TEST(RoverConfig, TheShippedDefaultFileIsValidAndEqualsTheBuiltInDefaults) {
+  RoverConfig c;
+  ConfigError e;
+  ASSERT_TRUE(load_rover_config(SLIPNAV_DEFAULT_ROVER_YAML, c, e)) << e.message();
+  const RoverConfig d;
+  EXPECT_EQ(c.tick_hz, d.tick_hz);
+  EXPECT_EQ(c.arena_bytes, d.arena_bytes);
+  EXPECT_EQ(c.duration_s, d.duration_s);
+  EXPECT_EQ(c.health_max_silence_s, d.health_max_silence_s);
+  EXPECT_EQ(c.can.backend, d.can.backend);
+  EXPECT_EQ(c.can.interface, d.can.interface);
+  EXPECT_EQ(c.can.log_path, d.can.log_path);
+  EXPECT_EQ(c.camera.source, d.camera.source);
+  EXPECT_EQ(c.camera.device, d.camera.device);
+  EXPECT_EQ(c.camera.rate_hz, d.camera.rate_hz);
+  EXPECT_EQ(c.realtime.fifo_priority, d.realtime.fifo_priority);
+  EXPECT_EQ(c.realtime.lock_memory, d.realtime.lock_memory);
+  EXPECT_EQ(c.realtime.cpu, d.realtime.cpu);
+  EXPECT_EQ(c.record.enabled, d.record.enabled);
+  EXPECT_EQ(c.record.out_dir, d.record.out_dir);
+  EXPECT_EQ(c.record.telemetry_period_s, d.record.telemetry_period_s);
+  EXPECT_EQ(c.models.dir, d.models.dir);
+  EXPECT_EQ(c.models.terrain, d.models.terrain);
+}
+
+TEST(RoverConfig, RefusesBadValuesNamingTheKey) {
+  expect_refused("tick_hz: 0\n", "tick_hz", "[1, 1000]");
+  expect_refused("tick_hz: 3\n", "tick_hz", "whole nanoseconds");
+  expect_refused("tick_hz: fast\n", "tick_hz", "expects an integer");
+  expect_refused("config_version: 2\n", "config_version", "[1, 1]");
+  expect_refused("duration_s: -1\n", "duration_s", "must be in");
+  expect_refused("arena_bytes: 10\n", "arena_bytes", "must be in");
+  expect_refused("arena_bytes: 4096.5\n", "arena_bytes", "whole number");
+  expect_refused("can:\n  backend: serial\n", "can.backend", "one of socketcan, log, loopback");
+  expect_refused("can:\n  interface: \"\"\n", "can.interface", "SocketCAN interface");
+  expect_refused("can:\n  interface: averyveryverylongname\n", "can.interface", "15 characters");
+  expect_refused("can:\n  interface: 7\n", "can.interface", "expects a string");
+  expect_refused("can:\n  backend: log\n", "can.log_path", "required");
+  expect_refused("can:\n  backend: log\n  log_path: /no/such/can.log\n", "can.log_path", "cannot read");
+  expect_refused("can: 3\n", "can", "expects a map");
+  expect_refused("realtime:\n  fifo_priority: 100\n", "realtime.fifo_priority", "[0, 99]");
+  expect_refused("realtime:\n  lock_memory: maybe\n", "realtime.lock_memory", "true/false");
+  expect_refused("realtime:\n  lock_memory: 2\n", "realtime.lock_memory", "true/false");
+  expect_refused("realtime:\n  cpu: -2\n", "realtime.cpu", "[-1, 1023]");
+  expect_refused("camera:\n  source: image_dir\n", "camera.image_dir", "required");
+  expect_refused("camera:\n  source: image_dir\n  image_dir: /no/such/dir\n", "camera.image_dir", "no such directory");
+  expect_refused("camera:\n  rate_hz: 0\n", "camera.rate_hz", "(0, 100]");
+  expect_refused("record:\n  out_dir: \"\"\n", "record.out_dir", "required");
+  expect_refused("record:\n  run_name: a/b\n", "record.run_name", "'/'");
+  expect_refused("record:\n  telemetry_period_s: 0\n", "record.telemetry_period_s", "must be in");
+  expect_refused("health_max_silence_s: 0.001\n", "health_max_silence_s", "two master ticks");
+}
+
+TEST(RoverConfig, RefusesUnknownAndDuplicatedKeys) {
+  expect_refused("tick_hz: 100\ntickhz: 100\n", "tickhz", "unknown key");
+  expect_refused("can:\n  interfce: can0\n", "can.interfce", "unknown key");
+  expect_refused("tick_hz: 100\ntick_hz: 50\n", "tick_hz", "more than once");
+}
+
+TEST(RoverConfig, RefusesUnparsableFilesAndMissingFiles) {
+  expect_refused("tick_hz: [1\n", "", "YAML parse error");
+  RoverConfig c;
+  ConfigError e;
+  EXPECT_FALSE(load_rover_config("/no/such/rover.yaml", c, e));
+  EXPECT_NE(e.message().find("/no/such/rover.yaml"), std::string::npos);
+  EXPECT_NE(e.reason.find("cannot open"), std::string::npos);
+}
+
+TEST(RoverConfig, LocatesModelFilesFromTheModelsDirAndRefusesMissingOnes) {
+  const std::string dir = temp_dir();
+  {
+    std::ofstream(dir + "/terrain.model") << "model";
+  }
+  const RoverConfig c = parse_ok("models:\n  dir: " + dir + "\n  terrain: terrain.model\n");
+  EXPECT_EQ(c.model_path(c.models.terrain), dir + "/terrain.model");
+  EXPECT_EQ(c.model_path("/abs/slip.model"), "/abs/slip.model");
+  EXPECT_EQ(c.model_path(""), "");
+  expect_refused("models:\n  dir: " + dir + "\n  slip: slip.model\n", "models.slip", dir + "/slip.model");
+  std::remove((dir + "/terrain.model").c_str());
+  rmdir(dir.c_str());
+}
+
+TEST(RoverConfig, EmptyFileMeansDefaults) {
+  const std::string dir = temp_dir();
+  const std::string path = dir + "/empty.yaml";
+  {
+    std::ofstream(path) << "\n";
+  }
+  RoverConfig c;
+  ConfigError e;
+  EXPECT_TRUE(load_rover_config(path, c, e)) << e.message();
+  EXPECT_EQ(c.tick_hz, 100);
+  std::remove(path.c_str());
+  rmdir(dir.c_str());
+}
+
+}  // namespace slipnav::config

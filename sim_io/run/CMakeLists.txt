@@ -1,0 +1,16 @@
+# The onboard run mode: `slipnav run --config rover.yaml` (run loop on the monotonic clock,
+# real-time setup, SIGINT/SIGTERM clean stop, recording). See OnboardRun.hpp.
+add_library(slipnav_run STATIC OnboardRun.cpp RunCommand.cpp)
+target_link_libraries(slipnav_run PUBLIC slipnav_config slipnav_framework slipnav_ground slipnav_reference
+  slipnav_cli slipnav_counting_alloc slipnav_os)
+
+slipnav_add_gtest(NAME test_onboard_run SOURCES test_onboard_run.cpp LIBS slipnav_run LABELS "unit;noheap")
+
+if(SLIPNAV_BUILD_TESTS AND NOT SLIPNAV_UNIT_TESTS_ONLY)
+  # The program end to end: a bad config is refused naming the key; SIGTERM stops a run cleanly
+  # with every log flushed and zero heap allocations after init.
+  add_test(NAME integration.run_config_and_sigterm
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_run.sh $<TARGET_FILE:slipnav> ${CMAKE_BINARY_DIR}/test-out/run
+      ${PROJECT_SOURCE_DIR}/toolchain/rover.yaml)
+  set_tests_properties(integration.run_config_and_sigterm PROPERTIES LABELS "integration;noheap" TIMEOUT 60)
+endif()

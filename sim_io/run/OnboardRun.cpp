@@ -1,0 +1,255 @@
+#include "sim_io/run/OnboardRun.hpp"
+
+#include <signal.h>
+
+#include <cerrno>
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+#include "components/reference/ReferenceWorkload.hpp"
+#include "platform/alloc/CountingAllocator.hpp"
+#include "platform/os/Realtime.hpp"
+#include "platform/os/StopSignal.hpp"
+#include "sim_io/app/CliArgs.hpp"
+
+namespace slipnav::run {
+
+namespace {
+
+const char* signal_name(int sig) {
+  switch (sig) {
+    case SIGINT: return "SIGINT";
+    case SIGTERM: return "SIGTERM";
+    case 0: return "duration";
+    default: return "signal";
+  }
+}
+
+// Everything the run owns, created before init (allocation allowed) and destroyed after the stop.
+struct Flight {
+  explicit Flight(bool sim) : sim_clock(0), clock(sim ? static_cast<Clock&>(sim_clock) : monotonic) {}
+  SimClock sim_clock;
+  MonotonicClock monotonic;
+  Clock& clock;
+  EventLog events;
+  TelemetryTable telemetry;
+};
+
+class ReferenceProgram final : public FlightProgram {
+ public:
+  const char* name() const override { return "reference"; }
+  bool build(OnboardContext& ctx, std::string& why) override {
+    const auto silence_ns = static_cast<std::int64_t>(ctx.config.health_max_silence_s * 1e9);
+    if (!ok(ctx.topology.add(workload_)) || !ok(ctx.health.watch(workload_, silence_ns))) {
+      why = "reference topology wiring failed";
+      return false;
+    }
+    // 5000 samples per run (a 20000-sample buffer: one pass every 4 ticks); budget half a tick.
+    const std::int64_t tick_ns = ctx.scheduler.tick_period_ns();
+    if (!ok(fast_.add(workload_, tick_ns / 2, 5000, 200)) || !ok(ctx.scheduler.add_group(fast_))) {
+      why = "reference rate group wiring failed";
+      return false;
+    }
+    return true;
+  }
+  void summarize(ground::JsonObject& summary) const override {
+    summary.add("reference_passes", workload_.passes()).add("reference_checksum", workload_.last_checksum());
+  }
+
+ private:
+  ReferenceWorkload workload_{20000};
+  RateGroup fast_{"fast", 1};
+};
+
+}  // namespace
+
+std::unique_ptr<FlightProgram> make_reference_program(const config::RoverConfig& config) {
+  (void)config;
+  return std::make_unique<ReferenceProgram>();
+}
+
+RunResult run_onboard_ex(const config::RoverConfig& cfg, FlightProgramFactory factory, const RunOptions& options) {
+  RunResult result;
+  result.exit_code = 1;
+  std::FILE* log = options.log != nullptr ? options.log : stderr;
+  auto say = [&](const char* what, const std::string& detail) {
+    std::fprintf(log, "slipnav run: %s%s%s\n", what, detail.empty() ? "" : ": ", detail.c_str());
+    std::fflush(log);
+  };
+
+  // 2. Signals first, so that a SIGTERM during the (possibly long) init still stops cleanly.
+  if (!install_stop_handlers()) {
+    say("cannot install SIGINT/SIGTERM handlers", std::strerror(errno));
+    return result;
+  }
+
+  // 3. The record directory.
+  auto flight = std::make_unique<Flight>(options.use_sim_clock);
+  std::string record_dir;
+  if (cfg.record.enabled) {
+    std::string run_name = cfg.record.run_name;
+    if (run_name.empty()) {
+      run_name = "run-" + std::to_string(MonotonicClock().now_ns() / 1000000000LL);
+    }
+    record_dir = cfg.record.out_dir + "/" + run_name;
+    if (!app::make_dirs(record_dir)) {
+      say("refused: key 'record.out_dir'", "cannot create " + record_dir + " (" + std::strerror(errno) + ")");
+      return result;
+    }
+  }
+  result.record_dir = record_dir;
+
+  // 4. The program's topology.
+  if (factory == nullptr) {
+    say("no flight program", "");
+    return result;
+  }
+  std::unique_ptr<FlightProgram> program = factory(cfg);
+  if (!program) {
+    say("the flight program factory returned nothing", "");
+    return result;
+  }
+  const std::int64_t tick_ns = 1000000000LL / cfg.tick_hz;
+  auto topology = std::make_unique<Topology>(flight->clock, flight->events, flight->telemetry);
+  auto scheduler = std::make_unique<Scheduler>(flight->clock, tick_ns);
+  scheduler->set_event_log(&flight->events);
+  auto health = std::make_unique<HealthMonitor>();
+  const auto hz = static_cast<std::uint32_t>(cfg.tick_hz);
+  auto slow = std::make_unique<RateGroup>("1Hz", hz, hz / 2);
+  OnboardContext ctx{cfg, flight->clock, flight->events, flight->telemetry, *topology, *scheduler, *health, record_dir};
+  std::string why;
+  if (!program->build(ctx, why)) {
+    say("the flight program could not be built", why);
+    return result;
+  }
+  if (!ok(topology->add(*health)) || !ok(slow->add(*health, tick_ns / 2)) || !ok(scheduler->add_group(*slow))) {
+    say("health wiring failed", "");
+    return result;
+  }
+
+  // 5. Init: the arena is reserved once and sealed.
+  const Status init = topology->init_all(static_cast<std::size_t>(cfg.arena_bytes));
+  if (!ok(init)) {
+    const Component* failed = topology->failed_component();
+    say("init failed", std::string(failed != nullptr ? failed->name() : "?") + ": " + to_string(init) +
+                           " (arena_bytes " + std::to_string(cfg.arena_bytes) + ")");
+    return result;
+  }
+
+  // Ground writers (opened before the loop; they run disarmed).
+  ground::TelemetryCsv csv;
+  std::FILE* events_log = nullptr;
+  if (!record_dir.empty()) {
+    if (!csv.open(record_dir + "/telemetry.csv", flight->telemetry)) {
+      say("cannot write", record_dir + "/telemetry.csv");
+      return result;
+    }
+    events_log = std::fopen((record_dir + "/events.log").c_str(), "w");
+    if (events_log == nullptr) {
+      say("cannot write", record_dir + "/events.log");
+      return result;
+    }
+  }
+  if (!program->start(ctx, why)) {
+    say("the flight program could not start", why);
+    if (events_log != nullptr) std::fclose(events_log);
+    return result;
+  }
+
+  // 6. Real-time setup (after init: mlockall locks what init allocated, and MCL_FUTURE the rest).
+  RealtimeResult rt;
+  if (options.apply_realtime) {
+    RealtimeRequest request;
+    request.fifo_priority = cfg.realtime.fifo_priority;
+    request.lock_memory = cfg.realtime.lock_memory;
+    request.cpu = cfg.realtime.cpu;
+    rt = apply_realtime(request);
+  }
+  say("running", std::string(program->name()) + " topology, " + std::to_string(topology->component_count()) +
+                     " components, " + std::to_string(topology->static_memory_bytes()) + " bytes static, " +
+                     std::to_string(cfg.tick_hz) + " Hz" + (rt.fifo_applied ? ", SCHED_FIFO" : "") +
+                     (rt.memory_locked ? ", memory locked" : "") + (rt.affinity_applied ? ", pinned" : "") +
+                     (record_dir.empty() ? "" : ", recording to " + record_dir));
+
+  // 7. The loop.
+  const auto period_ticks = static_cast<std::uint64_t>(
+      std::max(1.0, std::round(cfg.record.telemetry_period_s * static_cast<double>(cfg.tick_hz))));
+  const bool bounded = cfg.duration_s > 0.0;
+  scheduler->start(flight->clock.now_ns() + tick_ns);
+  const std::int64_t end_ns = scheduler->next_tick_ns() + static_cast<std::int64_t>(cfg.duration_s * 1e9);
+  auto ground_period = [&]() {
+    program->on_period(ctx);
+    if (!record_dir.empty()) {
+      csv.snapshot(flight->telemetry, flight->clock.now_ns());
+      (void)ground::drain_events(flight->events, *topology, events_log);
+      std::fflush(events_log);
+    }
+  };
+  heap::arm_this_thread();
+  while (!stop_requested() && (!bounded || scheduler->next_tick_ns() <= end_ns)) {
+    scheduler->run_next_tick();
+    if (scheduler->ticks() % period_ticks == 0) {
+      heap::disarm_this_thread();
+      ground_period();
+      heap::arm_this_thread();
+    }
+  }
+  heap::disarm_this_thread();
+  result.stop_signal = stop_signal();
+
+  // 8. Drain and flush.
+  program->on_stop(ctx);
+  if (!record_dir.empty()) {
+    csv.snapshot(flight->telemetry, flight->clock.now_ns());
+    (void)ground::drain_events(flight->events, *topology, events_log);
+    csv.close();
+    std::fclose(events_log);
+  }
+  result.ticks = scheduler->ticks();
+  result.deadline_overruns = scheduler->deadline_overruns();
+  result.heap_allocations_after_init = heap::armed_allocations_total();
+
+  ground::JsonObject summary;
+  summary.add("program", program->name())
+      .add("stop_reason", signal_name(result.stop_signal))
+      .add("cycles", result.ticks)
+      .add("deadline_overruns", result.deadline_overruns)
+      .add("max_tick_ns", scheduler->max_tick_ns())
+      .add("heap_allocations_after_init", result.heap_allocations_after_init)
+      .add("heap_counting_active", heap::counting_works())
+      .add("static_memory_bytes", static_cast<std::uint64_t>(topology->static_memory_bytes()))
+      .add("events_emitted", flight->events.emitted())
+      .add("events_overwritten", flight->events.overwritten())
+      .add("stale_components", static_cast<std::uint64_t>(health->stale_count()))
+      .add("sched_fifo", rt.fifo_applied)
+      .add("memory_locked", rt.memory_locked)
+      .add("cpu_pinned", rt.affinity_applied)
+      .add("config", cfg.source_path);
+  // Static memory per component (object + arena), for docs/resources.md.
+  std::string components = "[";
+  std::uint64_t component_total = 0;
+  for (std::size_t i = 0; i < topology->component_count(); ++i) {
+    const Component& c = topology->component(i);
+    component_total += c.static_memory_bytes();
+    components += std::string(i == 0 ? "" : ", ") + "{\"name\": " + ground::json_string(c.name()) +
+                  ", \"object_bytes\": " + std::to_string(c.object_bytes()) +
+                  ", \"arena_bytes\": " + std::to_string(c.arena_bytes()) + ", \"steps\": " +
+                  std::to_string(c.steps()) + "}";
+  }
+  summary.add_raw("components", components + "]");
+  summary.add("components_static_bytes", component_total);
+  program->summarize(summary);
+  if (!record_dir.empty() && !summary.write(record_dir + "/summary.json")) {
+    say("cannot write", record_dir + "/summary.json");
+    return result;
+  }
+  say("stopped", std::string("by ") + signal_name(result.stop_signal) + " after " + std::to_string(result.ticks) +
+                     " cycles, " + std::to_string(result.deadline_overruns) + " overruns, " +
+                     std::to_string(result.heap_allocations_after_init) + " heap allocations after init");
+  restore_default_handlers();
+  result.exit_code = result.heap_allocations_after_init == 0 ? 0 : 1;
+  return result;
+}
+
+}  // namespace slipnav::run

@@ -1,0 +1,103 @@
+#pragma once
+// The onboard run mode (`slipnav run --config rover.yaml`): one flight thread runs the scheduler on
+// the MonotonicClock until SIGINT/SIGTERM (or record.duration_s), then drains and flushes.
+//
+// Sequence of run_onboard():
+//   1. (the caller has loaded and validated the RoverConfig: a bad file never gets here)
+//   2. install the SIGINT/SIGTERM handlers (platform/os/StopSignal.hpp)
+//   3. create the run's record directory <record.out_dir>/<run_name>/ (refused naming the key)
+//   4. the FlightProgram builds the topology (adds components, watches them in health, fills the
+//      rate groups) and opens its devices (CAN socket, camera) — all allocation happens here
+//   5. Topology::init_all(arena_bytes): the arena is reserved, every component initialised, sealed
+//   6. apply_realtime(): SCHED_FIFO at realtime.fifo_priority, mlockall, CPU affinity, each
+//      applied when permitted (otherwise a warning and normal scheduling)
+//   7. the loop: arm the counting allocator on this thread; run_next_tick() (clock_nanosleep to the
+//      absolute tick deadline); every record.telemetry_period_s the ground writer (telemetry.csv
+//      snapshot, events.log drain, fflush) runs disarmed in the tick's slack, and the program's
+//      on_period() hook runs (e.g. to flush a recorder)
+//   8. stop: the loop finishes the tick in progress; program.on_stop() drains its queues (frames
+//      already received are processed and recorded: nothing received is dropped); final telemetry
+//      snapshot, events drained, files flushed and closed, summary.json written.
+//
+// Integration hook: the flight topology is a FlightProgram made by a FlightProgramFactory; `slipnav
+// run` uses the reference program (components/reference + health) until the flight one is wired:
+//   int run_onboard(const RoverConfig&, FlightProgramFactory, const RunOptions&)
+// The program owns its components; run_onboard owns clock, event log, telemetry table, topology
+// and scheduler and hands them over in OnboardContext.
+#include <cstdint>
+#include <cstdio>
+#include <memory>
+#include <string>
+
+#include "components/framework/Events.hpp"
+#include "components/framework/Health.hpp"
+#include "components/framework/Scheduler.hpp"
+#include "components/framework/Telemetry.hpp"
+#include "components/framework/Topology.hpp"
+#include "platform/os/Clock.hpp"
+#include "sim_io/config/RoverConfig.hpp"
+#include "sim_io/ground/GroundWriters.hpp"
+
+namespace slipnav::run {
+
+struct OnboardContext {
+  const config::RoverConfig& config;
+  Clock& clock;             // MonotonicClock onboard (tests may pass a SimClock)
+  EventLog& events;
+  TelemetryTable& telemetry;
+  Topology& topology;       // add components here (build()); run_onboard calls init_all()
+  Scheduler& scheduler;     // add rate groups here (build()); the program owns the RateGroups
+  HealthMonitor& health;    // added to the topology after the program's components, in a 1 Hz group
+  std::string record_dir;   // this run's record directory ("" when record.enabled is false)
+};
+
+class FlightProgram {
+ public:
+  virtual ~FlightProgram() = default;
+  virtual const char* name() const = 0;
+  // Adds components to ctx.topology (and health.watch() them), rate groups to ctx.scheduler, opens
+  // devices. Runs before init_all; may allocate. A failure message goes in `why`.
+  virtual bool build(OnboardContext& ctx, std::string& why) = 0;
+  // After init_all, before the loop (disarmed): e.g. start I/O threads.
+  virtual bool start(OnboardContext& ctx, std::string& why) {
+    (void)ctx;
+    (void)why;
+    return true;
+  }
+  // Every record.telemetry_period_s on the flight thread, disarmed (ground-side work allowed).
+  virtual void on_period(OnboardContext& ctx) { (void)ctx; }
+  // After the loop stopped: drain input queues through the last ticks, flush and close recorders.
+  virtual void on_stop(OnboardContext& ctx) { (void)ctx; }
+  // Extra fields for summary.json.
+  virtual void summarize(ground::JsonObject& summary) const { (void)summary; }
+};
+
+using FlightProgramFactory = std::unique_ptr<FlightProgram> (*)(const config::RoverConfig& config);
+
+struct RunOptions {
+  bool use_sim_clock = false;   // tests: run on a SimClock (ticks do not wait) instead of monotonic
+  bool apply_realtime = true;   // tests may skip SCHED_FIFO / mlockall
+  std::FILE* log = stderr;      // progress lines
+};
+
+struct RunResult {
+  int exit_code = 0;            // 0 clean stop, 1 failure
+  std::uint64_t ticks = 0;
+  std::uint64_t deadline_overruns = 0;
+  std::uint64_t heap_allocations_after_init = 0;
+  int stop_signal = 0;          // SIGINT/SIGTERM, or 0 when duration_s ended the run
+  std::string record_dir;
+};
+
+// Runs the program until stopped. Prints one line per phase to options.log.
+RunResult run_onboard_ex(const config::RoverConfig& config, FlightProgramFactory factory, const RunOptions& options);
+inline int run_onboard(const config::RoverConfig& config, FlightProgramFactory factory,
+                       const RunOptions& options = RunOptions{}) {
+  return run_onboard_ex(config, factory, options).exit_code;
+}
+
+// The framework's reference topology (ReferenceWorkload at 100 Hz, watched by health): what
+// `slipnav run` flies until the flight topology replaces it.
+std::unique_ptr<FlightProgram> make_reference_program(const config::RoverConfig& config);
+
+}  // namespace slipnav::run

@@ -1,0 +1,54 @@
+#!/usr/bin/env bash
+# Integration test of `slipnav run`: (1) a bad config is refused before anything starts, naming the
+# key; (2) the shipped default config passes --check; (3) a run stopped by SIGTERM exits 0 with
+# summary.json, telemetry.csv and events.log flushed and zero heap allocations after init.
+#   check_run.sh SLIPNAV OUT_DIR DEFAULT_ROVER_YAML
+set -euo pipefail
+slipnav=$1 out=$2 default_yaml=$3
+rm -rf "$out"
+mkdir -p "$out"
+fail() { echo "FAIL: $*" >&2; exit 1; }
+
+printf 'tick_hz: 100\ncan:\n  interface: ""\n' >"$out/bad.yaml"
+set +e
+"$slipnav" run --config "$out/bad.yaml" --out "$out/rec" 2>"$out/bad.err"
+rc=$?
+set -e
+[[ $rc -eq 2 ]] || fail "bad config: exit $rc, expected 2"
+grep -q "key 'can.interface'" "$out/bad.err" || fail "bad config message does not name the key: $(cat "$out/bad.err")"
+[[ ! -e $out/rec ]] || fail "bad config: something started (record dir created)"
+echo "refusal: $(cat "$out/bad.err")"
+
+"$slipnav" run --config "$default_yaml" --check >/dev/null || fail "the shipped rover.yaml fails --check"
+
+cat >"$out/good.yaml" <<YAML
+realtime:
+  fifo_priority: 0
+  lock_memory: false
+record:
+  out_dir: $out/rec
+  run_name: sigterm
+  telemetry_period_s: 0.2
+arena_bytes: 1048576
+YAML
+"$slipnav" run --config "$out/good.yaml" >"$out/run.log" 2>&1 &
+pid=$!
+sleep 1.5
+kill -TERM "$pid"
+set +e
+wait "$pid"
+rc=$?
+set -e
+cat "$out/run.log"
+[[ $rc -eq 0 ]] || fail "run stopped by SIGTERM exited $rc"
+summary=$out/rec/sigterm/summary.json
+[[ -f $summary ]] || fail "no summary.json"
+grep -q '"stop_reason": "SIGTERM"' "$summary" || fail "stop_reason: $(cat "$summary")"
+grep -q '"heap_allocations_after_init": 0,' "$summary" || fail "heap after init: $(cat "$summary")"
+grep -q '"heap_counting_active": true' "$summary" || fail "counting inactive: $(cat "$summary")"
+cycles=$(sed -n 's/.*"cycles": \([0-9]*\).*/\1/p' "$summary")
+((cycles >= 50)) || fail "only $cycles cycles in 1.5 s"
+lines=$(wc -l <"$out/rec/sigterm/telemetry.csv")
+((lines >= 4)) || fail "telemetry.csv has $lines lines"
+[[ -f $out/rec/sigterm/events.log ]] || fail "no events.log"
+echo "run: $cycles cycles, telemetry $lines lines, clean SIGTERM stop"

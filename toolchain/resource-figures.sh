@@ -1,0 +1,175 @@
+#!/usr/bin/env bash
+# Regenerates docs/resources.md: static memory per component and in total, binary sizes per
+# architecture, and callgrind instruction counts per scheduler cycle for each component.
+#   toolchain/resource-figures.sh [HOST_BUILD_DIR] [OUT_MD]     (make resources)
+# HOST_BUILD_DIR defaults to build/host; binary sizes are read from every build/cross-* that holds a
+# bin/slipnav. What is measured is listed in toolchain/resources.conf (data-driven).
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+build=${1:-$root/build/host}
+out_md=${2:-$root/docs/resources.md}
+conf=$root/toolchain/resources.conf
+slipnav=$build/bin/slipnav
+[[ -x $slipnav ]] || { echo "resource-figures: no $slipnav (make build first)" >&2; exit 1; }
+command -v valgrind >/dev/null || { echo "resource-figures: valgrind missing" >&2; exit 1; }
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+cat >"$work/rover.yaml" <<YAML
+realtime:
+  fifo_priority: 0
+  lock_memory: false
+record:
+  out_dir: $work/rec
+YAML
+
+memory_md=$work/memory.md
+cycles_md=$work/cycles.md
+: >"$memory_md"
+: >"$cycles_md"
+notes=()
+
+# --- programs: memory from summary.json, instructions per on_step from callgrind -----------------
+while read -r kind label a b; do
+  [[ -z ${kind:-} || $kind == \#* ]] && continue
+  case "$kind" in
+    program)
+      if ! "$slipnav" run --config "$work/rover.yaml" --program "$a" --check >/dev/null 2>&1 ||
+         ! "$slipnav" run --config "$work/rover.yaml" --program "$a" --sim-clock --duration-s 0.01 \
+           --run-name "probe-$label" >/dev/null 2>&1; then
+        notes+=("program \`$a\` ($label): not available in this build, skipped")
+        continue
+      fi
+      "$slipnav" run --config "$work/rover.yaml" --program "$a" --sim-clock --duration-s 2 \
+        --run-name "mem-$label" >/dev/null 2>&1
+      valgrind --tool=callgrind --compress-strings=no --compress-pos=no \
+        --callgrind-out-file="$work/cg-$label.out" "$slipnav" run --config "$work/rover.yaml" \
+        --program "$a" --sim-clock --duration-s 2 --run-name "cg-$label" >/dev/null 2>"$work/vg-$label.log"
+      python3 - "$label" "$work/rec/mem-$label/summary.json" "$work/cg-$label.out" "$memory_md" "$cycles_md" <<'PY'
+import json, re, sys
+label, summary_path, cg_path, memory_md, cycles_md = sys.argv[1:]
+s = json.load(open(summary_path))
+with open(memory_md, "a") as f:
+    f.write(f"\n### Program `{label}` ({s['cycles']} cycles, {s['program']})\n\n")
+    f.write("| component | object bytes | arena bytes | total bytes |\n|---|---:|---:|---:|\n")
+    for c in s["components"]:
+        f.write(f"| {c['name']} | {c['object_bytes']} | {c['arena_bytes']} | {c['object_bytes'] + c['arena_bytes']} |\n")
+    f.write(f"| **components** | | | **{s['components_static_bytes']}** |\n")
+    f.write(f"| **topology total** (components + the topology's tables) | | | **{s['static_memory_bytes']}** |\n")
+# callgrind (uncompressed): cfn= lines, then calls=N, then "<pos> <Ir>" inclusive cost of those calls
+calls, cost = {}, {}
+cfn = None
+pending = None
+for line in open(cg_path, errors="replace"):
+    if line.startswith("cfn="):
+        cfn = line[4:].strip()
+    elif line.startswith("calls="):
+        pending = (cfn, int(line.split()[0][6:]))
+    elif pending is not None:
+        parts = line.split()
+        if len(parts) >= 2:
+            fn, n = pending
+            calls[fn] = calls.get(fn, 0) + n
+            cost[fn] = cost.get(fn, 0) + int(parts[1])
+        pending = None
+rows = []
+for fn in calls:
+    m = re.match(r"(?:slipnav::)?([\w:]+)::on_step\(slipnav::CycleContext const&\)", fn)
+    if m and calls[fn] > 0:
+        rows.append((m.group(1), calls[fn], cost[fn]))
+tick = [(calls[f], cost[f]) for f in calls if re.match(r"slipnav::Scheduler::run_next_tick\(\)", f)]
+with open(cycles_md, "a") as f:
+    f.write(f"\n### Program `{label}` (2 s simulated, {s['cycles']} ticks)\n\n")
+    f.write("| component (class) | steps | instructions per step | total instructions |\n|---|---:|---:|---:|\n")
+    for name, n, ir in sorted(rows):
+        f.write(f"| {name} | {n} | {ir // n} | {ir} |\n")
+    if tick:
+        n, ir = tick[0]
+        f.write(f"| **scheduler tick** (all members + scheduler) | {n} | {ir // n} | {ir} |\n")
+PY
+      ;;
+    probe)
+      probe=$build/bin/$a
+      if [[ ! -x $probe ]]; then
+        notes+=("probe \`$a $b\` ($label): no such binary, skipped")
+        continue
+      fi
+      rm -f "$work"/pr.*
+      valgrind --tool=callgrind --instr-atstart=no --callgrind-out-file="$work/pr.%p" "$probe" "$b" \
+        >/dev/null 2>"$work/vg-probe.log"
+      ir=""
+      for f in "$work"/pr.*; do
+        if grep -q "^desc: Trigger: Client Request: one-cycle" "$f"; then ir=$(awk '/^totals:/ {print $2}' "$f"); fi
+      done
+      if [[ -z $ir ]]; then
+        notes+=("probe \`$a $b\` ($label): no one-cycle dump found")
+        continue
+      fi
+      printf '| %s | `%s %s` | %s |\n' "$label" "$a" "$b" "$ir" >>"$work/probes.md"
+      ;;
+    *) echo "resource-figures: unknown kind '$kind' in $conf" >&2; exit 1 ;;
+  esac
+done <"$conf"
+
+# --- binary sizes per architecture ------------------------------------------------------------
+sizes_md=$work/sizes.md
+printf '| architecture | build | text | data | bss | file (stripped) |\n|---|---|---:|---:|---:|---:|\n' >"$sizes_md"
+for dir in "$build" "$root"/build/cross-*; do
+  bin=$dir/bin/slipnav
+  [[ -f $bin ]] || continue
+  arch=$(file -b "$bin" | sed -n 's/^ELF [0-9]*-bit [LM]SB [a-z ]*, \([^,]*\),.*/\1/p')
+  triplet=""
+  case "$(basename "$dir")" in
+    cross-aarch64) triplet=aarch64-linux-gnu- ;;
+    cross-armhf) triplet=arm-linux-gnueabihf- ;;
+    cross-s390x) triplet=s390x-linux-gnu- ;;
+  esac
+  read -r text data bss _ < <("${triplet}size" "$bin" | tail -n 1)
+  "${triplet}strip" -o "$work/stripped" "$bin"
+  printf '| %s | %s | %s | %s | %s | %s |\n' "$arch" "$(basename "$dir")" "$text" "$data" "$bss" \
+    "$(stat -c %s "$work/stripped")" >>"$sizes_md"
+done
+
+{
+  echo "# Resource figures"
+  echo
+  echo "Generated by \`toolchain/resource-figures.sh\` (\`make resources\`) from the build in"
+  echo "\`$(realpath --relative-to="$root" "$build")\` on $(date -u +%Y-%m-%d); what is measured is listed in"
+  echo "\`toolchain/resources.conf\`. Do not edit by hand: rerun the script."
+  echo
+  echo "## Static memory (bytes)"
+  echo
+  echo "Everything a component owns: its object (inline fixed-capacity storage) plus what it took from the"
+  echo "init arena in \`on_init()\`; nothing is allocated after init. From \`slipnav run --sim-clock\`'s"
+  echo "summary.json. The init arena itself is reserved at \`arena_bytes\` (rover.yaml); only what is"
+  echo "taken counts here."
+  cat "$memory_md"
+  echo
+  echo "## Instructions per scheduler cycle (host, callgrind)"
+  echo
+  echo "Instructions (Ir) counted by callgrind on the host build, per \`on_step()\` of each component"
+  echo "(inclusive: everything it calls), over a 2 s simulated run; deterministic for a given build."
+  cat "$cycles_md"
+  if [[ -f $work/probes.md ]]; then
+    echo
+    echo "### Timing probes (one bracketed cycle)"
+    echo
+    echo "| probe | binary and mode | instructions |"
+    echo "|---|---|---:|"
+    cat "$work/probes.md"
+  fi
+  echo
+  echo "## Binary sizes per architecture (\`slipnav\`, bytes)"
+  echo
+  echo "\`size\` of the unstripped program (text = code + read-only data) and the stripped file size."
+  echo "Cross builds are \`make cross-aarch64\`, \`make cross-armhf\`, \`make cross-s390x-check\`"
+  echo "(Release, against Debian bookworm; OpenCV is linked dynamically and not counted)."
+  echo
+  cat "$sizes_md"
+  if ((${#notes[@]} > 0)); then
+    echo
+    echo "## Skipped"
+    echo
+    for n in "${notes[@]}"; do echo "- $n"; done
+  fi
+} >"$out_md"
+echo "resource-figures: wrote $out_md"
