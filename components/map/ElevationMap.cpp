@@ -288,7 +288,11 @@ void ElevationMap::fit_cell(std::int32_t index) {
   out.cov_gxy = static_cast<float>(s2 * inv(0, 1));
   out.residual_m = static_cast<float>(rms);
   out.known = true;
-  out.obstacle = (centre.max_z - centre.min_z) > config_.step_threshold_m || rms > config_.residual_threshold_m;
+  // Step inside the cell: a large max - min backed by a large spread (a few noisy far-range points
+  // spread max - min without raising the standard deviation much); or a rough neighbourhood.
+  const bool step = (centre.max_z - centre.min_z) > config_.step_threshold_m &&
+                    std::sqrt(centre.variance()) > 0.5 * config_.step_threshold_m;
+  out.obstacle = step || rms > config_.residual_threshold_m;
   if (config_.max_slope_sigma_rad > 0.0f) {
     const double sigma_grad = std::sqrt(0.5 * (out.var_gx + out.var_gy));
     if (std::atan(sigma_grad) > config_.max_slope_sigma_rad) out.known = false;

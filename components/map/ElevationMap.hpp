@@ -43,7 +43,7 @@ struct ElevationMapConfig {
   std::uint32_t min_points_per_cell = 3;  // a cell with fewer points has no height (unknown)
   std::int32_t min_cells_for_fit = 5;     // fewer supported neighbourhood cells -> slope unknown
   float max_range_m = 0.0f;               // points farther from the sensor are dropped (0 = keep)
-  float step_threshold_m = 0.25f;         // max - min within a cell above this -> obstacle/step
+  float step_threshold_m = 0.25f;         // max - min above this and stddev above half -> step
   float residual_threshold_m = 0.08f;     // plane-fit rms residual above this -> obstacle/step
   float height_noise_m = 0.02f;           // per-point height noise floor for the uncertainty
   float max_slope_sigma_rad = 0.0f;       // > 0: slopes less certain than this are unknown

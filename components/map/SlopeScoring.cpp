@@ -73,7 +73,7 @@ void finish(SlopeErrorBand& b) {
 }  // namespace
 
 SlopeScore score_slopes(const ElevationMap& map, const TruthHeightGrid& truth, double rover_x_m, double rover_y_m,
-                        double heading_rad) {
+                        double heading_rad, bool skip_obstacles) {
   SlopeScore score;
   constexpr double kDeg = 57.29577951308232;
   for (std::int32_t i = 0; i < map.cell_count(); ++i) {
@@ -85,6 +85,7 @@ SlopeScore score_slopes(const ElevationMap& map, const TruthHeightGrid& truth, d
     SlopeErrorBand& b = score.band[range_band(range)];
     ++b.cells;
     ++score.all.cells;
+    if (skip_obstacles && map.slope(i).known && map.slope(i).obstacle) continue;
     const SlopeSample s = map.slope_sample(i, heading_rad);
     if (!s.known) continue;
     const double ep = (s.pitch_rad - tp) * kDeg, er = (s.roll_rad - tr) * kDeg;
@@ -97,7 +98,7 @@ SlopeScore score_slopes(const ElevationMap& map, const TruthHeightGrid& truth, d
 }
 
 SlopeScore score_slopes_gradients(const ElevationMap& map, TruthGradientFn truth, const void* user,
-                                  double rover_x_m, double rover_y_m, double heading_rad) {
+                                  double rover_x_m, double rover_y_m, double heading_rad, bool skip_obstacles) {
   SlopeScore score;
   if (truth == nullptr) return score;
   constexpr double kDeg = 57.29577951308232;
@@ -111,6 +112,7 @@ SlopeScore score_slopes_gradients(const ElevationMap& map, TruthGradientFn truth
     SlopeErrorBand& b = score.band[range_band(range)];
     ++b.cells;
     ++score.all.cells;
+    if (skip_obstacles && map.slope(i).known && map.slope(i).obstacle) continue;
     const SlopeSample s = map.slope_sample(i, heading_rad);
     if (!s.known) continue;
     const double ep = (s.pitch_rad - tp) * kDeg, er = (s.roll_rad - tr) * kDeg;

@@ -23,7 +23,8 @@ struct TruthHeightGrid {
 
 struct SlopeErrorBand {
   std::uint32_t cells = 0;         // cells of the map in this band with truth
-  std::uint32_t known = 0;         // of those, cells whose slope was known (scored)
+  std::uint32_t known = 0;         // of those, cells whose slope was known (and, when skipping
+                                   // obstacles, not an obstacle): the scored cells
   double mean_abs_pitch_deg = 0, rms_pitch_deg = 0, max_abs_pitch_deg = 0;
   double mean_abs_roll_deg = 0, rms_roll_deg = 0, max_abs_roll_deg = 0;
 };
@@ -37,8 +38,9 @@ struct SlopeScore {
 bool truth_slope(const ElevationMap& map, std::int32_t index, const TruthHeightGrid& truth, double heading_rad,
                  double& pitch_rad, double& roll_rad);
 
+// skip_obstacles: cells the map flags as obstacles count in `cells` but are not scored.
 SlopeScore score_slopes(const ElevationMap& map, const TruthHeightGrid& truth, double rover_x_m, double rover_y_m,
-                        double heading_rad);
+                        double heading_rad, bool skip_obstacles = false);
 
 // Same scoring against per-cell truth gradients (e.g. the simulator's truth/ slopes, dz/dx and
 // dz/dy per 0.4 m cell: see sim_io/replay/Truth.hpp). `truth` answers the gradient at a world
@@ -47,6 +49,7 @@ SlopeScore score_slopes(const ElevationMap& map, const TruthHeightGrid& truth, d
 // scale difference that is not an estimation error.
 using TruthGradientFn = bool (*)(const void* user, double x_m, double y_m, double& dzdx, double& dzdy);
 SlopeScore score_slopes_gradients(const ElevationMap& map, TruthGradientFn truth, const void* user,
-                                  double rover_x_m, double rover_y_m, double heading_rad);
+                                  double rover_x_m, double rover_y_m, double heading_rad,
+                                  bool skip_obstacles = false);
 
 }  // namespace slipnav
