@@ -7,3 +7,8 @@ target_link_libraries(slipnav_sim PUBLIC slipnav_stream slipnav_rover_can slipna
 
 add_library(slipnav_sim_cli STATIC SimulateCommand.cpp)
 target_link_libraries(slipnav_sim_cli PUBLIC slipnav_sim slipnav_cli)
+
+if(NOT SLIPNAV_UNIT_TESTS_ONLY)
+  slipnav_add_gtest(NAME test_sim SOURCES test_sim.cpp
+    LIBS slipnav_sim slipnav_counting_alloc LABELS "integration;noheap" TIMEOUT 120)
+endif()

@@ -59,6 +59,9 @@ Renderer::Renderer(const Terrain& terrain, const std::vector<ClassTexture>& text
     std::copy(top, top + 3, sky_top_);
     std::copy(hor, hor + 3, sky_horizon_);
   }
+  Rng g(seed * 977 + 3);
+  gauss_.resize(kGaussTable);
+  for (float& v : gauss_) v = static_cast<float>(g.normal());
   const double el = 42 * kDeg, az = 135 * kDeg;
   sun_[0] = std::cos(el) * std::cos(az);
   sun_[1] = std::cos(el) * std::sin(az);
@@ -115,7 +118,7 @@ void Renderer::render(const Pose3& wc, const PinholeCamera& cam, const ImageU8& 
           break;
         }
         t_prev = t;
-        t += std::max(0.45 * h, 0.004 + 0.0012 * t);
+        t += std::max(0.5 * h, 0.01 + 0.003 * t);
       }
       total_steps += static_cast<std::uint64_t>(steps);
       float c[3];
@@ -144,7 +147,7 @@ void Renderer::render(const Pose3& wc, const PinholeCamera& cam, const ImageU8& 
       }
       std::uint8_t* p = row + u * 3;
       for (int k = 0; k < 3; ++k) {
-        const double val = c[k] + (noise_sigma > 0 ? noise_sigma * noise.normal() : 0.0);
+        const double val = c[k] + noise_sigma * gauss_[noise.next() & (kGaussTable - 1)];
         p[k] = static_cast<std::uint8_t>(std::clamp(std::lround(val), 0L, 255L));
       }
     }

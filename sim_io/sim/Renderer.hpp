@@ -48,6 +48,8 @@ class Renderer {
   float sky_top_[3], sky_horizon_[3];
   double sun_[3];
   double mean_steps_ = 0;
+  static constexpr std::size_t kGaussTable = 1 << 16;  // standard normal samples, indexed by PRNG bits
+  std::vector<float> gauss_;
 };
 
 }  // namespace slipnav::sim

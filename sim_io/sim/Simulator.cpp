@@ -254,6 +254,7 @@ bool simulate(const SimConfig& cfg, SimResult& res) {
   std::size_t wp = 0;
   bool stopped = false;
   double cmd_cum = 0;
+  double stuck_cmd = 0, stuck_act = 0;  // commanded and achieved distance over the recent window
   double noise_x = 0, noise_y = 0, noise_yaw = 0;
   const double ar = std::exp(-0.01 / 0.5);
   const double ar_s = std::sqrt(1 - ar * ar);
@@ -279,7 +280,13 @@ bool simulate(const SimConfig& cfg, SimResult& res) {
       double v = 0, w = 0;
       if (!stopped && !sc.waypoints_x.empty()) {
         double dx = sc.waypoints_x[wp] - st.x, dy = sc.waypoints_y[wp] - st.y;
-        if (std::hypot(dx, dy) < 0.6) {
+        // A rover that makes no progress for 5 s (slip above 85%) gives up on this waypoint.
+        const bool stuck = stuck_cmd > 0.5 && stuck_act < 0.15 * stuck_cmd;
+        if (stuck) {
+          stuck_cmd = 0;
+          stuck_act = 0;
+        }
+        if (std::hypot(dx, dy) < 0.6 || stuck) {
           if (wp + 1 < sc.waypoints_x.size()) ++wp;
           else if (sc.loop) wp = 0;
           else stopped = true;
@@ -441,6 +448,8 @@ bool simulate(const SimConfig& cfg, SimResult& res) {
       for (int i = 0; i < 2; ++i) drift[i] += rng.normal(0, cfg.vo_drift_pct / 100.0 * std::sqrt(std::fabs(fwd) * 0.1));
     }
     cmd_cum += ds_cmd;
+    stuck_cmd = stuck_cmd * (1 - 0.01 / 5.0) + ds_cmd;
+    stuck_act = stuck_act * (1 - 0.01 / 5.0) + std::fabs(fwd);
     step.w_sum += ds_cmd;
     step.sx_sum += (ms.x + noise_x) * ds_cmd;
     step.sy_sum += (ms.y + noise_y) * ds_cmd;

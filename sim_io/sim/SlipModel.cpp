@@ -27,7 +27,11 @@ ClassSlip derive_class_slip(const SoilParams& soil, double flat_pct, double nois
   const double sand = traction_angle_deg(28.0, 1.04, kRefLoadN, kRefAreaM2);
   const double mine = traction_angle_deg(soil.phi_deg, soil.c_kpa, wheel_load_n, contact_area_m2);
   ClassSlip c;
-  c.p50_deg = kSandP50 * mine / sand;
+  // Deformable soils (K of several mm) lose traction well below the Mohr-Coulomb sliding angle (the
+  // sand anchor gives p50 = 0.40 of its traction angle); rigid ground (K -> 0) slips only near it.
+  const double sand_ratio = kSandP50 / sand;
+  const double ratio = sand_ratio + (0.85 - sand_ratio) * std::exp(-soil.K_mm / 3.0);
+  c.p50_deg = ratio * mine;
   c.width_deg = kSandWidth * (c.p50_deg / kSandP50) * std::sqrt(std::max(soil.K_mm, 1.0) / kSandK);
   c.flat_pct = flat_pct;
   c.noise_pct = noise_pct;

@@ -160,7 +160,7 @@ void add_rocks(Terrain& t, Rng& rng, int rock_class, int count) {
     const double y = rng.uniform(t.origin_y, t.origin_y + t.size_y());
     const double r = rng.uniform(0.08, 0.30);
     if (t.class_at(x, y) != rock_class) continue;
-    const double hgt = r * rng.uniform(0.5, 0.9);
+    const double hgt = r * rng.uniform(0.3, 0.6);
     const int i0 = static_cast<int>((x - r - t.origin_x) / t.res_m), i1 = static_cast<int>((x + r - t.origin_x) / t.res_m);
     const int j0 = static_cast<int>((y - r - t.origin_y) / t.res_m), j1 = static_cast<int>((y + r - t.origin_y) / t.res_m);
     for (int j = std::max(0, j0); j <= std::min(t.ny - 1, j1); ++j) {
@@ -189,13 +189,28 @@ void loop_waypoints(Scenario& s, Rng& rng, double cx, double cy, double radius, 
 void natural_terrain(Scenario& s, Rng& rng, std::uint64_t seed, double hill_amp_max, bool crater,
                      const std::vector<double>& weights, int rock_class) {
   Terrain& t = s.terrain;
+  // Features are placed on the route (waypoints made first) so a traverse meets slopes: hills beside
+  // waypoints 1, 3 and 5, the crater rim across the leg towards waypoint 2; more hills elsewhere.
   std::vector<Hill> hills;
-  for (int k = 0; k < 7; ++k) {
+  const std::size_t nw = s.waypoints_x.size();
+  for (std::size_t k : {std::size_t{1}, std::size_t{3}, std::size_t{5}}) {
+    if (k >= nw) break;
+    const double a = rng.uniform(0, 2 * kPi), off = rng.uniform(1.0, 2.5);
+    hills.push_back(Hill{s.waypoints_x[k] + off * std::cos(a), s.waypoints_y[k] + off * std::sin(a),
+                         rng.uniform(0.6 * hill_amp_max, hill_amp_max), rng.uniform(2.5, 3.5)});
+  }
+  for (int k = 0; k < 5; ++k) {
     hills.push_back(Hill{rng.uniform(-16, 16), rng.uniform(-16, 16), rng.uniform(0.5, hill_amp_max) *
                                                                           (rng.uniform() < 0.25 ? -0.6 : 1.0),
                          rng.uniform(2.5, 5.0)});
   }
-  const double crx = rng.uniform(3, 9), cry = rng.uniform(-9, -3), crr = rng.uniform(3.5, 4.5);
+  const double crr = rng.uniform(3.0, 4.0);
+  double crx = rng.uniform(3, 9), cry = rng.uniform(-9, -3);
+  if (nw > 2) {  // centre beyond waypoint 2, so the route climbs the rim and dips into the bowl
+    const double dx = s.waypoints_x[2], dy = s.waypoints_y[2], n = std::max(1e-6, std::hypot(dx, dy));
+    crx = dx + (crr - 1.0) * dx / n;
+    cry = dy + (crr - 1.0) * dy / n;
+  }
   for (int j = 0; j < t.ny; ++j) {
     for (int i = 0; i < t.nx; ++i) {
       const double x = t.origin_x + (i + 0.5) * t.res_m, y = t.origin_y + (j + 0.5) * t.res_m;
@@ -206,11 +221,27 @@ void natural_terrain(Scenario& s, Rng& rng, std::uint64_t seed, double hill_amp_
       }
       if (crater) {
         const double r = std::hypot(x - crx, y - cry);
-        h += 1.0 * std::exp(-((r - crr) / 1.3) * ((r - crr) / 1.3));
-        if (r < crr) h -= 0.9 * (1.0 - (r / crr) * (r / crr));
+        h += 0.8 * std::exp(-((r - crr) / 1.5) * ((r - crr) / 1.5));
+        if (r < crr) h -= 0.6 * (1.0 - (r / crr) * (r / crr));
       }
       t.height[static_cast<std::size_t>(j) * t.nx + i] = static_cast<float>(h);
     }
+  }
+  // Keep the rover-scale slopes within the range: scale the relief so the steepest slope
+  // (over 0.6 m, the rover's footprint) is at most 28 degrees.
+  double max_grad = 0;
+  for (int j = 6; j < t.ny - 6; j += 2) {
+    for (int i = 6; i < t.nx - 6; i += 2) {
+      const double x = t.origin_x + (i + 0.5) * t.res_m, y = t.origin_y + (j + 0.5) * t.res_m;
+      double gx, gy;
+      t.gradient(x, y, 0.3, gx, gy);
+      max_grad = std::max(max_grad, std::hypot(gx, gy));
+    }
+  }
+  const double limit = std::tan(28.0 * kPi / 180.0);
+  if (max_grad > limit) {
+    const float k = static_cast<float>(limit / max_grad);
+    for (float& h : t.height) h *= k;
   }
   paint_regions(t, rng, 28, weights, seed * 31 + 3);
   if (crater) {  // sand collects inside the crater and on its inner rim
@@ -230,17 +261,6 @@ void natural_terrain(Scenario& s, Rng& rng, std::uint64_t seed, double hill_amp_
 
 bool Terrain::inside(double x, double y) const {
   return x >= origin_x && y >= origin_y && x < origin_x + size_x() && y < origin_y + size_y();
-}
-
-double Terrain::height_at(double x, double y) const {
-  double fx = (x - origin_x) / res_m - 0.5, fy = (y - origin_y) / res_m - 0.5;
-  fx = std::clamp(fx, 0.0, nx - 1.0001);
-  fy = std::clamp(fy, 0.0, ny - 1.0001);
-  const int i = static_cast<int>(fx), j = static_cast<int>(fy);
-  const double u = fx - i, v = fy - j;
-  const float* r0 = &height[static_cast<std::size_t>(j) * nx + i];
-  const float* r1 = r0 + nx;
-  return (r0[0] + (r0[1] - r0[0]) * u) * (1 - v) + (r1[0] + (r1[1] - r1[0]) * u) * v;
 }
 
 int Terrain::class_at(double x, double y) const {
@@ -265,15 +285,15 @@ bool make_scenario(const std::string& name, std::uint64_t seed, Scenario& s) {
   init_grid(t, 40.0, 0.05);
   if (name == "mars-yard") {
     for (const char* c : {"soil", "sand", "gravel", "bedrock", "rocks"}) t.classes.push_back(make_class(c));
+    loop_waypoints(s, rng, 0, 0, 5.5, 8);
     natural_terrain(s, rng, seed, 1.9, true, {0.30, 0.25, 0.20, 0.15, 0.10}, 4);
-    loop_waypoints(s, rng, 0, 0, 8.0, 10);
     s.speed_mps = 0.2;
     return true;
   }
   if (name == "lagr-offroad") {
     for (const char* c : {"soil", "sand", "gravel", "asphalt", "woodchip", "grass"}) t.classes.push_back(make_class(c));
+    loop_waypoints(s, rng, 0, 0, 6.0, 8);
     natural_terrain(s, rng, seed, 1.3, true, {0.2, 0.15, 0.15, 0.15, 0.15, 0.2}, -1);
-    loop_waypoints(s, rng, 0, 0, 8.0, 10);
     s.speed_mps = 0.3;
     s.earth = true;
     return true;

@@ -30,7 +30,16 @@ struct Terrain {
   double size_x() const { return nx * res_m; }
   double size_y() const { return ny * res_m; }
   bool inside(double x, double y) const;
-  double height_at(double x, double y) const;  // bilinear between cell centres, clamped at edges
+  double height_at(double x, double y) const {  // bilinear between cell centres, clamped at edges
+    double fx = (x - origin_x) / res_m - 0.5, fy = (y - origin_y) / res_m - 0.5;
+    fx = fx < 0 ? 0 : (fx > nx - 1.0001 ? nx - 1.0001 : fx);
+    fy = fy < 0 ? 0 : (fy > ny - 1.0001 ? ny - 1.0001 : fy);
+    const int i = static_cast<int>(fx), j = static_cast<int>(fy);
+    const double u = fx - i, v = fy - j;
+    const float* r0 = &height[static_cast<std::size_t>(j) * static_cast<std::size_t>(nx) + static_cast<std::size_t>(i)];
+    const float* r1 = r0 + nx;
+    return (r0[0] + (r0[1] - r0[0]) * u) * (1 - v) + (r1[0] + (r1[1] - r1[0]) * u) * v;
+  }
   int class_at(double x, double y) const;      // nearest cell
   // Height gradient (dz/dx, dz/dy) by central differences over +-half_m.
   void gradient(double x, double y, double half_m, double& gx, double& gy) const;

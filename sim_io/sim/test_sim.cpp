@@ -1,0 +1,353 @@
+// Simulator: determinism (byte-identical streams), self-consistency of slip, encoders, commands,
+// IMU and poses against truth/ (recomputed from can.log and pose.txt only), and allocation-free
+// replay of a simulated stream through the player.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "platform/alloc/CountingAllocator.hpp"
+#include "platform/os/Clock.hpp"
+#include "platform/rover_can/RoverMessages.hpp"
+#include "sim_io/sim/Simulator.hpp"
+#include "sim_io/stream/StreamIo.hpp"
+#include "sim_io/stream/StreamPlayer.hpp"
+
+using namespace slipnav;
+
+namespace {
+
+std::string temp_dir(const std::string& name) {
+  const std::string d = "/tmp/slipnav_test_sim_" + std::to_string(::getpid()) + "_" + name;
+  const std::string cmd = "rm -rf '" + d + "'";
+  if (std::system(cmd.c_str()) != 0) ADD_FAILURE() << cmd;
+  return d;
+}
+
+std::uint64_t fnv1a_file(const std::string& path, bool& found) {
+  std::ifstream in(path, std::ios::binary);
+  found = static_cast<bool>(in);
+  std::uint64_t h = 1469598103934665603ull;
+  char buf[65536];
+  while (in) {
+    in.read(buf, sizeof buf);
+    for (std::streamsize i = 0; i < in.gcount(); ++i) {
+      h ^= static_cast<unsigned char>(buf[i]);
+      h *= 1099511628211ull;
+    }
+  }
+  return h;
+}
+
+// Every file of a stream: the fixed ones plus every PNG listed in images.csv.
+std::map<std::string, std::uint64_t> hash_stream(const std::string& dir) {
+  std::vector<std::string> files{"stream.yaml",           "can.log",           "images.csv",        "calibration.yaml",
+                                 "pose.txt",              "truth/steps.csv",   "truth/slopes.csv",  "truth/classes.csv",
+                                 "truth/class_map.png",   "truth/height.png",  "truth/terrain.yaml", "truth/waypoints.csv"};
+  std::ifstream idx(dir + "/images.csv");
+  std::string line;
+  std::getline(idx, line);
+  while (std::getline(idx, line)) {
+    std::stringstream ss(line);
+    std::string a, l, r;
+    std::getline(ss, a, ',');
+    std::getline(ss, l, ',');
+    std::getline(ss, r, ',');
+    files.push_back(l);
+    files.push_back(r);
+  }
+  std::map<std::string, std::uint64_t> out;
+  for (const std::string& f : files) {
+    bool found = false;
+    const std::uint64_t h = fnv1a_file(dir + "/" + f, found);
+    EXPECT_TRUE(found) << dir << "/" << f;
+    out[f] = h;
+  }
+  return out;
+}
+
+sim::SimConfig small_config(const std::string& scenario, std::uint64_t seed, double duration_s, const std::string& out) {
+  sim::SimConfig c;
+  c.scenario = scenario;
+  c.seed = seed;
+  c.duration_s = duration_s;
+  c.out_dir = out;
+  return c;
+}
+
+struct TruthStep {
+  std::int64_t start_ns, end_ns;
+  bool valid;
+  double cmd, slip[3], model[3], pitch, roll;
+};
+
+std::vector<TruthStep> read_steps(const std::string& path) {
+  std::vector<TruthStep> out;
+  std::ifstream in(path);
+  std::string line;
+  std::getline(in, line);
+  while (std::getline(in, line)) {
+    std::vector<std::string> c;
+    std::stringstream ss(line);
+    std::string tok;
+    while (std::getline(ss, tok, ',')) c.push_back(tok);
+    if (c.size() != 23) {
+      ADD_FAILURE() << "bad steps.csv line: " << line;
+      continue;
+    }
+    TruthStep s;
+    s.start_ns = std::stoll(c[1]);
+    s.end_ns = std::stoll(c[2]);
+    s.valid = c[3] == "1";
+    s.pitch = std::stod(c[7]);
+    s.roll = std::stod(c[8]);
+    s.cmd = std::stod(c[10]);
+    for (int k = 0; k < 3; ++k) {
+      s.slip[k] = std::stod(c[17 + k]);
+      s.model[k] = std::stod(c[20 + k]);
+    }
+    out.push_back(s);
+  }
+  return out;
+}
+
+double wrap_pi(double a) {
+  while (a > M_PI) a -= 2 * M_PI;
+  while (a < -M_PI) a += 2 * M_PI;
+  return a;
+}
+
+}  // namespace
+
+TEST(Simulator, SameSeedGivesByteIdenticalStreams) {
+  const std::string a = temp_dir("det_a"), b = temp_dir("det_b"), c = temp_dir("det_c");
+  sim::SimResult ra, rb, rc;
+  ASSERT_TRUE(sim::simulate(small_config("mars-yard", 5, 3.0, a), ra)) << ra.error;
+  ASSERT_TRUE(sim::simulate(small_config("mars-yard", 5, 3.0, b), rb)) << rb.error;
+  ASSERT_TRUE(sim::simulate(small_config("mars-yard", 6, 3.0, c), rc)) << rc.error;
+  EXPECT_EQ(ra.images, 7u);
+  const auto ha = hash_stream(a), hb = hash_stream(b), hc = hash_stream(c);
+  EXPECT_EQ(ha.size(), 12u + 14u);
+  for (const auto& kv : ha) EXPECT_EQ(kv.second, hb.at(kv.first)) << kv.first << " differs between identical runs";
+  EXPECT_NE(ha.at("can.log"), hc.at("can.log"));
+  EXPECT_NE(ha.at("truth/height.png"), hc.at("truth/height.png"));
+  EXPECT_NE(ha.at("images/left/000004.png"), hc.at("images/left/000004.png"));
+}
+
+TEST(Simulator, UnknownScenarioIsRefused) {
+  sim::SimResult r;
+  EXPECT_FALSE(sim::simulate(small_config("moon-base", 1, 1.0, temp_dir("bad")), r));
+  EXPECT_NE(r.error.find("moon-base"), std::string::npos);
+}
+
+// Measured slip recomputed from the CAN log (decoded with the rover codecs) and pose.txt must equal
+// truth/steps.csv; the truth must follow the class slip model; the IMU must agree with the pose.
+void check_against_truth(const std::string& scenario, std::uint64_t seed, double duration_s, bool dd) {
+  const std::string dir = temp_dir(scenario + "_truth" + (dd ? "_dd" : ""));
+  sim::SimConfig cfg = small_config(scenario, seed, duration_s, dir);
+  cfg.render_images = false;
+  if (dd) cfg.rover.kind = RoverModel::Kind::DifferentialDrive;
+  sim::SimResult res;
+  ASSERT_TRUE(sim::simulate(cfg, res)) << res.error;
+  stream::StreamData d;
+  ASSERT_TRUE(stream::read_stream(dir, d));
+  for (const auto& f : d.faults) {
+    EXPECT_TRUE(f.file == "images.csv") << f.str();  // no images in this run; nothing else may be wrong
+  }
+  const RoverModel& rover = d.meta.rover;
+  const int wheels = rover.wheel_count;
+  ASSERT_EQ(wheels, dd ? 2 : 6);
+  // Decode everything.
+  struct EncSample {
+    std::int64_t stamp;
+    std::uint32_t ticks;
+  };
+  std::vector<EncSample> enc[kMaxWheels];
+  std::vector<std::pair<std::int64_t, double>> cmds;
+  std::vector<std::pair<std::int64_t, Eigen::Vector3d>> gravity;
+  std::size_t undecoded = 0;
+  for (const CanFrame& f : d.can) {
+    rover_can::WheelEncoderMsg w;
+    rover_can::DriveCommandMsg c;
+    rover_can::ImuGravityMsg g;
+    if (ok(rover_can::decode_wheel_encoder(f, w))) {
+      ASSERT_LT(w.wheel, wheels);
+      enc[w.wheel].push_back({f.stamp_ns, w.ticks});
+    } else if (ok(rover_can::decode_drive_command(f, c))) {
+      cmds.emplace_back(f.stamp_ns, c.forward_mps);
+    } else if (ok(rover_can::decode_imu_gravity(f, g))) {
+      gravity.emplace_back(f.stamp_ns, Eigen::Vector3d(g.gravity_dir[0], g.gravity_dir[1], g.gravity_dir[2]));
+    } else if (rover_can::classify(f.id) != rover_can::MessageKind::ImuAccel &&
+               rover_can::classify(f.id) != rover_can::MessageKind::ImuGyro) {
+      ++undecoded;
+    }
+  }
+  EXPECT_EQ(undecoded, 0u);
+  ASSERT_FALSE(cmds.empty());
+  const std::size_t n_enc = enc[0].size();
+  for (int w = 0; w < wheels; ++w) ASSERT_EQ(enc[w].size(), n_enc);
+  std::map<std::int64_t, const Pose3*> pose_at;
+  for (const Pose3& p : d.poses) pose_at[p.stamp_ns] = &p;
+  const std::uint64_t modulus = dd ? (1ull << 32) : rover_can::kRb6TickModulus;
+  const double tick_m = 2 * M_PI / rover.ticks_per_rev * rover.wheel_radius_m;
+  auto first_at_or_after = [&](std::int64_t t) {
+    std::size_t lo = 0, hi = n_enc;
+    while (lo < hi) {
+      const std::size_t mid = (lo + hi) / 2;
+      if (enc[0][mid].stamp < t) lo = mid + 1; else hi = mid;
+    }
+    return lo;
+  };
+  const std::vector<TruthStep> steps = read_steps(dir + "/truth/steps.csv");
+  ASSERT_GT(steps.size(), 10u);
+  double max_err[3] = {0, 0, 0}, model_abs = 0, max_slip = 0;
+  int checked = 0;
+  for (const TruthStep& s : steps) {
+    if (!s.valid) continue;
+    ASSERT_TRUE(pose_at.count(s.start_ns) && pose_at.count(s.end_ns));
+    const Pose3& p0 = *pose_at[s.start_ns];
+    const Pose3& p1 = *pose_at[s.end_ns];
+    // commanded distance: each 10 ms interval uses the latest command stamped at or before its start
+    double cmd = 0;
+    std::size_t ci = 0;
+    for (std::int64_t t = s.start_ns; t < s.end_ns; t += 10000000) {
+      while (ci + 1 < cmds.size() && cmds[ci + 1].first <= t) ++ci;
+      if (cmds[ci].first <= t) cmd += cmds[ci].second * 0.01;
+    }
+    // encoder odometry between the samples describing the state at the step's start and end
+    const std::size_t e0 = first_at_or_after(s.start_ns), e1 = first_at_or_after(s.end_ns);
+    ASSERT_LT(e1, n_enc);
+    double x = 0, y = 0, yaw = 0;
+    for (std::size_t e = e0 + 1; e <= e1; ++e) {
+      double dl = 0, dr = 0;
+      for (int w = 0; w < wheels; ++w) {
+        const std::int64_t dt = static_cast<std::int64_t>((enc[w][e].ticks - enc[w][e - 1].ticks + modulus) % modulus);
+        const bool left = dd ? w == 0 : w < 3;
+        (left ? dl : dr) += static_cast<double>(dt) * tick_m / (wheels / 2);
+      }
+      const double ds = 0.5 * (dl + dr), dpsi = (dr - dl) / rover.track_width_m;
+      x += ds * std::cos(yaw + 0.5 * dpsi);
+      y += ds * std::sin(yaw + 0.5 * dpsi);
+      yaw += dpsi;
+    }
+    const Eigen::Vector3d act = p0.q.conjugate() * (p1.t - p0.t);
+    const double act_yaw = wrap_pi(p1.yaw_rad() - p0.yaw_rad());
+    const double slip[3] = {100 * (x - act.x()) / cmd, 100 * (y - act.y()) / cmd, 100 * (yaw - act_yaw) / cmd};
+    EXPECT_NEAR(cmd, s.cmd, 1e-9);
+    for (int k = 0; k < 3; ++k) {
+      max_err[k] = std::max(max_err[k], std::fabs(slip[k] - s.slip[k]));
+    }
+    model_abs += std::fabs(s.slip[0] - s.model[0]);
+    max_slip = std::max(max_slip, s.slip[0]);
+    // encoders count commanded wheel motion: odometry equals the command to within the tick size
+    EXPECT_NEAR(x, cmd, 3 * tick_m);
+    ++checked;
+  }
+  ASSERT_GT(checked, 10);
+  EXPECT_LT(max_err[0], 0.02) << "slip X recomputed from can.log + pose.txt differs from truth";
+  EXPECT_LT(max_err[1], 0.02) << "slip Y";
+  EXPECT_LT(max_err[2], 0.05) << "slip yaw";
+  // Measured slip follows the applied model (noise included in both). The measured value also sees
+  // the terrain's roughness under the rover (rocks, 3-D path vs the start attitude): a few percent.
+  EXPECT_LT(model_abs / checked, 2.0);
+  std::printf("%s: %d steps, mean |measured - model| slip X %.2f%%, max slip X %.1f%%\n", scenario.c_str(), checked,
+              model_abs / checked, max_slip);
+  if (scenario == "sandy-slope") {
+    EXPECT_GT(max_slip, 40.0) << "the sandy slope should make the rover slip heavily";
+  }
+  // IMU gravity direction agrees with the attitude in pose.txt.
+  int g_checked = 0;
+  for (const auto& g : gravity) {
+    const std::int64_t t = g.first - 700000;  // IMU frames are stamped 0.6-0.7 ms after the state time
+    auto it = pose_at.find(t);
+    if (it == pose_at.end()) continue;
+    const Eigen::Vector3d expect = it->second->q.conjugate() * Eigen::Vector3d(0, 0, -1);
+    EXPECT_LT((expect - g.second).norm(), 0.02);
+    ++g_checked;
+  }
+  EXPECT_GT(g_checked, 10);
+}
+
+TEST(Simulator, SlipEncodersAndPosesAgreeWithTruthSandySlope) { check_against_truth("sandy-slope", 1, 80.0, false); }
+TEST(Simulator, SlipEncodersAndPosesAgreeWithTruthMarsYard) { check_against_truth("mars-yard", 2, 40.0, false); }
+TEST(Simulator, SlipEncodersAndPosesAgreeWithTruthDifferentialDrive) {
+  check_against_truth("lagr-offroad", 3, 30.0, true);
+}
+
+namespace {
+// A flight-side sink: decodes CAN with the rover codecs into fixed state and checksums pixels.
+struct DecodingSink : stream::ReplaySink {
+  WheelState wheels;
+  ImuSample imu;
+  std::uint64_t frames = 0, pairs = 0, bad = 0, checksum = 1469598103934665603ull;
+  void on_can_frame(const CanFrame& f) override {
+    ++frames;
+    rover_can::WheelEncoderMsg w;
+    rover_can::ImuGravityMsg g;
+    rover_can::DriveCommandMsg c;
+    if (ok(rover_can::decode_wheel_encoder(f, w))) {
+      wheels.angle_rad[w.wheel] = w.ticks;
+      wheels.valid[w.wheel] = true;
+    } else if (ok(rover_can::decode_imu_gravity(f, g))) {
+      imu.gravity_dir[2] = g.gravity_dir[2];
+    } else if (!ok(rover_can::decode_drive_command(f, c)) &&
+               rover_can::classify(f.id) == rover_can::MessageKind::Unknown) {
+      ++bad;
+    }
+    checksum = (checksum ^ f.data[0]) * 1099511628211ull;
+  }
+  void on_stereo(stream::StereoSlot& s) override {
+    ++pairs;
+    for (int i = 0; i < s.left.width; i += 7) checksum = (checksum ^ s.left.row(s.left.height / 2)[i]) * 1099511628211ull;
+    s.state = stream::StereoSlot::State::Free;
+  }
+};
+}  // namespace
+
+TEST(SimulatorReplay, SimulatedStreamReplaysWithoutHeapOnTheFlightSide) {
+  ASSERT_TRUE(heap::counting_works());
+  const std::string dir = temp_dir("replay");
+  sim::SimResult res;
+  ASSERT_TRUE(sim::simulate(small_config("mars-yard", 9, 5.0, dir), res)) << res.error;
+  stream::StreamPlayer player;
+  ASSERT_TRUE(player.open(dir));
+  const auto& cam = player.data().meta.camera;
+  constexpr int kSlots = 3;
+  std::vector<std::uint8_t> mem(static_cast<std::size_t>(kSlots) * 2 * cam.width * cam.height * cam.channels);
+  stream::StereoSlot slots[kSlots];
+  const std::size_t plane = static_cast<std::size_t>(cam.width) * cam.height * cam.channels;
+  for (int i = 0; i < kSlots; ++i) {
+    slots[i].left = ImageU8{&mem[(2 * i) * plane], cam.width, cam.height, cam.width * cam.channels, cam.channels};
+    slots[i].right = ImageU8{&mem[(2 * i + 1) * plane], cam.width, cam.height, cam.width * cam.channels, cam.channels};
+  }
+  std::uint64_t sums[2] = {0, 0};
+  for (int run = 0; run < 2; ++run) {
+    DecodingSink sink;
+    std::uint64_t allocations = 0;
+    SimClock sim_clock(player.start_ns());
+    for (int tick = 0; !player.finished() && tick < 100000; ++tick) {
+      const std::int64_t t = sim_clock.now_ns();
+      player.prefetch(t, slots, kSlots);  // I/O side (PNG decode allocates; not the flight thread)
+      {
+        heap::ScopedCount count;  // flight side: the delivery path
+        player.deliver(t, sink, slots, kSlots);
+        allocations += count.allocations();
+      }
+      sim_clock.advance_ns(10000000);
+    }
+    EXPECT_EQ(allocations, 0u);
+    EXPECT_EQ(sink.frames, player.data().can.size());
+    EXPECT_EQ(sink.pairs, res.images);
+    EXPECT_EQ(sink.bad, 0u);
+    EXPECT_EQ(player.stats().images_failed + player.stats().images_dropped, 0u);
+    sums[run] = sink.checksum;
+    player.rewind();
+  }
+  EXPECT_EQ(sums[0], sums[1]) << "replay is not repeatable";
+}
