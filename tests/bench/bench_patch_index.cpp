@@ -12,6 +12,8 @@
 #include "components/patch_index/MapCellIndex.hpp"
 #include "components/patch_index/MeanIntensityClassifier.hpp"
 #include "components/patch_index/SyntheticPanorama.hpp"
+#include "components/terrain/TerrainClassifier.hpp"
+#include "sim_io/terrain_tools/TerrainTraining.hpp"
 
 namespace slipnav {
 namespace {
@@ -100,6 +102,60 @@ class TextonLikeClassifier final : public PatchClassifier {
   std::uint64_t pixels_ = 0;
 };
 
+// The real onboard texton classifier (components/terrain, "thesis" preset: raw 5 x 5 textons,
+// 30 per class, chi-square 7-NN), trained once on top-down patches of the two synthetic terrains.
+const std::vector<std::uint8_t>& texton_model() {
+  static const std::vector<std::uint8_t> bytes = [] {
+    std::vector<terrain_tools::TrainPatch> patches;
+    for (int k = 0; k < 2; ++k) {
+      for (int i = 0; i < 40; ++i) {
+        terrain_tools::TrainPatch p;
+        p.image = cv::Mat(32, 32, CV_8UC1);
+        p.class_id = k;
+        const double x0 = k == 0 ? 3.0 + 0.1 * i : -4.0 - 0.1 * i, y0 = k == 0 ? 0.1 * i : -0.1 * i;
+        for (int y = 0; y < 32; ++y) {
+          for (int x = 0; x < 32; ++x) p.image.at<std::uint8_t>(y, x) = synth::texture(x0 + 0.0125 * x, y0 + 0.0125 * y);
+        }
+        patches.push_back(p);
+      }
+    }
+    terrain_tools::TrainConfig cfg;
+    cfg.class_names = {"smooth", "rough"};
+    (void)terrain_tools::preset_features("thesis", false, cfg.features);
+    std::string err;
+    return terrain_tools::train_from_patches(patches, cfg, &err);
+  }();
+  return bytes;
+}
+
+class TrainedTexton final : public PatchClassifier {
+ public:
+  TrainedTexton() {
+    terrain::TerrainCapacities caps;
+    caps.max_patch_width = 64;
+    caps.max_patch_height = 64;
+    ok_ = arena_.reserve(32u << 20) && !texton_model().empty() &&
+          slipnav::ok(clf_.init(arena_, caps, texton_model().data(), texton_model().size()));
+  }
+  Status classify(const ConstImageU8& patch, float range_m, ClassDistribution& out) override {
+    if (!ok_) return Status::NotInitialized;
+    const Status s = clf_.classify(patch, range_m, out);
+    if (slipnav::ok(s)) pixels_ += static_cast<std::uint64_t>(patch.width) * patch.height;
+    return s;
+  }
+  std::int32_t class_count() const override { return clf_.class_count(); }
+  const char* class_name(std::int32_t c) const override { return clf_.class_name(c); }
+  std::uint64_t pixels() const { return pixels_; }
+  bool ready() const { return ok_; }
+
+ private:
+  InitArena arena_;
+  terrain::TerrainClassifier clf_;
+  bool ok_ = false;
+  std::uint64_t pixels_ = 0;
+};
+void classes(TrainedTexton&) {}
+
 void classes(MeanIntensityClassifier& c) {
   (void)c.add_class("smooth", 185, 6);
   (void)c.add_class("rough", 85, 30);
@@ -138,7 +194,7 @@ struct Rig {
 
 template <typename Classifier>
 void BM_PatchCentred(benchmark::State& state) {
-  std::uint64_t pixels = 0, images = 0, patches = 0;
+  std::uint64_t pixels = 0, images = 0, patches = 0, failures = 0;
   for (auto _ : state) {
     state.PauseTiming();
     auto rig = std::make_unique<Rig<Classifier>>();  // fresh index: nothing cached
@@ -151,6 +207,7 @@ void BM_PatchCentred(benchmark::State& state) {
     pixels = rig->index.pixels_classified();
     images = rig->index.images_processed();
     patches = rig->index.patches_classified();
+    failures = rig->index.classifier_failures();
     state.PauseTiming();
     rig.reset();
     state.ResumeTiming();
@@ -158,9 +215,11 @@ void BM_PatchCentred(benchmark::State& state) {
   state.counters["pixels"] = static_cast<double>(pixels);
   state.counters["images_processed"] = static_cast<double>(images);
   state.counters["patches"] = static_cast<double>(patches);
+  state.counters["failures"] = static_cast<double>(failures);
 }
 BENCHMARK_TEMPLATE(BM_PatchCentred, MeanIntensityClassifier)->Unit(benchmark::kMillisecond);
 BENCHMARK_TEMPLATE(BM_PatchCentred, TextonLikeClassifier)->Unit(benchmark::kMillisecond);
+BENCHMARK_TEMPLATE(BM_PatchCentred, TrainedTexton)->Unit(benchmark::kMillisecond);
 
 // Only the classification part of the patch-centred path (projections done beforehand).
 template <typename Classifier>
@@ -186,6 +245,7 @@ void BM_PatchCentredClassifyOnly(benchmark::State& state) {
 }
 BENCHMARK_TEMPLATE(BM_PatchCentredClassifyOnly, MeanIntensityClassifier)->Unit(benchmark::kMillisecond);
 BENCHMARK_TEMPLATE(BM_PatchCentredClassifyOnly, TextonLikeClassifier)->Unit(benchmark::kMillisecond);
+BENCHMARK_TEMPLATE(BM_PatchCentredClassifyOnly, TrainedTexton)->Unit(benchmark::kMillisecond);
 
 // Reference: pixel-centred processing, every image classified whole in 40 x 40 tiles.
 template <typename Classifier>
@@ -211,6 +271,7 @@ void BM_WholeImage(benchmark::State& state) {
 }
 BENCHMARK_TEMPLATE(BM_WholeImage, MeanIntensityClassifier)->Unit(benchmark::kMillisecond);
 BENCHMARK_TEMPLATE(BM_WholeImage, TextonLikeClassifier)->Unit(benchmark::kMillisecond);
+BENCHMARK_TEMPLATE(BM_WholeImage, TrainedTexton)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace slipnav
