@@ -65,8 +65,13 @@ function(slipnav_add_gtest)
   if(NOT T_LABELS)
     set(T_LABELS unit)
   endif()
-  gtest_discover_tests(${T_NAME} PROPERTIES LABELS "${T_LABELS}" TIMEOUT ${T_TIMEOUT}
-    DISCOVERY_TIMEOUT 120 DISCOVERY_MODE PRE_TEST)
+  # Tests are found in the sources at configure time (gtest_add_tests), so their labels can be a
+  # list (gtest_discover_tests flattens list-valued properties) and cross builds need no
+  # discovery run under the emulator. Every TEST/TEST_F becomes one CTest test.
+  gtest_add_tests(TARGET ${T_NAME} SOURCES ${T_SOURCES} TEST_LIST T_TESTS)
+  if(T_TESTS)
+    set_tests_properties(${T_TESTS} PROPERTIES LABELS "${T_LABELS}" TIMEOUT ${T_TIMEOUT})
+  endif()
 endfunction()
 
 # Helper: a Google Benchmark program (built only with SLIPNAV_BUILD_BENCH; run by `make bench`).
