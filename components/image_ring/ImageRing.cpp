@@ -132,13 +132,41 @@ bool ImageRing::poll(ImageHandle& out) {
   ImageHandle h;
   for (std::size_t i = 0; i < kQueueDepth && queue_.try_pop(h); ++i) {
     ++polled_;
-    if (current(h)) {
+    const std::uint64_t seq = slots_[h.slot].sequence.load(std::memory_order_acquire);
+    if (current(h) && seq > last_seen_sequence_) {
+      last_seen_sequence_ = seq;
       out = h;
       return true;
     }
+    if (seq <= last_seen_sequence_ && current(h)) continue;  // already handed out by the rescue scan
     ++stale_;  // overwritten before the flight side saw it
   }
-  return false;
+  // Queue empty. If announcements were dropped (queue full), images may sit in the ring unseen:
+  // hand out the oldest published slot newer than anything seen so far (bounded scan).
+  const std::uint64_t drops = queue_.dropped();
+  if (drops == drops_rescued_) return false;
+  std::int32_t best = -1;
+  std::uint64_t best_seq = 0;
+  for (std::uint16_t i = 0; i < slot_count_; ++i) {
+    const Slot& s = slots_[i];
+    if ((s.state.load(std::memory_order_acquire) & kWriting) != 0 || !s.published.load(std::memory_order_acquire)) continue;
+    const std::uint64_t seq = s.sequence.load(std::memory_order_acquire);
+    if (seq > last_seen_sequence_ && (best < 0 || seq < best_seq)) {
+      best = i;
+      best_seq = seq;
+    }
+  }
+  if (best < 0) {
+    drops_rescued_ = drops;  // nothing unseen is left in the ring
+    return false;
+  }
+  h.slot = static_cast<std::uint16_t>(best);
+  h.generation = slots_[best].generation.load(std::memory_order_acquire);
+  if (!current(h)) return false;  // rewritten right now: the next poll sees its announcement or rescans
+  last_seen_sequence_ = best_seq;
+  ++rescued_;
+  out = h;
+  return true;
 }
 
 bool ImageRing::current(const ImageHandle& handle) const {

@@ -98,7 +98,9 @@ class ImageRing final : public Component {
 
   // ---- flight (consumer) side ----
   // Next announced handle (oldest first); false when none. Handles already overwritten are
-  // skipped and counted as stale.
+  // skipped and counted as stale. When announcements were dropped (queue full), poll() falls back
+  // to scanning the slots for published images newer than the last one it handed out, so no image
+  // still in the ring is missed (counted in images_rescued()). Each image is handed out once.
   bool poll(ImageHandle& out);
   // Pins the slot for reading (fails with Stale if the handle was overwritten, InvalidArgument on
   // a malformed handle, Timeout if the slot is being written right now: try later).
@@ -120,6 +122,8 @@ class ImageRing final : public Component {
   std::uint64_t bad_images() const { return bad_images_.load(std::memory_order_relaxed); }
   std::uint64_t images_polled() const { return polled_; }
   std::uint64_t stale_lookups() const { return stale_; }
+  // Images handed out by poll()'s rescue scan because their announcement was dropped.
+  std::uint64_t images_rescued() const { return rescued_; }
 
  protected:
   Status on_init(const InitContext& ctx) override;
@@ -148,6 +152,9 @@ class ImageRing final : public Component {
   std::atomic<std::uint64_t> bad_images_{0};
   std::uint64_t polled_ = 0;
   std::uint64_t stale_ = 0;
+  std::uint64_t last_seen_sequence_ = 0;  // newest publish sequence handed out by poll()
+  std::uint64_t drops_rescued_ = 0;       // announce drops already covered by a rescue scan
+  std::uint64_t rescued_ = 0;
   std::uint64_t reported_failures_ = 0;
   ChannelId ch_published_ = kInvalidChannel, ch_stale_ = kInvalidChannel, ch_busy_ = kInvalidChannel;
 };

@@ -159,6 +159,38 @@ TEST(ImageRing, BadImagesAndAbandonedSlotsAreRefusedAndCounted) {
   EXPECT_EQ(hh.init(huge), Status::CapacityExceeded);
 }
 
+TEST(ImageRing, DroppedAnnouncementsAreRescuedFromTheSlotsInOrderOnce) {
+  RingFixture f(4);
+  // 70 images without polling: 64 announcements queued (all but the last 4 images are stale by
+  // then), the last 6 announcements dropped.
+  std::vector<std::uint8_t> px(32 * 24, 0);
+  Status last = Status::Ok;
+  for (int i = 1; i <= 70; ++i) {
+    ImageMeta m;
+    m.stamp_ns = i;
+    px[0] = static_cast<std::uint8_t>(i);
+    last = f.ring.write(ConstImageU8(px.data(), 32, 24, 32, 1), m);
+  }
+  EXPECT_EQ(last, Status::CapacityExceeded);  // the announcement of image 70 was dropped
+  EXPECT_EQ(f.ring.announce_drops(), 6u);
+  std::vector<std::int64_t> stamps;
+  ImageHandle h;
+  while (f.ring.poll(h)) {
+    ImageMeta m;
+    ASSERT_EQ(f.ring.meta(h, m), Status::Ok);
+    stamps.push_back(m.stamp_ns);
+  }
+  EXPECT_EQ(stamps, (std::vector<std::int64_t>{67, 68, 69, 70}));  // the 4 images still held
+  EXPECT_EQ(f.ring.images_rescued(), 4u);
+  EXPECT_EQ(f.ring.stale_lookups(), 64u);
+  EXPECT_FALSE(f.ring.poll(h));  // nothing is handed out twice
+  // Normal operation resumes through the queue.
+  const ImageHandle next = f.put(9);
+  ASSERT_TRUE(f.ring.poll(h));
+  EXPECT_EQ(h, next);
+  EXPECT_FALSE(f.ring.poll(h));
+}
+
 TEST(ImageRing, IoThreadProducerNeverTearsWhatTheFlightThreadReads) {
   RingFixture f(4, 64, 48, 1);
   constexpr int kImages = 3000;
