@@ -16,7 +16,7 @@ std::size_t TerrainClassifier::arena_bytes(const TerrainCapacities& caps, const 
   const std::size_t pixels = static_cast<std::size_t>(caps.max_patch_width) * caps.max_patch_height;
   std::size_t n = 0;
   n += static_cast<std::size_t>(meta.texton_count) * meta.dim * sizeof(std::int16_t) + 64;
-  n += static_cast<std::size_t>(meta.texton_count) * (sizeof(float) + sizeof(std::int32_t)) + 128;
+  n += (index_basis_doubles(meta.dim) + index_proj_doubles(meta.texton_count)) * sizeof(double) + 128;
   const std::size_t rows = static_cast<std::size_t>(meta.total_histograms());
   n += rows * meta.feature_length * sizeof(float) + 64;
   n += rows * sizeof(std::int32_t) + 64;
@@ -48,15 +48,15 @@ Status TerrainClassifier::init(InitArena& arena, const TerrainCapacities& caps, 
   const std::int32_t pixels = caps.max_patch_width * caps.max_patch_height;
   const std::size_t rows = static_cast<std::size_t>(meta.total_histograms());
   textons_ = arena.take<std::int16_t>(static_cast<std::size_t>(meta.texton_count) * meta.dim);
-  sorted_norm_ = arena.take<float>(static_cast<std::size_t>(meta.texton_count));
-  sorted_id_ = arena.take<std::int32_t>(static_cast<std::size_t>(meta.texton_count));
+  basis_ = arena.take<double>(index_basis_doubles(meta.dim));
+  proj_ = arena.take<double>(index_proj_doubles(meta.texton_count));
   histograms_ = arena.take<float>(rows * static_cast<std::size_t>(meta.feature_length));
   labels_ = arena.take<std::int32_t>(rows);
   scratch_.plane = arena.take<std::int16_t>(scratch_plane_elems(pixels));
   scratch_.gray = arena.take<std::uint8_t>(static_cast<std::size_t>(pixels));
   scratch_.max_pixels = pixels;
   features_ = arena.take<float>(static_cast<std::size_t>(meta.feature_length));
-  if (textons_ == nullptr || sorted_norm_ == nullptr || sorted_id_ == nullptr || histograms_ == nullptr ||
+  if (textons_ == nullptr || basis_ == nullptr || proj_ == nullptr || histograms_ == nullptr ||
       labels_ == nullptr || scratch_.plane == nullptr || scratch_.gray == nullptr || features_ == nullptr) {
     say(why, why_len, "init arena exhausted");
     return Status::CapacityExceeded;
@@ -64,12 +64,7 @@ Status TerrainClassifier::init(InitArena& arena, const TerrainCapacities& caps, 
   const Status decoded = parse_model(model, bytes, meta, textons_, histograms_, labels_, why, why_len);
   if (decoded != Status::Ok) return decoded;
   meta_ = meta;
-  build_texton_index(textons_, meta_.texton_count, meta_.dim, sorted_norm_, sorted_id_);
-  index_.textons = textons_;
-  index_.sorted_norm = sorted_norm_;
-  index_.sorted_id = sorted_id_;
-  index_.count = meta_.texton_count;
-  index_.dim = meta_.dim;
+  build_texton_index(textons_, meta_.texton_count, meta_.dim, basis_, proj_, index_);
   std::int64_t off = 0;
   for (std::int32_t b = 0; b < kRangeBands; ++b) {
     band_offset_[b] = off;

@@ -61,8 +61,8 @@ class TerrainClassifier final : public PatchClassifier {
  private:
   ModelMeta meta_;
   std::int16_t* textons_ = nullptr;
-  float* sorted_norm_ = nullptr;
-  std::int32_t* sorted_id_ = nullptr;
+  double* basis_ = nullptr;
+  double* proj_ = nullptr;
   TextonIndex index_;
   float* histograms_ = nullptr;
   std::int32_t* labels_ = nullptr;

@@ -34,29 +34,40 @@ inline void gather(const std::int16_t* plane, std::int32_t width, std::int32_t c
 }
 
 // Prepares the gray plane and the quantised texton plane of a patch.
-Status prepare_planes(const ConstImageU8& patch, const FeatureConfig& cfg, FeatureScratch& scratch) {
+// Patches narrower than the 5x5 neighbourhood (the map-cell index cuts far cells as small as 4 px)
+// are padded by edge replication to (w + 4) x (h + 4), so every original pixel is a texton centre.
+// plane_w/plane_h receive the plane size.
+Status prepare_planes(const ConstImageU8& patch, const FeatureConfig& cfg, FeatureScratch& scratch,
+                      std::int32_t& plane_w, std::int32_t& plane_h) {
   if (!patch.valid() || (patch.channels != 1 && patch.channels != 3)) return Status::InvalidArgument;
-  if (patch.width < kMinPatchSide || patch.height < kMinPatchSide) return Status::InvalidArgument;
-  const std::int64_t pixels = static_cast<std::int64_t>(patch.width) * patch.height;
+  const std::int32_t pad = (patch.width < kMinPatchSide || patch.height < kMinPatchSide) ? kNbhdHalf : 0;
+  const std::int32_t w = patch.width + 2 * pad;
+  const std::int32_t h = patch.height + 2 * pad;
+  const std::int64_t pixels = static_cast<std::int64_t>(w) * h;
   if (pixels > scratch.max_pixels || scratch.plane == nullptr || scratch.gray == nullptr) {
     return Status::CapacityExceeded;
   }
   if (cfg.channels == 3 && patch.channels != 3) return Status::InvalidArgument;
   if (cfg.colour != 0 && patch.channels != 3) return Status::InvalidArgument;
-  const std::int32_t w = patch.width;
-  const std::int32_t h = patch.height;
+  plane_w = w;
+  plane_h = h;
   const std::int32_t ch = static_cast<std::int32_t>(cfg.channels);
   double sum = 0.0;
   double sum2 = 0.0;
   for (std::int32_t y = 0; y < h; ++y) {
-    const std::uint8_t* src = patch.row(y);
+    std::int32_t sy = y - pad;
+    sy = sy < 0 ? 0 : (sy >= patch.height ? patch.height - 1 : sy);
+    const std::uint8_t* src_row = patch.row(sy);
     std::uint8_t* g = scratch.gray + static_cast<std::int64_t>(y) * w;
     std::int16_t* q = scratch.plane + static_cast<std::int64_t>(y) * w * ch;
     for (std::int32_t x = 0; x < w; ++x) {
+      std::int32_t sx = x - pad;
+      sx = sx < 0 ? 0 : (sx >= patch.width ? patch.width - 1 : sx);
+      const std::uint8_t* px = src_row + static_cast<std::int64_t>(sx) * patch.channels;
       if (patch.channels == 3) {
-        g[x] = gray_of_bgr(src[3 * x], src[3 * x + 1], src[3 * x + 2]);
+        g[x] = gray_of_bgr(px[0], px[1], px[2]);
       } else {
-        g[x] = src[x];
+        g[x] = px[0];
       }
       if (ch == 1) {
         q[x] = g[x];
@@ -64,7 +75,7 @@ Status prepare_planes(const ConstImageU8& patch, const FeatureConfig& cfg, Featu
         sum2 += static_cast<double>(g[x]) * g[x];
       } else {
         for (std::int32_t c = 0; c < 3; ++c) {
-          const std::uint8_t v = src[3 * x + c];
+          const std::uint8_t v = px[c];
           q[3 * x + c] = v;
           sum += v;
           sum2 += static_cast<double>(v) * v;
@@ -96,22 +107,49 @@ void normalise_block(float* block, std::int32_t n, float total, float weight) {
 
 }  // namespace
 
-void build_texton_index(const std::int16_t* textons, std::int32_t count, std::int32_t dim, float* sorted_norm,
-                        std::int32_t* sorted_id) {
-  for (std::int32_t i = 0; i < count; ++i) {
-    std::int64_t n2 = 0;
-    const std::int16_t* t = textons + static_cast<std::int64_t>(i) * dim;
-    for (std::int32_t j = 0; j < dim; ++j) n2 += static_cast<std::int64_t>(t[j]) * t[j];
-    const float n = std::sqrt(static_cast<float>(n2));
-    std::int32_t k = i;
-    while (k > 0 && sorted_norm[k - 1] > n) {
-      sorted_norm[k] = sorted_norm[k - 1];
-      sorted_id[k] = sorted_id[k - 1];
-      --k;
-    }
-    sorted_norm[k] = n;
-    sorted_id[k] = i;
+void build_texton_index(const std::int16_t* textons, std::int32_t count, std::int32_t dim, double* basis, double* proj,
+                        TextonIndex& out) {
+  // 1-D DCT-II on 5 samples; 2-D products for the luminance directions.
+  const double pi = 3.14159265358979323846;
+  double b1[3][kNbhd];
+  for (int u = 0; u < 3; ++u) {
+    const double a = u == 0 ? std::sqrt(1.0 / kNbhd) : std::sqrt(2.0 / kNbhd);
+    for (int i = 0; i < kNbhd; ++i) b1[u][i] = a * std::cos(pi * (2 * i + 1) * u / (2.0 * kNbhd));
   }
+  static constexpr int kUv[8][2] = {{0, 0}, {0, 1}, {1, 0}, {1, 1}, {0, 2}, {2, 0}, {1, 2}, {2, 1}};
+  const std::int32_t ch = dim / (kNbhd * kNbhd);
+  const int luminance_dirs = ch == 3 ? 6 : 8;
+  for (int k = 0; k < kProjDims; ++k) {
+    for (int y = 0; y < kNbhd; ++y) {
+      for (int x = 0; x < kNbhd; ++x) {
+        for (int c = 0; c < ch; ++c) {
+          double v = 0.0;
+          if (k < luminance_dirs) {
+            v = b1[kUv[k][0]][y] * b1[kUv[k][1]][x] * (ch == 3 ? std::sqrt(1.0 / 3.0) : 1.0);
+          } else if (k == 6) {  // blue - red mean
+            v = b1[0][y] * b1[0][x] * (c == 0 ? std::sqrt(0.5) : (c == 2 ? -std::sqrt(0.5) : 0.0));
+          } else {  // (blue + red) - 2 green mean
+            v = b1[0][y] * b1[0][x] * (c == 1 ? -2.0 / std::sqrt(6.0) : 1.0 / std::sqrt(6.0));
+          }
+          basis[static_cast<std::size_t>(k) * dim + (y * kNbhd + x) * ch + c] = v;
+        }
+      }
+    }
+  }
+  for (std::int32_t t = 0; t < count; ++t) {  // direction-major: proj[k * count + t]
+    const std::int16_t* tv = textons + static_cast<std::int64_t>(t) * dim;
+    for (int k = 0; k < kProjDims; ++k) {
+      const double* b = basis + static_cast<std::size_t>(k) * dim;
+      double acc = 0.0;
+      for (std::int32_t j = 0; j < dim; ++j) acc += b[j] * static_cast<double>(tv[j]);
+      proj[static_cast<std::size_t>(k) * count + t] = acc;
+    }
+  }
+  out.textons = textons;
+  out.basis = basis;
+  out.proj = proj;
+  out.count = count;
+  out.dim = dim;
 }
 
 std::int32_t texton_distance(const std::int16_t* a, const std::int16_t* b, std::int32_t dim) {
@@ -141,9 +179,16 @@ std::int32_t nearest_texton_fast(const std::int16_t* x, const TextonIndex& index
                                  std::uint64_t* distance_evals) {
   const std::int32_t dim = index.dim;
   const std::int32_t count = index.count;
-  std::int64_t xn2 = 0;
-  for (std::int32_t j = 0; j < dim; ++j) xn2 += static_cast<std::int64_t>(x[j]) * x[j];
-  const float xn = std::sqrt(static_cast<float>(xn2));
+  if (count > kMaxTextons) return nearest_texton_naive(x, index.textons, count, dim);
+  // Projections and bounds in double: their rounding error (about 1e-9 here) is far below the 0.5
+  // margin, so with integer distances a skipped texton is certainly farther than the best.
+  double px[kProjDims];
+  for (int k = 0; k < kProjDims; ++k) {
+    const double* b = index.basis + static_cast<std::size_t>(k) * dim;
+    double acc = 0.0;
+    for (std::int32_t j = 0; j < dim; ++j) acc += b[j] * static_cast<double>(x[j]);
+    px[k] = acc;
+  }
   std::int32_t best = -1;
   std::int32_t best_d = std::numeric_limits<std::int32_t>::max();
   std::uint64_t evals = 0;
@@ -152,31 +197,24 @@ std::int32_t nearest_texton_fast(const std::int16_t* x, const TextonIndex& index
     best_d = texton_distance(x, index.textons + static_cast<std::int64_t>(seed) * dim, dim);
     ++evals;
   }
-  // First sorted position with norm >= |x|.
-  std::int32_t lo_b = 0;
-  std::int32_t hi_b = count;
-  while (lo_b < hi_b) {
-    const std::int32_t mid = (lo_b + hi_b) / 2;
-    if (index.sorted_norm[mid] < xn) {
-      lo_b = mid + 1;
-    } else {
-      hi_b = mid;
+  // Lower bounds of every texton at once (vectorises across textons).
+  double lb[kMaxTextons];
+  const std::int32_t n = count;
+  for (std::int32_t id = 0; id < n; ++id) lb[id] = 0.0;
+  for (int k = 0; k < kProjDims; ++k) {
+    const double* pk = index.proj + static_cast<std::size_t>(k) * count;
+    const double xk = px[k];
+    for (std::int32_t id = 0; id < n; ++id) {
+      const double e = xk - pk[id];
+      lb[id] += e * e;
     }
   }
-  std::int32_t hi = lo_b;
-  std::int32_t lo = lo_b - 1;
-  const float inf = std::numeric_limits<float>::infinity();
-  const std::int32_t chunk = dim >= 25 ? dim / 5 : dim;
-  while (lo >= 0 || hi < count) {
-    const float dl = lo >= 0 ? xn - index.sorted_norm[lo] : inf;
-    const float dh = hi < count ? index.sorted_norm[hi] - xn : inf;
-    const bool take_lo = dl <= dh;
-    const float gap = take_lo ? dl : dh;
-    // Lower bound (|x| - |t|)^2 <= |x - t|^2, with a margin covering float rounding: a texton is only
-    // skipped when its true distance is certainly greater than the best, so ties are never lost.
-    if (gap * gap > static_cast<float>(best_d) * 1.0001f + 1.0f) break;  // every farther norm is worse
-    const std::int32_t id = take_lo ? index.sorted_id[lo--] : index.sorted_id[hi++];
-    if (id == seed) continue;
+  const std::int32_t chunk = dim >= 25 ? 25 : dim;
+  double bound = static_cast<double>(best_d) + 0.5;
+  for (std::int32_t id = 0; id < n; ++id) {
+    // Lower bound |P(x - t)|^2 <= |x - t|^2 (P orthonormal); skipped only when the integer distance
+    // is certainly greater than the best, so ties are never lost.
+    if (lb[id] > bound || id == seed) continue;
     const std::int16_t* t = index.textons + static_cast<std::int64_t>(id) * dim;
     std::int32_t d = 0;
     std::int32_t j = 0;
@@ -197,6 +235,7 @@ std::int32_t nearest_texton_fast(const std::int16_t* x, const TextonIndex& index
     if (d < best_d || (d == best_d && id < best)) {
       best_d = d;
       best = id;
+      bound = static_cast<double>(best_d) + 0.5;
     }
   }
   if (distance_evals != nullptr) *distance_evals += evals;
@@ -205,14 +244,16 @@ std::int32_t nearest_texton_fast(const std::int16_t* x, const TextonIndex& index
 
 std::int32_t extract_texton_vectors(const ConstImageU8& patch, const FeatureConfig& cfg, FeatureScratch& scratch,
                                     std::int16_t* out, std::int32_t max_vectors) {
-  if (prepare_planes(patch, cfg, scratch) != Status::Ok) return -1;
+  std::int32_t pw = 0;
+  std::int32_t ph = 0;
+  if (prepare_planes(patch, cfg, scratch, pw, ph) != Status::Ok) return -1;
   const std::int32_t dim = cfg.dim();
   const std::int32_t ch = static_cast<std::int32_t>(cfg.channels);
   std::int32_t n = 0;
-  for (std::int32_t y = kNbhdHalf; y < patch.height - kNbhdHalf; ++y) {
-    for (std::int32_t x = kNbhdHalf; x < patch.width - kNbhdHalf; ++x) {
+  for (std::int32_t y = kNbhdHalf; y < ph - kNbhdHalf; ++y) {
+    for (std::int32_t x = kNbhdHalf; x < pw - kNbhdHalf; ++x) {
       if (n >= max_vectors) return n;
-      gather(scratch.plane, patch.width, ch, x, y, out + static_cast<std::int64_t>(n) * dim);
+      gather(scratch.plane, pw, ch, x, y, out + static_cast<std::int64_t>(n) * dim);
       ++n;
     }
   }
@@ -225,12 +266,12 @@ Status compute_features(const ConstImageU8& patch, const FeatureConfig& cfg, con
       features == nullptr) {
     return Status::InvalidArgument;
   }
-  const Status prepared = prepare_planes(patch, cfg, scratch);
+  std::int32_t w = 0;
+  std::int32_t h = 0;
+  const Status prepared = prepare_planes(patch, cfg, scratch, w, h);
   if (prepared != Status::Ok) return prepared;
   const std::int32_t len = cfg.feature_length();
   for (std::int32_t i = 0; i < len; ++i) features[i] = 0.0f;
-  const std::int32_t w = patch.width;
-  const std::int32_t h = patch.height;
   const std::int32_t ch = static_cast<std::int32_t>(cfg.channels);
   const std::int32_t dim = cfg.dim();
 
@@ -257,32 +298,43 @@ Status compute_features(const ConstImageU8& patch, const FeatureConfig& cfg, con
 
   const std::uint8_t* g = scratch.gray;
   if (cfg.lbp != 0) {
-    // Ring order (counter-clockwise from east) for radius 1 and 2 (square ring, corners at 2,2).
+    // Ring order (counter-clockwise from east); radius r samples the square ring at r (corners at
+    // r, r). Radius 4 reads are clamped to the patch (edge replication).
     static constexpr std::int32_t kDx[8] = {1, 1, 0, -1, -1, -1, 0, 1};
     static constexpr std::int32_t kDy[8] = {0, -1, -1, -1, 0, 1, 1, 1};
+    const bool r4 = cfg.lbp >= 2;
     float total = 0.0f;
     for (std::int32_t y = kNbhdHalf; y < h - kNbhdHalf; ++y) {
       for (std::int32_t x = kNbhdHalf; x < w - kNbhdHalf; ++x) {
         const std::int32_t c = g[y * w + x];
         unsigned b1 = 0;
         unsigned b2 = 0;
+        unsigned b4 = 0;
         for (int i = 0; i < 8; ++i) {
           if (g[(y + kDy[i]) * w + x + kDx[i]] >= c) b1 |= 1u << i;
           if (g[(y + 2 * kDy[i]) * w + x + 2 * kDx[i]] >= c) b2 |= 1u << i;
+          if (r4) {
+            std::int32_t yy = y + 4 * kDy[i];
+            std::int32_t xx = x + 4 * kDx[i];
+            yy = yy < 0 ? 0 : (yy >= h ? h - 1 : yy);
+            xx = xx < 0 ? 0 : (xx >= w ? w - 1 : xx);
+            if (g[yy * w + xx] >= c) b4 |= 1u << i;
+          }
         }
         next[riu2(b1)] += 1.0f;
-        next[10 + riu2(b2)] += 1.0f;
+        next[kLbpBinsPerRadius + riu2(b2)] += 1.0f;
+        if (r4) next[2 * kLbpBinsPerRadius + riu2(b4)] += 1.0f;
         total += 1.0f;
       }
     }
-    normalise_block(next, kLbpBins, total, cfg.w_lbp);
-    next += kLbpBins;
+    normalise_block(next, lbp_bins(cfg.lbp), total * static_cast<float>(lbp_bins(cfg.lbp) / kLbpBinsPerRadius), cfg.w_lbp);
+    next += lbp_bins(cfg.lbp);
   }
   if (cfg.grad != 0) {
     double sum = 0.0;
     for (std::int64_t i = 0; i < static_cast<std::int64_t>(w) * h; ++i) sum += g[i];
     const float mean = static_cast<float>(sum / (static_cast<double>(w) * h)) + 1.0f;
-    static constexpr float kEdges[kGradBins - 1] = {0.02f, 0.04f, 0.08f, 0.16f, 0.32f, 0.64f, 1.28f};
+    static constexpr float kEdges[kGradBinsPerScale - 1] = {0.02f, 0.04f, 0.08f, 0.16f, 0.32f, 0.64f, 1.28f};
     float total = 0.0f;
     for (std::int32_t y = 1; y < h - 1; ++y) {
       for (std::int32_t x = 1; x < w - 1; ++x) {
@@ -290,19 +342,31 @@ Status compute_features(const ConstImageU8& patch, const FeatureConfig& cfg, con
         const std::int32_t gy = g[(y + 1) * w + x] - g[(y - 1) * w + x];
         const float r = static_cast<float>((gx < 0 ? -gx : gx) + (gy < 0 ? -gy : gy)) / mean;
         int bin = 0;
-        while (bin < kGradBins - 1 && r >= kEdges[bin]) ++bin;
+        while (bin < kGradBinsPerScale - 1 && r >= kEdges[bin]) ++bin;
         next[bin] += 1.0f;
+        if (cfg.grad >= 2) {  // step 2, clamped; edges doubled (twice the baseline)
+          const std::int32_t xl = x >= 2 ? x - 2 : 0;
+          const std::int32_t xr = x + 2 < w ? x + 2 : w - 1;
+          const std::int32_t yu = y >= 2 ? y - 2 : 0;
+          const std::int32_t yd = y + 2 < h ? y + 2 : h - 1;
+          const std::int32_t gx2 = g[y * w + xr] - g[y * w + xl];
+          const std::int32_t gy2 = g[yd * w + x] - g[yu * w + x];
+          const float r2 = 0.5f * static_cast<float>((gx2 < 0 ? -gx2 : gx2) + (gy2 < 0 ? -gy2 : gy2)) / mean;
+          int bin2 = 0;
+          while (bin2 < kGradBinsPerScale - 1 && r2 >= kEdges[bin2]) ++bin2;
+          next[kGradBinsPerScale + bin2] += 1.0f;
+        }
         total += 1.0f;
       }
     }
-    normalise_block(next, kGradBins, total, cfg.w_grad);
-    next += kGradBins;
+    normalise_block(next, grad_bins(cfg.grad), total * static_cast<float>(cfg.grad), cfg.w_grad);
+    next += grad_bins(cfg.grad);
   }
   if (cfg.colour != 0) {
     float total = 0.0f;
-    for (std::int32_t y = 0; y < h; ++y) {
+    for (std::int32_t y = 0; y < patch.height; ++y) {
       const std::uint8_t* src = patch.row(y);
-      for (std::int32_t x = 0; x < w; ++x) {
+      for (std::int32_t x = 0; x < patch.width; ++x) {
         const int bin = ((src[3 * x] >> 6) << 4) | ((src[3 * x + 1] >> 6) << 2) | (src[3 * x + 2] >> 6);
         next[bin] += 1.0f;
         total += 1.0f;

@@ -7,19 +7,19 @@
 //   - textons: every pixel's 5x5 neighbourhood (25 values gray, 75 BGR), optionally normalised per
 //     patch to zero mean and unit spread, quantised to int16 (exact integer distances), assigned
 //     to its nearest texton of the joint dictionary; histogram of texton indices;
-//   - lbp (optional): rotation-invariant uniform local binary patterns (riu2), radii 1 and 2 on the
-//     gray patch (exposure invariant), 10 + 10 bins;
+//   - lbp (optional): rotation-invariant uniform local binary patterns (riu2) on the gray patch
+//     (exposure invariant), 10 bins per radius: radii 1, 2 (lbp = 1) or 1, 2, 4 (lbp = 2);
 //   - grad (optional): histogram of gradient magnitude relative to the patch's mean intensity
-//     (exposure invariant contrast), 8 bins;
+//     (exposure invariant contrast), 8 bins per scale: step 1 (grad = 1) or steps 1 and 2 (grad = 2);
 //   - colour (optional, 3-channel patches): joint BGR histogram 4x4x4 = 64 bins.
 // Classification: k-NN (k = 7 by default) with the chi-square distance over the feature vectors.
 //
 // Nearest-texton search: the naive search computes all K distances of D values per pixel. The fast
 // search gives identical results (integer distances, exact tie-breaking by lowest texton index):
-// textons are sorted by norm, the search starts from the previous pixel's winner and walks outward
-// in norm order, skipping every texton whose norm lower bound (|x| - |t|)^2 exceeds the best
-// distance, and abandons a distance as soon as its partial sum exceeds the best (partial-distance
-// search). No allocation anywhere in this file: the caller owns every buffer.
+// it starts from the previous pixel's winner, skips every texton whose projection lower bound
+// |P(x - t)|^2 (8 orthonormal low-frequency directions) exceeds the best distance, and abandons a
+// distance as soon as its partial sum exceeds the best (partial-distance search). No allocation
+// anywhere in this file: the caller owns every buffer.
 #include <cstddef>
 #include <cstdint>
 
@@ -31,8 +31,12 @@ namespace slipnav::terrain {
 constexpr int kNbhd = 5;                       // texton neighbourhood side
 constexpr int kNbhdHalf = kNbhd / 2;
 constexpr int kMaxTextonDim = kNbhd * kNbhd * 3;
-constexpr int kLbpBins = 20;                   // riu2 radius 1 (10) + radius 2 (10)
-constexpr int kGradBins = 8;
+constexpr int kLbpBinsPerRadius = 10;          // riu2 codes 0..9
+constexpr int kGradBinsPerScale = 8;
+// lbp = 1: radii 1 and 2 (20 bins); lbp = 2: radii 1, 2 and 4 (30 bins).
+inline int lbp_bins(std::uint32_t lbp) { return lbp == 0 ? 0 : (lbp == 1 ? 2 : 3) * kLbpBinsPerRadius; }
+// grad = 1: central differences at step 1; grad = 2: steps 1 and 2 (16 bins).
+inline int grad_bins(std::uint32_t grad) { return static_cast<int>(grad) * kGradBinsPerScale; }
 constexpr int kColourBins = 64;
 constexpr int kQuantScale = 32;                // normalised units -> int16 steps
 constexpr int kQuantClamp = 1023;
@@ -54,29 +58,36 @@ struct FeatureConfig {
 
   int dim() const { return kNbhd * kNbhd * static_cast<int>(channels); }
   int feature_length() const {
-    return static_cast<int>(texton_count) + (lbp != 0 ? kLbpBins : 0) + (grad != 0 ? kGradBins : 0) +
+    return static_cast<int>(texton_count) + lbp_bins(lbp) + grad_bins(grad) +
            (colour != 0 ? kColourBins : 0);
   }
   bool valid() const {
     return (channels == 1 || channels == 3) &&
            (normalise == Normalise::None || normalise == Normalise::PatchMeanStd) && texton_count > 0 &&
-           lbp <= 1 && grad <= 1 && colour <= 1 && w_texton >= 0.0f && w_lbp >= 0.0f && w_grad >= 0.0f &&
+           lbp <= 2 && grad <= 2 && colour <= 1 && w_texton >= 0.0f && w_lbp >= 0.0f && w_grad >= 0.0f &&
            w_colour >= 0.0f;
   }
 };
 
 // The joint texton dictionary, prepared for the fast search (all arrays owned by the caller).
+// basis: kProjDims orthonormal directions of the dim-space (low-frequency 5x5 DCT basis on the
+// luminance, plus colour-opponent means for BGR); proj: each texton projected on them. For an
+// orthonormal projection P, |P(x - t)|^2 <= |x - t|^2: a lower bound costing kProjDims operations.
+constexpr int kProjDims = 8;
+constexpr int kMaxTextons = 1024;  // dictionary size limit of the fast search (and the model file)
 struct TextonIndex {
   const std::int16_t* textons = nullptr;  // count x dim, row-major
-  const float* sorted_norm = nullptr;     // count, ascending |t|
-  const std::int32_t* sorted_id = nullptr;// count, texton index of sorted_norm[i]
+  const double* basis = nullptr;          // kProjDims x dim
+  const double* proj = nullptr;           // kProjDims x count (direction-major)
   std::int32_t count = 0;
   std::int32_t dim = 0;
 };
+inline std::size_t index_basis_doubles(std::int32_t dim) { return static_cast<std::size_t>(kProjDims) * dim; }
+inline std::size_t index_proj_doubles(std::int32_t count) { return static_cast<std::size_t>(kProjDims) * count; }
 
-// Fills sorted_norm / sorted_id for `count` textons (insertion sort: init time only, bounded).
-void build_texton_index(const std::int16_t* textons, std::int32_t count, std::int32_t dim, float* sorted_norm,
-                        std::int32_t* sorted_id);
+// Fills basis (index_basis_doubles(dim)) and proj (index_proj_doubles(count)) and the index view.
+void build_texton_index(const std::int16_t* textons, std::int32_t count, std::int32_t dim, double* basis, double* proj,
+                        TextonIndex& out);
 
 // Squared integer distance between two dim-vectors.
 std::int32_t texton_distance(const std::int16_t* a, const std::int16_t* b, std::int32_t dim);

@@ -32,7 +32,7 @@ constexpr std::uint8_t kModelMagic[4] = {'S', 'N', 'T', 'X'};
 constexpr std::uint32_t kModelVersion = 1;
 constexpr std::size_t kModelHeaderBytes = 16;
 constexpr int kClassNameBytes = 32;
-constexpr std::int32_t kMaxModelTextons = 1024;
+constexpr std::int32_t kMaxModelTextons = kMaxTextons;
 
 std::uint32_t crc32(const std::uint8_t* data, std::size_t n, std::uint32_t crc = 0);
 

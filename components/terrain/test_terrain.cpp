@@ -83,10 +83,10 @@ struct SyntheticModel {
     meta.texton_count = classes * per_class;
     meta.dim = 25;
     meta.feature_length = meta.features.feature_length();
-    std::vector<float> norms(textons.size() / 25);
-    std::vector<std::int32_t> ids(textons.size() / 25);
-    build_texton_index(textons.data(), meta.texton_count, 25, norms.data(), ids.data());
-    TextonIndex index{textons.data(), norms.data(), ids.data(), meta.texton_count, 25};
+    std::vector<double> basis(index_basis_doubles(25));
+    std::vector<double> proj(index_proj_doubles(meta.texton_count));
+    TextonIndex index;
+    build_texton_index(textons.data(), meta.texton_count, 25, basis.data(), proj.data(), index);
     std::vector<float> f(static_cast<std::size_t>(meta.feature_length));
     for (int b : {0, 2}) {
       for (int c = 0; c < classes; ++c) {
@@ -182,10 +182,10 @@ TEST(TerrainHistogram, TwoTextonsSplitPatch) {
   cfg.texton_count = 2;
   std::vector<std::int16_t> textons(50, 0);
   for (int j = 25; j < 50; ++j) textons[j] = 200;
-  float norms[2];
-  std::int32_t ids[2];
-  build_texton_index(textons.data(), 2, 25, norms, ids);
-  const TextonIndex index{textons.data(), norms, ids, 2, 25};
+  std::vector<double> basis(index_basis_doubles(25));
+  std::vector<double> proj(index_proj_doubles(2));
+  TextonIndex index;
+  build_texton_index(textons.data(), 2, 25, basis.data(), proj.data(), index);
   // 14 x 5 patch: columns 0..6 are 0, 7..13 are 200. Valid centres x = 2..11 on row 2: x = 2..6 are
   // nearer the dark texton (at most 2 bright columns of 5), x = 7..11 nearer the bright one.
   std::vector<std::uint8_t> p(14 * 5, 0);
@@ -208,9 +208,31 @@ TEST(TerrainHistogram, TwoTextonsSplitPatch) {
   cfg.w_texton = 2.0f;
   ASSERT_EQ(compute_features(view(p, 14, 5), cfg, index, scratch, f), Status::Ok);
   EXPECT_FLOAT_EQ(f[0] + f[1], 2.0f);
-  EXPECT_EQ(compute_features(view(p, 4, 5), cfg, index, scratch, f), Status::InvalidArgument);
+  // Patches smaller than the neighbourhood are padded by edge replication: every pixel counts.
+  ASSERT_EQ(compute_features(ConstImageU8(p.data() + 5, 4, 3, 14, 1), cfg, index, scratch, f), Status::Ok);
+  EXPECT_FLOAT_EQ(f[0] + f[1], 2.0f);
+  EXPECT_FLOAT_EQ(f[0], 2.0f * 0.75f);  // columns 5..8: 5, 6, 7 dark, 8 bright
+  EXPECT_EQ(compute_features(ConstImageU8(p.data(), 0, 5, 14, 1), cfg, index, scratch, f), Status::InvalidArgument);
   std::vector<std::uint8_t> big(20 * 20, 0);
   EXPECT_EQ(compute_features(view(big, 20, 20), cfg, index, scratch, f), Status::CapacityExceeded);
+}
+
+TEST(TerrainTextonSearch, ProjectionBasisIsOrthonormal) {
+  // The lower bound |P(x - t)|^2 <= |x - t|^2 holds because P has orthonormal rows.
+  for (int dim : {25, 75}) {
+    std::vector<double> basis(index_basis_doubles(dim));
+    std::vector<double> proj(index_proj_doubles(1));
+    const std::vector<std::int16_t> t(static_cast<std::size_t>(dim), 3);
+    TextonIndex index;
+    build_texton_index(t.data(), 1, dim, basis.data(), proj.data(), index);
+    for (int a = 0; a < kProjDims; ++a) {
+      for (int b = 0; b < kProjDims; ++b) {
+        double dot = 0.0;
+        for (int j = 0; j < dim; ++j) dot += basis[a * dim + j] * basis[b * dim + j];
+        EXPECT_NEAR(dot, a == b ? 1.0 : 0.0, 1e-12) << dim << " " << a << " " << b;
+      }
+    }
+  }
 }
 
 TEST(TerrainTextonSearch, FastIsIdenticalToNaiveOnRandomAndTiedDictionaries) {
@@ -226,10 +248,10 @@ TEST(TerrainTextonSearch, FastIsIdenticalToNaiveOnRandomAndTiedDictionaries) {
       const int dst = r.range(0, count - 1);
       std::memcpy(&t[static_cast<std::size_t>(dst) * dim], &t[static_cast<std::size_t>(src) * dim], sizeof(std::int16_t) * dim);
     }
-    std::vector<float> norms(count);
-    std::vector<std::int32_t> ids(count);
-    build_texton_index(t.data(), count, dim, norms.data(), ids.data());
-    const TextonIndex index{t.data(), norms.data(), ids.data(), count, dim};
+    std::vector<double> basis(index_basis_doubles(dim));
+    std::vector<double> proj(index_proj_doubles(count));
+    TextonIndex index;
+    build_texton_index(t.data(), count, dim, basis.data(), proj.data(), index);
     std::int32_t prev = -1;
     std::vector<std::int16_t> x(static_cast<std::size_t>(dim));
     for (int q = 0; q < 3000; ++q) {
@@ -420,6 +442,12 @@ TEST(TerrainClassifier, ClassifiesBandsFallbackAndBadInput) {
     correct += d.best == cls ? 1 : 0;
   }
   EXPECT_GE(correct, 27);
+  {  // a 4 x 4 far patch (the index's minimum) is classified, not refused
+    ClassDistribution tiny;
+    const auto src = make_patch(1, 32, 32, 5);
+    EXPECT_EQ(c.classify(ConstImageU8(src.data(), 4, 4, 32, 1), 6.0f, tiny), Status::Ok);
+    EXPECT_TRUE(tiny.valid());
+  }
   // Colour patches are converted to gray for a gray model; the same texture gives the same answer.
   const auto g = make_patch(1, 32, 32, 77, 1);
   const auto bgr = make_patch(1, 32, 32, 77, 3);
@@ -431,7 +459,7 @@ TEST(TerrainClassifier, ClassifiesBandsFallbackAndBadInput) {
   // Bad input: Status, counted, no crash.
   const std::uint64_t rejected = c.rejected();
   ClassDistribution d;
-  EXPECT_EQ(c.classify(view(g, 4, 32), 1.0f, d), Status::InvalidArgument);
+  EXPECT_EQ(c.classify(view(g, 0, 32), 1.0f, d), Status::InvalidArgument);
   EXPECT_FALSE(d.valid());
   std::vector<std::uint8_t> big(64 * 64, 0);
   EXPECT_EQ(c.classify(view(big, 64, 64), 1.0f, d), Status::InvalidArgument);

@@ -1,4 +1,5 @@
 // slipnav train-terrain / eval-terrain: the ground tools of the terrain classifier.
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <string>
@@ -62,7 +63,7 @@ bool load_patches(CliArgs& a, const std::string& layout, std::vector<std::string
       return false;
     }
   } else if (layout == "folders") {
-    const int max_side = static_cast<int>(a.get_int("--max-side", 64));
+    const int max_side = static_cast<int>(a.get_int("--max-side", 32));
     if (!a.ok() || !terrain_tools::load_folder_patches(data, names, max_side, split, patches, &stats, &err)) {
       std::fprintf(stderr, "slipnav: %s\n", err.c_str());
       return false;
@@ -103,7 +104,7 @@ bool write_confusion_png(const EvalResult& r, const std::string& path) {
   const int cell = 90;
   const int left = 150;
   const int top = 120;
-  cv::Mat img(top + n * cell + 30, left + n * cell + 20, CV_8UC3, cv::Scalar(255, 255, 255));
+  cv::Mat img(top + n * cell + 30, std::max(left + n * cell + 20, 560), CV_8UC3, cv::Scalar(255, 255, 255));
   char buf[96];
   std::snprintf(buf, sizeof buf, "accuracy %.1f%%  balanced %.1f%%  (%lld patches)", 100.0 * r.accuracy,
                 100.0 * r.balanced_accuracy, static_cast<long long>(r.patches));
@@ -174,7 +175,7 @@ int run_train_terrain(int argc, char** argv) {
                  "usage: slipnav train-terrain --data DIR --layout folders|masks --out MODEL\n"
                  "  [--classes 0:soil,1:bedrock,2:sand,3:big_rock] [--bands all|0,1,..] [--preset best|textbook|thesis]\n"
                  "  [--split all|train|test --test-fraction F --split-seed S] [--patch 32 --stride 32 --max-images N]\n"
-                 "  [--max-side 64] [--channels 1|3 --normalise none|patch --lbp 0|1 --grad 0|1 --colour 0|1]\n"
+                 "  [--max-side 32] [--channels 1|3 --normalise none|patch --lbp 0|1 --grad 0|1 --colour 0|1]\n"
                  "  [--w-texton W --w-lbp W --w-grad W --w-colour W] [--textons-per-class 30 --k 7 --alpha 0.5]\n"
                  "  [--kmeans-samples N --kmeans-iters N --max-per-class N --seed S --focal-px F --cell-m M]\n");
     return 0;
@@ -196,19 +197,7 @@ int run_train_terrain(int argc, char** argv) {
   const bool colour_data = !patches.empty() && patches.front().image.channels() == 3;
   const std::string preset = a.get("--preset", "best");
   terrain::FeatureConfig& f = cfg.features;
-  if (preset == "thesis") {  // raw textons, as in the thesis
-    f.channels = colour_data ? 3 : 1;
-    f.normalise = terrain::Normalise::None;
-  } else if (preset == "textbook") {  // textons of per-patch normalised patches
-    f.channels = colour_data ? 3 : 1;
-    f.normalise = terrain::Normalise::PatchMeanStd;
-  } else if (preset == "best") {
-    f.channels = colour_data ? 3 : 1;
-    f.normalise = terrain::Normalise::PatchMeanStd;
-    f.lbp = 1;
-    f.grad = 1;
-    f.colour = colour_data ? 1 : 0;
-  } else {
+  if (!terrain_tools::preset_features(preset, colour_data, f)) {
     std::fprintf(stderr, "slipnav: --preset expects best|textbook|thesis\n");
     return 2;
   }

@@ -67,16 +67,11 @@ bool has_ext(const std::string& n, const char* ext) {
 }
 
 terrain::TextonIndex make_index(const std::vector<std::int16_t>& textons, std::int32_t count, std::int32_t dim,
-                                std::vector<float>& norms, std::vector<std::int32_t>& ids) {
-  norms.assign(static_cast<std::size_t>(count), 0.0f);
-  ids.assign(static_cast<std::size_t>(count), 0);
-  terrain::build_texton_index(textons.data(), count, dim, norms.data(), ids.data());
+                                std::vector<double>& basis, std::vector<double>& proj) {
+  basis.assign(terrain::index_basis_doubles(dim), 0.0);
+  proj.assign(terrain::index_proj_doubles(count), 0.0);
   terrain::TextonIndex idx;
-  idx.textons = textons.data();
-  idx.sorted_norm = norms.data();
-  idx.sorted_id = ids.data();
-  idx.count = count;
-  idx.dim = dim;
+  terrain::build_texton_index(textons.data(), count, dim, basis.data(), proj.data(), idx);
   return idx;
 }
 
@@ -312,9 +307,9 @@ std::vector<std::uint8_t> train_from_patches(const std::vector<TrainPatch>& patc
   for (std::int32_t c = 0; c < classes; ++c) {
     std::snprintf(meta.class_names[c], terrain::kClassNameBytes, "%s", cfg.class_names[c].c_str());
   }
-  std::vector<float> norms;
-  std::vector<std::int32_t> ids;
-  const terrain::TextonIndex index = make_index(textons, tcount, dim, norms, ids);
+  std::vector<double> basis;
+  std::vector<double> proj;
+  const terrain::TextonIndex index = make_index(textons, tcount, dim, basis, proj);
 
   // Database: per band, up to max_histograms_per_class_per_band per class.
   std::vector<float> hist;
@@ -353,6 +348,26 @@ std::vector<std::uint8_t> train_from_patches(const std::vector<TrainPatch>& patc
     report->model_bytes = written;
   }
   return out;
+}
+
+bool preset_features(const std::string& name, bool colour_data, terrain::FeatureConfig& f) {
+  f = terrain::FeatureConfig{};
+  f.channels = colour_data ? 3 : 1;
+  if (name == "thesis") {
+    f.normalise = terrain::Normalise::None;
+    return true;
+  }
+  f.normalise = terrain::Normalise::PatchMeanStd;
+  if (name == "textbook") return true;
+  if (name != "best") return false;
+  f.lbp = 1;
+  f.grad = 1;
+  // Weights chosen on the training sites only (site-split validation, docs/terrain.md).
+  f.w_lbp = colour_data ? 4.0f : 8.0f;
+  f.w_grad = colour_data ? 2.0f : 4.0f;
+  f.colour = colour_data ? 1 : 0;
+  f.w_colour = 2.0f;
+  return true;
 }
 
 bool in_split(const std::string& key, const SplitConfig& s) {

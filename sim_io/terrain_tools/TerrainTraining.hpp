@@ -39,6 +39,12 @@ struct TrainConfig {
   bool band_enabled[kRangeBands] = {true, true, true, true, true};
 };
 
+// Feature presets (the CLI's --preset): "thesis" raw 5x5 textons (thesis 2.8); "textbook" the same
+// on patches normalised to zero mean and unit spread; "best" the textbook textons plus the
+// exposure-invariant LBP and gradient blocks (and the colour histogram on colour data). The k-NN
+// (k = 7, chi-square) is the same for all. False for an unknown name.
+bool preset_features(const std::string& name, bool colour_data, terrain::FeatureConfig& out);
+
 struct TrainReport {
   std::int32_t band_histograms[kRangeBands] = {};
   std::int32_t textons = 0;

@@ -57,11 +57,10 @@ TEST(TerrainRealData, Ai4MarsHeldOutSites) {
   ASSERT_GT(test.size(), 1000u);
   TrainConfig cfg;
   cfg.class_names = {"soil", "bedrock", "sand"};
-  cfg.features.lbp = 1;
-  cfg.features.grad = 1;
+  ASSERT_TRUE(preset_features("best", false, cfg.features));
   const Scores best = train_and_score(train, test, cfg);
-  TrainConfig thesis;
-  thesis.class_names = cfg.class_names;
+  TrainConfig thesis = cfg;
+  ASSERT_TRUE(preset_features("textbook", false, thesis.features));
   const Scores textbook = train_and_score(train, test, thesis);
   std::printf("AI4Mars held-out sites (%d train sites, %d test sites, %lld test patches):\n"
               "  ours     accuracy %.1f%% balanced %.1f%%\n  textbook accuracy %.1f%% balanced %.1f%%\n",
@@ -78,20 +77,16 @@ TEST(TerrainRealData, EarthGroundSurfacesHeldOutFiles) {
   std::vector<std::string> names;
   std::vector<TrainPatch> train, test;
   std::string err;
-  ASSERT_TRUE(load_folder_patches(dir, names, 64, SplitConfig{Split::Train, 0.25, 0}, train, nullptr, &err)) << err;
-  ASSERT_TRUE(load_folder_patches(dir, names, 64, SplitConfig{Split::Test, 0.25, 0}, test, nullptr, &err)) << err;
+  ASSERT_TRUE(load_folder_patches(dir, names, 32, SplitConfig{Split::Train, 0.25, 0}, train, nullptr, &err)) << err;
+  ASSERT_TRUE(load_folder_patches(dir, names, 32, SplitConfig{Split::Test, 0.25, 0}, test, nullptr, &err)) << err;
   ASSERT_EQ(names.size(), 5u);
   ASSERT_GT(test.size(), 300u);
   TrainConfig cfg;
   cfg.class_names = names;
-  cfg.features.channels = 3;
-  cfg.features.lbp = 1;
-  cfg.features.grad = 1;
-  cfg.features.colour = 1;
+  ASSERT_TRUE(preset_features("best", true, cfg.features));
   const Scores best = train_and_score(train, test, cfg);
-  TrainConfig thesis;
-  thesis.class_names = names;
-  thesis.features.channels = 3;
+  TrainConfig thesis = cfg;
+  ASSERT_TRUE(preset_features("textbook", true, thesis.features));
   const Scores textbook = train_and_score(train, test, thesis);
   std::printf("Earth held-out files (%lld test patches):\n  ours     accuracy %.1f%% balanced %.1f%%\n"
               "  textbook accuracy %.1f%% balanced %.1f%%\n",
