@@ -12,3 +12,8 @@ if(NOT SLIPNAV_UNIT_TESTS_ONLY)
   slipnav_add_gtest(NAME test_sim SOURCES test_sim.cpp
     LIBS slipnav_sim slipnav_counting_alloc LABELS "integration;noheap" TIMEOUT 120)
 endif()
+
+slipnav_add_bench(bench_sim bench_sim.cpp)
+if(TARGET bench_sim)
+  target_link_libraries(bench_sim PRIVATE slipnav_sim)
+endif()

@@ -102,7 +102,8 @@ void Renderer::render(const Pose3& wc, const PinholeCamera& cam, const ImageU8& 
       double t = 0.05, t_prev = t;
       bool hit = false;
       int steps = 0;
-      for (; steps < 600; ++steps) {
+      const int max_steps = fixed_step_m_ > 0 ? 100000 : 600;
+      for (; steps < max_steps; ++steps) {
         const double px = ox + t * dx, py = oy + t * dy, pz = oz + t * dz;
         if (px < x_min || py < y_min || px >= x_max || py >= y_max) break;
         if (dz >= 0 && pz > max_height_) break;
@@ -118,7 +119,7 @@ void Renderer::render(const Pose3& wc, const PinholeCamera& cam, const ImageU8& 
           break;
         }
         t_prev = t;
-        t += std::max(0.5 * h, 0.01 + 0.003 * t);
+        t += fixed_step_m_ > 0 ? fixed_step_m_ : std::max(0.5 * h, 0.01 + 0.003 * t);
       }
       total_steps += static_cast<std::uint64_t>(steps);
       float c[3];

@@ -37,6 +37,9 @@ class Renderer {
               double noise_sigma);
   // Mean ray-march steps per pixel of the last render (performance diagnostics).
   double mean_steps() const { return mean_steps_; }
+  // Reference mode for benchmarks: the textbook uniform-step march (step_m > 0) instead of the
+  // adaptive one (0, the default).
+  void set_fixed_step(double step_m) { fixed_step_m_ = step_m; }
 
  private:
   const Terrain& terrain_;
@@ -48,6 +51,7 @@ class Renderer {
   float sky_top_[3], sky_horizon_[3];
   double sun_[3];
   double mean_steps_ = 0;
+  double fixed_step_m_ = 0;
   static constexpr std::size_t kGaussTable = 1 << 16;  // standard normal samples, indexed by PRNG bits
   std::vector<float> gauss_;
 };
