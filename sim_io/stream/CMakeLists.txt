@@ -1,7 +1,7 @@
 # Recorded streams: format reader/writer (recorder), deterministic player, candump -L lines.
 # Ground side / I/O thread (may allocate), except StreamPlayer::deliver and StreamCanBus (no heap).
 add_library(slipnav_stream STATIC Candump.cpp MiniYaml.cpp StreamIo.cpp StreamPlayer.cpp)
-target_link_libraries(slipnav_stream PUBLIC slipnav_framework slipnav_interfaces slipnav_can_iface slipnav_os
+target_link_libraries(slipnav_stream PUBLIC slipnav_framework slipnav_interfaces slipnav_can_iface slipnav_can slipnav_os
   opencv_core opencv_imgcodecs)
 target_include_directories(slipnav_stream SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 

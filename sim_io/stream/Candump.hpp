@@ -1,9 +1,7 @@
 #pragma once
-// candump -L log lines ("(seconds.micros) iface ID#DATA"), as written by `candump -L` and read by
-// `canplayer`. Standard ids are 3 hex digits, extended 8; "ID#R" is a remote frame; error frames
-// carry CAN_ERR_FLAG (0x20000000) in an 8-digit id. Ground side only; no allocation in either call.
-// (Kept local to the stream library: the recorder and the simulator need a formatter whatever the
-// CAN backends provide.)
+// candump -L log lines for the stream format: thin wrappers over platform/can/CandumpLog.hpp (the
+// canonical formatter and parser of the CAN backends), so can.log is byte-for-byte what
+// `candump -L` and CanLogReplayBus read and write. No allocation in either call.
 #include <cstddef>
 
 #include "components/framework/Status.hpp"
@@ -11,12 +9,13 @@
 
 namespace slipnav::stream {
 
-constexpr std::size_t kCandumpLineMax = 64;
+constexpr std::size_t kCandumpLineMax = 160;
 
-// Writes one line (no newline) into out; returns the length, 0 if it does not fit.
+// Writes one line (no newline, NUL-terminated) into out; returns the length, 0 if it does not fit
+// or the frame is invalid.
 std::size_t format_candump_line(const CanFrame& frame, const char* iface, char* out, std::size_t cap);
-// Parses one line (trailing whitespace/newline allowed). BadData on any malformed field; iface is
-// skipped. Stamps are exact: seconds and microseconds are read as integers.
-Status parse_candump_line(const char* line, CanFrame& out);
+// Parses one line. Ok: a classic frame. Empty: blank or comment line. Unsupported: CAN FD.
+// BadData: malformed; *why (if given) names the problem.
+Status parse_candump_line(const char* line, CanFrame& out, const char** why = nullptr);
 
 }  // namespace slipnav::stream

@@ -408,8 +408,14 @@ void read_can_log(const std::string& path, std::vector<CanFrame>& frames, std::v
     ++lineno;
     if (line.empty() || line[0] == '#') continue;
     CanFrame f;
-    if (!ok(parse_candump_line(line.c_str(), f))) {
-      if (reported++ < 100) fault(faults, path, lineno, "not a candump -L line: '" + line.substr(0, 60) + "' (skipped)");
+    const char* why = "malformed";
+    const Status s = parse_candump_line(line.c_str(), f, &why);
+    if (s == Status::Empty) continue;
+    if (!ok(s)) {
+      if (reported++ < 100) {
+        fault(faults, path, lineno,
+              std::string("not a candump -L line (") + why + "): '" + line.substr(0, 60) + "' (skipped)");
+      }
       continue;
     }
     if (f.stamp_ns < last) {

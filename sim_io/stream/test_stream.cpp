@@ -179,7 +179,8 @@ TEST(Candump, FormatsAndParsesEveryFrameKind) {
   ASSERT_EQ(parse_candump_line("(1.000001) can0 20000004#0004000000000000", g), Status::Ok);
   EXPECT_TRUE(g.error);
   EXPECT_EQ(g.id, 4u);
-  for (const char* bad : {"", "garbage", "(1.0 can0 123#00", "(1.000001) can0 12#00", "(1.000001) can0 123#0",
+  EXPECT_EQ(parse_candump_line("", g), Status::Empty);
+  for (const char* bad : {"garbage", "(1.0 can0 123#00", "(1.000001) can0 12#00", "(1.000001) can0 123#0",
                           "(1.000001) can0 123#001122334455667788", "(1.000001) can0 123#00 junk", "(x.1) can0 123#",
                           "(1.000001) can0 800#00"}) {
     EXPECT_EQ(parse_candump_line(bad, g), Status::BadData) << bad;
