@@ -13,7 +13,13 @@ Status PerceptionStage::on_init(const InitContext& ctx) {
   grey_[1] = ctx.arena->take<std::uint8_t>(pixels);
   points_capacity_ = config_.stereo.reproject.capacity;
   points_buf_ = ctx.arena->take<MapPoint>(points_capacity_);
-  if (grey_[0] == nullptr || grey_[1] == nullptr || points_buf_ == nullptr) return Status::CapacityExceeded;
+  const std::size_t cells = static_cast<std::size_t>(config_.width + 1) * static_cast<std::size_t>(config_.height + 1);
+  integral_ = ctx.arena->take<std::uint32_t>(cells);
+  integral_sq_ = ctx.arena->take<std::uint64_t>(cells);
+  if (grey_[0] == nullptr || grey_[1] == nullptr || points_buf_ == nullptr || integral_ == nullptr ||
+      integral_sq_ == nullptr) {
+    return Status::CapacityExceeded;
+  }
   ch_frames_ = add_channel("frames", "count");
   ch_points_ = add_channel("points", "count");
   return Status::Ok;
@@ -98,7 +104,55 @@ bool PerceptionStage::start_frame(const Pair& pair) {
   return true;
 }
 
+void PerceptionStage::build_texture_integrals() {
+  // The texture test reads the image the matcher saw: the rectified left image.
+  const ConstImageU8 img = config_.calibration != nullptr
+                               ? stereo_.rectified_left()
+                               : ConstImageU8(grey_[0], config_.width, config_.height, config_.width, 1);
+  if (img.data == nullptr) return;
+  const std::int32_t w = config_.width, h = config_.height;
+  const std::size_t stride = static_cast<std::size_t>(w) + 1;
+  for (std::int32_t x = 0; x <= w; ++x) {
+    integral_[x] = 0;
+    integral_sq_[x] = 0;
+  }
+  for (std::int32_t y = 0; y < h; ++y) {
+    std::uint32_t row = 0;
+    std::uint64_t row_sq = 0;
+    const std::uint8_t* src = img.row(y);
+    std::uint32_t* out = integral_ + (static_cast<std::size_t>(y) + 1) * stride;
+    std::uint64_t* out_sq = integral_sq_ + (static_cast<std::size_t>(y) + 1) * stride;
+    const std::uint32_t* above = integral_ + static_cast<std::size_t>(y) * stride;
+    const std::uint64_t* above_sq = integral_sq_ + static_cast<std::size_t>(y) * stride;
+    out[0] = 0;
+    out_sq[0] = 0;
+    for (std::int32_t x = 0; x < w; ++x) {
+      row += src[x];
+      row_sq += static_cast<std::uint64_t>(src[x]) * src[x];
+      out[x + 1] = above[x + 1] + row;
+      out_sq[x + 1] = above_sq[x + 1] + row_sq;
+    }
+  }
+}
+
+bool PerceptionStage::textured(std::int32_t u, std::int32_t v) const {
+  if (config_.min_texture_std <= 0.0f) return true;
+  const std::int32_t r = 3;
+  const std::int32_t x0 = u - r < 0 ? 0 : u - r, y0 = v - r < 0 ? 0 : v - r;
+  const std::int32_t x1 = u + r + 1 > config_.width ? config_.width : u + r + 1;
+  const std::int32_t y1 = v + r + 1 > config_.height ? config_.height : v + r + 1;
+  const std::size_t stride = static_cast<std::size_t>(config_.width) + 1;
+  auto at = [&](const auto* t, std::int32_t x, std::int32_t y) { return t[static_cast<std::size_t>(y) * stride + static_cast<std::size_t>(x)]; };
+  const double n = static_cast<double>((x1 - x0) * (y1 - y0));
+  const double sum = static_cast<double>(at(integral_, x1, y1)) - at(integral_, x0, y1) - at(integral_, x1, y0) + at(integral_, x0, y0);
+  const double sq = static_cast<double>(at(integral_sq_, x1, y1)) - static_cast<double>(at(integral_sq_, x0, y1)) -
+                    static_cast<double>(at(integral_sq_, x1, y0)) + static_cast<double>(at(integral_sq_, x0, y0));
+  const double var = sq / n - (sum / n) * (sum / n);
+  return var >= static_cast<double>(config_.min_texture_std) * config_.min_texture_std;
+}
+
 void PerceptionStage::finish_frame() {
+  build_texture_integrals();
   const Pose3& rover = current_meta_.rover_pose;
   // The levelled rover frame differs from the world only by the heading and the position.
   Pose3 world_from_level;
@@ -106,11 +160,18 @@ void PerceptionStage::finish_frame() {
   world_from_level.q = Eigen::Quaterniond(Eigen::AngleAxisd(rover.yaw_rad(), Eigen::Vector3d::UnitZ()));
   world_from_level.t = rover.t;
   const Reprojector& pts = stereo_.points();
-  std::size_t n = pts.size() < points_capacity_ ? pts.size() : points_capacity_;
-  for (std::size_t i = 0; i < n; ++i) {
-    points_buf_[i].x = pts.points()[i].x_m;
-    points_buf_[i].y = pts.points()[i].y_m;
-    points_buf_[i].z = pts.points()[i].z_m;
+  const std::size_t available = pts.size() < points_capacity_ ? pts.size() : points_capacity_;
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < available; ++i) {
+    const StereoPoint& p = pts.points()[i];
+    if (!textured(p.u, p.v)) {
+      ++points_textureless_;
+      continue;
+    }
+    points_buf_[n].x = p.x_m;
+    points_buf_[n].y = p.y_m;
+    points_buf_[n].z = p.z_m;
+    ++n;
   }
   map_.recentre(rover.t.x(), rover.t.y());
   const Eigen::Vector3d sensor = current_meta_.camera_pose.t;

@@ -25,6 +25,11 @@ struct PerceptionConfig {
   const StereoCalibration* calibration = nullptr;  // nullptr: images are rectified already
   std::int32_t width = 320;
   std::int32_t height = 240;
+  // Points from pixels whose 7x7 neighbourhood has a grey-level standard deviation below this are
+  // not trusted: on textureless areas (sky, shadow, saturated soil) the matcher's census costs
+  // compare sensor noise and its disparities are random even after the uniqueness and
+  // left-right checks. 0 disables the filter.
+  float min_texture_std = 4.0f;
 };
 
 namespace event_code {
@@ -45,6 +50,7 @@ class PerceptionStage final : public Component {
   std::uint64_t pairs_dropped() const { return dropped_; }
   std::uint64_t degraded_levelling() const { return degraded_; }
   std::uint64_t points_inserted() const { return points_; }
+  std::uint64_t points_textureless() const { return points_textureless_; }
   std::int64_t last_frame_stamp_ns() const { return last_stamp_ns_; }
   const StereoPipeline& stereo() const { return stereo_; }
 
@@ -62,6 +68,8 @@ class PerceptionStage final : public Component {
   bool start_frame(const Pair& pair);
   void finish_frame();
   bool to_grey(const ImageView& view, std::uint8_t* dst);
+  void build_texture_integrals();
+  bool textured(std::int32_t u, std::int32_t v) const;
 
   ImageRing& ring_;
   ElevationMap& map_;
@@ -71,6 +79,9 @@ class PerceptionStage final : public Component {
   StereoPipeline stereo_;
   std::uint8_t* grey_[2] = {nullptr, nullptr};
   MapPoint* points_buf_ = nullptr;
+  std::uint32_t* integral_ = nullptr;     // (w+1) x (h+1) sums of grey
+  std::uint64_t* integral_sq_ = nullptr;  // and of grey squared
+  std::uint64_t points_textureless_ = 0;
   std::size_t points_capacity_ = 0;
   ImageHandle pending_left_;
   std::int64_t pending_left_stamp_ = 0;

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "components/flight/FlightSystem.hpp"
+#include "components/map/SlopeScoring.hpp"
 #include "components/terrain/TerrainClassifier.hpp"
 #include "platform/alloc/CountingAllocator.hpp"
 #include "sim_io/app/CliArgs.hpp"
@@ -203,6 +204,19 @@ int run_replay(const ReplayOptions& opt, ReplaySummary* out_summary, std::string
   std::vector<Pose3> path;
   std::size_t pose_cursor = 0;
   int last_pct = -1;
+  // Geometry scoring against the truth height map (every 4th stereo frame, ground side).
+  TruthHeightGrid truth_grid;
+  if (has_truth && !truth.height_m.empty()) {
+    truth_grid.z = truth.height_m.data();
+    truth_grid.width = truth.cells_x;
+    truth_grid.height = truth.cells_y;
+    truth_grid.origin_x_m = truth.origin_x_m + 0.5 * truth.res_m;
+    truth_grid.origin_y_m = truth.origin_y_m + 0.5 * truth.res_m;
+    truth_grid.resolution_m = truth.res_m;
+  }
+  double slope_abs_sum[kRangeBands] = {}, height_abs_sum[kRangeBands] = {};
+  std::uint64_t slope_n[kRangeBands] = {}, height_n[kRangeBands] = {};
+  std::uint64_t scored_frame = 0;
   heap::reset_counts_for_tests();
   const std::uint64_t heap_before = heap::armed_allocations_total();
 
@@ -242,6 +256,27 @@ int run_replay(const ReplayOptions& opt, ReplaySummary* out_summary, std::string
     MeasuredStep m;
     while (sys->learning().pop_measured(m)) measured.push_back(m);
     if (sys->scheduler().ticks() % 10 == 0 && sys->poses().has_pose()) path.push_back(sys->poses().latest());
+    const std::uint64_t frames = sys->perception().frames_completed();
+    if (truth_grid.z != nullptr && frames != scored_frame && frames % 4 == 0 && sys->poses().has_pose() &&
+        sys->map().slopes_pending() == 0) {
+      scored_frame = frames;
+      const Pose3& rp = sys->poses().latest();
+      const SlopeScore sc = score_slopes(sys->map(), truth_grid, rp.t.x(), rp.t.y(), rp.yaw_rad());
+      for (int b = 0; b < kRangeBands; ++b) {
+        slope_abs_sum[b] += sc.band[b].mean_abs_pitch_deg * sc.band[b].known;
+        slope_n[b] += sc.band[b].known;
+      }
+      const ElevationMap& em = sys->map();
+      for (std::int32_t c = 0; c < em.cell_count(); ++c) {
+        if (!em.has_height(c)) continue;
+        double cx = 0, cy = 0, tz = 0;
+        em.cell_centre(c, cx, cy);
+        if (!truth_grid.at(cx, cy, tz)) continue;
+        const int b = range_band(static_cast<float>(std::hypot(cx - rp.t.x(), cy - rp.t.y())));
+        height_abs_sum[b] += std::fabs(em.cell(c).mean_z - tz);
+        ++height_n[b];
+      }
+    }
     if (sys->scheduler().ticks() % 100 == 0) telemetry_csv.snapshot(sys->telemetry(), clock.now_ns());
     ground::drain_events(sys->events(), sys->topology(), events_file);
     if (show_progress) {
@@ -400,6 +435,21 @@ int run_replay(const ReplayOptions& opt, ReplaySummary* out_summary, std::string
     }
     bands_n.add(band_name(b), bs.slip_pairs);
   }
+  ground::JsonObject slope_err, height_err;
+  for (int b = 0; b < kRangeBands; ++b) {
+    if (slope_n[b] > 0) {
+      slope_err.add(band_name(b), slope_abs_sum[b] / static_cast<double>(slope_n[b]));
+    } else {
+      slope_err.add_null(band_name(b));
+    }
+    if (height_n[b] > 0) {
+      height_err.add(band_name(b), height_abs_sum[b] / static_cast<double>(height_n[b]));
+    } else {
+      height_err.add_null(band_name(b));
+    }
+  }
+  j.add_raw("slope_pitch_abs_error_deg_by_range", slope_err.str(0));
+  j.add_raw("height_abs_error_m_by_range", height_err.str(0));
   j.add_raw("slip_x_rmse_pct_by_range", bands_rmse.str(0));
   j.add_raw("terrain_accuracy_by_range", bands_acc.str(0));
   j.add_raw("scored_pairs_by_range", bands_n.str(0));

@@ -255,6 +255,28 @@ bool write_error_by_range(const std::string& path, const FigureInputs& in) {
   return report::write_plot(path, spec, {rmse, acc});
 }
 
+bool write_disparity(const std::string& path, const FigureInputs& in) {
+  const ImageF32 d = in.system->perception().stereo().disparity();
+  if (d.data == nullptr || d.width <= 0) return false;
+  cv::Mat vis(d.height, d.width, CV_8UC3, cv::Scalar(0, 0, 0));
+  float dmax = 1.0f;
+  for (int y = 0; y < d.height; ++y) {
+    for (int x = 0; x < d.width; ++x) dmax = std::max(dmax, d.row(y)[x]);
+  }
+  cv::Mat ramp(1, 256, CV_8UC1);
+  for (int i = 0; i < 256; ++i) ramp.at<unsigned char>(0, i) = static_cast<unsigned char>(i);
+  cv::Mat lut;
+  cv::applyColorMap(ramp, lut, cv::COLORMAP_TURBO);
+  for (int y = 0; y < d.height; ++y) {
+    for (int x = 0; x < d.width; ++x) {
+      const float v = d.row(y)[x];
+      if (v < 0) continue;  // no disparity: black
+      vis.at<cv::Vec3b>(y, x) = lut.at<cv::Vec3b>(0, static_cast<int>(std::min(255.0f, 255.0f * v / dmax)));
+    }
+  }
+  return cv::imwrite(path, vis);
+}
+
 }  // namespace
 
 bool write_figures(const std::string& out_dir, const FigureInputs& in, std::string* err) {
@@ -269,6 +291,7 @@ bool write_figures(const std::string& out_dir, const FigureInputs& in, std::stri
       if (err) *err += "terrain_overlay.png: no classified view; ";
     }
     if (!write_slip_vs_truth(out_dir + "/slip_vs_truth.png", in)) ok = false;
+    (void)write_disparity(out_dir + "/disparity_last_frame.png", in);
     if (!write_error_by_range(out_dir + "/error_by_range.png", in)) ok = false;
   } catch (const cv::Exception& e) {
     if (err) *err += e.what();

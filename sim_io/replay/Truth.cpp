@@ -86,6 +86,25 @@ bool load_truth(const std::string& dir, StreamTruth& t, std::string* err) {
     return false;
   }
   t.class_map.assign(cls.data, cls.data + static_cast<std::size_t>(cls.total()));
+  {
+    double scale = 0.001, offset = 32768;
+    if (yaml_value(ys.str(), "height_scale_m", v)) scale = std::atof(v.c_str());
+    if (yaml_value(ys.str(), "height_offset", v)) offset = std::atof(v.c_str());
+    cv::Mat h;
+    try {
+      h = cv::imread(td + "/height.png", cv::IMREAD_UNCHANGED);
+    } catch (const cv::Exception&) {
+    }
+    if (!h.empty() && h.type() == CV_16U && h.cols == t.cells_x && h.rows == t.cells_y) {
+      t.height_m.resize(static_cast<std::size_t>(h.total()));
+      for (int j = 0; j < h.rows; ++j) {
+        for (int i = 0; i < h.cols; ++i) {
+          t.height_m[static_cast<std::size_t>(j) * static_cast<std::size_t>(h.cols) + static_cast<std::size_t>(i)] =
+              static_cast<float>((h.at<std::uint16_t>(j, i) - offset) * scale);
+        }
+      }
+    }
+  }
   std::ifstream cf(td + "/classes.csv");
   std::string line;
   std::getline(cf, line);

@@ -25,6 +25,7 @@ struct StreamTruth {
   std::vector<TruthCell> slopes;          // 0.4 m cells
   std::int32_t slope_n = 0;               // slopes is slope_n x slope_n (row-major, iy major)
   std::vector<TruthStep> steps;           // valid steps, time ordered
+  std::vector<float> height_m;            // height map (same grid as the class map), metres
 
   std::int32_t class_at(double x_m, double y_m) const;  // truth class id, -1 outside
   // Fraction of the class map's pixels inside the square cell [x0,x0+s) x [y0,y0+s) equal to cls.
