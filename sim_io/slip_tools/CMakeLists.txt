@@ -15,6 +15,13 @@ if(TARGET bench_lwpr)
   set_tests_properties(bench.lwpr_smoke PROPERTIES LABELS "bench")
 endif()
 
+slipnav_add_bench(bench_slip ${PROJECT_SOURCE_DIR}/tests/bench/bench_slip.cpp)
+if(TARGET bench_slip)
+  target_link_libraries(bench_slip PRIVATE slipnav_slip_tools)
+  add_test(NAME bench.slip_smoke COMMAND bench_slip --benchmark_min_time=0.01)
+  set_tests_properties(bench.slip_smoke PROPERTIES LABELS "bench")
+endif()
+
 # Instruction budgets counted by callgrind (tests/timing/lwpr_probe.cpp, label timing), for 200 calls:
 # at most 10,500 instructions per update and 5,500 per prediction (half the Edinburgh LWPR's
 # 21,000 and 11,000); measured 7,700 and 2,800.
