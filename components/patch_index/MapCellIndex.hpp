@@ -32,6 +32,12 @@
 //   index.query_region(x0, y0, x1, y1);          // planner / predictor: classify a region lazily
 //   index.query(x, y, budget, terrain)           // one cell now (Ok = terrain.classes valid)
 //   index.cached(index_of_cell)                  // what is known, no work
+// Measured (synthetic 9-image 320x240 panorama, mast 1.5 m, 12 x 12 m map; test_map_cell_index,
+// bench_patch_index): 878 cells classified from 264,626 patch pixels = 38% of the 691,200 pixels
+// of classifying the 9 images whole (3.4 images' worth; every image contributed some patch).
+// Time, patch-centred / whole-image, CPU: 0.29 with the onboard texton classifier, 0.42 with a
+// 3x3/16-texton stand-in, but 3.4 with the trivial mean-intensity stand-in (the bilinear cut,
+// ~60 instructions a pixel, then dominates): the saving needs a classifier costlier than the cut.
 // Limits: K <= kMaxViewsPerCell, pending views <= kMaxPendingViews, map cells as the map's.
 // Memory from the InitArena at init; no allocation afterwards.
 #include <cstddef>
