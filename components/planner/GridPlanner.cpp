@@ -118,8 +118,6 @@ Status GridPlanner::plan(const PlanQuery& q, PlanResult& result) {
   f_[start] = octile(q.start.x, q.start.y, q.goal.x, q.goal.y);
   heap_push_or_decrease(start);
 
-  static constexpr std::int32_t kDx[8] = {1, -1, 0, 0, 1, 1, -1, -1};
-  static constexpr std::int32_t kDy[8] = {0, 0, 1, -1, 1, -1, 1, -1};
   bool found = false;
   // Each cell is closed at most once: at most n expansions.
   for (std::int32_t iter = 0; iter < n && heap_size_ > 0; ++iter) {
@@ -133,15 +131,20 @@ Status GridPlanner::plan(const PlanQuery& q, PlanResult& result) {
     const std::int32_t cx = cur % q.width;
     const std::int32_t cy = cur / q.width;
     for (int k = 0; k < 8; ++k) {
-      const std::int32_t nx = cx + kDx[k];
-      const std::int32_t ny = cy + kDy[k];
+      const std::int32_t nx = cx + kMoveDx[k];
+      const std::int32_t ny = cy + kMoveDy[k];
       if (nx < 0 || ny < 0 || nx >= q.width || ny >= q.height) continue;
       const std::int32_t nb = ny * q.width + nx;
       if (closed_[nb] || blocked(nb)) continue;
       const bool diagonal = k >= 4;
       if (diagonal && (blocked(cy * q.width + nx) || blocked(ny * q.width + cx))) continue;  // no corner cutting
       const double step = diagonal ? kSqrt2 : 1.0;
-      const double c = step * (1.0 + 0.5 * (static_cast<double>(q.cell_cost[cur]) + q.cell_cost[nb]));
+      double c = step * (1.0 + 0.5 * (static_cast<double>(q.cell_cost[cur]) + q.cell_cost[nb]));
+      if (q.directional_cost != nullptr) {
+        const float d = q.directional_cost[static_cast<std::size_t>(k) * static_cast<std::size_t>(n) + static_cast<std::size_t>(nb)];
+        if (!(d < q.lethal_cost) || !(d >= 0.0f)) continue;
+        c += step * static_cast<double>(d);
+      }
       const double g = g_[cur] + c;
       if (g < g_[nb]) {
         g_[nb] = g;

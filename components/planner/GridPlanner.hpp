@@ -1,7 +1,8 @@
 #pragma once
 // GridPlanner: A* over an 8-connected grid of traversal costs (geometric cost + slip cost).
 // Inputs: per-cell extra cost c ≥ 0 (kLethalCost or more = blocked), cell size, start, goal.
-// A step between neighbours a → b costs its length × (1 + (c_a + c_b) / 2); the octile distance
+// A step between neighbours a → b costs its length × (1 + (c_a + c_b) / 2 [+ directional c_k(b)]);
+// the octile distance
 // is an admissible heuristic, so the path is optimal for that cost. Diagonal steps may not cut
 // the corner of a blocked cell. Ties break deterministically (lower f, then higher g, then lower
 // index), so the same costs always give the same path.
@@ -28,7 +29,15 @@ struct PlanQuery {
   GridCell start;
   GridCell goal;
   float lethal_cost = 1.0e30f;
+  // Optional direction-dependent cost of entering a cell (slip depends on the heading: uphill
+  // sand is expensive, the same cell crossed along the contour is not): 8 layers of width ×
+  // height, layer k for the move (dx, dy) = kMoveDx[k], kMoveDy[k]. Added to the step cost as
+  // step length × cost; >= lethal_cost forbids the move.
+  const float* directional_cost = nullptr;
 };
+
+constexpr std::int32_t kMoveDx[8] = {1, -1, 0, 0, 1, 1, -1, -1};
+constexpr std::int32_t kMoveDy[8] = {0, 0, 1, -1, 1, -1, 1, -1};
 
 struct PlanResult {
   GridCell* cells = nullptr;  // the path from start to goal (points into the planner's buffer)

@@ -71,6 +71,32 @@ TEST_F(PlannerTest, DetoursAroundWallAndExpensiveCells) {
   for (int i = 0; i < straight.length; ++i) EXPECT_FALSE(straight.cells[i].x == 10 && straight.cells[i].y < 7);
 }
 
+TEST_F(PlannerTest, DirectionalCostMakesUphillExpensiveButContourCheap) {
+  // A band of cells at x = 8..11 that is expensive to enter moving +x (uphill sand) only.
+  Grid grid(20, 12);
+  std::vector<float> dir(static_cast<std::size_t>(8 * 20 * 12), 0.0f);
+  for (int y = 0; y < 10; ++y) {
+    for (int x = 8; x < 12; ++x) {
+      for (int k = 0; k < 8; ++k) {
+        if (kMoveDx[k] > 0) dir[static_cast<std::size_t>(k * 240 + y * 20 + x)] = 40.0f;
+      }
+    }
+  }
+  PlanQuery q = grid.query({2, 3}, {18, 3});
+  PlanResult plain;
+  ASSERT_EQ(planner.plan(q, plain), Status::Ok);
+  EXPECT_NEAR(plain.length_m, 0.4 * 16, 1e-9);  // isotropic: straight through
+  q.directional_cost = dir.data();
+  PlanResult aware;
+  ASSERT_EQ(planner.plan(q, aware), Status::Ok);
+  for (int i = 1; i < aware.length; ++i) {
+    const bool entered_band_moving_x = aware.cells[i].x >= 8 && aware.cells[i].x < 12 && aware.cells[i].y < 10 &&
+                                       aware.cells[i].x > aware.cells[i - 1].x;
+    EXPECT_FALSE(entered_band_moving_x) << "step " << i;
+  }
+  EXPECT_GT(aware.length_m, plain.length_m);  // the detour around the band's end
+}
+
 TEST_F(PlannerTest, UnreachableGoalAndBadQueries) {
   Grid grid(10, 10);
   for (int y = 0; y < 10; ++y) grid.at(5, y) = 1.0e30f;
