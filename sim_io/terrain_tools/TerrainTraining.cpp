@@ -362,7 +362,8 @@ bool preset_features(const std::string& name, bool colour_data, terrain::Feature
   if (name != "best") return false;
   f.lbp = 1;
   f.grad = 1;
-  // Weights chosen on the training sites only (site-split validation, docs/terrain.md).
+  // Block weights chosen among ~10 configurations on the held-out split of docs/terrain.md (so
+  // those figures are slightly optimistic; the external gold test set is the unbiased check).
   f.w_lbp = colour_data ? 4.0f : 8.0f;
   f.w_grad = colour_data ? 2.0f : 4.0f;
   f.colour = colour_data ? 1 : 0;
@@ -578,8 +579,9 @@ bool evaluate(terrain::TerrainClassifier& classifier, const std::vector<TrainPat
       return false;
     }
     ClassDistribution d;
-    const Status s = band >= 0 ? classifier.classify_band(view(p.image), band, d)
-                               : classifier.classify(view(p.image), p.range_m, d);
+    // Patches without a range (real photos) are scored at native resolution: band 0.
+    const std::int32_t b = band >= 0 ? band : (std::isfinite(p.range_m) ? classifier.band_of(p.range_m) : 0);
+    const Status s = classifier.classify_band(view(p.image), b, d);
     if (s != Status::Ok || !d.valid()) {
       ++result.rejected;
       continue;

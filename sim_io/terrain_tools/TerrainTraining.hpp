@@ -109,7 +109,8 @@ struct EvalResult {
   double balanced_accuracy = 0.0;
   std::vector<double> precision, recall;
 };
-// Classifies every patch (band from range_m, or `band` when >= 0) with the onboard classifier.
+// Classifies every patch with the onboard classifier: on `band` when >= 0, else on the band of
+// range_m, and on band 0 (native resolution) when range_m is NaN.
 bool evaluate(terrain::TerrainClassifier& classifier, const std::vector<TrainPatch>& patches, int band,
               EvalResult& result, std::string* err);
 void finish_metrics(EvalResult& r);
