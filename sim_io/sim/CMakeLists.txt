@@ -17,3 +17,11 @@ slipnav_add_bench(bench_sim bench_sim.cpp)
 if(TARGET bench_sim)
   target_link_libraries(bench_sim PRIVATE slipnav_sim)
 endif()
+
+if(NOT SLIPNAV_UNIT_TESTS_ONLY)
+  slipnav_add_gtest(NAME test_sim_realdata SOURCES test_sim_realdata.cpp
+    LIBS slipnav_sim LABELS "integration;realdata" TIMEOUT 120)
+  if(TARGET test_sim_realdata)
+    target_compile_definitions(test_sim_realdata PRIVATE SLIPNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  endif()
+endif()

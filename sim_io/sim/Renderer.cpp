@@ -99,6 +99,10 @@ void Renderer::render(const Pose3& wc, const PinholeCamera& cam, const ImageU8& 
       const double dx = R(0, 0) * rc[0] + R(0, 1) * rc[1] + R(0, 2) * rc[2];
       const double dy = R(1, 0) * rc[0] + R(1, 1) * rc[1] + R(1, 2) * rc[2];
       const double dz = R(2, 0) * rc[0] + R(2, 1) * rc[1] + R(2, 2) * rc[2];
+      // Safe step along the ray for a height field whose slope is bounded by kSlope: the ground can
+      // rise by kSlope per horizontal metre while the ray falls by -dz per metre along it.
+      constexpr double kSlope = 0.8;
+      const double k_step = std::min(2.0, 0.9 / (kSlope * std::sqrt(dx * dx + dy * dy) + std::max(0.0, -dz)));
       double t = 0.05, t_prev = t;
       bool hit = false;
       int steps = 0;
@@ -119,7 +123,7 @@ void Renderer::render(const Pose3& wc, const PinholeCamera& cam, const ImageU8& 
           break;
         }
         t_prev = t;
-        t += fixed_step_m_ > 0 ? fixed_step_m_ : std::max(0.5 * h, 0.01 + 0.003 * t);
+        t += fixed_step_m_ > 0 ? fixed_step_m_ : std::max(k_step * h, 0.01 + 0.003 * t);
       }
       total_steps += static_cast<std::uint64_t>(steps);
       float c[3];

@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -20,6 +21,18 @@
 #include "sim_io/stream/StreamPlayer.hpp"
 
 using namespace slipnav;
+
+namespace {
+// Removes this process's temporary stream directories when the tests end.
+class TempCleanup : public ::testing::Environment {
+ public:
+  void TearDown() override {
+    const std::string cmd = "rm -rf /tmp/slipnav_test_sim_" + std::to_string(::getpid()) + "_*";
+    if (std::system(cmd.c_str()) != 0) std::fprintf(stderr, "cleanup failed: %s\n", cmd.c_str());
+  }
+};
+const ::testing::Environment* const kCleanup = ::testing::AddGlobalTestEnvironment(new TempCleanup);
+}  // namespace
 
 namespace {
 

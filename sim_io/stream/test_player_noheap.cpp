@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cstdlib>
 #include <string>
 #include <vector>
 
@@ -89,4 +90,6 @@ TEST(StreamPlayerNoHeap, DeliverAllocatesNothing) {
     EXPECT_EQ(count.allocations(), 0u);
   }
   EXPECT_EQ(received, 500u);
+  const std::string cmd = "rm -rf '" + dir + "'";
+  EXPECT_EQ(std::system(cmd.c_str()), 0);
 }

@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <string>
 #include <vector>
@@ -13,6 +14,18 @@
 
 using namespace slipnav;
 using namespace slipnav::stream;
+
+namespace {
+// Removes this process's temporary stream directories when the tests end.
+class TempCleanup : public ::testing::Environment {
+ public:
+  void TearDown() override {
+    const std::string cmd = "rm -rf /tmp/slipnav_test_stream_" + std::to_string(::getpid()) + "_*";
+    if (std::system(cmd.c_str()) != 0) std::fprintf(stderr, "cleanup failed: %s\n", cmd.c_str());
+  }
+};
+const ::testing::Environment* const kCleanup = ::testing::AddGlobalTestEnvironment(new TempCleanup);
+}  // namespace
 
 namespace {
 
