@@ -191,6 +191,36 @@ Status ElevationMap::insert(const MapPoint* points, std::size_t n, const Eigen::
   return bad ? Status::BadData : Status::Ok;
 }
 
+std::size_t ElevationMap::insert_some(const MapPoint* points, std::size_t n, std::size_t first,
+                                      const Eigen::Vector3d& sensor_origin, WorkBudget& budget, Status* status) {
+  if (status != nullptr) *status = Status::Ok;
+  if (n_ == 0) {
+    if (status != nullptr) *status = Status::NotInitialized;
+    return n;
+  }
+  if ((points == nullptr && n > 0) || first > n || !sensor_origin.allFinite()) {
+    if (status != nullptr) *status = Status::InvalidArgument;
+    return n;  // nothing more to do with this frame
+  }
+  if (first == 0) {
+    ++frames_;
+    frame_bad_ = 0;
+    frame_outside_ = 0;
+  }
+  bool bad = false;
+  const std::uint64_t bad_before = frame_bad_;
+  std::size_t i = first;
+  for (; i < n && budget.take(1); ++i) {
+    fuse(Eigen::Vector3d(points[i].x, points[i].y, points[i].z), sensor_origin, bad);
+  }
+  if (frame_bad_ > bad_before) {
+    emit(Severity::Warning, map_event::kBadPoint, static_cast<std::int64_t>(frames_),
+         static_cast<std::int64_t>(frame_bad_ - bad_before));
+  }
+  if (bad && status != nullptr) *status = Status::BadData;
+  return i;
+}
+
 Status ElevationMap::insert(const MapPoint* points, std::size_t n, const Pose3& world_from_points,
                             const Eigen::Vector3d& sensor_origin_world) {
   if (n_ == 0) return Status::NotInitialized;

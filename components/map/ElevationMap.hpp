@@ -109,6 +109,12 @@ class ElevationMap final : public Component {
   // Same, with points in a child frame (e.g. the levelled rover frame) mapped by world_from_points.
   Status insert(const MapPoint* points, std::size_t n, const Pose3& world_from_points,
                 const Eigen::Vector3d& sensor_origin_world);
+  // Sliced form of insert() for frames too large for one cycle: fuses points[first, n) until the
+  // budget is spent (one work unit per point) and returns the index of the next point to fuse
+  // (n when the frame is done); call again next cycle with that index. first == 0 starts a new
+  // frame. *status (optional) receives BadData if any point of this slice was non-finite.
+  std::size_t insert_some(const MapPoint* points, std::size_t n, std::size_t first,
+                          const Eigen::Vector3d& sensor_origin, WorkBudget& budget, Status* status = nullptr);
   // Recomputes the slopes of dirty cells, one work unit each, until the budget is spent.
   // Returns true when no cell is left dirty.
   bool update_slopes(WorkBudget& budget);

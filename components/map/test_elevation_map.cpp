@@ -315,6 +315,40 @@ TEST(ElevationMap, SlicedSlopeUpdateResumesAndMatchesOneShot) {
   EXPECT_EQ(sliced.map.slopes_pending(), 9u);
 }
 
+TEST(ElevationMap, SlicedInsertFusesExactlyWhatOneShotInsertDoes) {
+  MapFixture sliced, whole;
+  Lcg a;
+  const auto pts = sample_surface([](double x, double y) { return 0.1 * x - 0.05 * y; }, 0, 0, 6.0, 3, 0.02, a);
+  ASSERT_EQ(whole.map.insert(pts.data(), pts.size(), Eigen::Vector3d(0, 0, 1.5)), Status::Ok);
+  std::size_t next = 0;
+  int cycles = 0;
+  while (next < pts.size()) {
+    WorkBudget b(1000);
+    Status st = Status::Ok;
+    next = sliced.map.insert_some(pts.data(), pts.size(), next, Eigen::Vector3d(0, 0, 1.5), b, &st);
+    EXPECT_EQ(st, Status::Ok);
+    EXPECT_LE(b.used(), 1000u);
+    ASSERT_LT(++cycles, 100);
+  }
+  EXPECT_EQ(cycles, static_cast<int>((pts.size() + 999) / 1000));
+  EXPECT_EQ(sliced.map.frames(), 1u);
+  EXPECT_EQ(sliced.map.points_fused(), whole.map.points_fused());
+  EXPECT_EQ(sliced.map.slopes_pending(), whole.map.slopes_pending());
+  for (std::int32_t i = 0; i < 900; ++i) {
+    EXPECT_EQ(sliced.map.cell(i).count, whole.map.cell(i).count);
+    EXPECT_DOUBLE_EQ(sliced.map.cell(i).mean_z, whole.map.cell(i).mean_z);
+    EXPECT_DOUBLE_EQ(sliced.map.cell(i).m2, whole.map.cell(i).m2);
+  }
+  // Bad slices are reported, and an invalid call ends the frame.
+  MapPoint bad[2] = {{0.1f, 0.1f, NAN}, {0.1f, 0.1f, 0.0f}};
+  WorkBudget b(0);
+  Status st = Status::Ok;
+  EXPECT_EQ(sliced.map.insert_some(bad, 2, 0, Eigen::Vector3d::Zero(), b, &st), 2u);
+  EXPECT_EQ(st, Status::BadData);
+  EXPECT_EQ(sliced.map.insert_some(nullptr, 5, 0, Eigen::Vector3d::Zero(), b, &st), 5u);
+  EXPECT_EQ(st, Status::InvalidArgument);
+}
+
 TEST(ElevationMap, NoisierPointsGiveLargerUncertainty) {
   MapFixture quiet, noisy;
   Lcg a, b;

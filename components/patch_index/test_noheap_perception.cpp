@@ -1,5 +1,5 @@
 // No heap after init for the map / image ring / patch index path: full frames (recentre, insert a
-// frame of points, sliced slope update, ring write + poll, add_view, sliced projection, region
+// frame of points whole and sliced, sliced slope update, ring write + poll, add_view, sliced projection, region
 // query with patch cut + stand-in classification, single-cell queries, telemetry steps) run on an
 // armed thread with zero allocations. A negative control proves the counter is live.
 #include <gtest/gtest.h>
@@ -85,6 +85,10 @@ TEST(NoHeap, PerceptionFramesAllocateNothingAfterInit) {
     for (const Frame& f : frames) {
       map.recentre(f.x, f.y);
       ASSERT_EQ(map.insert(f.points.data(), f.points.size(), Eigen::Vector3d(f.x, f.y, 1.5)), Status::Ok);
+      for (std::size_t next = 0; next < f.points.size();) {  // the sliced form, 1500 points a cycle
+        WorkBudget slice(1500);
+        next = map.insert_some(f.points.data(), f.points.size(), next, Eigen::Vector3d(f.x, f.y, 1.5), slice);
+      }
       WorkBudget slopes(400);
       (void)map.update_slopes(slopes);
       ImageHandle h;
