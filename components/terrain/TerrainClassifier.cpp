@@ -147,7 +147,7 @@ Status TerrainClassifier::classify_band(const ConstImageU8& patch, std::int32_t 
   KnnResult knn;
   const Status ks = knn_vote(features_, histograms_ + band_offset_[src] * meta_.feature_length,
                              labels_ + band_offset_[src], meta_.band_n[src], meta_.feature_length,
-                             meta_.class_count, static_cast<std::int32_t>(meta_.knn_k), knn);
+                             meta_.class_count, static_cast<std::int32_t>(meta_.knn_k), knn, mode == SearchMode::Fast);
   if (ks != Status::Ok) {
     ++rejected_;
     return ks;

@@ -43,7 +43,8 @@ class TerrainClassifier final : public PatchClassifier {
   static std::size_t arena_bytes(const TerrainCapacities& caps, const ModelMeta& meta);
 
   Status classify(const ConstImageU8& patch, float range_m, ClassDistribution& out) override;
-  // The same on an explicit band, with the naive or fast texton search (tests and benchmarks).
+  // The same on an explicit band; SearchMode::Naive runs the naive texton search and the full
+  // k-NN (every chi-square distance in full): the reference for tests and benchmarks.
   Status classify_band(const ConstImageU8& patch, std::int32_t band, ClassDistribution& out,
                        SearchMode mode = SearchMode::Fast);
   std::int32_t class_count() const override { return meta_.class_count; }

@@ -390,7 +390,7 @@ float chi_square(const float* a, const float* b, std::int32_t n) {
 }
 
 Status knn_vote(const float* query, const float* database, const std::int32_t* labels, std::int32_t n,
-                std::int32_t len, std::int32_t class_count, std::int32_t k, KnnResult& out) {
+                std::int32_t len, std::int32_t class_count, std::int32_t k, KnnResult& out, bool early_termination) {
   out = KnnResult{};
   if (query == nullptr || database == nullptr || labels == nullptr || n <= 0 || len <= 0 || k <= 0 ||
       k > kMaxK || class_count <= 0 || class_count > 8) {
@@ -400,8 +400,30 @@ Status knn_vote(const float* query, const float* database, const std::int32_t* l
   std::int32_t best_i[kMaxK];
   const std::int32_t kk = k < n ? k : n;
   std::int32_t filled = 0;
+  constexpr std::int32_t kChunk = 16;
   for (std::int32_t i = 0; i < n; ++i) {
-    const float d = chi_square(query, database + static_cast<std::int64_t>(i) * len, len);
+    const float* row = database + static_cast<std::int64_t>(i) * len;
+    float d = 0.0f;
+    if (filled < kk || !early_termination) {
+      d = chi_square(query, row, len);
+    } else {
+      // Partial-distance search: the terms are non-negative and float addition is monotone, so
+      // once the partial sum reaches the k-th best this row cannot enter (it needs d < k-th best).
+      // Rows that complete are summed in the same order as chi_square(): identical distances.
+      const float limit = best_d[kk - 1];
+      std::int32_t j = 0;
+      while (j < len && d < limit) {
+        const std::int32_t end = j + kChunk < len ? j + kChunk : len;
+        for (; j < end; ++j) {
+          const float s = query[j] + row[j];
+          if (s > 0.0f) {
+            const float e = query[j] - row[j];
+            d += e * e / s;
+          }
+        }
+      }
+      if (!(d < limit)) continue;
+    }
     if (filled == kk && !(d < best_d[kk - 1])) continue;
     std::int32_t pos = filled < kk ? filled++ : kk - 1;
     while (pos > 0 && best_d[pos - 1] > d) {

@@ -134,8 +134,11 @@ struct KnnResult {
 };
 constexpr int kMaxK = 31;
 // Keeps the k smallest chi-square distances (ties: lower database index first) and counts votes.
+// early_termination: abandon a row once its partial sum reaches the current k-th best (exact: the
+// same neighbours as computing every distance in full, which early_termination = false does).
 Status knn_vote(const float* query, const float* database, const std::int32_t* labels, std::int32_t n,
-                std::int32_t len, std::int32_t class_count, std::int32_t k, KnnResult& out);
+                std::int32_t len, std::int32_t class_count, std::int32_t k, KnnResult& out,
+                bool early_termination = true);
 
 // Gray intensity of a BGR pixel (integer weights, deterministic).
 inline std::uint8_t gray_of_bgr(std::uint8_t b, std::uint8_t g, std::uint8_t r) {

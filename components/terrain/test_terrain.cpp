@@ -3,8 +3,10 @@
 // classifier itself, the neighbourhood vote, and no heap after init.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <utility>
 #include <string>
 #include <vector>
 
@@ -173,6 +175,43 @@ TEST(TerrainKnn, VotesNearestAndTies) {
   EXPECT_EQ(knn_vote(q, dup, dl, 0, 2, 2, 1, r), Status::InvalidArgument);
   const std::int32_t bad[2] = {5, 0};
   EXPECT_EQ(knn_vote(q, dup, bad, 2, 2, 2, 1, r), Status::BadData);
+}
+
+TEST(TerrainKnn, EarlyTerminationMatchesBruteForce) {
+  // Reference: every chi-square distance in full, stable sort, first k. knn_vote abandons rows
+  // early; it must pick the same neighbours (same votes and nearest class) on sparse histograms.
+  Rng r{7};
+  const int len = 40;
+  const int n = 300;
+  std::vector<float> db(static_cast<std::size_t>(n) * len);
+  std::vector<std::int32_t> labels(n);
+  for (int i = 0; i < n; ++i) {
+    labels[i] = r.range(0, 3);
+    for (int j = 0; j < len; ++j) db[i * len + j] = r.range(0, 3) == 0 ? 0.0f : static_cast<float>(r.range(0, 100)) / 100.0f;
+    if (i % 17 == 0 && i > 0) std::copy_n(&db[(i - 1) * len], len, &db[i * len]);  // exact ties
+  }
+  for (int q = 0; q < 100; ++q) {
+    std::vector<float> query(len);
+    if (q % 4 == 0) {
+      std::copy_n(&db[(q * 3 % n) * len], len, query.begin());
+    } else {
+      for (auto& v : query) v = r.range(0, 2) == 0 ? 0.0f : static_cast<float>(r.range(0, 100)) / 100.0f;
+    }
+    std::vector<std::pair<float, int>> all;
+    for (int i = 0; i < n; ++i) all.push_back({chi_square(query.data(), &db[i * len], len), i});
+    std::stable_sort(all.begin(), all.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    for (int k : {1, 7, 15}) {
+      int votes[4] = {};
+      for (int j = 0; j < k; ++j) ++votes[labels[all[j].second]];
+      KnnResult res;
+      ASSERT_EQ(knn_vote(query.data(), db.data(), labels.data(), n, len, 4, k, res), Status::Ok);
+      for (int c = 0; c < 4; ++c) ASSERT_EQ(res.votes[c], votes[c]) << "query " << q << " k " << k;
+      ASSERT_EQ(res.nearest_class, labels[all[0].second]);
+      KnnResult full;
+      ASSERT_EQ(knn_vote(query.data(), db.data(), labels.data(), n, len, 4, k, full, false), Status::Ok);
+      for (int c = 0; c < 4; ++c) ASSERT_EQ(full.votes[c], votes[c]);
+    }
+  }
 }
 
 TEST(TerrainHistogram, TwoTextonsSplitPatch) {

@@ -1,7 +1,8 @@
 // Terrain classification benchmarks, side by side in one binary:
-//   - our classifier (fast exact nearest-texton search) against the naive search (all 180 textons of
-//     75 values per pixel: the thesis configuration, 6 classes x 30 textons, 5x5 BGR), per patch and
-//     per full map of 900 cells (patch sizes of the five range bands);
+//   - our classifier (fast exact nearest-texton search, early-terminating k-NN) against the naive
+//     implementation (all 180 textons of 75 values per pixel: the thesis configuration, 6 classes x
+//     30 textons, 5x5 BGR; every chi-square distance of the 1500-histogram database in full), per
+//     patch and per full map of 900 cells (patch sizes of the five range bands);
 //   - the thesis's chapter-5 baselines over the same k-NN database: average intensity, average
 //     colour, 32-bin intensity histogram, 64-bin colour histogram (k-NN, k = 7).
 // Textures are procedural (deterministic), so the binary needs no data.
@@ -63,7 +64,7 @@ struct Fixture {
 
   Fixture() {
     std::vector<TrainPatch> train;
-    for (int i = 0; i < 40; ++i) {
+    for (int i = 0; i < 250; ++i) {  // 1500 training histograms per band, as a real model
       for (int c = 0; c < kClasses; ++c) train.push_back({texture(c, 32, 1000 + 7 * i + c), c, NAN});
     }
     TrainConfig cfg;
@@ -72,6 +73,7 @@ struct Fixture {
     cfg.features.normalise = Normalise::PatchMeanStd;
     cfg.kmeans_samples_per_class = 5000;
     cfg.kmeans_iterations = 10;
+    cfg.max_histograms_per_class_per_band = 250;
     std::string err;
     const auto model = train_from_patches(train, cfg, &err);
     if (model.empty() || !gc.load(model, &err)) std::abort();
