@@ -4,6 +4,7 @@
 #include <cmath>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
+#include <opencv2/core/utility.hpp>
 
 namespace slipnav {
 
@@ -12,6 +13,14 @@ Status Rectifier::init(InitArena& arena, const StereoCalibration& cal, double al
   if (!cal.valid() || cal.image_width > 32767 || cal.image_height > 32767 || alpha < -1.0 || alpha > 1.0) {
     return Status::InvalidArgument;
   }
+  // OpenCV would start its worker pool for these calls; keep them on this thread so no idle
+  // workers are left spinning beside the flight thread (and timing stays repeatable).
+  const int threads = cv::getNumThreads();
+  cv::setNumThreads(1);
+  struct Restore {
+    int n;
+    ~Restore() { cv::setNumThreads(n); }
+  } restore{threads};
   try {
     const cv::Size size(cal.image_width, cal.image_height);
     const cv::Mat k1(3, 3, CV_64F, const_cast<double*>(cal.k1)), k2(3, 3, CV_64F, const_cast<double*>(cal.k2));

@@ -5,28 +5,63 @@
 
 #include "components/framework/Assert.hpp"
 
+// Row kernels are inlined into a default and an AVX2 clone (x86); 32-byte vectors by value in
+// inline helpers would otherwise draw the "ABI changes with AVX" note.
+#pragma GCC diagnostic ignored "-Wpsabi"
+#define SLIPNAV_STEREO_INLINE inline __attribute__((always_inline))
+
 namespace slipnav {
 namespace {
 
-// GCC/Clang generic vectors: SSE2 on x86-64, NEON on aarch64/armhf, plain scalar code elsewhere
-// (s390x builds without vector facilities lower them to scalar operations).
-typedef std::int16_t v8s __attribute__((vector_size(16)));
+// GCC/Clang generic vectors of int16 lanes: 8 lanes (one SSE2 or NEON register, plain scalar code
+// where the target has no vector unit) and, in the AVX2 clone of the row kernel that x86 CPUs
+// with AVX2 take (chosen once at init), 16 lanes. Both give bit-identical results.
+typedef std::int16_t v8s __attribute__((vector_size(16)));   // SSE2 / NEON / scalar
+typedef std::int16_t v16s __attribute__((vector_size(32)));  // AVX2 clone only
+template <typename V>
+constexpr int lanes() {
+  return static_cast<int>(sizeof(V) / sizeof(std::int16_t));
+}
 
-inline v8s ld(const std::int16_t* p) {
-  v8s v;
+template <typename V>
+SLIPNAV_STEREO_INLINE V ld(const std::int16_t* p) {
+  V v;
   std::memcpy(&v, p, sizeof v);
   return v;
 }
-inline void st(std::int16_t* p, v8s v) { std::memcpy(p, &v, sizeof v); }
-inline v8s splat(int s) {
-  const auto t = static_cast<std::int16_t>(s);
-  return v8s{t, t, t, t, t, t, t, t};
+template <typename V>
+SLIPNAV_STEREO_INLINE void st(std::int16_t* p, V v) { std::memcpy(p, &v, sizeof v); }
+template <typename V>
+SLIPNAV_STEREO_INLINE V splat(int s) {
+  return V{} + static_cast<std::int16_t>(s);
 }
-inline v8s vmin(v8s a, v8s b) { return a < b ? a : b; }
-inline std::int16_t hmin(v8s v) {
-  std::int16_t m = v[0];
-  for (int i = 1; i < 8; ++i) m = v[i] < m ? v[i] : m;
-  return m;
+template <typename V>
+SLIPNAV_STEREO_INLINE V lane_index() {
+  V v{};
+  for (int i = 0; i < lanes<V>(); ++i) v[i] = static_cast<std::int16_t>(i);
+  return v;
+}
+template <typename V>
+SLIPNAV_STEREO_INLINE V vmin(V a, V b) {
+  return a < b ? a : b;
+}
+// Horizontal minimum by halving shuffles (log2(lanes) steps).
+SLIPNAV_STEREO_INLINE std::int16_t hmin_v(v8s v) {
+  v = vmin<v8s>(v, __builtin_shuffle(v, v8s{4, 5, 6, 7, 0, 1, 2, 3}));
+  v = vmin<v8s>(v, __builtin_shuffle(v, v8s{2, 3, 0, 1, 2, 3, 0, 1}));
+  v = vmin<v8s>(v, __builtin_shuffle(v, v8s{1, 0, 1, 0, 1, 0, 1, 0}));
+  return v[0];
+}
+SLIPNAV_STEREO_INLINE std::int16_t hmin_v(v16s v) {
+  v = vmin<v16s>(v, __builtin_shuffle(v, v16s{8, 9, 10, 11, 12, 13, 14, 15, 0, 1, 2, 3, 4, 5, 6, 7}));
+  v = vmin<v16s>(v, __builtin_shuffle(v, v16s{4, 5, 6, 7, 0, 1, 2, 3, 4, 5, 6, 7, 0, 1, 2, 3}));
+  v = vmin<v16s>(v, __builtin_shuffle(v, v16s{2, 3, 0, 1, 2, 3, 0, 1, 2, 3, 0, 1, 2, 3, 0, 1}));
+  v = vmin<v16s>(v, __builtin_shuffle(v, v16s{1, 0, 1, 0, 1, 0, 1, 0, 1, 0, 1, 0, 1, 0, 1, 0}));
+  return v[0];
+}
+template <typename V>
+SLIPNAV_STEREO_INLINE std::int16_t hmin(V v) {
+  return hmin_v(v);
 }
 
 constexpr std::int16_t kBig = 0x3FFF;      // pad value of path arrays (never the minimum)
@@ -36,6 +71,58 @@ constexpr int kCensusBits = 62;            // 9x7 window without its centre
 constexpr int kHalfW = 4, kHalfH = 3;
 
 inline std::int32_t round16(std::int32_t d) { return (d + 15) / 16 * 16; }
+
+// Four paths in one sweep over the disparities (the forward pass): s[d] = sum of the four lo[k][d].
+template <typename V>
+SLIPNAV_STEREO_INLINE void path_step4(const std::int16_t* c, const std::int16_t* const lp[4], std::int16_t* const lo[4],
+                                      std::int16_t* s, std::int32_t dp, const std::int16_t mp[4], std::int16_t p1,
+                                      const std::int16_t p2k[4], std::int16_t mins_out[4]) {
+  const V p1v = splat<V>(p1);
+  V mpv[4], mp2v[4], mins[4];
+  for (int k = 0; k < 4; ++k) {
+    mpv[k] = splat<V>(mp[k]);
+    mp2v[k] = splat<V>(mp[k] + p2k[k]);
+    mins[k] = splat<V>(kBig);
+  }
+  for (std::int32_t d = 0; d < dp; d += lanes<V>()) {
+    const V cv = ld<V>(c + d);
+    V acc = splat<V>(0);
+    for (int k = 0; k < 4; ++k) {
+      const std::int16_t* q = lp[k] + d;
+      V m = vmin<V>(ld<V>(q), vmin<V>(ld<V>(q - 1), ld<V>(q + 1)) + p1v);
+      m = vmin<V>(m, mp2v[k]);
+      const V l = cv + m - mpv[k];
+      st<V>(lo[k] + d, l);
+      mins[k] = vmin<V>(mins[k], l);
+      acc += l;
+    }
+    st<V>(s + d, acc);
+  }
+  for (int k = 0; k < 4; ++k) mins_out[k] = hmin<V>(mins[k]);
+}
+
+// The last path (right-to-left) added into s; also returns the minimum of the final s in *smin.
+template <typename V>
+SLIPNAV_STEREO_INLINE std::int16_t path_step_last(const std::int16_t* c, const std::int16_t* lp, std::int16_t* lo,
+                                                  std::int16_t* s, std::int32_t dp, std::int16_t minp,
+                                                  std::int16_t p1, std::int16_t p2, std::int16_t* smin) {
+  const V p1v = splat<V>(p1), mpv = splat<V>(minp), mp2v = splat<V>(minp + p2);
+  V mins = splat<V>(kBig), sm = splat<V>(kSumMax);
+  for (std::int32_t d = 0; d < dp; d += lanes<V>()) {
+    const std::int16_t* q = lp + d;
+    V m = vmin<V>(ld<V>(q), vmin<V>(ld<V>(q - 1), ld<V>(q + 1)) + p1v);
+    m = vmin<V>(m, mp2v);
+    const V l = ld<V>(c + d) + m - mpv;
+    st<V>(lo + d, l);
+    mins = vmin<V>(mins, l);
+    const V sv = ld<V>(s + d) + l;
+    st<V>(s + d, sv);
+    sm = vmin<V>(sm, sv);
+  }
+  *smin = hmin<V>(sm);
+  return hmin<V>(mins);
+}
+
 
 // Census matching cost of one row: c[x * dp + d] = popcount(l[x] ^ r[x - d]) for d <= x, d < nd.
 template <typename Dummy = void>
@@ -47,6 +134,7 @@ inline __attribute__((always_inline)) void cost_kernel(const std::uint64_t* cl, 
     const std::uint64_t l = cl[x];
     const std::int32_t dm = x + 1 < nd ? x + 1 : nd;
     const std::uint64_t* r = cr + x;
+#pragma GCC unroll 4
     for (std::int32_t d = 0; d < dm; ++d) c[d] = static_cast<std::int16_t>(__builtin_popcountll(l ^ r[-d]));
     for (std::int32_t d = dm; d < dp; ++d) c[d] = kNoCost;
   }
@@ -66,7 +154,7 @@ __attribute__((target("popcnt"))) void cost_popcnt(const std::uint64_t* cl, cons
 }
 #endif
 
-std::int16_t* slot(std::int16_t* base, std::int32_t index, std::int32_t ls) {
+inline std::int16_t* slot(std::int16_t* base, std::int32_t index, std::int32_t ls) {
   return base + static_cast<std::ptrdiff_t>(index) * ls + 8;
 }
 
@@ -149,6 +237,7 @@ Status SgmMatcher::init(InitArena& arena, const SgmConfig& config) {
 #ifdef SLIPNAV_STEREO_X86_POPCNT
   __builtin_cpu_init();
   use_popcnt_ = __builtin_cpu_supports("popcnt") != 0;
+  use_avx2_ = use_popcnt_ && __builtin_cpu_supports("avx2") != 0 && config.allow_avx2;
 #endif
   initialized_ = true;
   return Status::Ok;
@@ -225,7 +314,7 @@ Status SgmMatcher::match(ConstImageU8 left, ConstImageU8 right, std::int32_t num
   return Status::Ok;
 }
 
-void SgmMatcher::census_row(const ConstImageU8& img, std::int32_t y, std::uint64_t* out) {
+SLIPNAV_STEREO_INLINE void SgmMatcher::census_row(const ConstImageU8& img, std::int32_t y, std::uint64_t* out) {
   const std::int32_t w = w_;
   const std::int32_t pw = w + 2 * kHalfW;
   for (std::int32_t dy = -kHalfH; dy <= kHalfH; ++dy) {
@@ -261,7 +350,7 @@ void SgmMatcher::census_row(const ConstImageU8& img, std::int32_t y, std::uint64
   }
 }
 
-void SgmMatcher::raw_cost_row(std::int32_t y) {
+SLIPNAV_STEREO_INLINE void SgmMatcher::raw_cost_row(std::int32_t y) {
   census_row(left_, y, census_l_);
   census_row(right_, y, census_r_);
   const std::int32_t r = config_.cost_radius;
@@ -301,7 +390,7 @@ void SgmMatcher::raw_cost_row(std::int32_t y) {
   }
 }
 
-void SgmMatcher::cost_row(std::int32_t y) {
+SLIPNAV_STEREO_INLINE void SgmMatcher::cost_row(std::int32_t y) {
   const std::int32_t r = config_.cost_radius, k = 2 * r + 1;
   const std::int32_t last = y + r < h_ ? y + r : h_ - 1;
   while (next_raw_ <= last) {
@@ -328,7 +417,9 @@ void SgmMatcher::cost_row(std::int32_t y) {
   }
 }
 
-void SgmMatcher::process_row(std::int32_t y) {
+template <typename V>
+SLIPNAV_STEREO_INLINE void SgmMatcher::process_row_body(std::int32_t y) {
+  constexpr int kLanes = lanes<V>();
   const std::int32_t w = w_, dp = dp_, ls = ls_;
   cost_row(y);
 
@@ -346,9 +437,8 @@ void SgmMatcher::process_row(std::int32_t y) {
     edge_h_[x] = static_cast<std::uint8_t>((ah < 0 ? -ah : ah) >= thr);
   }
 
-  const int prev = cur_ ^ 1;  // the row above was written into [cur_ ^ 1] ... swap below
+  const int prev = cur_ ^ 1;  // the row above was written into [cur_ ^ 1]; cur_ flips at the end
   const int cur = cur_;
-  const v8s p1v = splat(config_.p1);
   const std::int16_t p2 = config_.p2, p2e = config_.p2_min;
   std::int16_t* hzero = lh_[0] + 2 * static_cast<std::ptrdiff_t>(ls) + 8;
   std::int16_t hmin_prev = 0;
@@ -371,28 +461,10 @@ void SgmMatcher::process_row(std::int32_t y) {
       mp[k + 1] = lmin_[prev][k][x + k];
       p2k[k + 1] = edge_up_[k][x] ? p2e : p2;
     }
-    v8s mpv[4], mp2v[4], mins[4];
-    for (int k = 0; k < 4; ++k) {
-      mpv[k] = splat(mp[k]);
-      mp2v[k] = splat(mp[k] + p2k[k]);
-      mins[k] = splat(kBig);
-    }
-    for (std::int32_t d = 0; d < dp; d += 8) {
-      const v8s cv = ld(c + d);
-      v8s acc = splat(0);
-      for (int k = 0; k < 4; ++k) {
-        const std::int16_t* q = lp[k] + d;
-        v8s m = vmin(ld(q), vmin(ld(q - 1), ld(q + 1)) + p1v);
-        m = vmin(m, mp2v[k]);
-        const v8s l = cv + m - mpv[k];
-        st(lo[k] + d, l);
-        mins[k] = vmin(mins[k], l);
-        acc += l;
-      }
-      st(s + d, acc);
-    }
-    hmin_prev = hmin(mins[0]);
-    for (int k = 0; k < 3; ++k) lmin_[cur][k][x + 1] = hmin(mins[k + 1]);
+    std::int16_t mins[4];
+    path_step4<V>(c, lp, lo, s, dp, mp, config_.p1, p2k, mins);
+    hmin_prev = mins[0];
+    for (int k = 0; k < 3; ++k) lmin_[cur][k][x + 1] = mins[k + 1];
   }
 
   // Backward pass: right-to-left path, then winner, uniqueness, sub-pixel, right-image votes.
@@ -401,7 +473,7 @@ void SgmMatcher::process_row(std::int32_t y) {
     right_disp_[x] = -1;
   }
   const int uniq = config_.uniqueness_pct;
-  const v8s lane = v8s{0, 1, 2, 3, 4, 5, 6, 7};
+  const V lane = lane_index<V>();
   hmin_prev = 0;
   for (std::int32_t x = w - 1; x >= 0; --x) {
     const std::int16_t* c = cost_ + static_cast<std::ptrdiff_t>(x) * dp;
@@ -409,53 +481,53 @@ void SgmMatcher::process_row(std::int32_t y) {
     const std::int16_t* lpb = x == w - 1 ? hzero : lh_[(x + 1) & 1] + 8;
     std::int16_t* lob = lh_[x & 1] + 8;
     const std::int16_t p2b = (x + 1 < w && edge_h_[x + 1]) ? p2e : p2;
-    const v8s mpv = splat(hmin_prev), mp2v = splat(hmin_prev + p2b);
-    v8s mins = splat(kBig);
-    for (std::int32_t d = 0; d < dp; d += 8) {
-      const std::int16_t* q = lpb + d;
-      v8s m = vmin(ld(q), vmin(ld(q - 1), ld(q + 1)) + p1v);
-      m = vmin(m, mp2v);
-      const v8s l = ld(c + d) + m - mpv;
-      st(lob + d, l);
-      mins = vmin(mins, l);
-      st(s + d, ld(s + d) + l);
-    }
-    hmin_prev = hmin(mins);
+    std::int16_t smin = kSumMax;
+    hmin_prev = path_step_last<V>(c, lpb, lob, s, dp, hmin_prev, config_.p1, p2b, &smin);
 
     // Winner over d in [0, dmax].
     const std::int32_t dmax = x < nd_ - 1 ? x : nd_ - 1;
-    const std::int32_t dend = (dmax / 8 + 1) * 8;
-    const v8s dmaxv = splat(dmax);
-    v8s best = splat(kSumMax), bidx = splat(0), dv = lane;
-    for (std::int32_t d = 0; d < dend; d += 8) {
-      v8s v = ld(s + d);
-      v = dv > dmaxv ? splat(kSumMax) : v;
-      const v8s lt = v < best;
-      best = lt ? v : best;
-      bidx = lt ? dv : bidx;
-      dv += 8;
-    }
-    std::int16_t min_s = kSumMax, bd = 0;
-    for (int i = 0; i < 8; ++i) {
-      if (best[i] < min_s || (best[i] == min_s && bidx[i] < bd)) {
-        min_s = best[i];
-        bd = bidx[i];
+    const std::int32_t dend = (dmax / kLanes + 1) * kLanes;
+    const V dmaxv = splat<V>(dmax);
+    V dv = lane;
+    const bool all_lanes = dmax == dp - 1;  // every lane is a real disparity: no masking
+    std::int16_t min_s, bd;
+    if (all_lanes) {
+      // The minimum came with the last path; the winner is the smallest d holding it.
+      min_s = smin;
+      const V target = splat<V>(min_s);
+      V first = splat<V>(kSumMax);
+      for (std::int32_t d = 0; d < dend; d += kLanes) {
+        first = vmin<V>(first, ld<V>(s + d) == target ? dv : splat<V>(kSumMax));
+        dv += static_cast<std::int16_t>(kLanes);
       }
+      bd = hmin<V>(first);
+    } else {
+      V best = splat<V>(kSumMax), bidx = splat<V>(0);
+      for (std::int32_t d = 0; d < dend; d += kLanes) {
+        V v = ld<V>(s + d);
+        v = dv > dmaxv ? splat<V>(kSumMax) : v;
+        const V lt = v < best;
+        best = lt ? v : best;
+        bidx = lt ? dv : bidx;
+        dv += static_cast<std::int16_t>(kLanes);
+      }
+      // Smallest cost, then the smallest disparity holding it.
+      min_s = hmin<V>(best);
+      bd = hmin<V>(best == splat<V>(min_s) ? bidx : splat<V>(kSumMax));
     }
     bool valid = true;
     if (uniq > 0 && dmax >= 2) {
-      const v8s bdv = splat(bd);
-      v8s second = splat(kSumMax);
+      V second = splat<V>(kSumMax);
       dv = lane;
-      for (std::int32_t d = 0; d < dend; d += 8) {
-        v8s v = ld(s + d);
-        const v8s diff = dv - bdv;
-        const v8s near = (diff >= splat(-1)) & (diff <= splat(1));
-        v = (dv > dmaxv) | near ? splat(kSumMax) : v;
-        second = vmin(second, v);
-        dv += 8;
+      const V lo1 = splat<V>(bd - 1), hi1 = splat<V>(bd + 1);
+      for (std::int32_t d = 0; d < dend; d += kLanes) {
+        V v = ld<V>(s + d);
+        const V masked = (dv >= lo1) & (dv <= hi1);
+        v = (all_lanes ? masked : (masked | (dv > dmaxv))) ? splat<V>(kSumMax) : v;
+        second = vmin<V>(second, v);
+        dv += static_cast<std::int16_t>(kLanes);
       }
-      const std::int32_t sec = hmin(second);
+      const std::int32_t sec = hmin<V>(second);
       valid = sec * (100 - uniq) >= static_cast<std::int32_t>(min_s) * 100;
     }
     if (!valid) {
@@ -498,5 +570,23 @@ void SgmMatcher::process_row(std::int32_t y) {
   }
   cur_ ^= 1;
 }
+
+void SgmMatcher::process_row(std::int32_t y) {
+#ifdef SLIPNAV_STEREO_X86_POPCNT
+  if (use_avx2_) {
+    process_row_avx2(y);
+    return;
+  }
+#endif
+  process_row_body<v8s>(y);
+}
+
+#ifdef SLIPNAV_STEREO_X86_POPCNT
+__attribute__((target("avx2,popcnt"))) void SgmMatcher::process_row_avx2(std::int32_t y) {
+  process_row_body<v16s>(y);
+}
+#else
+void SgmMatcher::process_row_avx2(std::int32_t y) { process_row_body<v8s>(y); }
+#endif
 
 }  // namespace slipnav

@@ -41,6 +41,9 @@ struct SgmConfig {
   std::int32_t uniqueness_pct = 5;    // 0 disables
   std::int32_t lr_max_diff = 1;       // < 0 disables the left-right check
   bool subpixel = true;
+  // x86: use the AVX2 clone when the CPU has it (bit-identical results). Off by default: on this
+  // project's x86 build host (AMD EPYC) it measured slower than the SSE2 kernel.
+  bool allow_avx2 = false;
 };
 
 class SgmMatcher {
@@ -76,7 +79,10 @@ class SgmMatcher {
 
  private:
   void reset_row_state();
-  void process_row(std::int32_t y);
+  void process_row(std::int32_t y);       // dispatches to one of the two clones below
+  template <typename V>
+  void process_row_body(std::int32_t y);  // the row kernel on V vectors (inlined into the clones)
+  void process_row_avx2(std::int32_t y);
   void census_row(const ConstImageU8& img, std::int32_t y, std::uint64_t* out);
   void raw_cost_row(std::int32_t y);  // census of row y, Hamming costs, horizontal box -> ring
   void cost_row(std::int32_t y);      // vertical box of the ring rows -> cost_
@@ -113,6 +119,7 @@ class SgmMatcher {
   std::int16_t* right_disp_ = nullptr;  // w
   int cur_ = 0;                         // which of the two row buffers is current
   bool use_popcnt_ = false;
+  bool use_avx2_ = false;
 };
 
 }  // namespace slipnav

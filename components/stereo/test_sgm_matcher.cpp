@@ -150,3 +150,19 @@ TEST(SgmMatcher, RejectsBadInputWithoutCrashing) {
 
 }  // namespace
 }  // namespace slipnav
+
+namespace slipnav {
+namespace {
+
+TEST(SgmMatcher, Avx2CloneIsBitIdenticalToThePortableKernel) {
+  const test::SyntheticPair p = test::make_pair(120, 72, 7, 19, 30);
+  SgmConfig avx;
+  avx.allow_avx2 = true;  // used only where the CPU has AVX2; otherwise both runs are portable
+  Rig a(120, 72, 32), b(120, 72, 32, avx);
+  ASSERT_EQ(a.matcher.match(view(p.left, 120, 72), view(p.right, 120, 72), 32, a.out), Status::Ok);
+  ASSERT_EQ(b.matcher.match(view(p.left, 120, 72), view(p.right, 120, 72), 32, b.out), Status::Ok);
+  for (std::size_t i = 0; i < a.disp.size(); ++i) ASSERT_EQ(a.disp[i], b.disp[i]) << i;
+}
+
+}  // namespace
+}  // namespace slipnav

@@ -2,7 +2,7 @@
 #include "sim_io/stereo_tools/StereoEvalCore.hpp"
 
 #include <algorithm>
-#include <chrono>
+#include <ctime>
 #include <cmath>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/utility.hpp>
@@ -15,8 +15,12 @@
 namespace slipnav::ground {
 namespace {
 
+// CPU time of this thread: every matcher runs on the calling thread (OpenCV with one thread), and
+// on a shared machine wall time would mostly measure the other processes.
 double now_ms() {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now().time_since_epoch()).count();
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6;
 }
 
 cv::Mat fixed16_to_float(const cv::Mat& d16) {

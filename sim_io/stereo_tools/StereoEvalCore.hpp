@@ -3,7 +3,8 @@
 // on one rectified pair and scores each against ground truth. Desktop only (allocates freely).
 //   bad_pixel_rate: fraction of the pixels with ground truth (truth > 0) whose disparity is missing
 //     or off by more than 1 px (full image, "no disparity" counts as bad);
-//   density: fraction of those pixels that got a disparity; time_ms: best of `repeats` runs.
+//   density: fraction of those pixels that got a disparity; time_ms: best of `repeats` runs, in
+//     CPU time of the calling thread (all three run on it: OpenCV with cv::setNumThreads(1)).
 #include <opencv2/core.hpp>
 #include <string>
 

@@ -12,3 +12,7 @@ slipnav_add_bench(bench_map_slopes bench_map_slopes.cpp)
 target_link_libraries(bench_map_slopes PRIVATE slipnav_map opencv_core)
 slipnav_add_bench(bench_patch_index bench_patch_index.cpp)
 target_link_libraries(bench_patch_index PRIVATE slipnav_patch_index slipnav_terrain slipnav_terrain_tools)
+# Stereo: our SGM matcher vs StereoSGBM/StereoBM, our remap vs cv::remap (engineer "stereo").
+slipnav_add_bench(bench_stereo bench_stereo.cpp)
+target_link_libraries(bench_stereo PRIVATE slipnav_stereo opencv_imgproc opencv_imgcodecs opencv_calib3d)
+target_compile_definitions(bench_stereo PRIVATE SLIPNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
