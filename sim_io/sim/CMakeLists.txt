@@ -9,7 +9,8 @@ add_library(slipnav_sim_cli STATIC SimulateCommand.cpp)
 target_link_libraries(slipnav_sim_cli PUBLIC slipnav_sim slipnav_cli)
 
 if(NOT SLIPNAV_UNIT_TESTS_ONLY)
-  slipnav_add_gtest(NAME test_sim SOURCES test_sim.cpp
+  slipnav_add_gtest(NAME test_sim SOURCES test_sim.cpp LIBS slipnav_sim LABELS "integration" TIMEOUT 120)
+  slipnav_add_gtest(NAME test_sim_replay SOURCES test_sim_replay.cpp
     LIBS slipnav_sim slipnav_counting_alloc LABELS "integration;noheap" TIMEOUT 120)
 endif()
 

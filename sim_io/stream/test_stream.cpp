@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "platform/os/Clock.hpp"
 #include "sim_io/stream/Candump.hpp"
 #include "sim_io/stream/StreamIo.hpp"
 #include "sim_io/stream/StreamPlayer.hpp"
@@ -388,4 +389,18 @@ TEST(StreamCanBus, ReturnsOnlyDueFramesThroughFilters) {
   EXPECT_EQ(f.id, 0x201u);
   EXPECT_EQ(bus.stats().filtered, 1u);
   EXPECT_TRUE(bus.finished());
+}
+
+TEST(ReplayPacer, RateOnePacesToWallTimeAndZeroDoesNot) {
+  MonotonicClock wall;
+  ReplayPacer fast(0.0, 0);
+  std::int64_t t0 = wall.now_ns();
+  fast.pace(0);
+  fast.pace(10000000000LL);  // 10 s of stream time, no pacing
+  EXPECT_LT(wall.now_ns() - t0, 1000000000LL);
+  ReplayPacer paced(50.0, 1000);  // 50x real time: 1 s of stream = 20 ms of wall time
+  t0 = wall.now_ns();
+  paced.pace(1000);
+  paced.pace(1000 + 1000000000LL);
+  EXPECT_GE(wall.now_ns() - t0, 19000000LL);
 }
