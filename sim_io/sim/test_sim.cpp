@@ -13,12 +13,9 @@
 #include <string>
 #include <vector>
 
-#include "platform/alloc/CountingAllocator.hpp"
-#include "platform/os/Clock.hpp"
 #include "platform/rover_can/RoverMessages.hpp"
 #include "sim_io/sim/Simulator.hpp"
 #include "sim_io/stream/StreamIo.hpp"
-#include "sim_io/stream/StreamPlayer.hpp"
 
 using namespace slipnav;
 
