@@ -4,7 +4,8 @@
 namespace slipnav::app {
 
 int run_demo(int argc, char** argv);             // sim_io/replay: simulate, train, replay held-out
-int run_replay(int argc, char** argv);           // sim_io/replay
+int run_replay(int argc, char** argv);
+int run_plan_eval(int argc, char** argv);        // sim_io/planning           // sim_io/replay
 int run_train_sim_terrain(int argc, char** argv);  // sim_io/replay
 int run_replay_reference(int argc, char** argv);
 int run_simulate(int argc, char** argv);  // sim_io/sim: terrain simulator writing a recorded stream

@@ -15,6 +15,8 @@ struct Command {
 constexpr Command kCommands[] = {
     {"demo", slipnav::app::run_demo, "the main job on its built-in default; writes out/demo/"},
     {"replay", slipnav::app::run_replay, "run the flight topology over a recorded stream; summary, CSV, figures"},
+    {"plan-eval", slipnav::app::run_plan_eval,
+     "slip-aware vs geometric planning on a sandy-slope scenario, scored in the simulator's truth"},
     {"train-sim-terrain", slipnav::app::run_train_sim_terrain,
      "train the terrain classifier from simulated streams (images + truth)"},
     {"simulate", slipnav::app::run_simulate, "simulate a terrain traverse and write a recorded stream"},

@@ -6,3 +6,8 @@ add_test(NAME integration.reference_replay
   COMMAND ${CMAKE_COMMAND} -DSLIPNAV=$<TARGET_FILE:slipnav> -DOUT=${CMAKE_BINARY_DIR}/test-out/reference
   -P ${CMAKE_CURRENT_SOURCE_DIR}/check_reference_replay.cmake)
 set_tests_properties(integration.reference_replay PROPERTIES LABELS "integration;noheap" TIMEOUT 120)
+
+# Simulate → train → learn → held-out replay twice (label slow: about a minute or two).
+add_test(NAME integration.replay_end_to_end
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/replay_e2e.sh $<TARGET_FILE:slipnav> ${CMAKE_BINARY_DIR}/test-out/replay_e2e)
+set_tests_properties(integration.replay_end_to_end PROPERTIES LABELS "integration;noheap;slow" TIMEOUT 900)

@@ -1,0 +1,54 @@
+#!/usr/bin/env bash
+# End-to-end: simulate a training and a held-out traverse, train the terrain classifier from the
+# training stream, learn slip by replaying it, then replay the held-out stream twice with the
+# models frozen. Asserts: zero heap allocations after init on the flight thread, no deadline
+# overruns, byte-identical slip_predictions.csv across the two replays, the figures written, and
+# the summary's figures above floors (terrain accuracy, scored predictions, slip error).
+#   replay_e2e.sh SLIPNAV OUT_DIR
+set -euo pipefail
+slipnav=$1 out=$2
+rm -rf "$out"
+mkdir -p "$out/models"
+run() { echo "+ $*"; "$@" > "$out/last.log" 2>&1 || { cat "$out/last.log"; exit 1; }; tail -3 "$out/last.log"; }
+run "$slipnav" simulate --scenario mars-yard --seed 21 --out "$out/train" --duration-s 40
+run "$slipnav" simulate --scenario mars-yard --seed 22 --out "$out/test" --duration-s 25
+run "$slipnav" train-sim-terrain --streams "$out/train" --out "$out/models/terrain.model"
+run "$slipnav" replay "$out/train" --out "$out/learn" --models "$out/models" --save-models "$out/models" --no-figures --no-progress
+run "$slipnav" replay "$out/test" --out "$out/a" --models "$out/models" --freeze --no-progress
+run "$slipnav" replay "$out/test" --out "$out/b" --models "$out/models" --freeze --no-progress --no-figures
+cmp "$out/a/slip_predictions.csv" "$out/b/slip_predictions.csv" || { echo "FAIL: replays differ"; exit 1; }
+for f in slip_map.png terrain_overlay.png slip_vs_truth.png error_by_range.png events.log telemetry.csv; do
+  [[ -s "$out/a/$f" ]] || { echo "FAIL: $f missing"; exit 1; }
+done
+python3 - "$out/a/summary.json" "$out/b/summary.json" "$out/learn/summary.json" <<'PY'
+import json, sys
+a, b, learn = (json.load(open(p)) for p in sys.argv[1:4])
+fails = []
+def need(cond, what):
+    if not cond: fails.append(what)
+for s in (a, learn):
+    need(s["heap_allocations_after_init"] == 0, "heap allocations after init")
+    need(s["heap_counting_active"] is True, "counting allocator active")
+    need(s["deadline_overruns"] == 0, "deadline overruns")
+    need(s["cycles"] > 1000, "cycles")
+need(a["output_digest"] == b["output_digest"], "output digest differs between replays")
+need(learn["examples_learned"] >= 10, "online learning made examples (%s)" % learn["examples_learned"])
+need(a["images_received"] >= 20, "images received")
+need(0 < a["images_processed"] <= a["images_received"], "images processed")
+need(a["cells_classified"] >= 30, "cells classified (%s)" % a["cells_classified"])
+need(a["terrain_accuracy"] is not None and a["terrain_accuracy"] >= 0.75, "terrain accuracy %s" % a["terrain_accuracy"])
+near = a["slope_pitch_abs_error_deg_by_range"]["<2m"]
+need(near is not None and near <= 5.0, "slope error within 2 m %s deg" % near)
+need(a["height_abs_error_m_by_range"]["2-3m"] is not None and a["height_abs_error_m_by_range"]["2-3m"] <= 0.15,
+     "height error 2-3 m %s" % a["height_abs_error_m_by_range"]["2-3m"])
+# Online learning: predictions made while learning are scored against arrival.
+need(learn["predictions_scored"] >= 1, "predictions scored while learning (%s)" % learn["predictions_scored"])
+for s in (a, learn):
+    if s["predictions_scored"] > 0:
+        need(s["slip_x_rmse_pct"] is not None and s["slip_x_rmse_pct"] <= 35.0, "slip X RMSE %s" % s["slip_x_rmse_pct"])
+print("summary:", {k: a[k] for k in ("cycles", "images_received", "images_processed", "cells_classified",
+      "terrain_accuracy", "predictions_scored", "slip_x_rmse_pct", "output_digest")}, "learn:", {k: learn[k] for k in ("examples_learned", "predictions_scored", "slip_x_rmse_pct")})
+if fails:
+    print("FAIL:", "; ".join(fails)); sys.exit(1)
+PY
+echo "replay end-to-end: ok"
