@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <ctime>
 #include <string>
 #include <vector>
 
@@ -16,7 +17,7 @@ namespace {
 
 void simulate_bench(benchmark::State& state, int w, int h) {
   const std::string dir = "/tmp/slipnav_bench_sim_" + std::to_string(::getpid());
-  double sim_s = 0, wall_s = 0;
+  double sim_s = 0, wall_s = 0, cpu_s = 0;
   for (auto _ : state) {
     sim::SimConfig c;
     c.scenario = "mars-yard";
@@ -27,11 +28,14 @@ void simulate_bench(benchmark::State& state, int w, int h) {
     c.out_dir = dir;
     sim::SimResult r;
     const auto t0 = std::chrono::steady_clock::now();
+    const std::clock_t c0 = std::clock();
     if (!sim::simulate(c, r)) state.SkipWithError(r.error.c_str());
+    cpu_s += static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
     wall_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     sim_s += c.duration_s;
   }
   state.counters["sim_s_per_wall_s"] = sim_s / wall_s;
+  state.counters["sim_s_per_cpu_s"] = sim_s / cpu_s;  // the same on an idle machine; robust under load
 }
 
 void BM_SimulateMarsYard_640x480(benchmark::State& state) { simulate_bench(state, 640, 480); }
