@@ -4,6 +4,7 @@ target_link_libraries(slipnav_evaluation PUBLIC slipnav_interfaces)
 
 add_library(slipnav_replay STATIC Replay.cpp ReplayFigures.cpp Truth.cpp SimTerrainTraining.cpp ReplayCommands.cpp)
 target_link_libraries(slipnav_replay PUBLIC slipnav_evaluation slipnav_flight slipnav_terrain slipnav_terrain_tools
-  slipnav_stream slipnav_sim slipnav_report slipnav_ground slipnav_cli slipnav_counting_alloc)
+  slipnav_stream slipnav_sim slipnav_report slipnav_ground slipnav_cli slipnav_counting_alloc slipnav_planning
+  Threads::Threads)
 
 slipnav_add_gtest(NAME test_evaluation SOURCES test_evaluation.cpp LIBS slipnav_evaluation)

@@ -5,10 +5,12 @@
 #include <cstdio>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "sim_io/app/CliArgs.hpp"
 #include "sim_io/app/Commands.hpp"
+#include "sim_io/planning/PlanEval.hpp"
 #include "sim_io/replay/Replay.hpp"
 #include "sim_io/replay/SimTerrainTraining.hpp"
 #include "sim_io/sim/Simulator.hpp"
@@ -96,7 +98,7 @@ int run_train_sim_terrain(int argc, char** argv) {
 int run_demo(int argc, char** argv) {
   CliArgs a(argc, argv);
   const std::string out = a.get("--out", "out/demo");
-  const double duration = a.get_double("--duration-s", 90.0);
+  const double duration = a.get_double("--duration-s", 60.0);
   const std::string scenario = a.get("--scenario", "mars-yard");
   if (!a.ok()) return 2;
   if (!make_dirs(out + "/streams") || !make_dirs(out + "/models")) {
@@ -108,22 +110,36 @@ int run_demo(int argc, char** argv) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   };
   const std::uint64_t seeds[3] = {11, 12, 13};
-  std::vector<std::string> streams;
+  std::vector<std::string> streams(3);
+  sim::SimResult results[3];
+  bool sim_ok[3] = {false, false, false};
+  // The three traverses are independent (each deterministic from its seed): simulate them side by
+  // side on the machine's cores.
+  std::vector<std::thread> workers;
   for (int i = 0; i < 3; ++i) {
-    sim::SimConfig cfg;
-    cfg.scenario = scenario;
-    cfg.seed = seeds[i];
-    cfg.duration_s = duration;
-    cfg.out_dir = out + "/streams/" + scenario + "-" + std::to_string(seeds[i]);
+    streams[static_cast<std::size_t>(i)] = out + "/streams/" + scenario + "-" + std::to_string(seeds[i]);
     std::printf("slipnav demo: [%.0f s] simulating %s (seed %llu, %.0f s of rover time)\n", elapsed(),
-                cfg.out_dir.c_str(), static_cast<unsigned long long>(seeds[i]), duration);
-    std::fflush(stdout);
-    sim::SimResult r;
-    if (!sim::simulate(cfg, r)) {
-      std::fprintf(stderr, "slipnav: demo: simulate failed: %s\n", r.error.c_str());
+                streams[static_cast<std::size_t>(i)].c_str(), static_cast<unsigned long long>(seeds[i]), duration);
+  }
+  std::fflush(stdout);
+  for (int i = 0; i < 3; ++i) {
+    workers.emplace_back([&, i] {
+      sim::SimConfig cfg;
+      cfg.scenario = scenario;
+      cfg.seed = seeds[i];
+      cfg.duration_s = duration;
+      cfg.out_dir = streams[static_cast<std::size_t>(i)];
+      sim_ok[i] = sim::simulate(cfg, results[i]);
+    });
+  }
+  for (auto& w : workers) w.join();
+  for (int i = 0; i < 3; ++i) {
+    if (!sim_ok[i]) {
+      std::fprintf(stderr, "slipnav: demo: simulate failed: %s\n", results[i].error.c_str());
       return 1;
     }
-    streams.push_back(cfg.out_dir);
+    std::printf("  %s: %.1f m driven, %zu stereo pairs, mean true slip X %.1f%%\n", streams[static_cast<std::size_t>(i)].c_str(),
+                results[i].distance_m, results[i].images, results[i].mean_slip_x_pct);
   }
   const std::vector<std::string> train = {streams[0], streams[1]};
   std::printf("slipnav demo: [%.0f s] training the terrain classifier from %s and %s\n", elapsed(), train[0].c_str(),
@@ -167,6 +183,20 @@ int run_demo(int argc, char** argv) {
     return 1;
   }
   print_summary(s, out);
+  // Slip-aware planning on the sandy-slope scenario with the learned slip model and with the
+  // simulator's own curves (the bound a perfect model would reach).
+  for (int oracle = 0; oracle < 2; ++oracle) {
+    planning::PlanEvalOptions po2;
+    po2.out_dir = out + (oracle ? "/plan-oracle" : "/plan");
+    po2.models_dir = oracle ? "" : out + "/models";
+    std::string prep;
+    if (planning::run_plan_eval(po2, &prep, &err) != 0) {
+      std::fprintf(stderr, "slipnav: demo: plan-eval failed: %s\n", err.c_str());
+      return 1;
+    }
+    std::printf("slipnav demo: planning (%s slip model): %s -> %s/plan.png\n", oracle ? "oracle" : "learned",
+                prep.c_str(), po2.out_dir.c_str());
+  }
   std::printf("slipnav demo: done in %.0f s. Results in %s/: summary.json, slip_predictions.csv, slip_map.png, "
               "terrain_overlay.png, slip_vs_truth.png, error_by_range.png, events.log, telemetry.csv\n",
               elapsed(), out.c_str());
