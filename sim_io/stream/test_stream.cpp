@@ -167,7 +167,7 @@ struct Slots {
 
 }  // namespace
 
-TEST(Candump, FormatsAndParsesEveryFrameKind) {
+TEST(StreamCandump, FormatsAndParsesEveryFrameKind) {
   CanFrame f = frame(0x123, 1436509052249713000LL, 4, 0xDE);
   char line[80];
   ASSERT_GT(format_candump_line(f, "can0", line, sizeof line), 0u);
