@@ -400,8 +400,9 @@ bool parse_class_map(const std::string& text, std::vector<MaskClass>& out, std::
       set_err(err, "bad class map item '" + item + "' (expected value:name)");
       return false;
     }
+    const std::string number = item.substr(0, colon);
     char* end = nullptr;
-    const long v = std::strtol(item.substr(0, colon).c_str(), &end, 10);
+    const long v = std::strtol(number.c_str(), &end, 10);
     if (end == nullptr || *end != '\0' || v < 0 || v > 254) {
       set_err(err, "bad mask value in '" + item + "'");
       return false;
