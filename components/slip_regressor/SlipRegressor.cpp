@@ -298,6 +298,11 @@ Status SlipRegressor::decode(const std::uint8_t* data, std::size_t size) {
     }
   }
   if (r.remaining() != 0) {
+    for (std::int32_t k = 0; k < config_.class_count; ++k) {
+      for (int b = 0; b < kSlipAxes; ++b) {
+        if (config_.axis_enabled[b]) at(k, b).clear();
+      }
+    }
     set_error("slip model refused: %lld unexpected trailing bytes", static_cast<long long>(r.remaining()));
     return Status::BadData;
   }

@@ -6,6 +6,11 @@ target_link_libraries(slipnav_slip_tools PUBLIC slipnav_lwpr slipnav_slip_regres
 
 slipnav_add_gtest(NAME test_slip_tools SOURCES test_slip_tools.cpp
   LIBS slipnav_slip_tools LABELS "unit")
+# Slip curves + MLP: an evaluation of the ground tool (seconds in release, minutes unoptimised).
+if(NOT SLIPNAV_UNIT_TESTS_ONLY)
+  slipnav_add_gtest(NAME test_slip_curves SOURCES test_slip_curves.cpp
+    LIBS slipnav_slip_tools LABELS "integration")
+endif()
 
 # Benchmark (tests/bench/bench_lwpr.cpp): ours vs the dense reference in one run.
 slipnav_add_bench(bench_lwpr ${PROJECT_SOURCE_DIR}/tests/bench/bench_lwpr.cpp)
