@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <utility>
 #include <string>
@@ -507,6 +508,35 @@ TEST(TerrainClassifier, ClassifiesBandsFallbackAndBadInput) {
   EXPECT_EQ(c.classify_band(view(g, 32, 32), 7, d), Status::InvalidArgument);
   EXPECT_EQ(c.rejected(), rejected + 5);
   EXPECT_EQ(c.init(arena, caps, m.bytes.data(), m.bytes.size()), Status::AlreadyInitialized);
+}
+
+TEST(TerrainClassifier, InitFromFile) {
+  SyntheticModel m;
+  const std::string path = ::testing::TempDir() + "terrain_test.model";
+  std::FILE* f = std::fopen(path.c_str(), "wb");
+  ASSERT_NE(f, nullptr);
+  ASSERT_EQ(std::fwrite(m.bytes.data(), 1, m.bytes.size(), f), m.bytes.size());
+  std::fclose(f);
+  TerrainCapacities caps;
+  char why[160];
+  {
+    InitArena arena;
+    ASSERT_TRUE(arena.reserve(TerrainClassifier::arena_bytes(caps, m.meta) + m.bytes.size() + 128));
+    TerrainClassifier c;
+    ASSERT_EQ(c.init_from_file(arena, caps, path.c_str(), why, sizeof why), Status::Ok) << why;
+    EXPECT_EQ(c.class_count(), 3);
+  }
+  {
+    InitArena arena;
+    ASSERT_TRUE(arena.reserve(1 << 20));
+    TerrainClassifier c;
+    EXPECT_EQ(c.init_from_file(arena, caps, (path + ".missing").c_str(), why, sizeof why), Status::IoError);
+    TerrainCapacities tiny = caps;
+    tiny.max_model_bytes = 100;
+    EXPECT_EQ(c.init_from_file(arena, tiny, path.c_str(), why, sizeof why), Status::CapacityExceeded);
+    EXPECT_FALSE(c.initialized());
+  }
+  std::remove(path.c_str());
 }
 
 TEST(TerrainNoHeap, ClassifyAfterInitAllocatesNothing) {
