@@ -67,6 +67,10 @@ bool predict_cell_slip(const ClassDistribution& classes, double pitch_rad, doubl
                            : predict_axis_mixture(classes, axis, pitch_rad, roll_rad, model,
                                                   config.min_valid_mass, mean, sigma);
     if (valid) {
+      // Forward and lateral slip are bounded by physics: 100% is no progress at all, -100% is
+      // moving twice as far as commanded (downhill skid). A local linear model extrapolated to a
+      // field's edge can exceed that; the bound is applied, its σ kept.
+      if (axis != SlipAxis::Yaw) mean = mean > kMaxSlipPct ? kMaxSlipPct : (mean < -kMaxSlipPct ? -kMaxSlipPct : mean);
       out.slip_pct[a] = mean;
       out.sigma_pct[a] = sigma;
       any = true;

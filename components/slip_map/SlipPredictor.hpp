@@ -8,12 +8,15 @@
 //  - SoftMixture: the mixture mean over classes whose model has a valid answer, renormalised by
 //    their probability mass m; σ² = mixture variance (Σ P(T)(σ_T² + μ_T²)/m − μ²), inflated by 1/m.
 //    Unknown when m < min_valid_mass (the classes we cannot answer for are too likely).
+// Predicted X and Y slip are bounded to ±kMaxSlipPct.
 #include <cstdint>
 
 #include "components/interfaces/Slip.hpp"
 #include "components/interfaces/Terrain.hpp"
 
 namespace slipnav {
+
+constexpr double kMaxSlipPct = 100.0;  // |slip X|, |slip Y| bound of a prediction
 
 enum class SlipMixMode : std::uint8_t { WinnerTakeAll = 0, SoftMixture = 1 };
 

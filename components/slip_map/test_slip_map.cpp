@@ -72,6 +72,16 @@ TEST(SlipPredictor, SoftMixtureIsProbabilityWeighted) {
   EXPECT_EQ(out.sigma_pct[2], 0.0);
 }
 
+TEST(SlipPredictor, PredictionsAreBoundedToPhysicalSlip) {
+  FakeModel model;
+  SlipPredictorConfig cfg;
+  cfg.mode = SlipMixMode::WinnerTakeAll;
+  SlipPrediction out;
+  // Sand at 30°: the fake linear model says 150%; no rover slips more than 100%.
+  ASSERT_TRUE(predict_cell_slip(dist(0.0f, 1.0f), 30 * kDeg, 0.0, model, cfg, out));
+  EXPECT_EQ(out.slip_pct[0], 100.0);
+}
+
 TEST(SlipPredictor, NoValidAnswerIsUnknownNeverZero) {
   FakeModel model;
   SlipPredictorConfig cfg;
