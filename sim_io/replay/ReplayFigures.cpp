@@ -96,7 +96,7 @@ bool write_slip_map(const std::string& path, const FigureInputs& in) {
     text(img, b, P(x0, y) + cv::Point(-35, 5));
   }
   cv::rectangle(img, P(x0, y1), P(x1, y0), cv::Scalar(30, 30, 30), 1);
-  text(img, "Predicted forward slip (nearest-range prediction per 0.4 m cell); path: start green, end red", {left, 30},
+  text(img, "Predicted forward slip per 0.4 m cell (nearest range); path green->red", {left, 30},
        0.5, 1);
   text(img, "x (m, world)", {left + W / 2 - 40, top + H + 40}, 0.5);
   text(img, "y (m)", {10, top + H / 2}, 0.5);
