@@ -26,6 +26,20 @@ std::size_t TerrainClassifier::arena_bytes(const TerrainCapacities& caps, const 
   return n + 256;
 }
 
+std::size_t TerrainClassifier::arena_bytes_max(const TerrainCapacities& caps, bool with_file) {
+  ModelMeta worst;
+  worst.features.channels = 3;
+  worst.features.lbp = 2;
+  worst.features.grad = 2;
+  worst.features.colour = 1;
+  worst.features.texton_count = static_cast<std::uint32_t>(caps.max_textons > 0 ? caps.max_textons : 0);
+  worst.texton_count = caps.max_textons;
+  worst.dim = worst.features.dim();
+  worst.feature_length = worst.features.feature_length();
+  worst.band_n[0] = static_cast<std::int32_t>(caps.max_train_histograms);
+  return arena_bytes(caps, worst) + (with_file ? caps.max_model_bytes + 64 : 0);
+}
+
 Status TerrainClassifier::init(InitArena& arena, const TerrainCapacities& caps, const std::uint8_t* model,
                                std::size_t bytes, char* why, std::size_t why_len) {
   if (initialized_) return Status::AlreadyInitialized;

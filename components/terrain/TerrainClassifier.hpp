@@ -21,8 +21,8 @@
 namespace slipnav::terrain {
 
 struct TerrainCapacities {
-  std::int32_t max_textons = 512;
-  std::int64_t max_train_histograms = 40000;  // over all bands
+  std::int32_t max_textons = 256;
+  std::int64_t max_train_histograms = 25000;  // over all bands (5 bands x 3 classes x 1500 = 22,500)
   std::int32_t max_patch_width = 128;
   std::int32_t max_patch_height = 128;
   std::size_t max_model_bytes = 64u << 20;  // init_from_file only
@@ -41,6 +41,10 @@ class TerrainClassifier final : public PatchClassifier {
                         std::size_t why_len = 0);
   // Arena bytes init() takes for a model of this metadata under these capacities (plus slack).
   static std::size_t arena_bytes(const TerrainCapacities& caps, const ModelMeta& meta);
+  // Upper bound for any model within the capacities (75-value textons, every optional block),
+  // plus the raw file image when with_file (init_from_file): for sizing the topology's arena
+  // before the model is known.
+  static std::size_t arena_bytes_max(const TerrainCapacities& caps, bool with_file);
 
   Status classify(const ConstImageU8& patch, float range_m, ClassDistribution& out) override;
   // The same on an explicit band; SearchMode::Naive runs the naive texton search and the full

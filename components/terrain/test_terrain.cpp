@@ -482,6 +482,9 @@ TEST(TerrainClassifier, ClassifiesBandsFallbackAndBadInput) {
     correct += d.best == cls ? 1 : 0;
   }
   EXPECT_GE(correct, 27);
+  EXPECT_GE(TerrainClassifier::arena_bytes_max(caps, false), TerrainClassifier::arena_bytes(caps, m.meta));
+  EXPECT_GE(TerrainClassifier::arena_bytes_max(caps, true),
+            TerrainClassifier::arena_bytes_max(caps, false) + caps.max_model_bytes);
   {  // a 4 x 4 far patch (the index's minimum) is classified, not refused
     ClassDistribution tiny;
     const auto src = make_patch(1, 32, 32, 5);
