@@ -30,7 +30,7 @@ struct Trained {
   }()};
   ground::Mlp mlp{[] {
     ground::MlpConfig c;
-    c.iterations = 800;
+    c.iterations = 400;
     return c;
   }()};
   std::vector<double> queries;
