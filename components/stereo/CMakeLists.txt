@@ -15,11 +15,12 @@ slipnav_add_gtest(NAME test_noheap_stereo SOURCES test_noheap_stereo.cpp
 if(SLIPNAV_BUILD_TESTS AND NOT SLIPNAV_UNIT_TESTS_ONLY)
   add_executable(stereo_timing_probe stereo_timing_probe.cpp)
   target_link_libraries(stereo_timing_probe PRIVATE slipnav_stereo slipnav_warnings)
-  # 18 matched rows of 320 x 48 disparities: ~7.9 M instructions (~29 per pixel and disparity:
-  # census, Hamming costs, 3x3 box, 5 paths, winner, uniqueness, left-right check).
+  # 18 matched rows of 320 x 48 disparities: ~10.0 M instructions (~36 per pixel and disparity:
+  # census, Hamming costs, 3x3 box, 5 paths, winner, uniqueness, left-right check, median);
+  # ~8 M when the opt-in AVX2 clone is used.
   add_test(NAME timing.stereo_match_slice_instructions
     COMMAND ${PROJECT_SOURCE_DIR}/tests/timing/callgrind-budget.sh $<TARGET_FILE:stereo_timing_probe> match
-      5000000 10000000)
+      6000000 13000000)
   # 54 rectified row pairs of 320 pixels: ~1.36 M instructions (~20 a pixel).
   add_test(NAME timing.stereo_rectify_slice_instructions
     COMMAND ${PROJECT_SOURCE_DIR}/tests/timing/callgrind-budget.sh $<TARGET_FILE:stereo_timing_probe> rectify

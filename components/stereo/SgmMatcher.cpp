@@ -182,6 +182,7 @@ std::size_t SgmMatcher::arena_bytes(const SgmConfig& c) {
   add(4 * w);                     // edge flags
   add(4 * w);                     // disparity row
   for (int i = 0; i < 3; ++i) add(2 * w);  // best, right cost, right disparity
+  for (int i = 0; i < 3; ++i) add(4 * w);  // median ring
   return b + 64;
 }
 
@@ -229,6 +230,10 @@ Status SgmMatcher::init(InitArena& arena, const SgmConfig& config) {
   right_cost_ = arena.take<std::int16_t>(w);
   right_disp_ = arena.take<std::int16_t>(w);
   ok_all = ok_all && h && edges && disp_row_ && best_d_ && right_cost_ && right_disp_;
+  for (int i = 0; i < 3; ++i) {
+    orig_[i] = arena.take<float>(w);
+    ok_all = ok_all && orig_[i];
+  }
   if (!ok_all) return Status::CapacityExceeded;
   lh_[0] = h;  // [0], [1]: ping-pong; the zero slot lives at index 2
   lh_[1] = h + ls_;
@@ -516,16 +521,25 @@ SLIPNAV_STEREO_INLINE void SgmMatcher::process_row_body(std::int32_t y) {
       bd = hmin<V>(best == splat<V>(min_s) ? bidx : splat<V>(kSumMax));
     }
     bool valid = true;
+    // Neighbours of the winner for the sub-pixel fit (read before the uniqueness pass masks them).
+    const std::int32_t s_lo = bd > 0 ? s[bd - 1] : 0, s_hi = bd + 1 < dp ? s[bd + 1] : 0, s_0 = s[bd];
     if (uniq > 0 && dmax >= 2) {
       V second = splat<V>(kSumMax);
-      dv = lane;
-      const V lo1 = splat<V>(bd - 1), hi1 = splat<V>(bd + 1);
-      for (std::int32_t d = 0; d < dend; d += kLanes) {
-        V v = ld<V>(s + d);
-        const V masked = (dv >= lo1) & (dv <= hi1);
-        v = (all_lanes ? masked : (masked | (dv > dmaxv))) ? splat<V>(kSumMax) : v;
-        second = vmin<V>(second, v);
-        dv += static_cast<std::int16_t>(kLanes);
+      if (all_lanes) {
+        // Mask the winner and its two neighbours in place (the row is not read again after this).
+        s[bd] = kSumMax;
+        if (bd > 0) s[bd - 1] = kSumMax;
+        if (bd + 1 < dp) s[bd + 1] = kSumMax;
+        for (std::int32_t d = 0; d < dend; d += kLanes) second = vmin<V>(second, ld<V>(s + d));
+      } else {
+        dv = lane;
+        const V lo1 = splat<V>(bd - 1), hi1 = splat<V>(bd + 1);
+        for (std::int32_t d = 0; d < dend; d += kLanes) {
+          V v = ld<V>(s + d);
+          v = ((dv >= lo1) & (dv <= hi1)) | (dv > dmaxv) ? splat<V>(kSumMax) : v;
+          second = vmin<V>(second, v);
+          dv += static_cast<std::int16_t>(kLanes);
+        }
       }
       const std::int32_t sec = hmin<V>(second);
       valid = sec * (100 - uniq) >= static_cast<std::int32_t>(min_s) * 100;
@@ -537,7 +551,7 @@ SLIPNAV_STEREO_INLINE void SgmMatcher::process_row_body(std::int32_t y) {
     }
     float disp = static_cast<float>(bd);
     if (config_.subpixel && bd > 0 && bd < dmax) {
-      const std::int32_t sm = s[bd - 1], sp = s[bd + 1], s0 = s[bd];
+      const std::int32_t sm = s_lo, sp = s_hi, s0 = s_0;
       std::int32_t den = sm + sp - 2 * s0;
       den = den < 1 ? 1 : den;
       disp += static_cast<float>(sm - sp) / static_cast<float>(2 * den);
@@ -569,6 +583,67 @@ SLIPNAV_STEREO_INLINE void SgmMatcher::process_row_body(std::int32_t y) {
     out[x] = d1;
   }
   cur_ ^= 1;
+  if (config_.median3) {
+    std::memcpy(orig_[y % 3], out, static_cast<std::size_t>(w) * sizeof(float));
+    if (y >= 1) median_row(y - 1);
+    if (y == h_ - 1) median_row(y);
+  }
+}
+
+namespace {
+typedef float v4f __attribute__((vector_size(16)));
+
+// Branch-free compare-exchange (scalar float or 4 lanes).
+template <typename T>
+SLIPNAV_STEREO_INLINE void sort2(T& a, T& b) {
+  const T lo = a < b ? a : b, hi = a < b ? b : a;
+  a = lo;
+  b = hi;
+}
+SLIPNAV_STEREO_INLINE void sort2(float& a, float& b) {
+  // Scalars through the same 4-lane path: no data-dependent branches.
+  v4f va = v4f{a, a, a, a}, vb = v4f{b, b, b, b};
+  sort2<v4f>(va, vb);
+  a = va[0];
+  b = vb[0];
+}
+// Median of 9 with 19 compare-exchanges (Paeth's network, as in Devillard's opt_med9).
+template <typename T>
+SLIPNAV_STEREO_INLINE T median9(T p0, T p1, T p2, T p3, T p4, T p5, T p6, T p7, T p8) {
+  sort2(p1, p2); sort2(p4, p5); sort2(p7, p8);
+  sort2(p0, p1); sort2(p3, p4); sort2(p6, p7);
+  sort2(p1, p2); sort2(p4, p5); sort2(p7, p8);
+  sort2(p0, p3); sort2(p5, p8); sort2(p4, p7);
+  sort2(p3, p6); sort2(p1, p4); sort2(p2, p5);
+  sort2(p4, p7); sort2(p4, p2); sort2(p6, p4);
+  sort2(p4, p2);
+  return p4;
+}
+SLIPNAV_STEREO_INLINE v4f ld4(const float* p) {
+  v4f v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+}  // namespace
+
+void SgmMatcher::median_row(std::int32_t y) {
+  const std::int32_t w = w_;
+  const float* a = orig_[(y > 0 ? y - 1 : y) % 3];
+  const float* b = orig_[y % 3];
+  const float* c = orig_[(y + 1 < h_ ? y + 1 : y) % 3];
+  float* out = out_.row(y);
+  std::int32_t x = 1;
+  for (; x + 4 <= w - 1; x += 4) {  // interior, 4 pixels at a time
+    const v4f m = median9<v4f>(ld4(a + x - 1), ld4(a + x), ld4(a + x + 1), ld4(b + x - 1), ld4(b + x), ld4(b + x + 1),
+                               ld4(c + x - 1), ld4(c + x), ld4(c + x + 1));
+    std::memcpy(out + x, &m, sizeof m);
+  }
+  auto one = [&](std::int32_t xx) {
+    const std::int32_t l = xx > 0 ? xx - 1 : 0, r = xx + 1 < w ? xx + 1 : w - 1;
+    out[xx] = median9<float>(a[l], a[xx], a[r], b[l], b[xx], b[r], c[l], c[xx], c[r]);
+  };
+  one(0);
+  for (; x < w; ++x) one(x);
 }
 
 void SgmMatcher::process_row(std::int32_t y) {

@@ -10,7 +10,8 @@
 //     P2 optionally reduced across strong intensity edges;
 //   - winner-take-all with a uniqueness test, parabola sub-pixel refinement, and a left-right
 //     consistency check on the same aggregated costs (right disparities by the left winners' votes);
-//   - left border pixels (x < disparities) are matched over the disparities that exist (d <= x).
+//   - left border pixels (x < disparities) are matched over the disparities that exist (d <= x);
+//   - optionally a 3x3 median of the disparity (one row behind the matching, so slicing is kept).
 // Inputs: two rectified 8-bit single-channel images of the same size (<= configured max).
 // Outputs: ImageF32 disparity in pixels (left image), -1 = no disparity.
 // Limits: width <= max_width, height <= max_height, disparities <= max_disparities (rounded up
@@ -41,6 +42,7 @@ struct SgmConfig {
   std::int32_t uniqueness_pct = 5;    // 0 disables
   std::int32_t lr_max_diff = 1;       // < 0 disables the left-right check
   bool subpixel = true;
+  bool median3 = true;     // 3x3 median of the disparity (fills isolated holes, removes speckles)
   // x86: use the AVX2 clone when the CPU has it (bit-identical results). Off by default: on this
   // project's x86 build host (AMD EPYC) it measured slower than the SSE2 kernel.
   bool allow_avx2 = false;
@@ -86,6 +88,7 @@ class SgmMatcher {
   void census_row(const ConstImageU8& img, std::int32_t y, std::uint64_t* out);
   void raw_cost_row(std::int32_t y);  // census of row y, Hamming costs, horizontal box -> ring
   void cost_row(std::int32_t y);      // vertical box of the ring rows -> cost_
+  void median_row(std::int32_t y);    // 3x3 median of output row y from the unfiltered ring
 
   SgmConfig config_{};
   bool initialized_ = false;
@@ -114,6 +117,7 @@ class SgmMatcher {
   std::uint8_t* edge_up_[3] = {};       // per x: edge flag towards the previous row (tl, t, tr)
   std::uint8_t* edge_h_ = nullptr;      // per x: edge flag towards x - 1
   float* disp_row_ = nullptr;           // w
+  float* orig_[3] = {};                 // unfiltered disparity rows for the median (ring of 3)
   std::int16_t* best_d_ = nullptr;      // w, integer winner (or -1)
   std::int16_t* right_cost_ = nullptr;  // w
   std::int16_t* right_disp_ = nullptr;  // w

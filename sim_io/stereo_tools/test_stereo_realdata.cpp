@@ -56,14 +56,14 @@ TEST(StereoRealData, MiddleburyNoWorseThanSgbmOnAverage) {
                 100 * s.opencv_bm.bad_pixel_rate);
     // The reference behaves as the issue measured it (8.05, 9.95, 26.43, 23.46 %).
     EXPECT_LT(s.opencv_sgbm.bad_pixel_rate, 0.30);
-    // Per pair: never far behind SGBM (tsukuba is our weakest, about 3.5 points behind).
-    EXPECT_LE(s.slipnav.bad_pixel_rate, s.opencv_sgbm.bad_pixel_rate + 0.05) << p.name;
+    // Per pair: never far behind SGBM (tsukuba is our weakest, about 1.3 points behind).
+    EXPECT_LE(s.slipnav.bad_pixel_rate, s.opencv_sgbm.bad_pixel_rate + 0.025) << p.name;
     EXPECT_GT(s.slipnav.density, 0.85) << p.name;
     ours_sum += s.slipnav.bad_pixel_rate;
     sgbm_sum += s.opencv_sgbm.bad_pixel_rate;
   }
-  // On average at least 2 points better than SGBM.
-  EXPECT_LE(ours_sum / 4, sgbm_sum / 4 - 0.02);
+  // On average at least 3 points better than SGBM (measured: 11.9 % against 16.9 %).
+  EXPECT_LE(ours_sum / 4, sgbm_sum / 4 - 0.03);
 }
 
 }  // namespace
