@@ -162,10 +162,11 @@ Status SlipEstimator::on_step_boundary(const Pose3& pose) {
       m.slip_pct[0] = (predicted.dx_m - actual.dx_m) * inv_f;
       m.slip_pct[1] = (predicted.dy_m - actual.dy_m) * inv_f;
       const double dyaw_err = predicted.dyaw_rad - actual.dyaw_rad;
-      if (std::fabs(cmd_yaw_rad_) >= config_.min_yaw_command_rad) {
+      if (config_.yaw_normalisation == SlipEstimatorConfig::YawNormalisation::CommandedYaw &&
+          std::fabs(cmd_yaw_rad_) >= config_.min_yaw_command_rad) {
         m.slip_pct[2] = dyaw_err / cmd_yaw_rad_ * 100.0;
       } else {
-        m.slip_pct[2] = dyaw_err * 0.5 * config_.rover.track_width_m * inv_f;
+        m.slip_pct[2] = dyaw_err * inv_f;
       }
       m.valid = true;
       recent_.push(m);

@@ -9,9 +9,11 @@
 //   actual    = the pose source's motion, both in the rover frame at the step start,
 //   commanded = the integral of the drive command (forward_mps, yaw_rate_rad_s) over the step,
 //   slip X = (pred dx - act dx) / cmd forward * 100, slip Y = (pred dy - act dy) / cmd forward * 100,
-//   slip Yaw = (pred dyaw - act dyaw) / cmd dyaw * 100 when |cmd dyaw| >= min_yaw_command_rad,
-//              else (pred dyaw - act dyaw) * (track_width / 2) / cmd forward * 100 (the wheels'
-//              differential travel that the yaw error stands for, per metre commanded).
+//   slip Yaw, YawNormalisation::PerForwardDistance (default, the simulator's truth definition):
+//              (pred dyaw - act dyaw) / cmd forward * 100  [% of rad per metre commanded], one
+//              definition for every step, so the regressors learn one quantity;
+//            YawNormalisation::CommandedYaw: (pred dyaw - act dyaw) / cmd dyaw * 100 when
+//              |cmd dyaw| >= min_yaw_command_rad, else the per-distance form above.
 // Positive slip: the rover made less motion than its wheels turned for (sign of the command).
 // Steps with |cmd forward| < min_forward_m are dropped (counted), as are steps without valid
 // wheel data at both ends or with stale wheel data. Optional moving average over the last
@@ -37,7 +39,9 @@ constexpr std::uint16_t kSlipBadInput = 0x5A02;     // args: input (1 wheels, 2 
 struct SlipEstimatorConfig {
   RoverModel rover{};
   double min_forward_m = 0.01;          // |commanded forward| per step below this: step dropped
-  double min_yaw_command_rad = 0.02;    // |commanded yaw| per step below this: yaw normalised by distance
+  enum class YawNormalisation : std::uint8_t { PerForwardDistance = 0, CommandedYaw = 1 };
+  YawNormalisation yaw_normalisation = YawNormalisation::PerForwardDistance;
+  double min_yaw_command_rad = 0.02;    // CommandedYaw: |commanded yaw| per step below this: per distance
   std::int32_t average_steps = 1;       // 1 = no averaging; at most kMaxAverage
   bool use_suspension = true;           // project wheel travel with rocker/bogie angles when present
   std::int64_t max_wheel_age_ns = 200000000;  // boundary more than this after the last wheel state: stale

@@ -150,6 +150,7 @@ TEST(SlipEstimator, DifferentialDriveStraightRecoversSlipX) {
 TEST(SlipEstimator, DifferentialDriveTurningRecoversAllAxes) {
   SlipEstimatorConfig c;
   c.rover = diff_drive();
+  c.yaw_normalisation = SlipEstimatorConfig::YawNormalisation::CommandedYaw;
   Harness h(c);
   Drive d;
   d.model = c.rover;
@@ -171,16 +172,27 @@ TEST(SlipEstimator, DifferentialDriveTurningRecoversAllAxes) {
   for (const auto& m : ms) {
     EXPECT_NEAR(m.slip_pct[0], want_x, 0.01);
     EXPECT_NEAR(m.slip_pct[1], want_y, 0.01);
-    EXPECT_NEAR(m.slip_pct[2], 25.0, 0.01);
+    EXPECT_NEAR(m.slip_pct[2], 25.0, 0.01);  // of the commanded yaw (0.1 rad per step)
   }
+  // Default normalisation: per commanded forward distance, (0.1 - 0.075) rad / 0.1 m = 25 % rad/m
+  // here too; with half the speed the two definitions part: 0.05 m per step -> 50 % rad/m.
+  SlipEstimatorConfig c2;
+  c2.rover = diff_drive();
+  Harness h2(c2);
+  Drive d2 = d;
+  d2.v = 0.1;
+  const auto ms2 = run(h2, d2);
+  ASSERT_EQ(ms2.size(), 8u);
+  for (const auto& m : ms2) EXPECT_NEAR(m.slip_pct[2], 100.0 * (0.1 - 0.075) / 0.05, 0.01);
 }
 
 TEST(SlipEstimator, YawSlipWithoutYawCommandIsNormalisedByDistance) {
   SlipEstimatorConfig c;
   c.rover = diff_drive();
+  c.yaw_normalisation = SlipEstimatorConfig::YawNormalisation::CommandedYaw;  // falls back to per distance
   Harness h(c);
   // Commanded straight at 0.2 m/s, wheels turn straight, but the rover yaws at -0.02 rad/s:
-  // yaw error per step 0.01 rad over 0.1 m: slip = 0.01 * (0.55 / 2) / 0.1 * 100 = 2.75 %.
+  // yaw error per step 0.01 rad over 0.1 m commanded: slip = 0.01 / 0.1 * 100 = 10 % (rad per m).
   WheelState w;
   w.valid[0] = w.valid[1] = true;
   DriveCommand cmd;
@@ -199,7 +211,7 @@ TEST(SlipEstimator, YawSlipWithoutYawCommandIsNormalisedByDistance) {
     const Status st = h.est.on_step_boundary(p);
     EXPECT_EQ(st, i == 0 ? Status::Empty : Status::Ok);
     if (i > 0) {
-      EXPECT_NEAR(h.est.last_measurement().slip_pct[2], 2.75, 1e-9);
+      EXPECT_NEAR(h.est.last_measurement().slip_pct[2], 10.0, 1e-9);
     }
   }
 }
@@ -221,7 +233,7 @@ TEST(SlipEstimator, RockerBogieOnSlopeWithSuspensionRecoversSlip) {
   ASSERT_EQ(ms.size(), 8u);
   for (const auto& m : ms) {
     EXPECT_NEAR(m.slip_pct[0], 42.0, 0.5);
-    EXPECT_NEAR(m.slip_pct[2], 10.0, 0.1);
+    EXPECT_NEAR(m.slip_pct[2], 100.0 * d.omega * d.slip_yaw / d.v, 0.1);  // 5 % rad per m commanded
     EXPECT_NEAR(m.pitch_rad, d.pitch_rad, 1e-12);  // IMU attitude over the step
   }
   // Without the suspension projection the wheels over-report travel: the slip is overestimated.
