@@ -66,5 +66,23 @@ TEST(StereoRealData, MiddleburyNoWorseThanSgbmOnAverage) {
   EXPECT_LE(ours_sum / 4, sgbm_sum / 4 - 0.03);
 }
 
+TEST(StereoRealData, AloeFullSizeNoWorseThanSgbm) {
+  const std::string dir = data_dir() + "/stereo/aloe/";
+  if (!exists(dir + "aloeL.jpg")) GTEST_SKIP() << "no Aloe data at " << dir;
+  cv::Mat l, r, t;
+  std::string err;
+  // Full size (1282 x 1110), truth in pixels (scale 1), disparities up to 211.
+  ASSERT_TRUE(load_grey(dir + "aloeL.jpg", &l, &err) && load_grey(dir + "aloeR.jpg", &r, &err) &&
+              load_truth(dir + "aloeGT.png", 1.0, &t, &err))
+      << err;
+  PairScores s;
+  ASSERT_TRUE(score_pair(l, r, t, 224, 1, &s, &err)) << err;
+  std::printf("aloe     bad>1px: slipnav %.2f%% (density %.1f%%, %.0f ms), sgbm %.2f%% (%.0f ms), bm %.2f%%\n",
+              100 * s.slipnav.bad_pixel_rate, 100 * s.slipnav.density, s.slipnav.time_ms,
+              100 * s.opencv_sgbm.bad_pixel_rate, s.opencv_sgbm.time_ms, 100 * s.opencv_bm.bad_pixel_rate);
+  EXPECT_LE(s.slipnav.bad_pixel_rate, s.opencv_sgbm.bad_pixel_rate - 0.03);  // measured 24 % vs 33 %
+  EXPECT_GT(s.slipnav.density, 0.8);
+}
+
 }  // namespace
 }  // namespace slipnav::ground
