@@ -2,11 +2,12 @@
 
 #include <signal.h>
 
-#include <cerrno>
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstring>
 
+#include "components/framework/Health.hpp"
 #include "components/reference/ReferenceWorkload.hpp"
 #include "platform/alloc/CountingAllocator.hpp"
 #include "platform/os/Realtime.hpp"
@@ -26,47 +27,65 @@ const char* signal_name(int sig) {
   }
 }
 
-// Everything the run owns, created before init (allocation allowed) and destroyed after the stop.
-struct Flight {
-  explicit Flight(bool sim) : sim_clock(0), clock(sim ? static_cast<Clock&>(sim_clock) : monotonic) {}
-  SimClock sim_clock;
-  MonotonicClock monotonic;
-  Clock& clock;
-  EventLog events;
-  TelemetryTable telemetry;
-};
-
+// The framework's reference topology: ReferenceWorkload every tick, HealthMonitor at 1 Hz.
 class ReferenceProgram final : public FlightProgram {
  public:
+  explicit ReferenceProgram(Clock& clock) : clock_(clock) {}
   const char* name() const override { return "reference"; }
-  bool build(OnboardContext& ctx, std::string& why) override {
+  Topology& topology() override { return topology_; }
+  Scheduler& scheduler() override { return *scheduler_; }
+  EventLog& events() override { return events_; }
+  TelemetryTable& telemetry() override { return telemetry_; }
+
+  bool init(const OnboardContext& ctx, std::string& why) override {
+    const auto hz = static_cast<std::uint32_t>(ctx.config.tick_hz);
+    const std::int64_t tick_ns = 1000000000LL / ctx.config.tick_hz;
+    scheduler_ = std::make_unique<Scheduler>(clock_, tick_ns);
+    scheduler_->set_event_log(&events_);
+    slow_ = std::make_unique<RateGroup>("1Hz", hz, hz / 2);
     const auto silence_ns = static_cast<std::int64_t>(ctx.config.health_max_silence_s * 1e9);
-    if (!ok(ctx.topology.add(workload_)) || !ok(ctx.health.watch(workload_, silence_ns))) {
+    if (!ok(topology_.add(workload_)) || !ok(topology_.add(health_)) || !ok(health_.watch(workload_, silence_ns))) {
       why = "reference topology wiring failed";
       return false;
     }
+    const Status init = topology_.init_all(static_cast<std::size_t>(ctx.config.arena_bytes));
+    if (!ok(init)) {
+      const Component* failed = topology_.failed_component();
+      why = std::string("init failed in ") + (failed != nullptr ? failed->name() : "?") + ": " + to_string(init) +
+            " (key 'arena_bytes' is " + std::to_string(ctx.config.arena_bytes) + ")";
+      return false;
+    }
     // 5000 samples per run (a 20000-sample buffer: one pass every 4 ticks); budget half a tick.
-    const std::int64_t tick_ns = ctx.scheduler.tick_period_ns();
-    if (!ok(fast_.add(workload_, tick_ns / 2, 5000, 200)) || !ok(ctx.scheduler.add_group(fast_))) {
+    if (!ok(fast_.add(workload_, tick_ns / 2, 5000, 200)) || !ok(slow_->add(health_, tick_ns / 2)) ||
+        !ok(scheduler_->add_group(fast_)) || !ok(scheduler_->add_group(*slow_))) {
       why = "reference rate group wiring failed";
       return false;
     }
     return true;
   }
   void summarize(ground::JsonObject& summary) const override {
-    summary.add("reference_passes", workload_.passes()).add("reference_checksum", workload_.last_checksum());
+    summary.add("reference_passes", workload_.passes())
+        .add("reference_checksum", workload_.last_checksum())
+        .add("stale_components", static_cast<std::uint64_t>(health_.stale_count()));
   }
 
  private:
+  Clock& clock_;
+  EventLog events_;
+  TelemetryTable telemetry_;
+  Topology topology_{clock_, events_, telemetry_};
+  std::unique_ptr<Scheduler> scheduler_;
   ReferenceWorkload workload_{20000};
-  RateGroup fast_{"fast", 1};
+  HealthMonitor health_;
+  RateGroup fast_{"100Hz", 1};
+  std::unique_ptr<RateGroup> slow_;
 };
 
 }  // namespace
 
-std::unique_ptr<FlightProgram> make_reference_program(const config::RoverConfig& config) {
+std::unique_ptr<FlightProgram> make_reference_program(const config::RoverConfig& config, Clock& clock) {
   (void)config;
-  return std::make_unique<ReferenceProgram>();
+  return std::make_unique<ReferenceProgram>(clock);
 }
 
 RunResult run_onboard_ex(const config::RoverConfig& cfg, FlightProgramFactory factory, const RunOptions& options) {
@@ -85,7 +104,6 @@ RunResult run_onboard_ex(const config::RoverConfig& cfg, FlightProgramFactory fa
   }
 
   // 3. The record directory.
-  auto flight = std::make_unique<Flight>(options.use_sim_clock);
   std::string record_dir;
   if (cfg.record.enabled) {
     std::string run_name = cfg.record.run_name;
@@ -100,48 +118,35 @@ RunResult run_onboard_ex(const config::RoverConfig& cfg, FlightProgramFactory fa
   }
   result.record_dir = record_dir;
 
-  // 4. The program's topology.
+  // 4. The program builds and initialises its topology on this run's clock.
   if (factory == nullptr) {
     say("no flight program", "");
     return result;
   }
-  std::unique_ptr<FlightProgram> program = factory(cfg);
+  SimClock sim_clock(0);
+  MonotonicClock monotonic;
+  Clock& clock = options.use_sim_clock ? static_cast<Clock&>(sim_clock) : static_cast<Clock&>(monotonic);
+  std::unique_ptr<FlightProgram> program = factory(cfg, clock);
   if (!program) {
     say("the flight program factory returned nothing", "");
     return result;
   }
-  const std::int64_t tick_ns = 1000000000LL / cfg.tick_hz;
-  auto topology = std::make_unique<Topology>(flight->clock, flight->events, flight->telemetry);
-  auto scheduler = std::make_unique<Scheduler>(flight->clock, tick_ns);
-  scheduler->set_event_log(&flight->events);
-  auto health = std::make_unique<HealthMonitor>();
-  const auto hz = static_cast<std::uint32_t>(cfg.tick_hz);
-  auto slow = std::make_unique<RateGroup>("1Hz", hz, hz / 2);
-  OnboardContext ctx{cfg, flight->clock, flight->events, flight->telemetry, *topology, *scheduler, *health, record_dir};
+  const OnboardContext ctx{cfg, clock, record_dir};
   std::string why;
-  if (!program->build(ctx, why)) {
-    say("the flight program could not be built", why);
+  if (!program->init(ctx, why)) {
+    say("the flight program could not be initialised", why);
     return result;
   }
-  if (!ok(topology->add(*health)) || !ok(slow->add(*health, tick_ns / 2)) || !ok(scheduler->add_group(*slow))) {
-    say("health wiring failed", "");
-    return result;
-  }
-
-  // 5. Init: the arena is reserved once and sealed.
-  const Status init = topology->init_all(static_cast<std::size_t>(cfg.arena_bytes));
-  if (!ok(init)) {
-    const Component* failed = topology->failed_component();
-    say("init failed", std::string(failed != nullptr ? failed->name() : "?") + ": " + to_string(init) +
-                           " (arena_bytes " + std::to_string(cfg.arena_bytes) + ")");
-    return result;
-  }
+  Topology& topology = program->topology();
+  Scheduler& scheduler = program->scheduler();
+  EventLog& events = program->events();
+  TelemetryTable& telemetry = program->telemetry();
 
   // Ground writers (opened before the loop; they run disarmed).
   ground::TelemetryCsv csv;
   std::FILE* events_log = nullptr;
   if (!record_dir.empty()) {
-    if (!csv.open(record_dir + "/telemetry.csv", flight->telemetry)) {
+    if (!csv.open(record_dir + "/telemetry.csv", telemetry)) {
       say("cannot write", record_dir + "/telemetry.csv");
       return result;
     }
@@ -151,6 +156,7 @@ RunResult run_onboard_ex(const config::RoverConfig& cfg, FlightProgramFactory fa
       return result;
     }
   }
+  // 5. Start the program's I/O.
   if (!program->start(ctx, why)) {
     say("the flight program could not start", why);
     if (events_log != nullptr) std::fclose(events_log);
@@ -166,32 +172,30 @@ RunResult run_onboard_ex(const config::RoverConfig& cfg, FlightProgramFactory fa
     request.cpu = cfg.realtime.cpu;
     rt = apply_realtime(request);
   }
-  say("running", std::string(program->name()) + " topology, " + std::to_string(topology->component_count()) +
-                     " components, " + std::to_string(topology->static_memory_bytes()) + " bytes static, " +
-                     std::to_string(cfg.tick_hz) + " Hz" + (rt.fifo_applied ? ", SCHED_FIFO" : "") +
-                     (rt.memory_locked ? ", memory locked" : "") + (rt.affinity_applied ? ", pinned" : "") +
+  say("running", std::string(program->name()) + " topology, " + std::to_string(topology.component_count()) +
+                     " components, " + std::to_string(topology.static_memory_bytes()) + " bytes static, " +
+                     std::to_string(1000000000LL / scheduler.tick_period_ns()) + " Hz" +
+                     (rt.fifo_applied ? ", SCHED_FIFO" : "") + (rt.memory_locked ? ", memory locked" : "") +
+                     (rt.affinity_applied ? ", pinned" : "") + (options.use_sim_clock ? ", simulated clock" : "") +
                      (record_dir.empty() ? "" : ", recording to " + record_dir));
 
   // 7. The loop.
-  const auto period_ticks = static_cast<std::uint64_t>(
-      std::max(1.0, std::round(cfg.record.telemetry_period_s * static_cast<double>(cfg.tick_hz))));
+  const double ticks_per_period = cfg.record.telemetry_period_s * 1e9 / static_cast<double>(scheduler.tick_period_ns());
+  const auto period_ticks = static_cast<std::uint64_t>(std::max(1.0, std::round(ticks_per_period)));
   const bool bounded = cfg.duration_s > 0.0;
-  scheduler->start(flight->clock.now_ns() + tick_ns);
-  const std::int64_t end_ns = scheduler->next_tick_ns() + static_cast<std::int64_t>(cfg.duration_s * 1e9);
-  auto ground_period = [&]() {
-    program->on_period(ctx);
-    if (!record_dir.empty()) {
-      csv.snapshot(flight->telemetry, flight->clock.now_ns());
-      (void)ground::drain_events(flight->events, *topology, events_log);
-      std::fflush(events_log);
-    }
-  };
+  scheduler.start(clock.now_ns() + scheduler.tick_period_ns());
+  const std::int64_t end_ns = scheduler.next_tick_ns() + static_cast<std::int64_t>(cfg.duration_s * 1e9);
   heap::arm_this_thread();
-  while (!stop_requested() && (!bounded || scheduler->next_tick_ns() <= end_ns)) {
-    scheduler->run_next_tick();
-    if (scheduler->ticks() % period_ticks == 0) {
+  while (!stop_requested() && (!bounded || scheduler.next_tick_ns() <= end_ns)) {
+    scheduler.run_next_tick();
+    if (scheduler.ticks() % period_ticks == 0) {
       heap::disarm_this_thread();
-      ground_period();
+      program->on_period(ctx);
+      if (!record_dir.empty()) {
+        csv.snapshot(telemetry, clock.now_ns());
+        (void)ground::drain_events(events, topology, events_log);
+        std::fflush(events_log);
+      }
       heap::arm_this_thread();
     }
   }
@@ -201,13 +205,13 @@ RunResult run_onboard_ex(const config::RoverConfig& cfg, FlightProgramFactory fa
   // 8. Drain and flush.
   program->on_stop(ctx);
   if (!record_dir.empty()) {
-    csv.snapshot(flight->telemetry, flight->clock.now_ns());
-    (void)ground::drain_events(flight->events, *topology, events_log);
+    csv.snapshot(telemetry, clock.now_ns());
+    (void)ground::drain_events(events, topology, events_log);
     csv.close();
     std::fclose(events_log);
   }
-  result.ticks = scheduler->ticks();
-  result.deadline_overruns = scheduler->deadline_overruns();
+  result.ticks = scheduler.ticks();
+  result.deadline_overruns = scheduler.deadline_overruns();
   result.heap_allocations_after_init = heap::armed_allocations_total();
 
   ground::JsonObject summary;
@@ -215,22 +219,22 @@ RunResult run_onboard_ex(const config::RoverConfig& cfg, FlightProgramFactory fa
       .add("stop_reason", signal_name(result.stop_signal))
       .add("cycles", result.ticks)
       .add("deadline_overruns", result.deadline_overruns)
-      .add("max_tick_ns", scheduler->max_tick_ns())
+      .add("max_tick_ns", scheduler.max_tick_ns())
       .add("heap_allocations_after_init", result.heap_allocations_after_init)
       .add("heap_counting_active", heap::counting_works())
-      .add("static_memory_bytes", static_cast<std::uint64_t>(topology->static_memory_bytes()))
-      .add("events_emitted", flight->events.emitted())
-      .add("events_overwritten", flight->events.overwritten())
-      .add("stale_components", static_cast<std::uint64_t>(health->stale_count()))
+      .add("static_memory_bytes", static_cast<std::uint64_t>(topology.static_memory_bytes()))
+      .add("events_emitted", events.emitted())
+      .add("events_overwritten", events.overwritten())
       .add("sched_fifo", rt.fifo_applied)
       .add("memory_locked", rt.memory_locked)
       .add("cpu_pinned", rt.affinity_applied)
+      .add("simulated_clock", options.use_sim_clock)
       .add("config", cfg.source_path);
   // Static memory per component (object + arena), for docs/resources.md.
   std::string components = "[";
   std::uint64_t component_total = 0;
-  for (std::size_t i = 0; i < topology->component_count(); ++i) {
-    const Component& c = topology->component(i);
+  for (std::size_t i = 0; i < topology.component_count(); ++i) {
+    const Component& c = topology.component(i);
     component_total += c.static_memory_bytes();
     components += std::string(i == 0 ? "" : ", ") + "{\"name\": " + ground::json_string(c.name()) +
                   ", \"object_bytes\": " + std::to_string(c.object_bytes()) +

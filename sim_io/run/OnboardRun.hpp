@@ -6,9 +6,10 @@
 //   1. (the caller has loaded and validated the RoverConfig: a bad file never gets here)
 //   2. install the SIGINT/SIGTERM handlers (platform/os/StopSignal.hpp)
 //   3. create the run's record directory <record.out_dir>/<run_name>/ (refused naming the key)
-//   4. the FlightProgram builds the topology (adds components, watches them in health, fills the
-//      rate groups) and opens its devices (CAN socket, camera) — all allocation happens here
-//   5. Topology::init_all(arena_bytes): the arena is reserved, every component initialised, sealed
+//   4. the FlightProgram (made by the factory on this run's clock) builds and initialises its
+//      topology: components, init arena (config.arena_bytes), rate groups, devices (CAN socket,
+//      camera thread) — all allocation happens here. A failure message is printed and nothing runs.
+//   5. the program's start() hook (e.g. start the camera thread)
 //   6. apply_realtime(): SCHED_FIFO at realtime.fifo_priority, mlockall, CPU affinity, each
 //      applied when permitted (otherwise a warning and normal scheduling)
 //   7. the loop: arm the counting allocator on this thread; run_next_tick() (clock_nanosleep to the
@@ -20,17 +21,17 @@
 //      snapshot, events drained, files flushed and closed, summary.json written.
 //
 // Integration hook: the flight topology is a FlightProgram made by a FlightProgramFactory; `slipnav
-// run` uses the reference program (components/reference + health) until the flight one is wired:
+// run` flies the reference program (components/reference + health) until the flight one is listed
+// in kPrograms (sim_io/run/RunCommand.cpp):
 //   int run_onboard(const RoverConfig&, FlightProgramFactory, const RunOptions&)
-// The program owns its components; run_onboard owns clock, event log, telemetry table, topology
-// and scheduler and hands them over in OnboardContext.
+// The program owns its topology, scheduler, event log and telemetry table (e.g. a FlightSystem,
+// components/flight) and exposes them; run_onboard owns the clock and the loop.
 #include <cstdint>
 #include <cstdio>
 #include <memory>
 #include <string>
 
 #include "components/framework/Events.hpp"
-#include "components/framework/Health.hpp"
 #include "components/framework/Scheduler.hpp"
 #include "components/framework/Telemetry.hpp"
 #include "components/framework/Topology.hpp"
@@ -42,12 +43,7 @@ namespace slipnav::run {
 
 struct OnboardContext {
   const config::RoverConfig& config;
-  Clock& clock;             // MonotonicClock onboard (tests may pass a SimClock)
-  EventLog& events;
-  TelemetryTable& telemetry;
-  Topology& topology;       // add components here (build()); run_onboard calls init_all()
-  Scheduler& scheduler;     // add rate groups here (build()); the program owns the RateGroups
-  HealthMonitor& health;    // added to the topology after the program's components, in a 1 Hz group
+  Clock& clock;             // MonotonicClock onboard (a SimClock with --sim-clock and in tests)
   std::string record_dir;   // this run's record directory ("" when record.enabled is false)
 };
 
@@ -55,24 +51,33 @@ class FlightProgram {
  public:
   virtual ~FlightProgram() = default;
   virtual const char* name() const = 0;
-  // Adds components to ctx.topology (and health.watch() them), rate groups to ctx.scheduler, opens
-  // devices. Runs before init_all; may allocate. A failure message goes in `why`.
-  virtual bool build(OnboardContext& ctx, std::string& why) = 0;
-  // After init_all, before the loop (disarmed): e.g. start I/O threads.
-  virtual bool start(OnboardContext& ctx, std::string& why) {
+  // Builds and initialises the topology (Topology::init_all with ctx.config.arena_bytes), fills the
+  // scheduler's rate groups, opens devices. Runs before the loop; may allocate. On failure, says
+  // why in `why` (naming the config key when a configured thing is at fault).
+  virtual bool init(const OnboardContext& ctx, std::string& why) = 0;
+  virtual Topology& topology() = 0;
+  virtual Scheduler& scheduler() = 0;
+  virtual EventLog& events() = 0;
+  virtual TelemetryTable& telemetry() = 0;
+  // After init, before the loop (disarmed): e.g. start the camera / I/O threads.
+  virtual bool start(const OnboardContext& ctx, std::string& why) {
     (void)ctx;
     (void)why;
     return true;
   }
-  // Every record.telemetry_period_s on the flight thread, disarmed (ground-side work allowed).
-  virtual void on_period(OnboardContext& ctx) { (void)ctx; }
-  // After the loop stopped: drain input queues through the last ticks, flush and close recorders.
-  virtual void on_stop(OnboardContext& ctx) { (void)ctx; }
+  // Every record.telemetry_period_s on the flight thread, disarmed (ground-side work allowed:
+  // flushing a stream recorder, a telemetry downlink).
+  virtual void on_period(const OnboardContext& ctx) { (void)ctx; }
+  // After the loop stopped (disarmed): stop the I/O threads, hand every frame already received to
+  // the topology (running more ticks with scheduler().run_next_tick() if needed, so nothing
+  // received is dropped), flush and close recorders.
+  virtual void on_stop(const OnboardContext& ctx) { (void)ctx; }
   // Extra fields for summary.json.
   virtual void summarize(ground::JsonObject& summary) const { (void)summary; }
 };
 
-using FlightProgramFactory = std::unique_ptr<FlightProgram> (*)(const config::RoverConfig& config);
+// Made once per run, on the run's clock (the program's components keep a reference to it).
+using FlightProgramFactory = std::unique_ptr<FlightProgram> (*)(const config::RoverConfig& config, Clock& clock);
 
 struct RunOptions {
   bool use_sim_clock = false;   // tests: run on a SimClock (ticks do not wait) instead of monotonic
@@ -98,6 +103,6 @@ inline int run_onboard(const config::RoverConfig& config, FlightProgramFactory f
 
 // The framework's reference topology (ReferenceWorkload at 100 Hz, watched by health): what
 // `slipnav run` flies until the flight topology replaces it.
-std::unique_ptr<FlightProgram> make_reference_program(const config::RoverConfig& config);
+std::unique_ptr<FlightProgram> make_reference_program(const config::RoverConfig& config, Clock& clock);
 
 }  // namespace slipnav::run

@@ -52,34 +52,38 @@ Hooks g_hooks;
 
 class CountingProgram final : public FlightProgram {
  public:
-  explicit CountingProgram(bool fail_build) : fail_build_(fail_build) {}
+  CountingProgram(const config::RoverConfig& config, Clock& clock, bool fail_init)
+      : inner_(make_reference_program(config, clock)), fail_init_(fail_init) {}
   const char* name() const override { return "counting"; }
-  bool build(OnboardContext& ctx, std::string& why) override {
+  Topology& topology() override { return inner_->topology(); }
+  Scheduler& scheduler() override { return inner_->scheduler(); }
+  EventLog& events() override { return inner_->events(); }
+  TelemetryTable& telemetry() override { return inner_->telemetry(); }
+  bool init(const OnboardContext& ctx, std::string& why) override {
     ++g_hooks.builds;
-    if (fail_build_) {
+    if (fail_init_) {
       why = "no CAN interface";
       return false;
     }
-    inner_ = make_reference_program(ctx.config);
-    return inner_->build(ctx, why);
+    return inner_->init(ctx, why);
   }
-  bool start(OnboardContext&, std::string&) override {
+  bool start(const OnboardContext&, std::string&) override {
     ++g_hooks.starts;
     return true;
   }
-  void on_period(OnboardContext&) override { ++g_hooks.periods; }
-  void on_stop(OnboardContext&) override { ++g_hooks.stops; }
+  void on_period(const OnboardContext&) override { ++g_hooks.periods; }
+  void on_stop(const OnboardContext&) override { ++g_hooks.stops; }
 
  private:
-  bool fail_build_;
   std::unique_ptr<FlightProgram> inner_;
+  bool fail_init_;
 };
 
-std::unique_ptr<FlightProgram> make_counting(const config::RoverConfig&) {
-  return std::make_unique<CountingProgram>(false);
+std::unique_ptr<FlightProgram> make_counting(const config::RoverConfig& config, Clock& clock) {
+  return std::make_unique<CountingProgram>(config, clock, false);
 }
-std::unique_ptr<FlightProgram> make_failing(const config::RoverConfig&) {
-  return std::make_unique<CountingProgram>(true);
+std::unique_ptr<FlightProgram> make_failing(const config::RoverConfig& config, Clock& clock) {
+  return std::make_unique<CountingProgram>(config, clock, true);
 }
 
 }  // namespace
