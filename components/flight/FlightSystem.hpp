@@ -4,7 +4,7 @@
 //   100 Hz (every tick):   CanRouter → WheelEncoderDriver, ImuDriver, DriveCommandMonitor →
 //                          PoseSource → SlipEstimator → SlipLearning (TrainingAssociator →
 //                          SlipRegressor: per-class LWPR learned online)
-//   20 Hz (ticks 1 mod 5): PerceptionStage (stereo sliced across runs → ElevationMap, index views)
+//   every tick (own group): PerceptionStage (stereo sliced across ticks → ElevationMap, views)
 //   5 Hz (ticks 3, 5, 7 mod 20): ElevationMap slopes, MapCellIndex (projections, lazy patch
 //                          classification), SlipPredictionStage (slip map and cost)
 //   1 Hz (tick 50 mod 100): ImageRing telemetry, HealthMonitor
@@ -63,10 +63,16 @@ struct FlightConfig {
   SlipRegressorConfig regressor{};  // model_path: loaded at init when set
   bool learning = true;             // false: the regressors are frozen (held-out evaluation)
   std::int64_t tick_ns = 10000000;  // 100 Hz master tick
-  MemberBudget perception{8000000, 350, 20000};
+  // Simulated costs per work unit, from the callgrind instruction counts of the timing probes
+  // (tests/timing, components/*/timing probes) at 1 instruction per ns (a ~1 GIPS ARM core):
+  // SGM match ≈ 185 k instructions a unit (rectify and reproject units are cheaper: 100 µs is the
+  // frame's mean), slope fit ≈ 0.9 k a cell, patch cut + texton classification ≈ 75 a pixel,
+  // slip prediction ≈ 17 k a cell (up to 6 LWPR predictions). Every tick's members must fit in
+  // the 10 ms tick: perception 4 ms + the one 5 Hz stage due (≤ 5.1 ms) + the 100 Hz chain.
+  MemberBudget perception{5000000, 40, 100000};  // a 320×240 / 48-disparity frame ≈ 30 ticks
   MemberBudget map_slopes{3000000, 900, 2000};
-  MemberBudget index_work{6000000, 60000, 80};
-  MemberBudget predict{5000000, 900, 5000};
+  MemberBudget index_work{6000000, 50000, 80};
+  MemberBudget predict{6000000, 300, 17000};
 };
 
 class FlightSystem {
@@ -129,7 +135,7 @@ class FlightSystem {
   SlipPredictionStage prediction_;
   HealthMonitor health_;
   RateGroup fast_{"100Hz", 1, 0};
-  RateGroup perception_group_{"20Hz", 5, 1};
+  RateGroup perception_group_{"perception", 1, 0};
   RateGroup slopes_group_{"5Hz-map", 20, 3};
   RateGroup index_group_{"5Hz-index", 20, 5};
   RateGroup predict_group_{"5Hz-predict", 20, 7};

@@ -155,10 +155,7 @@ void PerceptionStage::finish_frame() {
   build_texture_integrals();
   const Pose3& rover = current_meta_.rover_pose;
   // The levelled rover frame differs from the world only by the heading and the position.
-  Pose3 world_from_level;
-  world_from_level.stamp_ns = rover.stamp_ns;
-  world_from_level.q = Eigen::Quaterniond(Eigen::AngleAxisd(rover.yaw_rad(), Eigen::Vector3d::UnitZ()));
-  world_from_level.t = rover.t;
+  const Eigen::Matrix3d yaw = Eigen::AngleAxisd(rover.yaw_rad(), Eigen::Vector3d::UnitZ()).toRotationMatrix();
   const Reprojector& pts = stereo_.points();
   const std::size_t available = pts.size() < points_capacity_ ? pts.size() : points_capacity_;
   std::size_t n = 0;
@@ -168,27 +165,44 @@ void PerceptionStage::finish_frame() {
       ++points_textureless_;
       continue;
     }
-    points_buf_[n].x = p.x_m;
-    points_buf_[n].y = p.y_m;
-    points_buf_[n].z = p.z_m;
+    Eigen::Vector3d w;
+    w.noalias() = yaw * Eigen::Vector3d(p.x_m, p.y_m, p.z_m);
+    w += rover.t;
+    points_buf_[n].x = static_cast<float>(w.x());
+    points_buf_[n].y = static_cast<float>(w.y());
+    points_buf_[n].z = static_cast<float>(w.z());
     ++n;
   }
   map_.recentre(rover.t.x(), rover.t.y());
-  const Eigen::Vector3d sensor = current_meta_.camera_pose.t;
-  const Status s = map_.insert(points_buf_, n, world_from_level, sensor);
-  if (s != Status::Ok && s != Status::BadData) {
-    emit(Severity::Warning, event_code::kPerceptionFrameFailed, current_.stamp_ns, static_cast<std::int64_t>(s));
+  insert_n_ = n;
+  insert_next_ = 0;
+  inserting_ = true;
+}
+
+void PerceptionStage::insert_slice() {
+  WorkBudget points(config_.insert_points_per_tick);
+  Status s = Status::Ok;
+  const std::size_t before = insert_next_;
+  insert_next_ = map_.insert_some(points_buf_, insert_n_, insert_next_, current_meta_.camera_pose.t, points, &s);
+  if (clock() != nullptr) {
+    clock()->charge_ns(static_cast<std::int64_t>(insert_next_ - before) * config_.insert_ns_per_point);
   }
+  if (insert_next_ < insert_n_) return;
+  inserting_ = false;
   (void)index_.add_view(current_.left);  // refusals are counted and reported by the index
-  points_ += n;
+  points_ += insert_n_;
   ++completed_;
   last_stamp_ns_ = current_.stamp_ns;
   publish(ch_frames_, static_cast<double>(completed_));
-  publish(ch_points_, static_cast<double>(n));
+  publish(ch_points_, static_cast<double>(insert_n_));
 }
 
 void PerceptionStage::on_step(const CycleContext& ctx) {
   collect_announcements();
+  if (inserting_) {
+    insert_slice();
+    return;
+  }
   // Bounded: at most two frames started per cycle (a failed start lets the next pair try).
   for (int attempt = 0; attempt < 2 && !busy_ && next_.ready; ++attempt) {
     const Pair pair = next_;

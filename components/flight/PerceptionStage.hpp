@@ -3,7 +3,8 @@
 //   ring announcements → pair (left camera 0 + right camera 1, same stamp) → grey copies into
 //   fixed buffers (the ring slots are pinned only for the copy) → StereoPipeline (rectify, SGM,
 //   reproject into the levelled rover frame), sliced across cycles by the work budget →
-//   ElevationMap (recentred on the rover, points mapped by the rover's yaw and position) →
+//   ElevationMap (recentred on the rover, points mapped by the rover's yaw and position, fused in
+//   slices of insert_points_per_tick) →
 //   MapCellIndex.add_view(left image): the cells it sees now know where to cut their patch.
 // Inputs: ImageRing (images with rover/camera poses), ImuDriver (gravity direction for levelling).
 // A pair arriving while a frame is in work waits (one pending pair; an older pending pair is
@@ -30,6 +31,10 @@ struct PerceptionConfig {
   // compare sensor noise and its disparities are random even after the uniqueness and
   // left-right checks. 0 disables the filter.
   float min_texture_std = 4.0f;
+  // Map fusion of a finished frame is sliced too: at most this many points a tick, each charged
+  // insert_ns_per_point on the simulated clock (≈ 190 instructions a point, timing probe).
+  std::uint32_t insert_points_per_tick = 10000;
+  std::int64_t insert_ns_per_point = 190;
 };
 
 namespace event_code {
@@ -67,6 +72,7 @@ class PerceptionStage final : public Component {
   void collect_announcements();
   bool start_frame(const Pair& pair);
   void finish_frame();
+  void insert_slice();
   bool to_grey(const ImageView& view, std::uint8_t* dst);
   void build_texture_integrals();
   bool textured(std::int32_t u, std::int32_t v) const;
@@ -89,6 +95,8 @@ class PerceptionStage final : public Component {
   Pair current_;
   ImageMeta current_meta_{};
   bool busy_ = false;
+  bool inserting_ = false;
+  std::size_t insert_n_ = 0, insert_next_ = 0;
   std::uint64_t started_ = 0, completed_ = 0, dropped_ = 0, degraded_ = 0, points_ = 0;
   std::int64_t last_stamp_ns_ = -1;
   ChannelId ch_frames_ = kInvalidChannel, ch_points_ = kInvalidChannel;
