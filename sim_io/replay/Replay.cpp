@@ -144,6 +144,7 @@ int run_replay(const ReplayOptions& opt, ReplaySummary* out_summary, std::string
   const std::string slip_model_in = opt.models_dir + "/slip.model";
   if (file_exists(slip_model_in)) fc.regressor.model_path = slip_model_in.c_str();
   fc.learning = opt.learn;
+  fc.regressor.min_class_probability = opt.learn_min_class_p;
 
   SimClock clock(0);
   stream::StreamCanBus bus(data.can);

@@ -20,6 +20,9 @@ struct ReplayOptions {
   bool progress = true;         // progress bar when stdout is a terminal
   double rate = 0.0;            // 0: as fast as possible; 1: real time
   double max_duration_s = 0.0;  // > 0: stop after this much stream time
+  // A measured step teaches the regressor of the class the map held for the cell only when that
+  // class had at least this probability (the model file records it: keep it the same).
+  float learn_min_class_p = 0.5f;
 };
 
 struct ReplaySummary {

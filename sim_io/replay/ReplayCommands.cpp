@@ -62,6 +62,7 @@ int run_replay(int argc, char** argv) {
   o.progress = !a.has("--no-progress");
   o.rate = a.get_double("--rate", 0.0);
   o.max_duration_s = a.get_double("--duration-s", 0.0);
+  o.learn_min_class_p = static_cast<float>(a.get_double("--learn-min-class-p", 0.5));
   if (!a.ok()) return 2;
   replay::ReplaySummary s;
   std::string err;
