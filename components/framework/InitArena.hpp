@@ -43,7 +43,8 @@ class InitArena {
       return nullptr;
     }
     used_ = start + bytes;
-    T* p = reinterpret_cast<T*>(base_ + start);
+    // The offset is aligned for T (above): the cast through void* says so to -Wcast-align.
+    T* p = static_cast<T*>(static_cast<void*>(base_ + start));
     for (std::size_t i = 0; i < n; ++i) new (p + i) T();
     return p;
   }

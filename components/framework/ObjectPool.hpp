@@ -45,7 +45,7 @@ class ObjectPool {
     --used_;
   }
   std::size_t index_of(const T* p) const {
-    const auto* base = reinterpret_cast<const T*>(storage_);
+    const auto* base = static_cast<const T*>(static_cast<const void*>(storage_));
     SLIPNAV_ASSERT(p >= base && p < base + N);
     return static_cast<std::size_t>(p - base);
   }
@@ -55,7 +55,7 @@ class ObjectPool {
 
  private:
   static constexpr std::uint32_t kEnd = static_cast<std::uint32_t>(N);
-  T* object(std::size_t i) { return std::launder(reinterpret_cast<T*>(storage_)) + i; }
+  T* object(std::size_t i) { return std::launder(static_cast<T*>(static_cast<void*>(storage_))) + i; }
 
   alignas(T) unsigned char storage_[sizeof(T) * N];
   std::array<std::uint32_t, N> next_free_{};

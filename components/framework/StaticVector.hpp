@@ -69,8 +69,11 @@ class StaticVector {
   static constexpr std::size_t capacity() { return N; }
 
  private:
-  T* slot(std::size_t i) { return std::launder(reinterpret_cast<T*>(storage_)) + i; }
-  const T* slot(std::size_t i) const { return std::launder(reinterpret_cast<const T*>(storage_)) + i; }
+  // storage_ is alignas(T): the casts go through void* (no -Wcast-align on strict-alignment targets).
+  T* slot(std::size_t i) { return std::launder(static_cast<T*>(static_cast<void*>(storage_))) + i; }
+  const T* slot(std::size_t i) const {
+    return std::launder(static_cast<const T*>(static_cast<const void*>(storage_))) + i;
+  }
 
   alignas(T) unsigned char storage_[sizeof(T) * N];
   std::size_t size_ = 0;

@@ -26,7 +26,7 @@ class TelemetryTable {
   // Init only. Returns kInvalidChannel when the table is full or the name is empty/duplicate.
   ChannelId register_channel(const char* name, const char* units);
   void set(ChannelId id, double value, std::int64_t stamp_ns) {
-    if (id >= count_) return;
+    if (id >= count_ || id >= kCapacity) return;
     channels_[id].value = value;
     channels_[id].stamp_ns = stamp_ns;
     ++channels_[id].updates;
