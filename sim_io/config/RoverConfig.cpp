@@ -206,6 +206,13 @@ void read_all(Reader& r, RoverConfig& c) {
   r.read_bytes("arena_bytes", c.arena_bytes, 4096.0, 2147483648.0);
   r.read_double("health_max_silence_s", c.health_max_silence_s, 0.0, 3600.0, true);
 
+  r.read_choice("rover.kind", c.rover.kind, {"rocker_bogie6", "differential_drive"});
+  r.read_int("rover.wheel_count", c.rover.wheel_count, 1, 6);
+  r.read_double("rover.wheel_radius_m", c.rover.wheel_radius_m, 0.0, 10.0, true);
+  r.read_double("rover.track_width_m", c.rover.track_width_m, 0.0, 20.0, true);
+  r.read_double("rover.wheelbase_m", c.rover.wheelbase_m, 0.0, 20.0, true);
+  r.read_int("rover.ticks_per_rev", c.rover.ticks_per_rev, 1, 1 << 24);
+
   r.read_choice("can.backend", c.can.backend, {"socketcan", "log", "loopback"});
   r.read_string("can.interface", c.can.interface);
   r.read_string("can.log_path", c.can.log_path);
@@ -214,6 +221,8 @@ void read_all(Reader& r, RoverConfig& c) {
   r.read_string("camera.image_dir", c.camera.image_dir);
   r.read_string("camera.device", c.camera.device);
   r.read_double("camera.rate_hz", c.camera.rate_hz, 0.0, 100.0, true);
+  r.read_int("camera.channels", c.camera.channels, 1, 3);
+  r.read_choice("camera.sync", c.camera.sync, {"first_can_frame", "none"});
 
   r.read_int("realtime.fifo_priority", c.realtime.fifo_priority, 0, 99);
   r.read_bool("realtime.lock_memory", c.realtime.lock_memory);
@@ -228,6 +237,7 @@ void read_all(Reader& r, RoverConfig& c) {
   r.read_string("models.terrain", c.models.terrain);
   r.read_string("models.slip", c.models.slip);
   r.read_string("models.stereo_calibration", c.models.stereo_calibration);
+  r.read_bool("models.learn_online", c.models.learn_online);
   r.check_unknown();
 }
 
@@ -247,6 +257,13 @@ bool validate_rover_config(const RoverConfig& c, ConfigError& error) {
   if (c.health_max_silence_s * c.tick_hz < 2.0) {
     return fail("health_max_silence_s", "must cover at least two master ticks");
   }
+  if (c.rover.kind == "rocker_bogie6" && c.rover.wheel_count != 6) {
+    return fail("rover.wheel_count", "must be 6 for a rocker_bogie6 rover");
+  }
+  if (c.rover.kind == "differential_drive" && c.rover.wheel_count != 2 && c.rover.wheel_count != 4) {
+    return fail("rover.wheel_count", "must be 2 or 4 for a differential_drive rover");
+  }
+  if (c.camera.channels != 1 && c.camera.channels != 3) return fail("camera.channels", "must be 1 or 3");
   if (c.can.backend == "socketcan") {
     if (c.can.interface.empty()) return fail("can.interface", "must name a SocketCAN interface (e.g. can0)");
     if (c.can.interface.size() >= 16) return fail("can.interface", "longer than 15 characters (IFNAMSIZ)");

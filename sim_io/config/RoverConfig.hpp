@@ -27,6 +27,19 @@ struct CameraConfig {
   std::string image_dir;        // a recorded stream's image directory (source image_dir)
   std::string device = "/dev/video0";  // V4L2 device (source v4l2)
   double rate_hz = 2.0;         // expected frame rate (0 < rate_hz <= 100)
+  int channels = 3;             // 1 (grey) or 3 (BGR); the image size comes from the calibration
+  // image_dir playback: first_can_frame maps the stream's time onto the run's clock at the first
+  // CAN frame received (the stream's can.log played by canplayer); none maps it at the run's start.
+  std::string sync = "first_can_frame";
+};
+
+struct RoverGeometryConfig {
+  std::string kind = "rocker_bogie6";  // rocker_bogie6 | differential_drive
+  int wheel_count = 6;                 // 6 (rocker-bogie); 2 or 4 (differential drive)
+  double wheel_radius_m = 0.10;
+  double track_width_m = 0.50;
+  double wheelbase_m = 0.60;
+  int ticks_per_rev = 4096;
 };
 
 struct RealtimeConfig {
@@ -47,6 +60,7 @@ struct ModelsConfig {
   std::string terrain;             // terrain classifier model file; empty = not used
   std::string slip;                // slip regressor model file; empty = not used
   std::string stereo_calibration;  // stereo calibration file; empty = not used
+  bool learn_online = true;        // false: the slip regressors are frozen (no online learning)
 };
 
 struct RoverConfig {
@@ -56,6 +70,7 @@ struct RoverConfig {
   double duration_s = 0.0;          // 0 = run until SIGINT/SIGTERM
   std::uint64_t arena_bytes = 64ull << 20;  // init arena, 4 KiB .. 2 GiB
   double health_max_silence_s = 0.5;        // a component silent this long is flagged stale
+  RoverGeometryConfig rover;
   CanConfig can;
   CameraConfig camera;
   RealtimeConfig realtime;

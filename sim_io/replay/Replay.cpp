@@ -16,6 +16,7 @@
 #include "components/terrain/TerrainClassifier.hpp"
 #include "platform/alloc/CountingAllocator.hpp"
 #include "sim_io/app/CliArgs.hpp"
+#include "sim_io/flight_setup/FlightSetup.hpp"
 #include "sim_io/ground/GroundWriters.hpp"
 #include "sim_io/replay/Evaluation.hpp"
 #include "sim_io/replay/ReplayFigures.hpp"
@@ -94,53 +95,16 @@ int run_replay(const ReplayOptions& opt, ReplaySummary* out_summary, std::string
     return fail("no terrain model at " + terrain_path + " (train one: slipnav train-sim-terrain)");
   }
   InitArena classifier_arena;
-  if (!classifier_arena.reserve(160u << 20)) return fail("cannot reserve the classifier arena");
   terrain::TerrainClassifier classifier;
-  terrain::TerrainCapacities caps;
-  char why[256] = {};
-  if (classifier.init_from_file(classifier_arena, caps, terrain_path.c_str(), why, sizeof(why)) != Status::Ok) {
-    return fail(terrain_path + ": " + why);
-  }
-  classifier_arena.seal();
+  std::string why;
+  if (!setup::load_terrain_classifier(terrain_path, classifier_arena, classifier, why)) return fail(why);
 
-  const stream::StereoCalibration& cal = data.calibration;
   FlightConfig fc;
-  fc.rover = data.meta.rover;
-  fc.estimator.rover = data.meta.rover;
-  fc.image_width = data.meta.camera.width;
-  fc.image_height = data.meta.camera.height;
-  fc.image_channels = data.meta.camera.channels;
-  fc.camera.fx = cal.K1[0];
-  fc.camera.fy = cal.K1[4];
-  fc.camera.cx = cal.K1[2];
-  fc.camera.cy = cal.K1[5];
-  fc.camera.width = cal.width;
-  fc.camera.height = cal.height;
-  fc.baseline_m = cal.baseline_m();
-  fc.rover_from_left = cal.rover_from_left;
-  bool rectified = true;
-  for (double d : cal.D1) rectified = rectified && d == 0.0;
-  for (double d : cal.D2) rectified = rectified && d == 0.0;
-  for (int i = 0; i < 9; ++i) rectified = rectified && cal.R[i] == (i % 4 == 0 ? 1.0 : 0.0);
   StereoCalibration stereo_cal;
-  if (!rectified) {
-    std::memcpy(stereo_cal.k1, cal.K1, sizeof(cal.K1));
-    std::memcpy(stereo_cal.k2, cal.K2, sizeof(cal.K2));
-    for (int i = 0; i < 5; ++i) {
-      stereo_cal.d1[i] = cal.D1[i];
-      stereo_cal.d2[i] = cal.D2[i];
-    }
-    std::memcpy(stereo_cal.r, cal.R, sizeof(cal.R));
-    std::memcpy(stereo_cal.t, cal.T, sizeof(cal.T));
-    stereo_cal.image_width = cal.width;
-    stereo_cal.image_height = cal.height;
-    fc.calibration = &stereo_cal;
+  setup::configure_flight(fc, data.meta.rover, data.calibration, data.meta.camera.channels, classifier, stereo_cal);
+  if (fc.image_width != data.meta.camera.width || fc.image_height != data.meta.camera.height) {
+    return fail(opt.stream_dir + ": calibration.yaml image size differs from stream.yaml's camera size");
   }
-  fc.ring.max_width = fc.image_width;
-  fc.ring.max_height = fc.image_height;
-  fc.ring.max_channels = fc.image_channels;
-  fc.index.patch_channels = static_cast<std::int32_t>(classifier.meta().features.channels);
-  fc.regressor.class_count = classifier.class_count();
   const std::string slip_model_in = opt.models_dir + "/slip.model";
   if (file_exists(slip_model_in)) fc.regressor.model_path = slip_model_in.c_str();
   fc.learning = opt.learn;

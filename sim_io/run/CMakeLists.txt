@@ -1,10 +1,12 @@
 # The onboard run mode: `slipnav run --config rover.yaml` (run loop on the monotonic clock,
 # real-time setup, SIGINT/SIGTERM clean stop, recording). See OnboardRun.hpp.
-add_library(slipnav_run STATIC OnboardRun.cpp RunCommand.cpp)
+add_library(slipnav_run STATIC OnboardRun.cpp RunCommand.cpp FlightProgram.cpp ImageDirCamera.cpp StereoHandoff.cpp)
 target_link_libraries(slipnav_run PUBLIC slipnav_config slipnav_framework slipnav_ground slipnav_reference
-  slipnav_cli slipnav_counting_alloc slipnav_os)
+  slipnav_cli slipnav_counting_alloc slipnav_os slipnav_flight slipnav_flight_setup slipnav_stream slipnav_can
+  Threads::Threads)
 
 slipnav_add_gtest(NAME test_onboard_run SOURCES test_onboard_run.cpp LIBS slipnav_run LABELS "unit;noheap")
+slipnav_add_gtest(NAME test_image_dir_camera SOURCES test_image_dir_camera.cpp LIBS slipnav_run LABELS "unit")
 
 if(SLIPNAV_BUILD_TESTS AND NOT SLIPNAV_UNIT_TESTS_ONLY)
   # The program end to end: a bad config is refused naming the key; SIGTERM stops a run cleanly

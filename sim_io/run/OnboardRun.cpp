@@ -187,6 +187,7 @@ RunResult run_onboard_ex(const config::RoverConfig& cfg, FlightProgramFactory fa
   const std::int64_t end_ns = scheduler.next_tick_ns() + static_cast<std::int64_t>(cfg.duration_s * 1e9);
   heap::arm_this_thread();
   while (!stop_requested() && (!bounded || scheduler.next_tick_ns() <= end_ns)) {
+    program->before_tick(ctx);
     scheduler.run_next_tick();
     if (scheduler.ticks() % period_ticks == 0) {
       heap::disarm_this_thread();

@@ -12,7 +12,7 @@
 //   5. the program's start() hook (e.g. start the camera thread)
 //   6. apply_realtime(): SCHED_FIFO at realtime.fifo_priority, mlockall, CPU affinity, each
 //      applied when permitted (otherwise a warning and normal scheduling)
-//   7. the loop: arm the counting allocator on this thread; run_next_tick() (clock_nanosleep to the
+//   7. the loop: arm the counting allocator on this thread; program.before_tick(), run_next_tick() (clock_nanosleep to the
 //      absolute tick deadline); every record.telemetry_period_s the ground writer (telemetry.csv
 //      snapshot, events.log drain, fflush) runs disarmed in the tick's slack, and the program's
 //      on_period() hook runs (e.g. to flush a recorder)
@@ -20,12 +20,11 @@
 //      already received are processed and recorded: nothing received is dropped); final telemetry
 //      snapshot, events drained, files flushed and closed, summary.json written.
 //
-// Integration hook: the flight topology is a FlightProgram made by a FlightProgramFactory; `slipnav
-// run` flies the reference program (components/reference + health) until the flight one is listed
-// in kPrograms (sim_io/run/RunCommand.cpp):
-//   int run_onboard(const RoverConfig&, FlightProgramFactory, const RunOptions&)
-// The program owns its topology, scheduler, event log and telemetry table (e.g. a FlightSystem,
-// components/flight) and exposes them; run_onboard owns the clock and the loop.
+// Programs: a FlightProgram made by a FlightProgramFactory (kPrograms in sim_io/run/RunCommand.cpp):
+// "flight" (the default: FlightSystem, components/flight, with SocketCAN and a camera source —
+// FlightProgram.cpp) and "reference" (the framework's reference workload + health, for measuring
+// the loop itself). The program owns its topology, scheduler, event log and telemetry table and
+// exposes them; run_onboard owns the clock and the loop.
 #include <cstdint>
 #include <cstdio>
 #include <memory>
@@ -65,6 +64,9 @@ class FlightProgram {
     (void)why;
     return true;
   }
+  // On the flight thread before every master tick, armed (no heap): hand over what the I/O threads
+  // produced since the last tick (e.g. stereo pairs from the camera thread) and collect outputs.
+  virtual void before_tick(const OnboardContext& ctx) { (void)ctx; }
   // Every record.telemetry_period_s on the flight thread, disarmed (ground-side work allowed:
   // flushing a stream recorder, a telemetry downlink).
   virtual void on_period(const OnboardContext& ctx) { (void)ctx; }
@@ -101,8 +103,10 @@ inline int run_onboard(const config::RoverConfig& config, FlightProgramFactory f
   return run_onboard_ex(config, factory, options).exit_code;
 }
 
-// The framework's reference topology (ReferenceWorkload at 100 Hz, watched by health): what
-// `slipnav run` flies until the flight topology replaces it.
+// The framework's reference topology (ReferenceWorkload at 100 Hz, watched by health).
 std::unique_ptr<FlightProgram> make_reference_program(const config::RoverConfig& config, Clock& clock);
+// The flight topology (FlightSystem) on SocketCAN with the configured camera source, recording the
+// run in the stream format (FlightProgram.cpp).
+std::unique_ptr<FlightProgram> make_flight_program(const config::RoverConfig& config, Clock& clock);
 
 }  // namespace slipnav::run

@@ -18,13 +18,13 @@
 namespace slipnav::app {
 
 namespace {
-// The flight programs `slipnav run --program NAME` can fly; the first is the default. The flight
-// topology is wired by adding its factory here (first, to make it the default).
+// The flight programs `slipnav run --program NAME` can fly; the first is the default.
 struct Program {
   const char* name;
   run::FlightProgramFactory factory;
 };
 constexpr Program kPrograms[] = {
+    {"flight", run::make_flight_program},
     {"reference", run::make_reference_program},
 };
 }  // namespace

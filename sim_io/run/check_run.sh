@@ -31,7 +31,7 @@ record:
   telemetry_period_s: 0.2
 arena_bytes: 1048576
 YAML
-"$slipnav" run --config "$out/good.yaml" >"$out/run.log" 2>&1 &
+"$slipnav" run --config "$out/good.yaml" --program reference >"$out/run.log" 2>&1 &
 pid=$!
 sleep 1.5
 kill -TERM "$pid"

@@ -612,10 +612,10 @@ bool StreamRecorder::open(const std::string& dir, const StreamMeta& meta, const 
     if (error) *error = "cannot write stream.yaml / calibration.yaml in " + dir;
     return false;
   }
-  can_ = std::fopen(stream_file(dir, "can.log").c_str(), "w");
+  if (!external_can_log_) can_ = std::fopen(stream_file(dir, "can.log").c_str(), "w");
   images_ = std::fopen(stream_file(dir, "images.csv").c_str(), "w");
   pose_ = std::fopen(stream_file(dir, "pose.txt").c_str(), "w");
-  if (can_ == nullptr || images_ == nullptr || pose_ == nullptr) {
+  if ((can_ == nullptr && !external_can_log_) || images_ == nullptr || pose_ == nullptr) {
     if (error) *error = "cannot create files in " + dir + ": " + std::strerror(errno);
     return false;
   }
@@ -631,7 +631,7 @@ bool StreamRecorder::open(const std::string& dir, const StreamMeta& meta, const 
 }
 
 bool StreamRecorder::record_can(const CanFrame& frame) {
-  if (!open_) return false;
+  if (!open_ || can_ == nullptr) return false;
   char line[kCandumpLineMax + 16];
   const std::size_t n = format_candump_line(frame, meta_.can_interface.c_str(), line, sizeof line);
   if (n == 0) return false;

@@ -60,6 +60,9 @@ class StreamRecorder {
 
   // Creates dir (and images/left, images/right), writes stream.yaml and calibration.yaml.
   bool open(const std::string& dir, const StreamMeta& meta, const StereoCalibration& calib, std::string* error);
+  // Before open(): can.log is written by someone else (e.g. a CanLogRecorder on the flight thread);
+  // record_can() is then refused.
+  void set_external_can_log(bool external) { external_can_log_ = external; }
   bool record_can(const CanFrame& frame);
   bool record_images(std::int64_t stamp_ns, const ConstImageU8& left, const ConstImageU8& right);
   bool record_pose(const Pose3& pose);
@@ -83,6 +86,7 @@ class StreamRecorder {
   bool ok_ = true;
   bool open_ = false;
   int png_compression_ = 3;
+  bool external_can_log_ = false;
 };
 
 }  // namespace slipnav::stream

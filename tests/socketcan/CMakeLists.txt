@@ -25,3 +25,11 @@ foreach(suite backend bench)
 endforeach()
 # The 8,000 frames/s run needs the CPU to itself.
 set_tests_properties(socketcan.bench PROPERTIES RUN_SERIAL TRUE)
+
+# The onboard program on real SocketCAN: `slipnav run` inside UML on vcan0, CAN played by canplayer
+# from a simulated stream's can.log, images from its directory; no frame lost, slip predictions
+# agree with `slipnav replay` of the same stream (run_vs_replay.sh, compare_run_replay.py).
+add_test(NAME socketcan.run_vs_replay
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_vs_replay.sh $<TARGET_FILE:slipnav> ${_out}/run_vs_replay ${_uml})
+set_tests_properties(socketcan.run_vs_replay PROPERTIES LABELS "socketcan" SKIP_RETURN_CODE 77 TIMEOUT 420
+  RUN_SERIAL TRUE)

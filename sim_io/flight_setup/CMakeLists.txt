@@ -1,0 +1,3 @@
+# Shared init-time setup of the flight topology for `slipnav replay` and `slipnav run`.
+add_library(slipnav_flight_setup STATIC FlightSetup.cpp)
+target_link_libraries(slipnav_flight_setup PUBLIC slipnav_flight slipnav_terrain slipnav_stream)

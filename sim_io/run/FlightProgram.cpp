@@ -1,0 +1,405 @@
+// The "flight" program of `slipnav run`: FlightSystem (components/flight) on SocketCAN, fed by the
+// configured camera source, recording the run in the stream format (docs/formats.md) plus the
+// slip predictions and measured steps. See OnboardRun.hpp for the loop around it.
+//
+// Threads: the flight thread (run_onboard's loop: before_tick + scheduler ticks, armed: no heap)
+// and the camera thread (ImageDirCamera: PNG decoding, image/pose recording). They share only the
+// StereoHandoff, the PoseSource queue and the CanAnchor, all lock-free single-producer.
+// Record directory: stream.yaml, calibration.yaml, can.log (every frame received, candump -L),
+// images.csv + images/, pose.txt, slip_predictions.csv, measured_steps.csv, slip.model (learned,
+// when online learning is on) and run_onboard's telemetry.csv, events.log, summary.json.
+#include <cinttypes>
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "components/flight/FlightSystem.hpp"
+#include "components/terrain/TerrainClassifier.hpp"
+#include "platform/alloc/CountingAllocator.hpp"
+#include "platform/can/CanLogRecorder.hpp"
+#include "platform/can/SocketCanBus.hpp"
+#include "sim_io/flight_setup/FlightSetup.hpp"
+#include "sim_io/run/CameraSource.hpp"
+#include "sim_io/run/ImageDirCamera.hpp"
+#include "sim_io/run/OnboardRun.hpp"
+#include "sim_io/stream/StreamIo.hpp"
+
+namespace slipnav::run {
+
+namespace {
+
+constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
+constexpr std::size_t kBufferedRecords = 16384;  // predictions between two on_period() writes
+constexpr std::size_t kBufferedSteps = 1024;
+constexpr std::size_t kCanLogBufferBytes = 256 * 1024;
+
+class FlightSystemProgram final : public FlightProgram {
+ public:
+  explicit FlightSystemProgram(Clock& clock) : clock_(clock), socket_bus_(clock) {}
+  ~FlightSystemProgram() override {
+    if (camera_) camera_->stop();
+  }
+  const char* name() const override { return "flight"; }
+  Topology& topology() override { return system_->topology(); }
+  Scheduler& scheduler() override { return system_->scheduler(); }
+  EventLog& events() override { return system_->events(); }
+  TelemetryTable& telemetry() override { return system_->telemetry(); }
+
+  bool init(const OnboardContext& ctx, std::string& why) override;
+  bool start(const OnboardContext& ctx, std::string& why) override;
+  void before_tick(const OnboardContext& ctx) override;
+  void on_period(const OnboardContext& ctx) override;
+  void on_stop(const OnboardContext& ctx) override;
+  void summarize(ground::JsonObject& summary) const override;
+
+ private:
+  bool open_outputs(const OnboardContext& ctx, std::string& why);
+  void write_outputs();
+
+  Clock& clock_;
+  std::string iface_;
+  SocketCanBus socket_bus_;
+  CanLogRecorder can_recorder_;
+  std::vector<char> can_log_buffer_;
+  std::unique_ptr<RecordingCanBus> recording_bus_;
+  CanAnchor anchor_;
+  std::unique_ptr<AnchoringCanBus> anchoring_bus_;
+  InitArena classifier_arena_;
+  terrain::TerrainClassifier classifier_;
+  stream::StereoCalibration calibration_;
+  RoverModel rover_;
+  StereoCalibration rectify_;
+  std::string slip_model_path_;
+  std::unique_ptr<FlightSystem> system_;
+  StereoHandoff handoff_;
+  std::unique_ptr<ImageDirCamera> camera_;
+  stream::StreamRecorder stream_recorder_;
+  bool recording_ = false;
+  bool learning_ = true;
+  std::string record_dir_;
+  std::string startup_note_;
+  std::FILE* predictions_csv_ = nullptr;
+  std::FILE* steps_csv_ = nullptr;
+  std::vector<PredictionRecord> records_;
+  std::vector<MeasuredStep> steps_;
+  std::int64_t start_ns_ = 0;
+  std::uint64_t pairs_delivered_ = 0, pairs_unusable_ = 0;
+  std::uint64_t predictions_written_ = 0, steps_written_ = 0, output_overflows_ = 0;
+  std::uint64_t drain_ticks_ = 0;
+  bool slip_model_saved_ = false;
+};
+
+bool FlightSystemProgram::init(const OnboardContext& ctx, std::string& why) {
+  const config::RoverConfig& cfg = ctx.config;
+  if (cfg.tick_hz != 100) {
+    why = "key 'tick_hz': the flight topology's rate groups are laid out for a 100 Hz master tick";
+    return false;
+  }
+  if (cfg.can.backend != "socketcan") {
+    why = "key 'can.backend': the flight program flies SocketCAN (a recorded log replays with `slipnav replay`)";
+    return false;
+  }
+  if (cfg.camera.source == "v4l2") {
+    why = "key 'camera.source': no V4L2 source in this build (a camera plugs in as a CameraSource, "
+          "sim_io/run/CameraSource.hpp; docs/deploy.md)";
+    return false;
+  }
+  if (cfg.camera.source == "image_dir" && dynamic_cast<MonotonicClock*>(&clock_) == nullptr) {
+    why = "key 'camera.source': image_dir plays on the monotonic clock (simulated time: `slipnav replay`)";
+    return false;
+  }
+  if (cfg.models.terrain.empty()) {
+    why = "key 'models.terrain': the flight topology needs a terrain classifier model";
+    return false;
+  }
+  if (cfg.models.stereo_calibration.empty()) {
+    why = "key 'models.stereo_calibration': the flight topology needs the stereo calibration";
+    return false;
+  }
+  std::string reason;
+  if (!setup::load_terrain_classifier(cfg.model_path(cfg.models.terrain), classifier_arena_, classifier_, reason)) {
+    why = "key 'models.terrain': " + reason;
+    return false;
+  }
+  std::vector<stream::StreamFault> faults;
+  const std::string cal_path = cfg.model_path(cfg.models.stereo_calibration);
+  if (!stream::read_calibration(cal_path, calibration_, faults) || calibration_.width <= 0 || calibration_.height <= 0) {
+    why = "key 'models.stereo_calibration': " + (faults.empty() ? cal_path + ": unusable" : faults.front().str());
+    return false;
+  }
+
+  RoverModel& rover = rover_;
+  rover.kind = cfg.rover.kind == "differential_drive" ? RoverModel::Kind::DifferentialDrive : RoverModel::Kind::RockerBogie6;
+  rover.wheel_count = cfg.rover.wheel_count;
+  rover.wheel_radius_m = cfg.rover.wheel_radius_m;
+  rover.track_width_m = cfg.rover.track_width_m;
+  rover.wheelbase_m = cfg.rover.wheelbase_m;
+  rover.ticks_per_rev = static_cast<std::uint32_t>(cfg.rover.ticks_per_rev);
+  FlightConfig fc;
+  setup::configure_flight(fc, rover, calibration_, cfg.camera.channels, classifier_, rectify_);
+  if (!cfg.models.slip.empty()) {
+    slip_model_path_ = cfg.model_path(cfg.models.slip);
+    fc.regressor.model_path = slip_model_path_.c_str();
+  }
+  learning_ = cfg.models.learn_online;
+  fc.learning = learning_;
+
+  // CAN: SocketCAN, then (recording) every received frame to can.log, then the playback anchor.
+  iface_ = cfg.can.interface;
+  SocketCanConfig sc;
+  sc.iface = iface_.c_str();
+  sc.rcvbuf_bytes = 1 << 20;  // ~2 s of the rover bus: a stalled tick never overflows the socket
+  const Status opened = socket_bus_.open(sc);
+  if (opened == Status::IoError) {
+    startup_note_ = "interface " + iface_ + " is not there yet: the bus stays down and is reopened when it appears";
+  } else if (opened != Status::Ok) {
+    why = "key 'can.interface': cannot open SocketCAN interface '" + iface_ + "': " + to_string(opened);
+    return false;
+  }
+  record_dir_ = ctx.record_dir;
+  recording_ = !record_dir_.empty();
+  CanBus* bus = &socket_bus_;
+  if (recording_) {
+    can_log_buffer_.assign(kCanLogBufferBytes, 0);
+    const std::string can_log = record_dir_ + "/can.log";
+    if (can_recorder_.open(can_log.c_str(), can_log_buffer_.data(), can_log_buffer_.size()) != Status::Ok) {
+      why = "key 'record.out_dir': cannot write " + can_log;
+      return false;
+    }
+    recording_bus_ = std::make_unique<RecordingCanBus>(*bus, can_recorder_, iface_.c_str());
+    bus = recording_bus_.get();
+  }
+  anchoring_bus_ = std::make_unique<AnchoringCanBus>(*bus, anchor_);
+
+  system_ = std::make_unique<FlightSystem>(clock_, *anchoring_bus_, classifier_, fc);
+  const Status init = system_->init(static_cast<std::size_t>(cfg.arena_bytes));
+  if (init != Status::Ok) {
+    const Component* failed = system_->topology().failed_component();
+    why = std::string("init failed in ") + (failed != nullptr ? failed->name() : "wiring") + ": " + to_string(init);
+    if (failed == &system_->regressor()) {
+      why = "key 'models.slip': " + why + " (" + system_->regressor().last_error() + ")";
+    } else if (init == Status::CapacityExceeded) {
+      why += " (key 'arena_bytes' is " + std::to_string(cfg.arena_bytes) + ")";
+    }
+    return false;
+  }
+  if (!handoff_.init(fc.image_width, fc.image_height, fc.image_channels)) {
+    why = "key 'models.stereo_calibration': image size " + std::to_string(fc.image_width) + "x" +
+          std::to_string(fc.image_height) + " unusable";
+    return false;
+  }
+  if (cfg.camera.source == "image_dir") {
+    camera_ = std::make_unique<ImageDirCamera>(clock_, handoff_, system_->poses(), anchor_);
+    const auto sync = cfg.camera.sync == "none" ? ImageDirCamera::Sync::None : ImageDirCamera::Sync::FirstCanFrame;
+    if (!camera_->open(cfg.camera.image_dir, sync, reason)) {
+      why = "key 'camera.image_dir': " + reason;
+      return false;
+    }
+  }
+  records_.reserve(kBufferedRecords);
+  steps_.reserve(kBufferedSteps);
+  return !recording_ || open_outputs(ctx, why);
+}
+
+bool FlightSystemProgram::open_outputs(const OnboardContext& ctx, std::string& why) {
+  stream::StreamMeta meta;
+  meta.source = camera_ ? "rover (image_dir playback)" : "rover";
+  meta.start_ns = clock_.now_ns();
+  meta.pose_source = camera_ ? "playback" : "visual_odometry";
+  meta.rover = rover_;
+  meta.can_interface = iface_;
+  meta.camera.rate_hz = ctx.config.camera.rate_hz;
+  meta.camera.width = handoff_.width();
+  meta.camera.height = handoff_.height();
+  meta.camera.channels = handoff_.channels();
+  stream_recorder_.set_external_can_log(true);
+  std::string err;
+  if (!stream_recorder_.open(record_dir_, meta, calibration_, &err)) {
+    why = "key 'record.out_dir': " + err;
+    return false;
+  }
+  if (camera_) camera_->set_recorder(&stream_recorder_);
+  predictions_csv_ = std::fopen((record_dir_ + "/slip_predictions.csv").c_str(), "w");
+  steps_csv_ = std::fopen((record_dir_ + "/measured_steps.csv").c_str(), "w");
+  if (predictions_csv_ == nullptr || steps_csv_ == nullptr) {
+    why = "key 'record.out_dir': cannot write slip_predictions.csv / measured_steps.csv in " + record_dir_;
+    return false;
+  }
+  // The columns of `slipnav replay`'s slip_predictions.csv up to `known` (no truth onboard).
+  std::fprintf(predictions_csv_, "stamp_ns,cell_x_m,cell_y_m,range_m");
+  for (std::int32_t c = 0; c < classifier_.class_count(); ++c) std::fprintf(predictions_csv_, ",p_%s", classifier_.class_name(c));
+  std::fprintf(predictions_csv_, ",best_class,pitch_deg,roll_deg,pred_slip_x_pct,pred_slip_yaw_pct,sigma_x_pct,known\n");
+  std::fprintf(steps_csv_, "start_ns,end_ns,x_m,y_m,pitch_deg,roll_deg,slip_x_pct,slip_y_pct,slip_yaw_pct,commanded_m,"
+                           "paired,learned\n");
+  return true;
+}
+
+bool FlightSystemProgram::start(const OnboardContext& ctx, std::string& why) {
+  (void)ctx;
+  start_ns_ = clock_.now_ns();
+  if (!startup_note_.empty()) std::fprintf(stderr, "slipnav run: can.interface: %s\n", startup_note_.c_str());
+  return !camera_ || camera_->start(why);
+}
+
+void FlightSystemProgram::before_tick(const OnboardContext& ctx) {
+  (void)ctx;
+  int slot = -1;
+  std::int64_t stamp_ns = 0;
+  while (handoff_.take(slot, stamp_ns)) {
+    if (stamp_ns >= 0) {
+      ++pairs_delivered_;
+      (void)system_->on_stereo_pair(stamp_ns, handoff_.left_view(slot), handoff_.right_view(slot));  // refusals counted there
+    } else {
+      ++pairs_unusable_;
+    }
+    handoff_.release(slot);
+  }
+  PredictionRecord r;
+  while (records_.size() < records_.capacity() && system_->prediction().pop_record(r)) records_.push_back(r);
+  MeasuredStep m;
+  while (steps_.size() < steps_.capacity() && system_->learning().pop_measured(m)) steps_.push_back(m);
+  if (records_.size() == records_.capacity() || steps_.size() == steps_.capacity()) ++output_overflows_;
+}
+
+void FlightSystemProgram::write_outputs() {
+  if (predictions_csv_ != nullptr) {
+    for (const PredictionRecord& e : records_) {
+      std::fprintf(predictions_csv_, "%" PRId64 ",%.2f,%.2f,%.3f", e.stamp_ns, static_cast<double>(e.cell_x_m),
+                   static_cast<double>(e.cell_y_m), static_cast<double>(e.range_m));
+      for (std::int32_t c = 0; c < classifier_.class_count(); ++c) {
+        std::fprintf(predictions_csv_, ",%.4f", static_cast<double>(e.p[c]));
+      }
+      std::fprintf(predictions_csv_, ",%s,%.3f,%.3f,", e.best_class >= 0 ? classifier_.class_name(e.best_class) : "",
+                   static_cast<double>(e.pitch_rad) * kRadToDeg, static_cast<double>(e.roll_rad) * kRadToDeg);
+      if (e.known) {
+        std::fprintf(predictions_csv_, "%.3f,%.3f,%.3f,1\n", static_cast<double>(e.slip_x_pct),
+                     static_cast<double>(e.slip_yaw_pct), static_cast<double>(e.sigma_x_pct));
+      } else {
+        std::fprintf(predictions_csv_, ",,,0\n");
+      }
+    }
+    predictions_written_ += records_.size();
+    std::fflush(predictions_csv_);
+  }
+  if (steps_csv_ != nullptr) {
+    for (const MeasuredStep& m : steps_) {
+      const SlipMeasurement& s = m.measurement;
+      std::fprintf(steps_csv_, "%" PRId64 ",%" PRId64 ",%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.4f,%d,%d\n", s.start_ns,
+                   s.end_ns, s.x_world_m, s.y_world_m, s.pitch_rad * kRadToDeg, s.roll_rad * kRadToDeg, s.slip_pct[0],
+                   s.slip_pct[1], s.slip_pct[2], s.commanded_forward_m, m.paired ? 1 : 0, m.learned ? 1 : 0);
+    }
+    steps_written_ += steps_.size();
+    std::fflush(steps_csv_);
+  }
+  records_.clear();
+  steps_.clear();
+}
+
+void FlightSystemProgram::on_period(const OnboardContext& ctx) {
+  (void)ctx;
+  write_outputs();
+  if (recording_) (void)can_recorder_.flush();
+}
+
+void FlightSystemProgram::on_stop(const OnboardContext& ctx) {
+  if (camera_) camera_->stop();
+  // Drain: every pair already published and every CAN frame already in the socket is processed
+  // (ticks keep running, armed) until perception has made no progress for one second, at most 10 s.
+  Scheduler& sched = system_->scheduler();
+  const auto hz = static_cast<std::uint64_t>(ctx.config.tick_hz);
+  const std::uint64_t first = sched.ticks();
+  std::uint64_t last_progress = first;
+  std::uint64_t progress = ~0ull;
+  heap::arm_this_thread();
+  while (sched.ticks() - first < 10 * hz) {
+    before_tick(ctx);
+    sched.run_next_tick();
+    const std::uint64_t p = system_->perception().frames_completed() + system_->perception().pairs_dropped() +
+                            pairs_delivered_ + socket_bus_.stats().rx_frames;
+    if (p != progress) {
+      progress = p;
+      last_progress = sched.ticks();
+    }
+    if (sched.ticks() - last_progress >= hz) break;
+    if (records_.size() > records_.capacity() / 2) {
+      heap::disarm_this_thread();
+      write_outputs();
+      heap::arm_this_thread();
+    }
+  }
+  heap::disarm_this_thread();
+  drain_ticks_ = sched.ticks() - first;
+  write_outputs();
+  if (predictions_csv_ != nullptr) std::fclose(predictions_csv_);
+  if (steps_csv_ != nullptr) std::fclose(steps_csv_);
+  predictions_csv_ = steps_csv_ = nullptr;
+  if (recording_) {
+    (void)can_recorder_.close();
+    stream_recorder_.meta().duration_ns = clock_.now_ns() - stream_recorder_.meta().start_ns;
+    (void)stream_recorder_.close();
+    if (learning_) {
+      slip_model_saved_ = system_->regressor().save((record_dir_ + "/slip.model").c_str()) == Status::Ok;
+    }
+  }
+  socket_bus_.close();
+}
+
+void FlightSystemProgram::summarize(ground::JsonObject& j) const {
+  FlightSystem& s = *system_;
+  const CanBusStats& bus = socket_bus_.stats();
+  j.add("can_interface", iface_)
+      .add("can_rx_frames", bus.rx_frames)
+      .add("can_rx_dropped", bus.rx_dropped)
+      .add("can_rx_errors", bus.rx_errors)
+      .add("can_kernel_drops", socket_bus_.socket_stats().kernel_drops)
+      .add("can_reopens", socket_bus_.socket_stats().reopens)
+      .add("can_frames_recorded", can_recorder_.stats().frames)
+      .add("can_frames_record_lost", can_recorder_.stats().frames_lost);
+  if (camera_) {
+    const CameraStats& c = camera_->stats();
+    j.add("camera_source", camera_->name())
+        .add("camera_images_in_stream", static_cast<std::uint64_t>(camera_->images_in_stream()))
+        .add("camera_poses_in_stream", static_cast<std::uint64_t>(camera_->poses_in_stream()))
+        .add("camera_anchored", camera_->anchored())
+        .add("camera_offset_ns", camera_->offset_ns())
+        .add("camera_pairs_published", c.pairs_published.load())
+        .add("camera_pairs_dropped", c.pairs_dropped.load())
+        .add("camera_decode_errors", c.decode_errors.load())
+        .add("camera_poses_published", c.poses_published.load())
+        .add("camera_poses_dropped", c.poses_dropped.load())
+        .add("camera_pairs_recorded", c.pairs_recorded.load())
+        .add("camera_record_errors", c.record_errors.load())
+        .add("camera_finished", c.finished.load());
+  } else {
+    j.add("camera_source", "none");
+  }
+  j.add("pairs_delivered", pairs_delivered_)
+      .add("pairs_unusable", pairs_unusable_)
+      .add("pairs_without_pose", s.pairs_without_pose())
+      .add("pairs_rejected", s.pairs_rejected())
+      .add("stereo_frames", s.perception().frames_completed())
+      .add("perception_pairs_dropped", s.perception().pairs_dropped())
+      .add("images_received", s.index().images_received())
+      .add("images_processed", s.index().images_processed())
+      .add("cells_classified", s.index().cells_classified())
+      .add("steps_measured", s.learning().steps_measured())
+      .add("examples_learned", s.learning().examples_learned())
+      .add("learning", learning_)
+      .add("slip_model_fields", static_cast<std::uint64_t>(system_->regressor().total_fields()))
+      .add("slip_model_saved", slip_model_saved_)
+      .add("predictions_logged", predictions_written_)
+      .add("measured_steps_logged", steps_written_)
+      .add("output_buffer_overflows", output_overflows_)
+      .add("drain_ticks", drain_ticks_)
+      .add("arena_bytes_used", static_cast<std::uint64_t>(system_->topology().arena().used_bytes()));
+}
+
+}  // namespace
+
+std::unique_ptr<FlightProgram> make_flight_program(const config::RoverConfig& config, Clock& clock) {
+  (void)config;
+  return std::make_unique<FlightSystemProgram>(clock);
+}
+
+}  // namespace slipnav::run

@@ -1,0 +1,101 @@
+#!/usr/bin/env python3
+"""Compares an onboard run (`slipnav run` on SocketCAN) with `slipnav replay` of the same stream.
+
+Usage: compare_run_replay.py STREAM_DIR REPLAY_OUT RUN_RECORD_DIR
+
+No frame lost: every CAN frame of the stream's can.log was received and recorded (no kernel or
+socket drops), every image was published, delivered, recorded. Agreement: predictions are keyed by
+(cell, range band) -- each cell's first prediction in each band, as both write them. The run's
+timing differs from the replay's by the bus latency and the scheduler phase (the replay delivers
+CAN at the log stamps on a simulated clock), so a cell may be first predicted one 5 Hz cycle
+earlier or later, from a map that fused one more or one fewer stereo frame. Tolerances (stated in
+docs/deploy.md): at least 80 % of the replay's keys also predicted by the run; of the keys both made
+a slip prediction for, the median |difference| in predicted slip X <= 1.0 pp and 90 % within 5 pp;
+the most likely class the same for >= 90 % of common keys; median |pitch difference| <= 0.5 deg.
+"""
+import csv
+import json
+import statistics
+import sys
+
+
+def band(r):
+    return 0 if r < 2 else 1 if r < 3 else 2 if r < 4 else 3 if r < 5 else 4
+
+
+def load(path):
+    rows = {}
+    with open(path) as f:
+        for row in csv.DictReader(f):
+            key = (row["cell_x_m"], row["cell_y_m"], band(float(row["range_m"])))
+            rows.setdefault(key, row)
+    return rows
+
+
+def main():
+    stream, replay_dir, run_dir = sys.argv[1:4]
+    fails = []
+
+    def need(cond, what):
+        if not cond:
+            fails.append(what)
+
+    run = json.load(open(run_dir + "/summary.json"))
+    replay = json.load(open(replay_dir + "/summary.json"))
+    log_frames = sum(1 for line in open(stream + "/can.log") if line.strip())
+    rec_frames = sum(1 for line in open(run_dir + "/can.log") if line.strip())
+    images = sum(1 for _ in open(stream + "/images.csv")) - 1
+    rec_images = sum(1 for _ in open(run_dir + "/images.csv")) - 1
+    need(run["stop_reason"] == "SIGTERM", "stop reason %s" % run["stop_reason"])
+    need(run["heap_allocations_after_init"] == 0, "heap allocations after init %s" % run["heap_allocations_after_init"])
+    need(run["heap_counting_active"] is True, "counting allocator inactive")
+    need(run["can_rx_frames"] == log_frames, "CAN frames received %s of %s" % (run["can_rx_frames"], log_frames))
+    need(run["can_rx_dropped"] == 0 and run["can_kernel_drops"] == 0, "CAN frames dropped %s" % run["can_rx_dropped"])
+    need(rec_frames == log_frames and run["can_frames_record_lost"] == 0,
+         "CAN frames recorded %s of %s" % (rec_frames, log_frames))
+    need(run["camera_anchored"] is True, "camera never anchored to the first CAN frame")
+    need(run["camera_pairs_published"] == images and run["camera_pairs_dropped"] == 0 and run["camera_decode_errors"] == 0,
+         "images published %s of %s" % (run["camera_pairs_published"], images))
+    need(run["pairs_delivered"] == images, "pairs delivered %s of %s" % (run["pairs_delivered"], images))
+    need(rec_images == images, "images recorded %s of %s" % (rec_images, images))
+    need(run["camera_poses_published"] == run["camera_poses_in_stream"], "poses published")
+    # The replay stops at the stream's last stamp; the run drains, so it may finish one more frame.
+    need(run["stereo_frames"] >= replay["stereo_frames"],
+         "stereo frames %s (replay %s)" % (run["stereo_frames"], replay["stereo_frames"]))
+
+    a = load(replay_dir + "/slip_predictions.csv")
+    b = load(run_dir + "/slip_predictions.csv")
+    common = [k for k in a if k in b]
+    coverage = len(common) / max(1, len(a))
+    known = [k for k in common if a[k]["known"] == "1" and b[k]["known"] == "1"]
+    dslip = sorted(abs(float(a[k]["pred_slip_x_pct"]) - float(b[k]["pred_slip_x_pct"])) for k in known)
+    dpitch = sorted(abs(float(a[k]["pitch_deg"]) - float(b[k]["pitch_deg"])) for k in common)
+    same_class = sum(1 for k in common if a[k]["best_class"] == b[k]["best_class"]) / max(1, len(common))
+    known_a = sum(1 for k in a if a[k]["known"] == "1")
+    known_b = sum(1 for k in b if b[k]["known"] == "1")
+    med = statistics.median(dslip) if dslip else float("nan")
+    within5 = sum(1 for d in dslip if d <= 5.0) / max(1, len(dslip))
+    print("CAN: %d frames in the log, %d received, %d recorded, %d dropped; images: %d, %d delivered, %d recorded"
+          % (log_frames, run["can_rx_frames"], rec_frames, run["can_rx_dropped"], images, run["pairs_delivered"], rec_images))
+    print("predictions: replay %d keys (%d with slip), run %d keys (%d with slip), common %d (%.1f %% of the replay's)"
+          % (len(a), known_a, len(b), known_b, len(common), 100 * coverage))
+    if dslip:
+        print("slip X |run - replay| over %d common predictions: median %.3f pp, p90 %.3f pp, max %.3f pp, %.1f %% within 5 pp"
+              % (len(dslip), med, dslip[int(0.9 * (len(dslip) - 1))], dslip[-1], 100 * within5))
+    print("same most likely class: %.1f %%; pitch |difference| median %.3f deg"
+          % (100 * same_class, statistics.median(dpitch) if dpitch else float("nan")))
+    print("run: %s cycles, %s overruns, camera offset %.3f ms past stream time, drain %s ticks"
+          % (run["cycles"], run["deadline_overruns"], run["camera_offset_ns"] % 1000000000 / 1e6, run["drain_ticks"]))
+    need(coverage >= 0.8, "coverage %.2f < 0.8" % coverage)
+    need(len(dslip) >= 5, "only %d common slip predictions" % len(dslip))
+    need(dslip and med <= 1.0, "median slip difference %.3f pp > 1.0" % med)
+    need(within5 >= 0.9, "only %.1f %% of slip predictions within 5 pp" % (100 * within5))
+    need(same_class >= 0.9, "same class for only %.1f %%" % (100 * same_class))
+    need(dpitch and statistics.median(dpitch) <= 0.5, "median pitch difference")
+    if fails:
+        print("FAIL: " + "; ".join(fails))
+        sys.exit(1)
+    print("run vs replay: ok")
+
+
+main()

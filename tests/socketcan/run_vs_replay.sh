@@ -1,0 +1,52 @@
+#!/usr/bin/env bash
+# `slipnav run` on real SocketCAN against `slipnav replay` of the same stream (label socketcan).
+# Host side: simulate a traverse, train the terrain model on it, learn slip by replaying it, replay
+# it again with the model frozen (the reference). Guest side (user-mode-linux, vcan0): the onboard
+# program flies the same frozen models, its CAN played by canplayer from the stream's can.log and
+# its images and poses from the stream's directory (camera.source image_dir, sync first_can_frame).
+# Asserts: no CAN frame lost (received = recorded = frames in the log, no kernel drops), every
+# image delivered and recorded, zero heap allocations after init, and slip predictions that agree
+# with the replay's (tolerances in compare_run_replay.py).
+#   run_vs_replay.sh SLIPNAV OUT_DIR UML_SCRIPT
+set -euo pipefail
+slipnav=$1 out=$2 uml=$3
+here=$(cd "$(dirname "$0")" && pwd)
+rm -rf "$out"
+mkdir -p "$out/models" "$out/guest"
+out=$(cd "$out" && pwd)
+# The guest must not run a binary the build may replace meanwhile.
+cp "$slipnav" "$out/slipnav"
+slipnav=$out/slipnav
+step() { echo "+ $*"; "$@" >"$out/last.log" 2>&1 || { cat "$out/last.log"; exit 1; }; tail -2 "$out/last.log"; }
+step "$slipnav" simulate --scenario mars-yard --seed 21 --out "$out/stream" --duration-s 40
+step "$slipnav" train-sim-terrain --streams "$out/stream" --out "$out/models/terrain.model"
+step "$slipnav" replay "$out/stream" --out "$out/learn" --models "$out/models" --save-models "$out/models" --no-figures --no-progress
+step "$slipnav" replay "$out/stream" --out "$out/replay" --models "$out/models" --freeze --no-figures --no-progress
+cat >"$out/rover.yaml" <<YAML
+can:
+  interface: vcan0
+camera:
+  source: image_dir
+  image_dir: $out/stream
+  sync: first_can_frame
+realtime:
+  fifo_priority: 0
+  lock_memory: false
+record:
+  out_dir: $out/guest
+  run_name: run
+models:
+  dir: $out/models
+  terrain: terrain.model
+  slip: slip.model
+  stereo_calibration: $out/stream/calibration.yaml
+  learn_online: false
+YAML
+"$slipnav" run --config "$out/rover.yaml" --check
+set +e
+bash "$uml" "$out/uml" 240 bash "$here/run_guest.sh" "$slipnav" "$out/rover.yaml" "$out/stream" "$out/guest"
+rc=$?
+set -e
+[[ $rc -eq 77 ]] && exit 77
+[[ $rc -eq 0 ]] || { echo "FAIL: slipnav run in user-mode-linux exited $rc"; exit 1; }
+python3 "$here/compare_run_replay.py" "$out/stream" "$out/replay" "$out/guest/run"
