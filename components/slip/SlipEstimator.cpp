@@ -38,7 +38,7 @@ void SlipEstimator::bad_input(std::int64_t what, std::int64_t stamp_ns) {
 }
 
 Status SlipEstimator::on_wheels(const WheelState& w) {
-  if (wheel_samples_ > 0 && w.stamp_ns <= wheel_last_.stamp_ns) {
+  if (!wheel_history_.empty() && w.stamp_ns <= wheel_history_.newest().stamp_ns) {
     bad_input(1, w.stamp_ns);
     return Status::BadData;
   }
@@ -48,9 +48,7 @@ Status SlipEstimator::on_wheels(const WheelState& w) {
       return Status::BadData;
     }
   }
-  wheel_prev_ = wheel_last_;
-  wheel_last_ = w;
-  if (wheel_samples_ < 2) ++wheel_samples_;
+  wheel_history_.push(w);
   return Status::Ok;
 }
 
@@ -94,25 +92,31 @@ Status SlipEstimator::on_command(const DriveCommand& cmd) {
   return Status::Ok;
 }
 
-// Wheel angles at stamp: interpolated between the last two samples when the stamp lies between
-// them, the last sample when the stamp is after it (within max_wheel_age_ns), else false.
+// Wheel angles at stamp: interpolated between the two kept samples that bracket it, the newest
+// sample when the stamp is after it (within max_wheel_age_ns), else false (older than the history,
+// or a gap longer than max_wheel_age_ns around it).
 bool SlipEstimator::wheels_at(std::int64_t stamp_ns, WheelState& out) const {
-  if (wheel_samples_ == 0) return false;
-  const WheelState& b = wheel_last_;
-  if (stamp_ns >= b.stamp_ns) {
-    if (stamp_ns - b.stamp_ns > config_.max_wheel_age_ns) return false;
-    out = b;
+  const std::size_t n = wheel_history_.size();
+  if (n == 0) return false;
+  const WheelState& newest = wheel_history_.newest();
+  if (stamp_ns >= newest.stamp_ns) {
+    if (stamp_ns - newest.stamp_ns > config_.max_wheel_age_ns) return false;
+    out = newest;
     out.stamp_ns = stamp_ns;
     return true;
   }
-  if (wheel_samples_ < 2 || stamp_ns < wheel_prev_.stamp_ns) return false;
-  const WheelState& a = wheel_prev_;
+  std::size_t i = n - 1;  // wheel_history_[i] is after stamp_ns; find the sample at or before it
+  while (i > 0 && wheel_history_[i - 1].stamp_ns > stamp_ns) --i;
+  if (i == 0) return false;
+  const WheelState& a = wheel_history_[i - 1];
+  const WheelState& b = wheel_history_[i];
+  if (b.stamp_ns - a.stamp_ns > config_.max_wheel_age_ns) return false;
   const double f = static_cast<double>(stamp_ns - a.stamp_ns) / static_cast<double>(b.stamp_ns - a.stamp_ns);
   out = b;
   out.stamp_ns = stamp_ns;
-  for (int i = 0; i < kMaxWheels; ++i) {
-    out.valid[i] = a.valid[i] && b.valid[i];
-    out.angle_rad[i] = a.angle_rad[i] + f * (b.angle_rad[i] - a.angle_rad[i]);
+  for (int w = 0; w < kMaxWheels; ++w) {
+    out.valid[w] = a.valid[w] && b.valid[w];
+    out.angle_rad[w] = a.angle_rad[w] + f * (b.angle_rad[w] - a.angle_rad[w]);
   }
   out.suspension_valid = a.suspension_valid && b.suspension_valid;
   out.rocker_rad = a.rocker_rad + f * (b.rocker_rad - a.rocker_rad);

@@ -80,9 +80,11 @@ class SlipEstimator final : public Component {
   void bad_input(std::int64_t what, std::int64_t stamp_ns);
 
   SlipEstimatorConfig config_;
-  // Wheel samples around the boundary (for interpolation).
-  WheelState wheel_prev_{}, wheel_last_{};
-  std::uint32_t wheel_samples_ = 0;
+  // The last wheel samples, for interpolation at a boundary: on the rover a boundary (a pose from
+  // VO) is handled a tick or more after its stamp, when newer samples have arrived (kWheelHistory
+  // samples = 320 ms at 100 Hz).
+  static constexpr std::size_t kWheelHistory = 32;
+  RingBuffer<WheelState, kWheelHistory> wheel_history_;
   // Current step.
   bool started_ = false;
   Pose3 start_pose_{};

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <utility>
 #include <vector>
 
 #include "components/slip/Kinematics.hpp"
@@ -40,6 +41,9 @@ struct Drive {
   double rocker = 0.0, bogie_left = 0.0, bogie_right = 0.0;
   double frame_period_s = 0.5;
   int frames = 8;
+  // The boundary (pose) reaches the estimator this many 10 ms wheel samples after its stamp, as on
+  // the rover where VO poses and CAN arrive with different latencies.
+  int boundary_delay_samples = 0;
 };
 
 double inclination(const Drive& d, int i) {
@@ -64,7 +68,9 @@ std::vector<SlipMeasurement> run(Harness& h, const Drive& d) {
   const std::int64_t dt_ns = 1000000;  // 1 ms integration, 10 ms wheel/IMU samples
   const int frame_every = static_cast<int>(d.frame_period_s * 1000.0 + 0.5);
   const int total = frame_every * d.frames;
-  for (int k = 0; k <= total; ++k) {
+  const int delay_k = 10 * d.boundary_delay_samples;
+  std::vector<std::pair<int, Pose3>> pending;  // (due step, pose)
+  for (int k = 0; k <= total + delay_k; ++k) {
     const std::int64_t t = static_cast<std::int64_t>(k) * dt_ns;
     if (k % 100 == 0) {
       DriveCommand c;
@@ -92,15 +98,19 @@ std::vector<SlipMeasurement> run(Harness& h, const Drive& d) {
       imu.valid = true;
       EXPECT_EQ(h.est.on_imu(imu), Status::Ok);
     }
-    if (k % frame_every == 0) {
+    if (k % frame_every == 0 && k <= total) {
       Pose3 p;
       p.stamp_ns = t;
       p.q = plane * Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()));
       p.t = t0 + plane * Eigen::Vector3d(px, py, 0.0);
-      const Status s = h.est.on_step_boundary(p);
+      pending.emplace_back(k + delay_k, p);
+    }
+    while (!pending.empty() && pending.front().first <= k) {
+      const Status s = h.est.on_step_boundary(pending.front().second);
+      pending.erase(pending.begin());
       SlipMeasurement m;
       while (h.est.pop_measurement(m)) out.push_back(m);
-      EXPECT_TRUE(s == Status::Ok || s == Status::Empty);
+      EXPECT_TRUE(s == Status::Ok || s == Status::Empty || (d.boundary_delay_samples > 30 && s == Status::Stale));
     }
     // Advance 1 ms: true body motion (midpoint heading) and wheel angles (commanded travel).
     const double dt = 1e-3;
@@ -145,6 +155,31 @@ TEST(SlipEstimator, DifferentialDriveStraightRecoversSlipX) {
     EXPECT_EQ(m.end_ns - m.start_ns, 500000000);
   }
   EXPECT_EQ(h.est.steps_measured(), 8u);
+}
+
+TEST(SlipEstimator, LateBoundariesInterpolateInTheWheelHistory) {
+  SlipEstimatorConfig c;
+  c.rover = diff_drive();
+  Drive d;
+  d.model = c.rover;
+  d.slip_x = 0.30;
+  for (int delay : {1, 8, 25}) {  // 10, 80, 250 ms late (the history keeps 320 ms)
+    Harness h(c);
+    d.boundary_delay_samples = delay;
+    const auto ms = run(h, d);
+    ASSERT_EQ(ms.size(), 8u) << delay;
+    for (const auto& m : ms) {
+      ASSERT_TRUE(m.valid);
+      EXPECT_NEAR(m.slip_pct[0], 30.0, 0.05) << delay;
+      EXPECT_EQ(m.end_ns - m.start_ns, 500000000);
+    }
+    EXPECT_EQ(h.est.steps_dropped_wheels(), 0u) << delay;
+  }
+  // Later than the history: no wheel angles at the stamp, the step is dropped and counted.
+  Harness h(c);
+  d.boundary_delay_samples = 40;
+  EXPECT_TRUE(run(h, d).empty());
+  EXPECT_GE(h.est.steps_dropped_wheels(), 7u);
 }
 
 TEST(SlipEstimator, DifferentialDriveTurningRecoversAllAxes) {
