@@ -12,6 +12,8 @@ earlier or later, from a map that fused one more or one fewer stereo frame. Tole
 docs/deploy.md): at least 80 % of the replay's keys also predicted by the run; of the keys both made
 a slip prediction for, the median |difference| in predicted slip X <= 1.0 pp and 90 % within 5 pp;
 the most likely class the same for >= 90 % of common keys; median |pitch difference| <= 0.5 deg.
+Slip measured onboard: >= 95 % of the replay's steps found (same boundaries), median |difference|
+<= 0.5 pp, none more than 10 pp apart.
 """
 import csv
 import json
@@ -84,8 +86,21 @@ def main():
               % (len(dslip), med, dslip[int(0.9 * (len(dslip) - 1))], dslip[-1], 100 * within5))
     print("same most likely class: %.1f %%; pitch |difference| median %.3f deg"
           % (100 * same_class, statistics.median(dpitch) if dpitch else float("nan")))
-    print("run: %s cycles, %s overruns, camera offset %.3f ms past stream time, drain %s ticks"
-          % (run["cycles"], run["deadline_overruns"], run["camera_offset_ns"] % 1000000000 / 1e6, run["drain_ticks"]))
+    print("run: %s cycles, %s overruns (max tick %.1f ms), %s drain ticks after SIGTERM"
+          % (run["cycles"], run["deadline_overruns"], run["max_tick_ns"] / 1e6, run["drain_ticks"]))
+    # Slip measured onboard (wheel encoders over the real bus against the poses), step by step: the
+    # run's step stamps are the stream's shifted by the camera offset.
+    off = run["camera_offset_ns"]
+    sa = {int(r["end_ns"]): r for r in csv.DictReader(open(replay_dir + "/measured_steps.csv"))}
+    sb = {int(r["end_ns"]) - off: r for r in csv.DictReader(open(run_dir + "/measured_steps.csv"))}
+    steps = [k for k in sa if k in sb]
+    dstep = sorted(abs(float(sa[k]["slip_x_pct"]) - float(sb[k]["slip_x_pct"])) for k in steps)
+    step_med = statistics.median(dstep) if dstep else float("nan")
+    print("measured steps: replay %d, run %d, same boundaries %d; slip X |run - replay| median %.3f pp, max %.3f pp"
+          % (len(sa), len(sb), len(steps), step_med, dstep[-1] if dstep else float("nan")))
+    need(len(steps) >= 0.95 * len(sa), "only %d of %d measured steps have the replay's boundaries" % (len(steps), len(sa)))
+    need(dstep and step_med <= 0.5, "measured slip median difference %.3f pp > 0.5" % step_med)
+    need(dstep and dstep[-1] <= 10.0, "measured slip max difference %.3f pp > 10" % (dstep[-1] if dstep else -1))
     need(coverage >= 0.8, "coverage %.2f < 0.8" % coverage)
     need(len(dslip) >= 5, "only %d common slip predictions" % len(dslip))
     need(dslip and med <= 1.0, "median slip difference %.3f pp > 1.0" % med)

@@ -30,7 +30,7 @@ camera:
   image_dir: $out/stream
   sync: first_can_frame
 realtime:
-  fifo_priority: 0
+  fifo_priority: 50
   lock_memory: false
 record:
   out_dir: $out/guest
