@@ -10,6 +10,14 @@ duration_s: 0                # stop after this many seconds; 0 = run until SIGIN
 arena_bytes: 67108864        # init arena reserved once for all components (4 KiB .. 2 GiB)
 health_max_silence_s: 0.5    # a component that has not stepped for this long is reported stale
 
+rover:
+  kind: rocker_bogie6        # rocker_bogie6 | differential_drive
+  wheel_count: 6             # 6 (rocker-bogie); 2 or 4 (differential drive)
+  wheel_radius_m: 0.10       # wheel radius (m)
+  track_width_m: 0.50        # left-right wheel spacing (m)
+  wheelbase_m: 0.60          # front-rear axle spacing (m)
+  ticks_per_rev: 4096        # encoder ticks per wheel revolution
+
 can:
   backend: socketcan         # socketcan | log (replay a candump -l file) | loopback
   interface: can0            # SocketCAN interface (backend socketcan), at most 15 characters
@@ -17,9 +25,11 @@ can:
 
 camera:
   source: none               # none | image_dir (a recorded stream's images) | v4l2
-  image_dir: ""              # directory of images (source image_dir)
+  image_dir: ""              # a recorded stream directory, images + pose.txt (source image_dir)
   device: /dev/video0        # V4L2 capture device (source v4l2)
   rate_hz: 2.0               # expected frame rate, (0, 100]
+  channels: 3                # 1 (grey) or 3 (BGR); the image size comes from the calibration
+  sync: first_can_frame      # image_dir playback clock, first_can_frame (aligned at the first CAN frame) or none
 
 realtime:
   fifo_priority: 50          # SCHED_FIFO priority of the flight thread, 1..99; 0 = normal scheduling
@@ -37,3 +47,4 @@ models:
   terrain: ""                # terrain classifier model file; empty = not used
   slip: ""                   # slip regressor model file; empty = not used
   stereo_calibration: ""     # stereo calibration file; empty = not used
+  learn_online: true         # learn slip online from measured slip; false = frozen regressors

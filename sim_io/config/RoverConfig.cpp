@@ -295,6 +295,39 @@ bool validate_rover_config(const RoverConfig& c, ConfigError& error) {
   return true;
 }
 
+namespace {
+// Removes YAML comments (a '#' at the start of a line or after a blank, outside quotes): OpenCV's
+// reader keeps parsing inside a comment after a value, so "can0  # bus: primary" would read as a map.
+std::string strip_comments(const std::string& text) {
+  std::string out;
+  out.reserve(text.size());
+  char quote = 0;
+  bool in_comment = false;
+  char prev = '\n';
+  for (const char c : text) {
+    if (c == '\n') {
+      in_comment = false;
+      quote = 0;
+      out += c;
+      prev = c;
+      continue;
+    }
+    if (in_comment) continue;
+    if (quote != 0) {
+      if (c == quote) quote = 0;
+    } else if (c == '"' || c == '\'') {
+      quote = c;
+    } else if (c == '#' && (prev == ' ' || prev == '\t' || prev == '\n')) {
+      in_comment = true;
+      continue;
+    }
+    out += c;
+    prev = c;
+  }
+  return out;
+}
+}  // namespace
+
 bool parse_rover_config(const std::string& yaml, const std::string& name, RoverConfig& out, ConfigError& error) {
   error = ConfigError{};
   error.file = name;
@@ -302,6 +335,7 @@ bool parse_rover_config(const std::string& yaml, const std::string& name, RoverC
   out.source_path = name;
   std::string text = yaml;
   if (text.rfind("%YAML", 0) != 0) text = "%YAML:1.0\n" + text;
+  text = strip_comments(text);
   try {
     cv::FileStorage fs(text, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
     if (!fs.isOpened()) {

@@ -59,6 +59,38 @@ TEST(RoverConfig, TrailingCommentsAreNotPartOfStrings) {
   EXPECT_EQ(c.can.backend, "loopback");
 }
 
+TEST(RoverConfig, ColonsInCommentsDoNotChangeValues) {
+  const RoverConfig c = parse_ok(
+      "# header: with a colon\ncan:\n  interface: vcan0   # bus: the test one\n"
+      "camera:\n  sync: none  # playback: at start\n  image_dir: \"/tmp\"  # quoted: fine\n"
+      "record:\n  run_name: \"a#b\"  # '#' inside quotes is kept\n");
+  EXPECT_EQ(c.can.interface, "vcan0");
+  EXPECT_EQ(c.camera.sync, "none");
+  EXPECT_EQ(c.camera.image_dir, "/tmp");
+  EXPECT_EQ(c.record.run_name, "a#b");
+}
+
+TEST(RoverConfig, ReadsTheRoverGeometryAndFlightKeys) {
+  const RoverConfig c = parse_ok(
+      "rover:\n  kind: differential_drive\n  wheel_count: 2\n  wheel_radius_m: 0.12\n  track_width_m: 0.55\n"
+      "  wheelbase_m: 0.4\n  ticks_per_rev: 2048\n"
+      "camera:\n  channels: 1\n  sync: none\nmodels:\n  learn_online: false\n");
+  EXPECT_EQ(c.rover.kind, "differential_drive");
+  EXPECT_EQ(c.rover.wheel_count, 2);
+  EXPECT_DOUBLE_EQ(c.rover.wheel_radius_m, 0.12);
+  EXPECT_DOUBLE_EQ(c.rover.track_width_m, 0.55);
+  EXPECT_DOUBLE_EQ(c.rover.wheelbase_m, 0.4);
+  EXPECT_EQ(c.rover.ticks_per_rev, 2048);
+  EXPECT_EQ(c.camera.channels, 1);
+  EXPECT_EQ(c.camera.sync, "none");
+  EXPECT_FALSE(c.models.learn_online);
+  const RoverConfig d = parse_ok("tick_hz: 100\n");
+  EXPECT_EQ(d.rover.kind, "rocker_bogie6");
+  EXPECT_EQ(d.rover.wheel_count, 6);
+  EXPECT_EQ(d.camera.sync, "first_can_frame");
+  EXPECT_TRUE(d.models.learn_online);
+}
+
 TEST(RoverConfig, ReadsEveryKindOfValue) {
   const RoverConfig c = parse_ok(
       "%YAML:1.0\n---\n"
@@ -101,6 +133,15 @@ TEST(RoverConfig, TheShippedDefaultFileIsValidAndEqualsTheBuiltInDefaults) {
   EXPECT_EQ(c.record.telemetry_period_s, d.record.telemetry_period_s);
   EXPECT_EQ(c.models.dir, d.models.dir);
   EXPECT_EQ(c.models.terrain, d.models.terrain);
+  EXPECT_EQ(c.models.learn_online, d.models.learn_online);
+  EXPECT_EQ(c.rover.kind, d.rover.kind);
+  EXPECT_EQ(c.rover.wheel_count, d.rover.wheel_count);
+  EXPECT_EQ(c.rover.wheel_radius_m, d.rover.wheel_radius_m);
+  EXPECT_EQ(c.rover.track_width_m, d.rover.track_width_m);
+  EXPECT_EQ(c.rover.wheelbase_m, d.rover.wheelbase_m);
+  EXPECT_EQ(c.rover.ticks_per_rev, d.rover.ticks_per_rev);
+  EXPECT_EQ(c.camera.channels, d.camera.channels);
+  EXPECT_EQ(c.camera.sync, d.camera.sync);
 }
 
 TEST(RoverConfig, RefusesBadValuesNamingTheKey) {
@@ -129,6 +170,14 @@ TEST(RoverConfig, RefusesBadValuesNamingTheKey) {
   expect_refused("record:\n  run_name: a/b\n", "record.run_name", "'/'");
   expect_refused("record:\n  telemetry_period_s: 0\n", "record.telemetry_period_s", "must be in");
   expect_refused("health_max_silence_s: 0.001\n", "health_max_silence_s", "two master ticks");
+  expect_refused("rover:\n  kind: tank\n", "rover.kind", "one of rocker_bogie6, differential_drive");
+  expect_refused("rover:\n  wheel_count: 4\n", "rover.wheel_count", "must be 6");
+  expect_refused("rover:\n  kind: differential_drive\n  wheel_count: 6\n", "rover.wheel_count", "2 or 4");
+  expect_refused("rover:\n  wheel_radius_m: 0\n", "rover.wheel_radius_m", "must be in");
+  expect_refused("rover:\n  ticks_per_rev: 0\n", "rover.ticks_per_rev", "must be in");
+  expect_refused("camera:\n  channels: 2\n", "camera.channels", "1 or 3");
+  expect_refused("camera:\n  sync: gps\n", "camera.sync", "one of first_can_frame, none");
+  expect_refused("models:\n  learn_online: sometimes\n", "models.learn_online", "true/false");
 }
 
 TEST(RoverConfig, RefusesUnknownAndDuplicatedKeys) {

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Integration test of `slipnav run`: (1) a bad config is refused before anything starts, naming the
-# key; (2) the shipped default config passes --check; (3) a run stopped by SIGTERM exits 0 with
+# key; (2) the shipped default config passes --check, and the flight program refuses to initialise
+# without its models, naming the key; (3) a (reference-program) run stopped by SIGTERM exits 0 with
 # summary.json, telemetry.csv and events.log flushed and zero heap allocations after init.
 #   check_run.sh SLIPNAV OUT_DIR DEFAULT_ROVER_YAML
 set -euo pipefail
@@ -20,6 +21,16 @@ grep -q "key 'can.interface'" "$out/bad.err" || fail "bad config message does no
 echo "refusal: $(cat "$out/bad.err")"
 
 "$slipnav" run --config "$default_yaml" --check >/dev/null || fail "the shipped rover.yaml fails --check"
+
+# The flight program (the default) refuses to initialise without its models, naming the key.
+printf 'record:\n  out_dir: %s/rec\n  run_name: nomodels\nrealtime:\n  fifo_priority: 0\n  lock_memory: false\n' "$out" >"$out/nomodels.yaml"
+set +e
+"$slipnav" run --config "$out/nomodels.yaml" 2>"$out/nomodels.err"
+rc=$?
+set -e
+[[ $rc -eq 1 ]] || fail "flight program without models: exit $rc, expected 1"
+grep -q "key 'models.terrain'" "$out/nomodels.err" || fail "no models: message does not name the key: $(cat "$out/nomodels.err")"
+echo "flight refusal: $(cat "$out/nomodels.err")"
 
 cat >"$out/good.yaml" <<YAML
 realtime:
