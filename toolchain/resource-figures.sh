@@ -22,31 +22,11 @@ record:
   out_dir: $work/rec
 YAML
 
-memory_md=$work/memory.md
-cycles_md=$work/cycles.md
-: >"$memory_md"
-: >"$cycles_md"
-notes=()
-
-# --- programs: memory from summary.json, instructions per on_step from callgrind -----------------
-while read -r kind label a b; do
-  [[ -z ${kind:-} || $kind == \#* ]] && continue
-  case "$kind" in
-    program)
-      if ! "$slipnav" run --config "$work/rover.yaml" --program "$a" --check >/dev/null 2>&1 ||
-         ! "$slipnav" run --config "$work/rover.yaml" --program "$a" --sim-clock --duration-s 0.01 \
-           --run-name "probe-$label" >/dev/null 2>&1; then
-        notes+=("program \`$a\` ($label): not available in this build, skipped")
-        continue
-      fi
-      "$slipnav" run --config "$work/rover.yaml" --program "$a" --sim-clock --duration-s 2 \
-        --run-name "mem-$label" >/dev/null 2>&1
-      valgrind --tool=callgrind --compress-strings=no --compress-pos=no \
-        --callgrind-out-file="$work/cg-$label.out" "$slipnav" run --config "$work/rover.yaml" \
-        --program "$a" --sim-clock --duration-s 2 --run-name "cg-$label" >/dev/null 2>"$work/vg-$label.log"
-      python3 - "$label" "$work/rec/mem-$label/summary.json" "$work/cg-$label.out" "$memory_md" "$cycles_md" <<'PY'
+# Parses one program's summary.json (static memory per component) and callgrind output (inclusive
+# instructions of every Class::on_step and of Scheduler::run_next_tick) into the two tables.
+cat >"$work/parse.py" <<'PY'
 import json, re, sys
-label, summary_path, cg_path, memory_md, cycles_md = sys.argv[1:]
+label, span, summary_path, cg_path, memory_md, cycles_md = sys.argv[1:]
 s = json.load(open(summary_path))
 with open(memory_md, "a") as f:
     f.write(f"\n### Program `{label}` ({s['cycles']} cycles, {s['program']})\n\n")
@@ -55,6 +35,9 @@ with open(memory_md, "a") as f:
         f.write(f"| {c['name']} | {c['object_bytes']} | {c['arena_bytes']} | {c['object_bytes'] + c['arena_bytes']} |\n")
     f.write(f"| **components** | | | **{s['components_static_bytes']}** |\n")
     f.write(f"| **topology total** (components + the topology's tables) | | | **{s['static_memory_bytes']}** |\n")
+    if "terrain_classifier_bytes" in s:
+        f.write(f"| terrain classifier (model + tables, its own init arena) | | | {s['terrain_classifier_bytes']} |\n")
+        f.write(f"| **total** | | | **{s['static_memory_bytes'] + s['terrain_classifier_bytes']}** |\n")
 # callgrind (uncompressed): cfn= lines, then calls=N, then "<pos> <Ir>" inclusive cost of those calls
 calls, cost = {}, {}
 cfn = None
@@ -78,7 +61,7 @@ for fn in calls:
         rows.append((m.group(1), calls[fn], cost[fn]))
 tick = [(calls[f], cost[f]) for f in calls if re.match(r"slipnav::Scheduler::run_next_tick\(\)", f)]
 with open(cycles_md, "a") as f:
-    f.write(f"\n### Program `{label}` (2 s simulated, {s['cycles']} ticks)\n\n")
+    f.write(f"\n### Program `{label}` ({span}, {s['cycles']} ticks)\n\n")
     f.write("| component (class) | steps | instructions per step | total instructions |\n|---|---:|---:|---:|\n")
     for name, n, ir in sorted(rows):
         f.write(f"| {name} | {n} | {ir // n} | {ir} |\n")
@@ -86,6 +69,49 @@ with open(cycles_md, "a") as f:
         n, ir = tick[0]
         f.write(f"| **scheduler tick** (all members + scheduler) | {n} | {ir // n} | {ir} |\n")
 PY
+
+memory_md=$work/memory.md
+cycles_md=$work/cycles.md
+: >"$memory_md"
+: >"$cycles_md"
+notes=()
+
+# --- programs: memory from summary.json, instructions per on_step from callgrind -----------------
+while read -r kind label a b; do
+  [[ -z ${kind:-} || $kind == \#* ]] && continue
+  case "$kind" in
+    program)
+      if ! "$slipnav" run --config "$work/rover.yaml" --program "$a" --check >/dev/null 2>&1 ||
+         ! "$slipnav" run --config "$work/rover.yaml" --program "$a" --sim-clock --duration-s 0.01 \
+           --run-name "probe-$label" >/dev/null 2>&1; then
+        notes+=("program \`$a\` ($label): not available in this build, skipped")
+        continue
+      fi
+      "$slipnav" run --config "$work/rover.yaml" --program "$a" --sim-clock --duration-s 2 \
+        --run-name "mem-$label" >/dev/null 2>&1
+      valgrind --tool=callgrind --compress-strings=no --compress-pos=no \
+        --callgrind-out-file="$work/cg-$label.out" "$slipnav" run --config "$work/rover.yaml" \
+        --program "$a" --sim-clock --duration-s 2 --run-name "cg-$label" >/dev/null 2>"$work/vg-$label.log"
+      python3 "$work/parse.py" "$label" "2 s simulated" "$work/rec/mem-$label/summary.json" "$work/cg-$label.out" \
+        "$memory_md" "$cycles_md"
+      ;;
+    replay)
+      # The flight topology with camera images: `slipnav replay` of a simulated traverse of $a
+      # seconds (terrain model trained on it, slip learned online), summary and callgrind.
+      sim=$work/sim-$label
+      if ! "$slipnav" simulate --scenario mars-yard --seed 5 --duration-s "$a" --out "$sim" >"$work/sim.log" 2>&1 ||
+         ! mkdir -p "$work/models-$label" ||
+         ! "$slipnav" train-sim-terrain --streams "$sim" --out "$work/models-$label/terrain.model" >>"$work/sim.log" 2>&1; then
+        notes+=("replay \`$label\`: simulating or training failed: $(tail -1 "$work/sim.log")")
+        continue
+      fi
+      "$slipnav" replay "$sim" --out "$work/rec/mem-$label" --models "$work/models-$label" --no-figures \
+        --no-progress >/dev/null 2>&1
+      valgrind --tool=callgrind --compress-strings=no --compress-pos=no \
+        --callgrind-out-file="$work/cg-$label.out" "$slipnav" replay "$sim" --out "$work/rec/cg-$label" \
+        --models "$work/models-$label" --no-figures --no-progress >/dev/null 2>"$work/vg-$label.log"
+      python3 "$work/parse.py" "$label" "replay of a $a s simulated traverse" "$work/rec/mem-$label/summary.json" \
+        "$work/cg-$label.out" "$memory_md" "$cycles_md"
       ;;
     probe)
       probe=$build/bin/$a
@@ -139,15 +165,17 @@ done
   echo "## Static memory (bytes)"
   echo
   echo "Everything a component owns: its object (inline fixed-capacity storage) plus what it took from the"
-  echo "init arena in \`on_init()\`; nothing is allocated after init. From \`slipnav run --sim-clock\`'s"
-  echo "summary.json. The init arena itself is reserved at \`arena_bytes\` (rover.yaml); only what is"
+  echo "init arena in \`on_init()\`; nothing is allocated after init. From the summary.json of"
+  echo "\`slipnav run --sim-clock\` (programs) or \`slipnav replay\` (the flight topology with images). The init arena itself is reserved at \`arena_bytes\` (rover.yaml); only what is"
   echo "taken counts here."
   cat "$memory_md"
   echo
   echo "## Instructions per scheduler cycle (host, callgrind)"
   echo
   echo "Instructions (Ir) counted by callgrind on the host build, per \`on_step()\` of each component"
-  echo "(inclusive: everything it calls), over a 2 s simulated run; deterministic for a given build."
+  echo "(inclusive: everything it calls); deterministic for a given build. The flight topology's figures"
+  echo "come from a replay: the 5 Hz and perception members run only on some ticks, so their per-step"
+  echo "figure is per run of that member, and the tick row is the mean over all ticks."
   cat "$cycles_md"
   if [[ -f $work/probes.md ]]; then
     echo

@@ -7,6 +7,21 @@
 
 namespace slipnav::ground {
 
+void add_component_memory(JsonObject& summary, const Topology& topology) {
+  std::string components = "[";
+  std::uint64_t total = 0;
+  for (std::size_t i = 0; i < topology.component_count(); ++i) {
+    const Component& c = topology.component(i);
+    total += c.static_memory_bytes();
+    components += std::string(i == 0 ? "" : ", ") + "{\"name\": " + json_string(c.name()) +
+                  ", \"object_bytes\": " + std::to_string(c.object_bytes()) +
+                  ", \"arena_bytes\": " + std::to_string(c.arena_bytes()) + ", \"steps\": " +
+                  std::to_string(c.steps()) + "}";
+  }
+  summary.add_raw("components", components + "]");
+  summary.add("components_static_bytes", total);
+}
+
 std::size_t drain_events(EventLog& events, const Topology& topology, std::FILE* out) {
   std::size_t n = 0;
   Event e;

@@ -17,6 +17,10 @@ namespace slipnav::ground {
 //   <stamp_ns> <SEVERITY> <component> <code-name> (0xCODE) a0 a1 a2 a3
 // Returns the number written.
 std::size_t drain_events(EventLog& events, const Topology& topology, std::FILE* out);
+// Adds "components" (name, object_bytes, arena_bytes, steps of every component, in init order) and
+// "components_static_bytes" (their sum) to a summary: the static memory figures of docs/resources.md.
+class JsonObject;
+void add_component_memory(JsonObject& summary, const Topology& topology);
 
 // Telemetry CSV: one header line "stamp_ns,<channel>,..." then one row per snapshot.
 class TelemetryCsv {

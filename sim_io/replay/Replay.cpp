@@ -370,6 +370,8 @@ int run_replay(const ReplayOptions& opt, ReplaySummary* out_summary, std::string
       .add("predictions_scored", scores.slip_pairs)
       .add("static_memory_bytes", static_cast<std::uint64_t>(sys->topology().static_memory_bytes()))
       .add("arena_bytes_used", static_cast<std::uint64_t>(sys->topology().arena().used_bytes()))
+      .add("program", "flight (replay)")
+      .add("terrain_classifier_bytes", static_cast<std::uint64_t>(classifier_arena.used_bytes()))
       .add("events", sys->events().emitted())
       .add("warnings_or_worse", sys->events().count_at_least(Severity::Warning));
   if (has_truth && scores.class_cells > 0) {
@@ -419,6 +421,7 @@ int run_replay(const ReplayOptions& opt, ReplaySummary* out_summary, std::string
   j.add_raw("terrain_accuracy_by_range", bands_acc.str(0));
   j.add_raw("scored_pairs_by_range", bands_n.str(0));
   j.add("output_digest", sum.output_digest);
+  ground::add_component_memory(j, sys->topology());
   if (!j.write(opt.out_dir + "/summary.json")) return fail("cannot write summary.json");
 
   if (opt.figures) {

@@ -392,7 +392,8 @@ void FlightSystemProgram::summarize(ground::JsonObject& j) const {
       .add("measured_steps_logged", steps_written_)
       .add("output_buffer_overflows", output_overflows_)
       .add("drain_ticks", drain_ticks_)
-      .add("arena_bytes_used", static_cast<std::uint64_t>(system_->topology().arena().used_bytes()));
+      .add("arena_bytes_used", static_cast<std::uint64_t>(system_->topology().arena().used_bytes()))
+      .add("terrain_classifier_bytes", static_cast<std::uint64_t>(classifier_arena_.used_bytes()));
 }
 
 }  // namespace

@@ -231,19 +231,7 @@ RunResult run_onboard_ex(const config::RoverConfig& cfg, FlightProgramFactory fa
       .add("cpu_pinned", rt.affinity_applied)
       .add("simulated_clock", options.use_sim_clock)
       .add("config", cfg.source_path);
-  // Static memory per component (object + arena), for docs/resources.md.
-  std::string components = "[";
-  std::uint64_t component_total = 0;
-  for (std::size_t i = 0; i < topology.component_count(); ++i) {
-    const Component& c = topology.component(i);
-    component_total += c.static_memory_bytes();
-    components += std::string(i == 0 ? "" : ", ") + "{\"name\": " + ground::json_string(c.name()) +
-                  ", \"object_bytes\": " + std::to_string(c.object_bytes()) +
-                  ", \"arena_bytes\": " + std::to_string(c.arena_bytes()) + ", \"steps\": " +
-                  std::to_string(c.steps()) + "}";
-  }
-  summary.add_raw("components", components + "]");
-  summary.add("components_static_bytes", component_total);
+  ground::add_component_memory(summary, topology);  // static memory, for docs/resources.md
   program->summarize(summary);
   if (!record_dir.empty() && !summary.write(record_dir + "/summary.json")) {
     say("cannot write", record_dir + "/summary.json");
