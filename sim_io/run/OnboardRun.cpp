@@ -135,6 +135,9 @@ RunResult run_onboard_ex(const config::RoverConfig& cfg, FlightProgramFactory fa
   std::string why;
   if (!program->init(ctx, why)) {
     say("the flight program could not be initialised", why);
+    // A refusal that names a configuration key is the configuration's fault: exit 2 like a
+    // refused file (systemd does not restart it: RestartPreventExitStatus=2).
+    if (why.rfind("key '", 0) == 0) result.exit_code = 2;
     return result;
   }
   Topology& topology = program->topology();

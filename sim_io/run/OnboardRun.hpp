@@ -52,7 +52,8 @@ class FlightProgram {
   virtual const char* name() const = 0;
   // Builds and initialises the topology (Topology::init_all with ctx.config.arena_bytes), fills the
   // scheduler's rate groups, opens devices. Runs before the loop; may allocate. On failure, says
-  // why in `why` (naming the config key when a configured thing is at fault).
+  // why in `why`; a `why` that starts with "key '<dotted key>'" blames the configuration and makes
+  // the run exit 2 (refused), anything else exits 1 (failure).
   virtual bool init(const OnboardContext& ctx, std::string& why) = 0;
   virtual Topology& topology() = 0;
   virtual Scheduler& scheduler() = 0;
@@ -88,7 +89,7 @@ struct RunOptions {
 };
 
 struct RunResult {
-  int exit_code = 0;            // 0 clean stop, 1 failure
+  int exit_code = 0;            // 0 clean stop, 1 failure, 2 the program refused the configuration
   std::uint64_t ticks = 0;
   std::uint64_t deadline_overruns = 0;
   std::uint64_t heap_allocations_after_init = 0;

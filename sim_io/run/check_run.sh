@@ -28,7 +28,7 @@ set +e
 "$slipnav" run --config "$out/nomodels.yaml" 2>"$out/nomodels.err"
 rc=$?
 set -e
-[[ $rc -eq 1 ]] || fail "flight program without models: exit $rc, expected 1"
+[[ $rc -eq 2 ]] || fail "flight program without models: exit $rc, expected 2 (refused configuration)"
 grep -q "key 'models.terrain'" "$out/nomodels.err" || fail "no models: message does not name the key: $(cat "$out/nomodels.err")"
 echo "flight refusal: $(cat "$out/nomodels.err")"
 
