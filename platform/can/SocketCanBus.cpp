@@ -365,6 +365,13 @@ int SocketCanBus::fill_batch() {
         f.stamp_ns = clock_now;
         break;
     }
+    if (config_.stamps != StampSource::Kernel) {
+      if (f.stamp_ns < last_rx_stamp_ns_) {
+        f.stamp_ns = last_rx_stamp_ns_;
+        ++sstats_.stamps_clamped;
+      }
+      last_rx_stamp_ns_ = f.stamp_ns;
+    }
   }
   rx_count_ = static_cast<std::size_t>(n);
   rx_pos_ = 0;

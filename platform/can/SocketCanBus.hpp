@@ -47,6 +47,10 @@ struct SocketCanStats {
   std::uint64_t up_events = 0;
   std::uint64_t polls = 0;
   std::uint64_t kernel_drops = 0;    // SO_RXQ_OVFL total
+  // Stamps on the bus's clock (KernelOnClock, Clock) never go backwards: frames come off one socket
+  // in kernel order, so a stamp before the previous one (the realtime clock stepped between two
+  // batches) is raised to the previous stamp and counted here.
+  std::uint64_t stamps_clamped = 0;
 };
 
 class SocketCanBus final : public CanBus {
@@ -99,6 +103,7 @@ class SocketCanBus final : public CanBus {
   int ifindex_ = 0;
   std::int64_t next_check_ns_ = 0;
   std::uint32_t last_ovfl_ = 0;
+  std::int64_t last_rx_stamp_ns_ = 0;
   CanFilterSet filters_;
   CanStateTracker tracker_;
   CanBusStats stats_;

@@ -164,6 +164,32 @@ TEST(SocketCan, SendsAndReceivesEveryFrameKindWithKernelStamps) {
   EXPECT_TRUE(same_frame(out, frames[0]));
 }
 
+TEST(SocketCan, StampsOnTheBusClockNeverGoBackwards) {
+  REQUIRE_VCAN();
+  MonotonicClock real;
+  SimClock clock(5000 * kMs);
+  SocketCanBus tx(real), rx(clock);
+  ASSERT_EQ(tx.open(config()), Status::Ok);
+  SocketCanConfig c = config();
+  c.stamps = StampSource::Clock;
+  ASSERT_EQ(rx.open(c), Status::Ok);
+  const std::vector<CanFrame> frames = frame_set();
+  CanFrame out;
+  ASSERT_EQ(tx.send(frames[0]), Status::Ok);
+  ASSERT_EQ(rx.receive(out, clock.now_ns() + 500 * kMs), Status::Ok);
+  EXPECT_EQ(out.stamp_ns, 5000 * kMs);
+  clock.set_ns(4000 * kMs);  // the clock steps back between two batches
+  ASSERT_EQ(tx.send(frames[1]), Status::Ok);
+  ASSERT_EQ(rx.receive(out, clock.now_ns() + 500 * kMs), Status::Ok);
+  EXPECT_EQ(out.stamp_ns, 5000 * kMs);
+  EXPECT_EQ(rx.socket_stats().stamps_clamped, 1u);
+  clock.set_ns(6000 * kMs);
+  ASSERT_EQ(tx.send(frames[2]), Status::Ok);
+  ASSERT_EQ(rx.receive(out, clock.now_ns() + 500 * kMs), Status::Ok);
+  EXPECT_EQ(out.stamp_ns, 6000 * kMs);
+  EXPECT_EQ(rx.socket_stats().stamps_clamped, 1u);
+}
+
 TEST(SocketCan, ReceiveWaitsForTheDeadlineAndWakesOnAFrame) {
   REQUIRE_VCAN();
   MonotonicClock clock;
