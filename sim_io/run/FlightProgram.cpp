@@ -354,6 +354,7 @@ void FlightSystemProgram::summarize(ground::JsonObject& j) const {
       .add("can_rx_errors", bus.rx_errors)
       .add("can_kernel_drops", socket_bus_.socket_stats().kernel_drops)
       .add("can_reopens", socket_bus_.socket_stats().reopens)
+      .add("can_stamps_clamped", socket_bus_.socket_stats().stamps_clamped)
       .add("can_frames_recorded", can_recorder_.stats().frames)
       .add("can_frames_record_lost", can_recorder_.stats().frames_lost);
   if (camera_) {

@@ -50,3 +50,11 @@ set -e
 [[ $rc -eq 77 ]] && exit 77
 [[ $rc -eq 0 ]] || { echo "FAIL: slipnav run in user-mode-linux exited $rc"; exit 1; }
 python3 "$here/compare_run_replay.py" "$out/stream" "$out/replay" "$out/guest/run"
+# The run's record directory is a stream: it replays on the ground without a single fault.
+"$slipnav" replay "$out/guest/run" --out "$out/replay-of-run" --models "$out/models" --freeze --no-figures \
+  --no-progress >"$out/replay-of-run.log" 2>&1 || { cat "$out/replay-of-run.log"; echo "FAIL: the recording does not replay"; exit 1; }
+if grep -q "slipnav: replay:" "$out/replay-of-run.log"; then
+  cat "$out/replay-of-run.log"; echo "FAIL: the recording replays with faults"; exit 1
+fi
+tail -2 "$out/replay-of-run.log"
+echo "run vs replay, recording replayed: ok"
