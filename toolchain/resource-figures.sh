@@ -68,6 +68,28 @@ with open(cycles_md, "a") as f:
     if tick:
         n, ir = tick[0]
         f.write(f"| **scheduler tick** (all members + scheduler) | {n} | {ir // n} | {ir} |\n")
+# The deterministic timing model (a member's simulated cost = units used x ns per unit) against the
+# instructions measured per unit, at 1 instruction per ns (components/flight/FlightSystem.hpp).
+classes = {"perception": "PerceptionStage", "map": "ElevationMap", "patch_index": "MapCellIndex",
+           "slip_prediction": "SlipPredictionStage"}
+byclass = {name: (n, ir) for name, n, ir in rows}
+cal = []
+for m in s.get("schedule", []):
+    cls = classes.get(m["name"])
+    if cls in byclass and m["ns_per_unit"] > 0 and m["total_units"] > 0:
+        n, ir = byclass[cls]
+        cal.append((m["name"], m["work_units"], m["ns_per_unit"], m["total_units"], ir / m["total_units"],
+                    m["budget_ns"], m["max_units"]))
+if cal:
+    with open(cycles_md, "a") as f:
+        f.write(f"\n#### Cost model check (`{label}`)\n\n")
+        f.write("A member's simulated cost on the replay clock is the work units it used times its ns per unit; "
+                "the measured figure is callgrind's instructions of all its runs over the units it used "
+                "(at 1 instruction per ns, the model's ~1 GIPS core). Ratio > 1: the model is optimistic.\n\n")
+        f.write("| member | work units per run | model ns per unit | units used | measured instructions per unit | ratio | "
+                "worst run at the measured rate (ms) | time budget (ms) |\n|---|---:|---:|---:|---:|---:|---:|---:|\n")
+        for name, wu, npu, tot, ipu, budget, mx in cal:
+            f.write(f"| {name} | {wu} | {npu} | {tot} | {ipu:.0f} | {ipu / npu:.2f} | {mx * ipu / 1e6:.2f} | {budget / 1e6:.1f} |\n")
 PY
 
 memory_md=$work/memory.md

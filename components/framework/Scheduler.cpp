@@ -78,6 +78,7 @@ void Scheduler::run_group(RateGroup& group, std::uint64_t tick, std::int64_t tic
     ++m.stats.runs;
     if (dt > m.stats.max_ns) m.stats.max_ns = dt;
     if (budget.used() > m.stats.max_units) m.stats.max_units = budget.used();
+    m.stats.total_units += budget.used();
     if (dt > m.budget_ns) {
       ++m.stats.over_budget;
       if (events_ != nullptr) {

@@ -25,6 +25,7 @@ struct MemberStats {
   std::uint64_t over_budget = 0;
   std::int64_t max_ns = 0;
   std::uint64_t max_units = 0;
+  std::uint64_t total_units = 0;  // work units used over all runs (cost-model calibration)
 };
 
 class RateGroup {
@@ -46,6 +47,9 @@ class RateGroup {
   std::size_t member_count() const { return members_.size(); }
   const Component& member(std::size_t i) const { return *members_[i].component; }
   const MemberStats& member_stats(std::size_t i) const { return members_[i].stats; }
+  std::int64_t member_budget_ns(std::size_t i) const { return members_[i].budget_ns; }
+  std::uint32_t member_work_units(std::size_t i) const { return members_[i].work_units; }
+  std::int64_t member_ns_per_unit(std::size_t i) const { return members_[i].ns_per_unit; }
   std::uint64_t cycles() const { return cycles_; }
   std::int64_t max_cycle_ns() const { return max_cycle_ns_; }
 

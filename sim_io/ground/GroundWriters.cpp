@@ -22,6 +22,27 @@ void add_component_memory(JsonObject& summary, const Topology& topology) {
   summary.add("components_static_bytes", total);
 }
 
+void add_schedule_stats(JsonObject& summary, const Scheduler& scheduler) {
+  std::string members = "[";
+  bool first = true;
+  for (std::size_t g = 0; g < scheduler.group_count(); ++g) {
+    const RateGroup& group = scheduler.group(g);
+    for (std::size_t i = 0; i < group.member_count(); ++i) {
+      const MemberStats& st = group.member_stats(i);
+      members += std::string(first ? "" : ", ") + "{\"group\": " + json_string(group.name()) +
+                 ", \"name\": " + json_string(group.member(i).name()) + ", \"runs\": " + std::to_string(st.runs) +
+                 ", \"over_budget\": " + std::to_string(st.over_budget) +
+                 ", \"budget_ns\": " + std::to_string(group.member_budget_ns(i)) +
+                 ", \"work_units\": " + std::to_string(group.member_work_units(i)) +
+                 ", \"ns_per_unit\": " + std::to_string(group.member_ns_per_unit(i)) +
+                 ", \"max_units\": " + std::to_string(st.max_units) +
+                 ", \"total_units\": " + std::to_string(st.total_units) + "}";
+      first = false;
+    }
+  }
+  summary.add_raw("schedule", members + "]");
+}
+
 std::size_t drain_events(EventLog& events, const Topology& topology, std::FILE* out) {
   std::size_t n = 0;
   Event e;

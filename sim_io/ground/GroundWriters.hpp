@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "components/framework/Events.hpp"
+#include "components/framework/Scheduler.hpp"
 #include "components/framework/Telemetry.hpp"
 #include "components/framework/Topology.hpp"
 
@@ -21,6 +22,10 @@ std::size_t drain_events(EventLog& events, const Topology& topology, std::FILE* 
 // "components_static_bytes" (their sum) to a summary: the static memory figures of docs/resources.md.
 class JsonObject;
 void add_component_memory(JsonObject& summary, const Topology& topology);
+// Adds "schedule": per rate-group member its runs, runs over budget, time budget, work budget,
+// simulated ns per unit, and the work units it used (max per run, total) — what the cost model's
+// per-unit figures are checked against (toolchain/resource-figures.sh).
+void add_schedule_stats(JsonObject& summary, const Scheduler& scheduler);
 
 // Telemetry CSV: one header line "stamp_ns,<channel>,..." then one row per snapshot.
 class TelemetryCsv {

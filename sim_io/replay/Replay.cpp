@@ -422,6 +422,7 @@ int run_replay(const ReplayOptions& opt, ReplaySummary* out_summary, std::string
   j.add_raw("scored_pairs_by_range", bands_n.str(0));
   j.add("output_digest", sum.output_digest);
   ground::add_component_memory(j, sys->topology());
+  ground::add_schedule_stats(j, sys->scheduler());
   if (!j.write(opt.out_dir + "/summary.json")) return fail("cannot write summary.json");
 
   if (opt.figures) {

@@ -235,6 +235,7 @@ RunResult run_onboard_ex(const config::RoverConfig& cfg, FlightProgramFactory fa
       .add("simulated_clock", options.use_sim_clock)
       .add("config", cfg.source_path);
   ground::add_component_memory(summary, topology);  // static memory, for docs/resources.md
+  ground::add_schedule_stats(summary, scheduler);
   program->summarize(summary);
   if (!record_dir.empty() && !summary.write(record_dir + "/summary.json")) {
     say("cannot write", record_dir + "/summary.json");

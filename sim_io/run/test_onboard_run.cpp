@@ -181,3 +181,53 @@ TEST(OnboardRun, UncreatableRecordDirIsRefused) {
 }
 
 }  // namespace slipnav::run
+
+namespace slipnav::run {
+namespace {
+
+// The flight program refuses what it cannot fly before it opens anything, naming the key; the run
+// then exits 2 (a refused configuration) and never reaches the loop.
+TEST(FlightProgram, RefusesWhatItCannotFlyNamingTheKey) {
+  const std::string dir = temp_dir();
+  struct Case {
+    const char* key;
+    void (*edit)(config::RoverConfig&);
+  } cases[] = {
+      {"key 'tick_hz'", [](config::RoverConfig& c) { c.tick_hz = 50; }},
+      {"key 'can.backend'", [](config::RoverConfig& c) { c.can.backend = "loopback"; }},
+      {"key 'camera.source'", [](config::RoverConfig& c) { c.camera.source = "v4l2"; }},
+      {"key 'models.terrain'", [](config::RoverConfig&) {}},
+      {"key 'models.terrain'", [](config::RoverConfig& c) {
+         c.models.terrain = "/nonexistent/terrain.model";
+         c.models.stereo_calibration = "/nonexistent/cal.yaml";
+       }},
+  };
+  for (const Case& k : cases) {
+    config::RoverConfig cfg = test_config(dir);
+    cfg.arena_bytes = 64u << 20;
+    k.edit(cfg);
+    SimClock clock(0);
+    std::unique_ptr<FlightProgram> p = make_flight_program(cfg, clock);
+    ASSERT_TRUE(p);
+    EXPECT_STREQ(p->name(), "flight");
+    std::string why;
+    const OnboardContext ctx{cfg, clock, ""};
+    EXPECT_FALSE(p->init(ctx, why));
+    EXPECT_EQ(why.rfind(k.key, 0), 0u) << why;
+
+    std::FILE* log = std::tmpfile();
+    ASSERT_NE(log, nullptr);
+    RunOptions options;
+    options.use_sim_clock = true;
+    options.apply_realtime = false;
+    options.log = log;
+    cfg.duration_s = 0.1;
+    const RunResult r = run_onboard_ex(cfg, make_flight_program, options);
+    EXPECT_EQ(r.exit_code, 2) << k.key;
+    EXPECT_EQ(r.ticks, 0u);
+    std::fclose(log);
+  }
+}
+
+}  // namespace
+}  // namespace slipnav::run

@@ -155,9 +155,10 @@ class DenseLwpr {
     for (int k = 1; k < R_; ++k) yres(k) += yres(k - 1);
     yres = Eigen::VectorXd::Constant(R_, ymz) - yres;
     const Eigen::VectorXd e_cv = yres;
-    Eigen::VectorXd yt(R_);
-    yt(0) = ymz;
-    for (int k = 1; k < R_; ++k) yt(k) = yres(k - 1);
+    // yt = (ymz, yres(0..R-2)); built by block assignment (element writes into a fresh dynamic
+    // vector trip GCC's -Wnull-dereference on armhf).
+    Eigen::VectorXd yt = Eigen::VectorXd::Constant(R_, ymz);
+    if (R_ > 1) yt.tail(R_ - 1) = yres.head(R_ - 1);
     const Eigen::VectorXd lambda_slow = (0.9 + 0.1 * f.lambda.array()).matrix();
     f.sxy = f.sxy * lambda_slow.asDiagonal() + w * xres * yt.asDiagonal();
     const Eigen::VectorXd unorm = f.sxy.colwise().norm().transpose();
