@@ -56,7 +56,7 @@ for line in open(cg_path, errors="replace"):
         pending = None
 rows = []
 for fn in calls:
-    m = re.match(r"(?:slipnav::)?([\w:]+)::on_step\(slipnav::CycleContext const&\)", fn)
+    m = re.fullmatch(r"(?:slipnav::)?([\w:]+)::on_step\(slipnav::CycleContext const&\)", fn)  # not GCC's [clone .part.N] pieces
     if m and calls[fn] > 0:
         rows.append((m.group(1), calls[fn], cost[fn]))
 tick = [(calls[f], cost[f]) for f in calls if re.match(r"slipnav::Scheduler::run_next_tick\(\)", f)]

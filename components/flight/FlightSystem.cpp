@@ -65,6 +65,13 @@ Status FlightSystem::init(std::size_t arena_bytes) {
     s = topology_.add(*c);
     if (s != Status::Ok) return s;
   }
+  // A patch never splits across runs: the index's work budget must hold the largest one.
+  const std::uint64_t largest_patch = static_cast<std::uint64_t>(config_.index.patch_max_px) *
+                                          static_cast<std::uint64_t>(config_.index.patch_max_px) +
+                                      config_.index.patch_fixed_cost_units;
+  if (config_.index_work.work_units != 0 && largest_patch > config_.index_work.work_units) {
+    return Status::InvalidArgument;
+  }
   s = topology_.init_all(arena_bytes);
   if (s != Status::Ok) return s;
 

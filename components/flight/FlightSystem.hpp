@@ -5,8 +5,8 @@
 //                          PoseSource → SlipEstimator → SlipLearning (TrainingAssociator →
 //                          SlipRegressor: per-class LWPR learned online)
 //   every tick (own group): PerceptionStage (stereo sliced across ticks → ElevationMap, views)
-//   5 Hz (ticks 3, 5, 7 mod 20): ElevationMap slopes, MapCellIndex (projections, lazy patch
-//                          classification), SlipPredictionStage (slip map and cost)
+//   5 Hz (ticks 3, 7 mod 20): ElevationMap slopes, SlipPredictionStage (slip map and cost);
+//   10 Hz (ticks 5, 15 mod 20): MapCellIndex (projections, lazy patch classification)
 //   1 Hz (tick 50 mod 100): ImageRing telemetry, HealthMonitor
 // The camera side (a camera driver thread on the rover, the stream player in replay) calls
 // on_stereo_pair(); poses from VO / pose.txt go through poses().push(). Every member has a time
@@ -63,16 +63,18 @@ struct FlightConfig {
   SlipRegressorConfig regressor{};  // model_path: loaded at init when set
   bool learning = true;             // false: the regressors are frozen (held-out evaluation)
   std::int64_t tick_ns = 10000000;  // 100 Hz master tick
-  // Simulated costs per work unit, from the callgrind instruction counts of the timing probes
-  // (tests/timing, components/*/timing probes) at 1 instruction per ns (a ~1 GIPS ARM core):
-  // SGM match ≈ 185 k instructions a unit (rectify and reproject units are cheaper: 100 µs is the
-  // frame's mean), slope fit ≈ 0.9 k a cell, patch cut + texton classification ≈ 75 a pixel,
-  // slip prediction ≈ 17 k a cell (up to 6 LWPR predictions). Every tick's members must fit in
-  // the 10 ms tick: perception 4 ms + the one 5 Hz stage due (≤ 5.1 ms) + the 100 Hz chain.
-  MemberBudget perception{5000000, 40, 100000};  // a 320×240 / 48-disparity frame ≈ 30 ticks
-  MemberBudget map_slopes{3000000, 900, 2000};
-  MemberBudget index_work{6000000, 50000, 80};
-  MemberBudget predict{6000000, 300, 17000};
+  // Simulated costs per work unit at 1 instruction per ns (a ~1 GIPS ARM core), calibrated from
+  // callgrind over a replay (toolchain/resource-figures.sh, docs/resources.md "cost model check":
+  // instructions of all a member's runs / the units it used): stereo ≈ 165 k a unit (SGM rows;
+  // rectify and reproject units are cheaper), slope fit ≈ 0.9 k a cell, patch ≈ 2.1 k a pixel
+  // (bilinear cut + texton features; 2.2 k charged) plus the per-patch k-NN (index.patch_fixed_cost_units),
+  // slip prediction ≈ 0.7 k a cell (up to 6 LWPR predictions; 2 k charged). Every tick's members
+  // must fit in the 10 ms tick: perception ≤ 4 ms + the one 5/10 Hz stage due (≤ 5 ms) + the
+  // 100 Hz chain. init() refuses an index budget smaller than its largest patch.
+  MemberBudget perception{5000000, 24, 165000};  // a 320×240 / 48-disparity frame ≈ 35 ticks
+  MemberBudget map_slopes{3000000, 900, 1000};
+  MemberBudget index_work{5000000, 2270, 2200};  // ≈ 3 average patches a run, 10 Hz
+  MemberBudget predict{6000000, 300, 2000};
 };
 
 class FlightSystem {
@@ -137,7 +139,7 @@ class FlightSystem {
   RateGroup fast_{"100Hz", 1, 0};
   RateGroup perception_group_{"perception", 1, 0};
   RateGroup slopes_group_{"5Hz-map", 20, 3};
-  RateGroup index_group_{"5Hz-index", 20, 5};
+  RateGroup index_group_{"10Hz-index", 10, 5};  // ticks 5 and 15 mod 20
   RateGroup predict_group_{"5Hz-predict", 20, 7};
   RateGroup slow_{"1Hz", 100, 50};
   std::uint64_t pairs_without_pose_ = 0;

@@ -79,7 +79,11 @@ void SlipPredictionStage::on_step(const CycleContext& ctx) {
   const std::int32_t n = map_.cells_per_side();
   const double cell = map_.cell_m();
   slip_map_.set_origin(static_cast<double>(map_.origin_gx()) * cell, static_cast<double>(map_.origin_gy()) * cell);
-  if (!index_.region_active()) {
+  if (config_.classify_ahead_m >= 0.0) {
+    const double yaw = rover.yaw_rad();
+    index_.query_nearest(rover.t.x() + config_.classify_ahead_m * std::cos(yaw),
+                         rover.t.y() + config_.classify_ahead_m * std::sin(yaw));
+  } else if (!index_.region_active()) {
     const double x0 = static_cast<double>(map_.origin_gx()) * cell;
     const double y0 = static_cast<double>(map_.origin_gy()) * cell;
     index_.query_region(x0, y0, x0 + n * cell, y0 + n * cell);

@@ -35,6 +35,10 @@ struct SlipPredictionConfig {
   SlipPredictorConfig predictor{};
   SlipCostConfig cost{};
   std::uint32_t cells_per_cycle = 0;  // 0 = the whole window (also bounded by the work budget)
+  // Terrain is asked for nearest-first around the point this far ahead of the rover, restarted
+  // every cycle (the index's budget goes to the cells the rover is about to drive over); < 0: the
+  // whole map window in raster order, one pass at a time.
+  double classify_ahead_m = 2.5;
 };
 
 class SlipPredictionStage final : public Component {

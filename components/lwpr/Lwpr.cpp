@@ -356,6 +356,14 @@ LwprPrediction Lwpr::predict_impl(const double* x) const {
     const double w = std::exp(-0.5 * q);
     if (w > max_w) max_w = w;
     if (f.trustworthy == 0) continue;
+    if (support_sigmas_ > 0.0) {
+      bool inside = true;
+      for (int j = 0; j < n && inside; ++j) {
+        const double limit = support_sigmas_ * std::sqrt(f.var_x[j] > 0.0 ? f.var_x[j] : 0.0) + support_margin_n_[j];
+        inside = std::fabs(xn[j] - f.mean_x[j]) <= limit;
+      }
+      if (!inside) continue;
+    }
     double xr[kLwprMaxInputs];
     for (int j = 0; j < n; ++j) xr[j] = xn[j] - f.mean_x[j];
     double s[kLwprMaxProjections];
@@ -391,6 +399,14 @@ LwprPrediction Lwpr::predict_impl(const double* x) const {
     out.valid = true;
   }
   return out;
+}
+
+void Lwpr::set_support_guard(double sigmas, const double* margin_in) {
+  support_sigmas_ = std::isfinite(sigmas) && sigmas > 0.0 ? sigmas : 0.0;
+  for (int j = 0; j < kLwprMaxInputs; ++j) {
+    const double m = margin_in != nullptr && j < config_.n_in ? margin_in[j] / config_.norm_in[j] : 0.0;
+    support_margin_n_[j] = std::isfinite(m) && m > 0.0 ? m : 0.0;
+  }
 }
 
 LwprPrediction Lwpr::predict(const double* x) const { return predict_impl<true>(x); }

@@ -113,6 +113,13 @@ class Lwpr {
 
   void clear();  // forget every field (counters kept)
 
+  // Data-support guard (a runtime setting, not part of the model file): with sigmas > 0 a field
+  // answers only where every input lies within sigmas standard deviations plus margin_in[j] (input
+  // units) of the mean of the inputs it learned from (its mean_x / var_x); beyond, it is silent —
+  // LWPR's linear local models extrapolate without bound along a direction the data never varied
+  // in, and the receptive field there stays as wide as init_D. sigmas <= 0 turns it off.
+  void set_support_guard(double sigmas, const double* margin_in);
+
   std::size_t field_count() const { return count_; }
   std::size_t capacity() const { return capacity_; }
   bool full() const { return capacity_ > 0 && count_ >= capacity_; }
@@ -145,6 +152,8 @@ class Lwpr {
   std::int32_t n_reg_ = 2;
   double update_q_max_ = 0.0;   // 2 * -ln(update_cutoff): activation test without exp
   double predict_q_max_ = 0.0;
+  double support_sigmas_ = 0.0;
+  double support_margin_n_[kLwprMaxInputs] = {0, 0, 0, 0};  // normalised
   std::uint64_t updates_ = 0;
   std::uint64_t created_ = 0;
   std::uint64_t pruned_ = 0;

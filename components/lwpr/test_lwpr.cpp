@@ -160,6 +160,40 @@ TEST(Lwpr, RefusesToExtrapolate) {
   }
 }
 
+// Data varying along x0 only, x1 held near 0 (a traverse that never rolled): without the guard a
+// field answers far along x1 (its receptive field there stays init_D wide, its local model
+// extrapolates); with it, only within the inputs' spread plus the margin.
+TEST(Lwpr, SupportGuardSilencesFieldsOutsideTheirData) {
+  InitArena arena;
+  ASSERT_TRUE(arena.reserve(Lwpr::storage_bytes(50)));
+  LwprConfig c;
+  c.n_in = 2;
+  c.norm_in[0] = c.norm_in[1] = 10.0;
+  c.init_d = 25.0;
+  c.predict_cutoff = 0.01;
+  Lwpr model;
+  ASSERT_EQ(model.init(c, arena, 50), Status::Ok);
+  cross::Rng rng(5);
+  for (int i = 0; i < 3000; ++i) {
+    const double x[2] = {rng.uniform(0.0, 10.0), rng.uniform(-0.5, 0.5)};
+    ASSERT_EQ(model.update(x, 2.0 * x[0] + 3.0 * x[1]), Status::Ok);
+  }
+  const double inside[2] = {5.0, 0.2};
+  const double off_axis[2] = {5.0, 5.0};  // 10 sigma of x1's spread away, within the field width
+  ASSERT_TRUE(model.predict(inside).valid);
+  ASSERT_TRUE(model.predict(off_axis).valid) << "the unguarded model should still answer here";
+  const double margin[2] = {1.0, 1.0};
+  model.set_support_guard(2.5, margin);
+  const LwprPrediction in = model.predict(inside);
+  ASSERT_TRUE(in.valid);
+  EXPECT_NEAR(in.value, 2.0 * 5.0 + 3.0 * 0.2, 0.5);
+  const double near_edge[2] = {5.0, 1.2};  // within 2.5 sigma (~0.7) + 1.0 margin
+  EXPECT_TRUE(model.predict(near_edge).valid);
+  EXPECT_FALSE(model.predict(off_axis).valid);
+  model.set_support_guard(0.0, nullptr);  // off again
+  EXPECT_TRUE(model.predict(off_axis).valid);
+}
+
 TEST(Lwpr, LearnsALinearFunctionIn1D) {
   InitArena arena;
   ASSERT_TRUE(arena.reserve(Lwpr::storage_bytes(50)));

@@ -1,5 +1,6 @@
 #include "components/patch_index/MapCellIndex.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace slipnav {
@@ -17,7 +18,30 @@ Status MapCellIndex::on_init(const InitContext& ctx) {
   patch_ = ctx.arena->take<std::uint8_t>(static_cast<std::size_t>(config_.patch_max_px) * config_.patch_max_px *
                                          config_.patch_channels);
   counted_generation_ = ctx.arena->take<std::uint32_t>(ring_.slots());
-  if (entries_ == nullptr || patch_ == nullptr || counted_generation_ == nullptr) return Status::CapacityExceeded;
+  // Offsets reaching every cell of the window from any cell of it, nearest first (ties: dy, dx).
+  const std::int32_t side = map_.cells_per_side();
+  const std::int32_t span = 2 * side - 1;
+  near_count_ = span * span;
+  near_order_ = ctx.arena->take<std::int16_t>(2 * static_cast<std::size_t>(near_count_));
+  if (entries_ == nullptr || patch_ == nullptr || counted_generation_ == nullptr || near_order_ == nullptr) {
+    return Status::CapacityExceeded;
+  }
+  struct Offset {
+    std::int16_t dx, dy;
+  };
+  auto* offsets = reinterpret_cast<Offset*>(static_cast<void*>(near_order_));
+  std::int32_t k = 0;
+  for (std::int32_t dy = -(side - 1); dy <= side - 1; ++dy) {
+    for (std::int32_t dx = -(side - 1); dx <= side - 1; ++dx) {
+      offsets[k++] = Offset{static_cast<std::int16_t>(dx), static_cast<std::int16_t>(dy)};
+    }
+  }
+  std::sort(offsets, offsets + near_count_, [](const Offset& a, const Offset& b) {
+    const std::int32_t da = a.dx * a.dx + a.dy * a.dy, db = b.dx * b.dx + b.dy * b.dy;
+    if (da != db) return da < db;
+    if (a.dy != b.dy) return a.dy < b.dy;
+    return a.dx < b.dx;
+  });
   ch_received_ = add_channel("images_received", "count");
   ch_processed_ = add_channel("images_processed", "count");
   ch_patches_ = add_channel("patches_classified", "count");
@@ -264,7 +288,8 @@ CellTerrainState MapCellIndex::classify_cell(std::int32_t cell, WorkBudget& budg
     std::int32_t side = static_cast<std::int32_t>(std::lround(std::sqrt(static_cast<double>(o.footprint_px2))));
     if (side < config_.patch_min_px) side = config_.patch_min_px;
     if (side > config_.patch_max_px) side = config_.patch_max_px;
-    const std::uint32_t cost = static_cast<std::uint32_t>(side * side);
+    const std::uint32_t pixels = static_cast<std::uint32_t>(side * side);
+    const std::uint32_t cost = pixels + config_.patch_fixed_cost_units;
     if (!budget.take(cost)) {
       if (budget.used() != 0) return CellTerrainState::NeedsBudget;
       (void)budget.take(budget.remaining());  // a patch larger than a whole cycle runs alone
@@ -290,7 +315,7 @@ CellTerrainState MapCellIndex::classify_cell(std::int32_t cell, WorkBudget& budg
     ClassDistribution classes;
     const Status st = classifier_.classify(patch, range, classes);
     ++patches_classified_;
-    pixels_classified_ += cost;
+    pixels_classified_ += pixels;
     footprint_pixels_ += static_cast<std::uint64_t>(area);
     if (counted_generation_[o.view.slot] != o.view.generation) {
       counted_generation_[o.view.slot] = o.view.generation;
@@ -370,6 +395,7 @@ const CellObservation* MapCellIndex::observations(std::int32_t cell) const {
 }
 
 void MapCellIndex::query_region(double x0_m, double y0_m, double x1_m, double y1_m) {
+  nearest_active_ = false;
   if (!std::isfinite(x0_m) || !std::isfinite(y0_m) || !std::isfinite(x1_m) || !std::isfinite(y1_m)) {
     region_active_ = false;
     return;
@@ -383,6 +409,34 @@ void MapCellIndex::query_region(double x0_m, double y0_m, double x1_m, double y1
   rgx_ = rgx0_;
   rgy_ = rgy0_;
   region_active_ = rgx1_ >= rgx0_ && rgy1_ >= rgy0_;
+}
+
+void MapCellIndex::query_nearest(double x_m, double y_m) {
+  region_active_ = false;
+  if (!std::isfinite(x_m) || !std::isfinite(y_m) || near_order_ == nullptr) {
+    nearest_active_ = false;
+    return;
+  }
+  const double h = map_.cell_m();
+  near_gx_ = static_cast<std::int64_t>(std::floor(x_m / h));
+  near_gy_ = static_cast<std::int64_t>(std::floor(y_m / h));
+  near_cursor_ = 0;
+  nearest_active_ = true;
+}
+
+bool MapCellIndex::nearest_step(WorkBudget& budget) {
+  if (!nearest_active_) return true;
+  const double h = map_.cell_m();
+  // Bounded: each iteration advances the cursor by one offset or returns.
+  while (near_cursor_ < near_count_) {
+    const std::int64_t gx = near_gx_ + near_order_[2 * near_cursor_];
+    const std::int64_t gy = near_gy_ + near_order_[2 * near_cursor_ + 1];
+    const std::int32_t cell = map_.index_of((static_cast<double>(gx) + 0.5) * h, (static_cast<double>(gy) + 0.5) * h);
+    if (cell >= 0 && classify_cell(cell, budget) == CellTerrainState::NeedsBudget) return false;
+    ++near_cursor_;
+  }
+  nearest_active_ = false;
+  return true;
 }
 
 bool MapCellIndex::region_step(WorkBudget& budget) {
@@ -406,6 +460,7 @@ bool MapCellIndex::region_step(WorkBudget& budget) {
 bool MapCellIndex::process(WorkBudget& budget) {
   if (entries_ == nullptr) return true;
   if (!projection_step(budget)) return false;
+  if (!nearest_step(budget)) return false;
   return region_step(budget);
 }
 

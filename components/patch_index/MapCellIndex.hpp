@@ -18,8 +18,9 @@
 // one); the new result then replaces the cached one. Obstacle cells (map flag), cells with no
 // valid view and cells outside the query region are never processed.
 // Work units (WorkBudget): projecting one cell of a new image costs project_cost_units; cutting
-// and classifying a patch costs its pixel count (side^2). A patch is never split: when the whole
-// cycle's budget is smaller than one patch, the patch still runs alone in a fresh cycle.
+// and classifying a patch costs its pixel count (side^2) + patch_fixed_cost_units. A patch is
+// never split: when the whole cycle's budget is smaller than one patch, the patch still runs
+// alone in a fresh cycle (size the budget for patch_max_px: FlightSystem refuses less).
 // Counters (accessors, telemetry channels "patch_index.*"): images_received, images_processed
 // (distinct images any of whose pixels were classified), patches_classified, cells_classified
 // (cells that got their first result), pixels_classified, plus stale views and skips.
@@ -53,7 +54,7 @@ namespace slipnav {
 
 struct MapCellIndexConfig {
   std::int32_t max_views_per_cell = 4;      // K
-  std::int32_t patch_max_px = 64;           // patch side cap (the fixed buffer is max x max x ch)
+  std::int32_t patch_max_px = 44;           // patch side cap (the fixed buffer is max x max x ch)
   std::int32_t patch_min_px = 4;
   std::int32_t patch_channels = 1;          // 1: grey patches (BGR converted), 3: colour
   float min_footprint_px2 = 16.0f;          // smaller projections are not recorded
@@ -61,6 +62,9 @@ struct MapCellIndexConfig {
   float confidence_threshold = 0.6f;        // below: look again if a better view exists
   float better_view_factor = 1.5f;
   std::uint32_t project_cost_units = 4;     // work units per cell projected for a new image
+  // Work units a patch costs beyond its pixels: the classifier's per-patch k-NN over its database,
+  // in pixel-equivalents (≈ 290 measured for the demo's 3,600-histogram model; docs/resources.md).
+  std::uint32_t patch_fixed_cost_units = 300;
 };
 
 struct CellObservation {
@@ -112,7 +116,11 @@ class MapCellIndex final : public Component {
   // Starts (or replaces) the region query: every cell whose centre lies in [x0, x1] x [y0, y1]
   // (world, m) is classified by process() as budget allows.
   void query_region(double x0_m, double y0_m, double x1_m, double y1_m);
-  bool region_active() const { return region_active_; }
+  // Starts (or replaces) a nearest-first query: every map cell in order of distance from (x, y)
+  // (world, m; e.g. a point ahead of the rover, so that the cells it will drive over are known
+  // first when the classification budget cannot cover the whole map). Replaces a region query.
+  void query_nearest(double x_m, double y_m);
+  bool region_active() const { return region_active_ || nearest_active_; }
   // Sliced work: pending projections first, then the region query. Returns true when both are done.
   bool process(WorkBudget& budget);
   std::size_t pending_views() const { return pending_.size() + (job_active_ ? 1 : 0); }
@@ -168,6 +176,7 @@ class MapCellIndex final : public Component {
   void record(std::int32_t cell, const ImageHandle& view, float area, float range);
   bool projection_step(WorkBudget& budget);
   bool region_step(WorkBudget& budget);
+  bool nearest_step(WorkBudget& budget);
   CellTerrainState classify_cell(std::int32_t cell, WorkBudget& budget);
   Status to_status(CellTerrainState s) const;
   void cut_patch(const ConstImageU8& image, const float quad[8], std::int32_t side, std::int32_t channels);
@@ -189,6 +198,12 @@ class MapCellIndex final : public Component {
   // Region job (global cell coordinates, robust to map scrolling).
   bool region_active_ = false;
   std::int64_t rgx0_ = 0, rgy0_ = 0, rgx1_ = -1, rgy1_ = -1, rgx_ = 0, rgy_ = 0;
+  // Nearest-first job: cell offsets (dx, dy) sorted by distance, built at init.
+  std::int16_t* near_order_ = nullptr;  // 2 per offset
+  std::int32_t near_count_ = 0;
+  bool nearest_active_ = false;
+  std::int64_t near_gx_ = 0, near_gy_ = 0;
+  std::int32_t near_cursor_ = 0;
 
   std::uint64_t images_received_ = 0, images_processed_ = 0, patches_classified_ = 0, cells_classified_ = 0;
   std::uint64_t pixels_classified_ = 0, footprint_pixels_ = 0, observations_recorded_ = 0, cells_projected_ = 0;

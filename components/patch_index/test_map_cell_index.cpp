@@ -3,6 +3,7 @@
 // from better views, stale views, obstacle skipping, slicing and map scrolling.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -277,6 +278,49 @@ TEST(MapCellIndex, SlicedProcessingStaysWithinBudgetAndMatchesOneShot) {
   }
   EXPECT_LT(tcycles, 200);
   EXPECT_GT(tiny.index.patches_classified(), 4u);
+}
+
+// Nearest-first: with a budget for a few patches, the cells classified are the ones closest to the
+// asked point; run to the end it classifies what a whole-map region query does.
+TEST(MapCellIndex, NearestFirstQuerySpendsTheBudgetClosestToThePoint) {
+  Rig r, whole;
+  r.ground();
+  whole.ground();
+  r.publish_and_index(nine());
+  whole.publish_and_index(nine());
+  const double px = 3.0, py = 1.0;
+  r.index.query_nearest(px, py);
+  EXPECT_TRUE(r.index.region_active());
+  WorkBudget few(5 * (24 * 24 + r.index.config().patch_fixed_cost_units));
+  EXPECT_FALSE(r.index.process(few));
+  const std::uint64_t done = r.index.cells_classified();
+  ASSERT_GE(done, 2u);
+  double worst_classified = 0.0, best_unclassified = 1e9;
+  for (std::int32_t i = 0; i < r.map.cell_count(); ++i) {
+    if (r.index.observation_count(i) == 0) continue;
+    double cx, cy;
+    r.map.cell_centre(i, cx, cy);
+    const double d = std::hypot(cx - px, cy - py);
+    if (r.index.cached(i).state == CellTerrainState::Classified) {
+      worst_classified = std::max(worst_classified, d);
+    } else {
+      best_unclassified = std::min(best_unclassified, d);
+    }
+  }
+  EXPECT_LE(worst_classified, best_unclassified + 1e-9) << done << " cells";
+  EXPECT_LT(worst_classified, 1.0);
+  WorkBudget unlimited(0);
+  EXPECT_TRUE(r.index.process(unlimited));
+  EXPECT_FALSE(r.index.region_active());
+  whole.index.query_region(-6, -6, 6, 6);
+  EXPECT_TRUE(whole.index.process(unlimited));
+  EXPECT_EQ(r.index.cells_classified(), whole.index.cells_classified());
+  // A region query replaces a nearest-first one and the other way round.
+  r.index.query_nearest(0, 0);
+  r.index.query_region(0, 0, 1, 1);
+  EXPECT_TRUE(r.index.process(unlimited));
+  r.index.query_nearest(std::nan(""), 0.0);
+  EXPECT_FALSE(r.index.region_active());
 }
 
 TEST(MapCellIndex, ScrollingTheMapForgetsCellsThatLeft) {

@@ -33,7 +33,12 @@ int main(int argc, char** argv) {
   ImageRing ring(rc);
   MeanIntensityClassifier classifier;
   if (!classifier.add_class("smooth", 185, 6) || !classifier.add_class("rough", 85, 30)) return 1;
-  MapCellIndex index(map, ring, classifier);
+  // The cut is what this probe measures (with a trivial classifier): no per-patch k-NN units, and
+  // the patch cap of the original budget (64 px).
+  MapCellIndexConfig index_config;
+  index_config.patch_fixed_cost_units = 0;
+  index_config.patch_max_px = 64;
+  MapCellIndex index(map, ring, classifier, index_config);
   if (!ok(topology.add(map)) || !ok(topology.add(ring)) || !ok(topology.add(index))) return 1;
   if (!ok(topology.init_all(8u << 20))) return 1;
   const bool map_only = std::strcmp(mode, "insert") == 0 || std::strcmp(mode, "slopes") == 0;

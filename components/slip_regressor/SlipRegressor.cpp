@@ -39,6 +39,8 @@ Status SlipRegressor::on_init(const InitContext& ctx) {
         set_error("slip model: cannot reserve fields for class %lld axis %lld", static_cast<long long>(c), static_cast<long long>(a));
         return s;
       }
+      const double margin[2] = {config_.support_margin_deg, config_.support_margin_deg};
+      at(c, a).set_support_guard(config_.support_sigmas, margin);
     }
   }
   file_capacity_ = max_file_bytes();

@@ -43,6 +43,10 @@ struct SlipRegressorConfig {
   LwprConfig lwpr = default_lwpr();
   const char* model_path = nullptr;                  // loaded at init when set
   bool missing_model_ok = true;                      // absent file: start empty (a damaged one never)
+  // No answer outside the slopes a field learned from: support_sigmas standard deviations of its
+  // inputs plus support_margin_deg (Lwpr::set_support_guard; runtime, not in the model file).
+  double support_sigmas = 2.5;
+  double support_margin_deg = 3.0;
 
   // Inputs in degrees scaled by 10 deg, output by 10 %; the library's init_D = 25 on the scaled
   // inputs (fields start about 2 deg wide, sigma = 10/sqrt(25)); answers only where some field's

@@ -5,6 +5,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "components/patch_index/MapCellIndex.hpp"
 #include "sim_io/replay/Truth.hpp"
 #include "sim_io/stream/StreamIo.hpp"
 
@@ -94,7 +95,8 @@ bool collect_sim_patches(const std::string& dir, const SimPatchOptions& opt, std
       for (int k = 0; k < 4; ++k) area += quad[k].x * quad[(k + 1) % 4].y - quad[(k + 1) % 4].x * quad[k].y;
       area = std::fabs(area) * 0.5;
       if (area < 16.0) continue;
-      const int side = std::clamp(static_cast<int>(std::lround(std::sqrt(area))), 8, 64);
+      // Cut as the onboard index cuts (side = sqrt(footprint), capped at its patch_max_px).
+      const int side = std::clamp(static_cast<int>(std::lround(std::sqrt(area))), 8, MapCellIndexConfig{}.patch_max_px);
       const cv::Point2f dst[4] = {{0, static_cast<float>(side)}, {static_cast<float>(side), static_cast<float>(side)},
                                   {static_cast<float>(side), 0}, {0, 0}};
       // Quad corners are (x0,y0) (x1,y0) (x1,y1) (x0,y1): near-left, near-right, far-right, far-left

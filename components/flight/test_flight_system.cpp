@@ -1,0 +1,65 @@
+// FlightSystem: initialises with the default (calibrated) budgets, refuses an index budget smaller
+// than its largest patch, and ticks allocation-free with no input on the simulated clock.
+#include <gtest/gtest.h>
+
+#include <memory>
+
+#include "components/flight/FlightSystem.hpp"
+#include "components/patch_index/MeanIntensityClassifier.hpp"
+#include "platform/alloc/CountingAllocator.hpp"
+#include "platform/can/LoopbackCanBus.hpp"
+
+namespace slipnav {
+namespace {
+
+FlightConfig small_config() {
+  FlightConfig c;
+  c.camera.fx = c.camera.fy = 300.0;
+  c.camera.cx = 160.0;
+  c.camera.cy = 120.0;
+  c.camera.width = 320;
+  c.camera.height = 240;
+  c.ring.max_width = 320;
+  c.ring.max_height = 240;
+  c.ring.max_channels = 3;
+  c.index.patch_channels = 1;
+  c.regressor.class_count = 2;
+  return c;
+}
+
+struct Rig {
+  SimClock clock{0};
+  LoopbackCanBus bus{&clock};
+  MeanIntensityClassifier classifier;
+  Rig() {
+    EXPECT_TRUE(classifier.add_class("dark", 60.0f, 10.0f));
+    EXPECT_TRUE(classifier.add_class("bright", 180.0f, 10.0f));
+  }
+};
+
+TEST(FlightSystem, DefaultBudgetsInitialiseAndTickWithoutHeap) {
+  Rig r;
+  auto sys = std::make_unique<FlightSystem>(r.clock, r.bus, r.classifier, small_config());
+  ASSERT_EQ(sys->init(64u << 20), Status::Ok);
+  sys->scheduler().start(0);
+  heap::ScopedCount count;
+  for (int i = 0; i < 200; ++i) sys->scheduler().run_next_tick();
+  EXPECT_EQ(count.allocations(), 0u);
+  EXPECT_EQ(sys->scheduler().ticks(), 200u);
+  EXPECT_EQ(sys->scheduler().deadline_overruns(), 0u);
+}
+
+TEST(FlightSystem, RefusesAnIndexBudgetSmallerThanItsLargestPatch) {
+  Rig r;
+  FlightConfig c = small_config();
+  c.index_work.work_units =
+      static_cast<std::uint32_t>(c.index.patch_max_px * c.index.patch_max_px) + c.index.patch_fixed_cost_units - 1;
+  auto sys = std::make_unique<FlightSystem>(r.clock, r.bus, r.classifier, c);
+  EXPECT_EQ(sys->init(64u << 20), Status::InvalidArgument);
+  c.index_work.work_units += 1;  // exactly the largest patch: accepted
+  auto ok_sys = std::make_unique<FlightSystem>(r.clock, r.bus, r.classifier, c);
+  EXPECT_EQ(ok_sys->init(64u << 20), Status::Ok);
+}
+
+}  // namespace
+}  // namespace slipnav
