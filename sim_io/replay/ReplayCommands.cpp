@@ -3,6 +3,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <fstream>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -18,6 +19,15 @@
 namespace slipnav::app {
 
 namespace {
+
+// Whole-file copy (ground side): false when either side fails.
+bool copy_file(const std::string& from, const std::string& to) {
+  std::ifstream in(from, std::ios::binary);
+  if (!in) return false;
+  std::ofstream o(to, std::ios::binary | std::ios::trunc);
+  o << in.rdbuf();
+  return static_cast<bool>(o);
+}
 
 std::vector<std::string> split_list(const std::string& s) {
   std::vector<std::string> out;
@@ -110,23 +120,27 @@ int run_demo(int argc, char** argv) {
   auto elapsed = [&] {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   };
-  const std::uint64_t seeds[3] = {11, 12, 13};
-  std::vector<std::string> streams(3);
-  sim::SimResult results[3];
-  bool sim_ok[3] = {false, false, false};
-  // The three traverses are independent (each deterministic from its seed): simulate them side by
-  // side on the machine's cores.
+  // Three traverses of the scenario (two to learn from, one held out) and a fourth on the planning
+  // scenario's sandy slope (the rover's first minute there, learned from before it replans). They
+  // are independent (each deterministic from its seed): simulated side by side on the cores.
+  constexpr int kStreams = 4;
+  const std::uint64_t seeds[kStreams] = {11, 12, 13, 1};
+  const std::string scenarios[kStreams] = {scenario, scenario, scenario, "sandy-slope"};
+  std::vector<std::string> streams(kStreams);
+  sim::SimResult results[kStreams];
+  bool sim_ok[kStreams] = {false, false, false, false};
   std::vector<std::thread> workers;
-  for (int i = 0; i < 3; ++i) {
-    streams[static_cast<std::size_t>(i)] = out + "/streams/" + scenario + "-" + std::to_string(seeds[i]);
+  for (int i = 0; i < kStreams; ++i) {
+    streams[static_cast<std::size_t>(i)] =
+        out + "/streams/" + scenarios[i] + "-" + std::to_string(seeds[i]);
     std::printf("slipnav demo: [%.0f s] simulating %s (seed %llu, %.0f s of rover time)\n", elapsed(),
                 streams[static_cast<std::size_t>(i)].c_str(), static_cast<unsigned long long>(seeds[i]), duration);
   }
   std::fflush(stdout);
-  for (int i = 0; i < 3; ++i) {
+  for (int i = 0; i < kStreams; ++i) {
     workers.emplace_back([&, i] {
       sim::SimConfig cfg;
-      cfg.scenario = scenario;
+      cfg.scenario = scenarios[i];
       cfg.seed = seeds[i];
       cfg.duration_s = duration;
       cfg.out_dir = streams[static_cast<std::size_t>(i)];
@@ -134,7 +148,7 @@ int run_demo(int argc, char** argv) {
     });
   }
   for (auto& w : workers) w.join();
-  for (int i = 0; i < 3; ++i) {
+  for (int i = 0; i < kStreams; ++i) {
     if (!sim_ok[i]) {
       std::fprintf(stderr, "slipnav: demo: simulate failed: %s\n", results[i].error.c_str());
       return 1;
@@ -184,19 +198,46 @@ int run_demo(int argc, char** argv) {
     return 1;
   }
   print_summary(s, out);
-  // Slip-aware planning on the sandy-slope scenario with the learned slip model and with the
-  // simulator's own curves (the bound a perfect model would reach).
-  for (int oracle = 0; oracle < 2; ++oracle) {
+  // The rover's first minute on the sandy slope: it drives the direct route, measures its slip and
+  // learns it (starting from the models above), then the planner is asked again.
+  replay::ReplayOptions slope;
+  slope.stream_dir = streams[3];
+  slope.out_dir = out + "/slope-replay";
+  slope.models_dir = out + "/models";
+  slope.save_models_dir = out + "/models-after-slope";
+  slope.learn = true;
+  slope.figures = false;
+  std::printf("slipnav demo: [%.0f s] learning on the sandy slope: replay of %s\n", elapsed(), streams[3].c_str());
+  std::fflush(stdout);
+  replay::ReplaySummary slope_summary;
+  if (replay::run_replay(slope, &slope_summary, &err) != 0 ||
+      !copy_file(out + "/models/terrain.model", out + "/models-after-slope/terrain.model")) {
+    std::fprintf(stderr, "slipnav: demo: slope replay failed: %s\n", err.c_str());
+    return 1;
+  }
+  print_summary(slope_summary, slope.out_dir);
+  // Slip-aware planning on the sandy-slope scenario (thesis Fig. 2.25): with the slip model learned
+  // on the mars-yard traverses only, with the one that has also driven a minute on the slope, and
+  // with the simulator's own curves (the bound a perfect model would reach).
+  struct PlanRun {
+    const char* label;
+    const char* dir;
+    std::string models;
+  };
+  const PlanRun plans[3] = {{"learned on the traverses above", "/plan", out + "/models"},
+                            {"learned, plus a minute on the slope", "/plan-after-slope", out + "/models-after-slope"},
+                            {"oracle: the simulator's curves", "/plan-oracle", ""}};
+  for (const PlanRun& pr : plans) {
     planning::PlanEvalOptions po2;
-    po2.out_dir = out + (oracle ? "/plan-oracle" : "/plan");
-    po2.models_dir = oracle ? "" : out + "/models";
+    po2.out_dir = out + pr.dir;
+    po2.models_dir = pr.models;
     std::string prep;
     if (planning::run_plan_eval(po2, &prep, &err) != 0) {
       std::fprintf(stderr, "slipnav: demo: plan-eval failed: %s\n", err.c_str());
       return 1;
     }
-    std::printf("slipnav demo: planning (%s slip model): %s -> %s/plan.png\n", oracle ? "oracle" : "learned",
-                prep.c_str(), po2.out_dir.c_str());
+    std::printf("slipnav demo: planning, slip model %s: %s -> %s/plan.png\n", pr.label, prep.c_str(),
+                po2.out_dir.c_str());
   }
   std::printf("slipnav demo: done in %.0f s. Results in %s/: summary.json, slip_predictions.csv, slip_map.png, "
               "terrain_overlay.png, slip_vs_truth.png, error_by_range.png, events.log, telemetry.csv\n",
