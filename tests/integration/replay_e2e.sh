@@ -3,7 +3,9 @@
 # training stream, learn slip by replaying it, then replay the held-out stream twice with the
 # models frozen. Asserts: zero heap allocations after init on the flight thread, no deadline
 # overruns, byte-identical slip_predictions.csv across the two replays, the figures written, and
-# the summary's figures above floors (terrain accuracy, scored predictions, slip error).
+# the summary's figures above floors (terrain accuracy, scored predictions, slip error); then a
+# minute on the sandy-slope scenario is learned from and the slip-aware planner must not get stuck
+# where the geometric one does.
 #   replay_e2e.sh SLIPNAV OUT_DIR
 set -euo pipefail
 slipnav=$1 out=$2
@@ -54,6 +56,26 @@ for s in (a, learn, insample):
 print("summary:", {k: a[k] for k in ("cycles", "images_received", "images_processed", "cells_classified",
       "terrain_accuracy", "predictions_scored", "slip_x_rmse_pct", "output_digest")}, "learn:", {k: learn[k] for k in ("examples_learned", "predictions_scored", "slip_x_rmse_pct")},
       "in-sample:", {k: insample[k] for k in ("predictions_scored", "slip_x_rmse_pct")})
+if fails:
+    print("FAIL:", "; ".join(fails)); sys.exit(1)
+PY
+# Learning from experience pays off in planning (thesis Fig. 2.25): a minute on the sandy slope,
+# learned from, and the slip-aware planner goes around the sand where geometry alone gets stuck
+# (both paths driven in the simulator's truth).
+run "$slipnav" simulate --scenario sandy-slope --seed 1 --out "$out/slope" --duration-s 60
+run "$slipnav" replay "$out/slope" --out "$out/slope-learn" --models "$out/models" --save-models "$out/models-slope" --no-figures --no-progress
+cp "$out/models/terrain.model" "$out/models-slope/"
+run "$slipnav" plan-eval --models "$out/models-slope" --out "$out/plan"
+python3 - "$out/plan/metrics.json" <<'PY'
+import json, sys
+m = json.load(open(sys.argv[1]))
+g, s = m["geometric_only"], m["slip_aware"]
+print("planning: geometric", {k: g[k] for k in ("length_m", "mean_true_slip_pct", "stuck")},
+      "slip-aware (learned after the slope)", {k: s[k] for k in ("length_m", "mean_true_slip_pct", "stuck")})
+fails = []
+if not g["stuck"]: fails.append("the geometric path was expected to get stuck on this scenario")
+if s["stuck"]: fails.append("the slip-aware path with the learned model got stuck")
+if not s["mean_true_slip_pct"] <= 0.5 * g["mean_true_slip_pct"]: fails.append("slip-aware mean slip not below half the geometric")
 if fails:
     print("FAIL:", "; ".join(fails)); sys.exit(1)
 PY
