@@ -206,6 +206,7 @@ void MapCellIndex::cut_patch(const ConstImageU8& image, const float quad[8], std
   const std::int64_t dy = image.height > 1 ? image.stride : 0;
   const float inv = 1.0f / static_cast<float>(side);
   const std::int32_t ic = image.channels;
+  SLIPNAV_ASSERT(ic == 1 || ic == 3);  // the ImageRing holds grey or BGR images only
   for (std::int32_t r = 0; r < side; ++r) {
     const float t = (static_cast<float>(r) + 0.5f) * inv;
     const float lu = quad[0] + (quad[6] - quad[0]) * t, lv = quad[1] + (quad[7] - quad[1]) * t;
@@ -244,7 +245,7 @@ void MapCellIndex::cut_patch(const ConstImageU8& image, const float quad[8], std
       const std::uint32_t wy = static_cast<std::uint32_t>((vc - static_cast<float>(y)) * 256.0f + 0.5f);
       const std::uint8_t* p0 = image.row(y) + x * ic;
       const std::uint8_t* p1 = p0 + dy;
-      std::uint32_t px[3];
+      std::uint32_t px[3] = {0, 0, 0};
       for (std::int32_t k = 0; k < ic; ++k) {
         const std::uint32_t top = p0[k] * (256u - wx) + p0[k + dx] * wx;
         const std::uint32_t bot = p1[k] * (256u - wx) + p1[k + dx] * wx;
