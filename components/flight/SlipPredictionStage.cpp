@@ -17,6 +17,39 @@ Status SlipPredictionStage::on_init(const InitContext& ctx) {
   return Status::Ok;
 }
 
+ClassDistribution SlipPredictionStage::smoothed_classes(std::int32_t cell, const ClassDistribution& own) const {
+  if (!(config_.neighbourhood_weight > 0.0f)) return own;
+  double cx = 0, cy = 0;
+  map_.cell_centre(cell, cx, cy);
+  const double h = map_.cell_m();
+  ClassDistribution out = own;
+  float wsum = config_.neighbourhood_weight;
+  for (std::int32_t c = 0; c < own.class_count; ++c) out.p[c] = own.p[c] * wsum;
+  for (int dy = -1; dy <= 1; ++dy) {
+    for (int dx = -1; dx <= 1; ++dx) {
+      if (dx == 0 && dy == 0) continue;
+      const std::int32_t n = map_.index_of(cx + dx * h, cy + dy * h);
+      if (n < 0) continue;
+      const CellTerrain t = index_.cached(n);
+      if (t.state != CellTerrainState::Classified || !t.classes.valid() || t.classes.class_count != own.class_count) {
+        continue;
+      }
+      for (std::int32_t c = 0; c < own.class_count; ++c) out.p[c] += t.classes.p[c];
+      wsum += 1.0f;
+    }
+  }
+  out.best = kNoClass;
+  out.confidence = 0.0f;
+  for (std::int32_t c = 0; c < own.class_count; ++c) {
+    out.p[c] /= wsum;
+    if (out.best == kNoClass || out.p[c] > out.confidence) {
+      out.best = c;
+      out.confidence = out.p[c];
+    }
+  }
+  return out;
+}
+
 void SlipPredictionStage::visit(std::int32_t cell, const Pose3& rover, std::int64_t stamp_ns) {
   const double heading = rover.yaw_rad();
   double cx = 0, cy = 0;
@@ -35,9 +68,10 @@ void SlipPredictionStage::visit(std::int32_t cell, const Pose3& rover, std::int6
   const bool evidence = terrain.state == CellTerrainState::Classified && terrain.classes.valid();
   const bool geometry = slope.known && !slope.obstacle;
   if (evidence && geometry) {
-    (void)predict_cell_slip(terrain.classes, slope.pitch_rad, slope.roll_rad, model_, config_.predictor, prediction);
+    const ClassDistribution classes = smoothed_classes(cell, terrain.classes);
+    (void)predict_cell_slip(classes, slope.pitch_rad, slope.roll_rad, model_, config_.predictor, prediction);
     const double range = std::hypot(cx - rover.t.x(), cy - rover.t.y());
-    (void)associator_.remember(cx, cy, terrain.classes, slope.pitch_rad, slope.roll_rad, static_cast<float>(range),
+    (void)associator_.remember(cx, cy, classes, slope.pitch_rad, slope.roll_rad, static_cast<float>(range),
                                stamp_ns);
     // Log the cell's first prediction in each range band (for scoring by range).
     const std::uint64_t key = map_.cell_key(cell);
@@ -53,9 +87,9 @@ void SlipPredictionStage::visit(std::int32_t cell, const Pose3& rover, std::int6
       r.cell_x_m = static_cast<float>(cx);
       r.cell_y_m = static_cast<float>(cy);
       r.range_m = static_cast<float>(range);
-      r.class_count = terrain.classes.class_count;
-      for (int c = 0; c < kMaxTerrainClasses; ++c) r.p[c] = terrain.classes.p[c];
-      r.best_class = terrain.classes.best;
+      r.class_count = classes.class_count;
+      for (int c = 0; c < kMaxTerrainClasses; ++c) r.p[c] = classes.p[c];
+      r.best_class = classes.best;
       r.pitch_rad = static_cast<float>(slope.pitch_rad);
       r.roll_rad = static_cast<float>(slope.roll_rad);
       r.slip_x_pct = static_cast<float>(prediction.slip_pct[0]);

@@ -39,6 +39,10 @@ struct SlipPredictionConfig {
   // every cycle (the index's budget goes to the cells the rover is about to drive over); < 0: the
   // whole map window in raster order, one pass at a time.
   double classify_ahead_m = 2.5;
+  // Terrain evidence of a cell = its class distribution weighted neighbourhood_weight against each
+  // classified 8-neighbour's (weight 1): isolated misclassifications are outvoted, as terrain comes
+  // in patches larger than a 0.4 m cell. <= 0: the cell's own distribution only.
+  float neighbourhood_weight = 2.0f;
 };
 
 class SlipPredictionStage final : public Component {
@@ -68,6 +72,7 @@ class SlipPredictionStage final : public Component {
 
  private:
   void visit(std::int32_t cell, const Pose3& rover, std::int64_t stamp_ns);
+  ClassDistribution smoothed_classes(std::int32_t cell, const ClassDistribution& own) const;
 
   const ElevationMap& map_;
   MapCellIndex& index_;
