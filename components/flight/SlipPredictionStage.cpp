@@ -22,32 +22,21 @@ ClassDistribution SlipPredictionStage::smoothed_classes(std::int32_t cell, const
   double cx = 0, cy = 0;
   map_.cell_centre(cell, cx, cy);
   const double h = map_.cell_m();
-  ClassDistribution out = own;
-  float wsum = config_.neighbourhood_weight;
-  for (std::int32_t c = 0; c < own.class_count; ++c) out.p[c] = own.p[c] * wsum;
+  CellTerrain around[8];
+  const ClassDistribution* neighbours[8] = {};
+  int k = 0;
   for (int dy = -1; dy <= 1; ++dy) {
     for (int dx = -1; dx <= 1; ++dx) {
       if (dx == 0 && dy == 0) continue;
       const std::int32_t n = map_.index_of(cx + dx * h, cy + dy * h);
-      if (n < 0) continue;
-      const CellTerrain t = index_.cached(n);
-      if (t.state != CellTerrainState::Classified || !t.classes.valid() || t.classes.class_count != own.class_count) {
-        continue;
+      if (n >= 0) {
+        around[k] = index_.cached(n);
+        if (around[k].state == CellTerrainState::Classified) neighbours[k] = &around[k].classes;
       }
-      for (std::int32_t c = 0; c < own.class_count; ++c) out.p[c] += t.classes.p[c];
-      wsum += 1.0f;
+      ++k;
     }
   }
-  out.best = kNoClass;
-  out.confidence = 0.0f;
-  for (std::int32_t c = 0; c < own.class_count; ++c) {
-    out.p[c] /= wsum;
-    if (out.best == kNoClass || out.p[c] > out.confidence) {
-      out.best = c;
-      out.confidence = out.p[c];
-    }
-  }
-  return out;
+  return vote_with_neighbours(own, neighbours, 8, config_.neighbourhood_weight);
 }
 
 void SlipPredictionStage::visit(std::int32_t cell, const Pose3& rover, std::int64_t stamp_ns) {

@@ -51,6 +51,33 @@ bool predict_axis_mixture(const ClassDistribution& classes, SlipAxis axis, doubl
 
 }  // namespace
 
+ClassDistribution vote_with_neighbours(const ClassDistribution& own, const ClassDistribution* const* neighbours,
+                                       int count, float centre_weight) {
+  if (!(centre_weight > 0.0f) || !own.valid() || neighbours == nullptr) return own;
+  ClassDistribution out = own;
+  float wsum = centre_weight;
+  for (std::int32_t c = 0; c < own.class_count; ++c) out.p[c] = own.p[c] * centre_weight;
+  int used = 0;
+  for (int i = 0; i < count; ++i) {
+    const ClassDistribution* n = neighbours[i];
+    if (n == nullptr || !n->valid() || n->class_count != own.class_count) continue;
+    for (std::int32_t c = 0; c < own.class_count; ++c) out.p[c] += n->p[c];
+    wsum += 1.0f;
+    ++used;
+  }
+  if (used == 0) return own;
+  out.best = kNoClass;
+  out.confidence = 0.0f;
+  for (std::int32_t c = 0; c < own.class_count; ++c) {
+    out.p[c] /= wsum;
+    if (out.best == kNoClass || out.p[c] > out.confidence) {
+      out.best = c;
+      out.confidence = out.p[c];
+    }
+  }
+  return out;
+}
+
 bool predict_cell_slip(const ClassDistribution& classes, double pitch_rad, double roll_rad, const SlipModel& model,
                        const SlipPredictorConfig& config, SlipPrediction& out) {
   out = SlipPrediction{};

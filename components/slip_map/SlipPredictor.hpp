@@ -27,6 +27,12 @@ struct SlipPredictorConfig {
 };
 
 // Predicts slip for every axis the model answers. Returns out.known.
+// Terrain evidence of a cell voted with its neighbours': p = (w·own + Σ valid neighbours) / (w + n),
+// best and confidence recomputed. Neighbours that are null, invalid or of another class count are
+// skipped; with centre_weight <= 0 (or no usable neighbour) `own` is returned unchanged.
+ClassDistribution vote_with_neighbours(const ClassDistribution& own, const ClassDistribution* const* neighbours,
+                                       int count, float centre_weight);
+
 bool predict_cell_slip(const ClassDistribution& classes, double pitch_rad, double roll_rad, const SlipModel& model,
                        const SlipPredictorConfig& config, SlipPrediction& out);
 

@@ -103,6 +103,39 @@ TEST(SlipPredictor, NoValidAnswerIsUnknownNeverZero) {
   EXPECT_FALSE(predict_cell_slip(dist(0.75f, 0.25f), 5 * kDeg, 0.0, model, cfg, out));
 }
 
+ClassDistribution dist2(float p0) {
+  ClassDistribution d;
+  d.class_count = 2;
+  d.p[0] = p0;
+  d.p[1] = 1.0f - p0;
+  d.best = p0 >= 0.5f ? 0 : 1;
+  d.confidence = p0 >= 0.5f ? p0 : 1.0f - p0;
+  return d;
+}
+
+TEST(SlipPredictor, NeighbourVoteOutvotesAnIsolatedMisclassification) {
+  const ClassDistribution own = dist2(0.8f);  // says class 0, among neighbours that say class 1
+  const ClassDistribution n1 = dist2(0.1f), n2 = dist2(0.2f), n3 = dist2(0.1f);
+  ClassDistribution other = dist2(0.9f);
+  other.class_count = 3;  // another model's distribution: ignored
+  const ClassDistribution invalid;  // unclassified: ignored
+  const ClassDistribution* around[6] = {&n1, &n2, &n3, &other, &invalid, nullptr};
+  const ClassDistribution v = vote_with_neighbours(own, around, 6, 2.0f);
+  // (2 * 0.8 + 0.1 + 0.2 + 0.1) / 5 = 0.4 for class 0
+  EXPECT_NEAR(v.p[0], 0.4f, 1e-6f);
+  EXPECT_NEAR(v.p[1], 0.6f, 1e-6f);
+  EXPECT_EQ(v.best, 1);
+  EXPECT_NEAR(v.confidence, 0.6f, 1e-6f);
+  // Agreeing neighbours keep the class; no usable neighbour or weight 0 change nothing.
+  const ClassDistribution a1 = dist2(0.9f);
+  const ClassDistribution* agree[1] = {&a1};
+  EXPECT_EQ(vote_with_neighbours(own, agree, 1, 2.0f).best, 0);
+  const ClassDistribution* none[2] = {&invalid, nullptr};
+  EXPECT_FLOAT_EQ(vote_with_neighbours(own, none, 2, 2.0f).p[0], 0.8f);
+  EXPECT_FLOAT_EQ(vote_with_neighbours(own, around, 6, 0.0f).p[0], 0.8f);
+  EXPECT_FALSE(vote_with_neighbours(invalid, around, 6, 2.0f).valid());
+}
+
 TEST(SlipMap, CostIsLinearUnknownIsNeutralAndHighSlipIsLethal) {
   InitArena arena;
   ASSERT_TRUE(arena.reserve(1 << 20));
