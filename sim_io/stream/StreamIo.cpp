@@ -664,6 +664,7 @@ bool StreamRecorder::record_images(std::int64_t stamp_ns, const ConstImageU8& le
     return false;
   }
   std::fprintf(images_, "%" PRId64 ",%s,%s\n", stamp_ns, l.c_str(), r.c_str());
+  std::fflush(images_);  // a pair on disk is listed at once: a crash loses no recorded image
   ++image_count_;
   if (stamp_ns > last_stamp_ns_) last_stamp_ns_ = stamp_ns;
   return true;
@@ -672,6 +673,7 @@ bool StreamRecorder::record_images(std::int64_t stamp_ns, const ConstImageU8& le
 bool StreamRecorder::record_pose(const Pose3& pose) {
   if (!open_) return false;
   std::fprintf(pose_, "%s\n", format_tum_line(pose).c_str());
+  std::fflush(pose_);
   if (pose.stamp_ns > last_stamp_ns_) last_stamp_ns_ = pose.stamp_ns;
   return true;
 }

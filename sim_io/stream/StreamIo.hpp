@@ -64,6 +64,7 @@ class StreamRecorder {
   // record_can() is then refused.
   void set_external_can_log(bool external) { external_can_log_ = external; }
   bool record_can(const CanFrame& frame);
+  // Images and poses reach the file line by line (flushed), CAN lines through stdio's buffer.
   bool record_images(std::int64_t stamp_ns, const ConstImageU8& left, const ConstImageU8& right);
   bool record_pose(const Pose3& pose);
   // Flushes and rewrites stream.yaml with the final duration. Idempotent.
