@@ -1,5 +1,7 @@
 #include "sim_io/flight_setup/FlightSetup.hpp"
 
+#include <cinttypes>
+#include <cstdio>
 #include <cstring>
 
 namespace slipnav::setup {
@@ -59,6 +61,51 @@ void configure_flight(FlightConfig& fc, const RoverModel& rover, const stream::S
   fc.ring.max_channels = fc.image_channels;
   fc.index.patch_channels = static_cast<std::int32_t>(classifier.meta().features.channels);
   fc.regressor.class_count = classifier.class_count();
+}
+
+namespace {
+constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
+}  // namespace
+
+std::string prediction_csv_header(const terrain::TerrainClassifier& classifier) {
+  std::string h = "stamp_ns,cell_x_m,cell_y_m,range_m";
+  for (std::int32_t c = 0; c < classifier.class_count(); ++c) h += std::string(",p_") + classifier.class_name(c);
+  return h + ",best_class,pitch_deg,roll_deg,pred_slip_x_pct,pred_slip_yaw_pct,sigma_x_pct,known";
+}
+
+void append_prediction_fields(std::string& out, const PredictionFields& f, const terrain::TerrainClassifier& classifier) {
+  char buf[256];
+  std::snprintf(buf, sizeof(buf), "%" PRId64 ",%.2f,%.2f,%.3f", f.stamp_ns, f.cell_x_m, f.cell_y_m, f.range_m);
+  out += buf;
+  for (std::int32_t c = 0; c < classifier.class_count(); ++c) {
+    std::snprintf(buf, sizeof(buf), ",%.4f", f.p != nullptr ? static_cast<double>(f.p[c]) : 0.0);
+    out += buf;
+  }
+  const char* best = f.best_class >= 0 ? classifier.class_name(f.best_class) : "";
+  std::snprintf(buf, sizeof(buf), ",%s,%.3f,%.3f,", best, f.pitch_deg, f.roll_deg);
+  out += buf;
+  if (f.known) {
+    std::snprintf(buf, sizeof(buf), "%.3f,%.3f,%.3f,1", f.slip_x_pct, f.slip_yaw_pct, f.sigma_x_pct);
+  } else {
+    std::snprintf(buf, sizeof(buf), ",,,0");
+  }
+  out += buf;
+}
+
+const char* measured_steps_csv_header() {
+  return "start_ns,end_ns,x_m,y_m,pitch_deg,roll_deg,slip_x_pct,slip_y_pct,slip_yaw_pct,commanded_m,paired,"
+         "learned,seen_range_m,seen_class\n";
+}
+
+void append_measured_step(std::string& out, const MeasuredStep& m, const terrain::TerrainClassifier& classifier) {
+  const SlipMeasurement& s = m.measurement;
+  char buf[320];
+  std::snprintf(buf, sizeof(buf), "%" PRId64 ",%" PRId64 ",%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.4f,%d,%d,%.2f,%s\n",
+                s.start_ns, s.end_ns, s.x_world_m, s.y_world_m, s.pitch_rad * kRadToDeg, s.roll_rad * kRadToDeg,
+                s.slip_pct[0], s.slip_pct[1], s.slip_pct[2], s.commanded_forward_m, m.paired ? 1 : 0, m.learned ? 1 : 0,
+                static_cast<double>(m.paired ? m.example.seen_range_m : 0.0f),
+                m.paired && m.example.classes.best >= 0 ? classifier.class_name(m.example.classes.best) : "");
+  out += buf;
 }
 
 }  // namespace slipnav::setup

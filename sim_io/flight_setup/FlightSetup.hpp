@@ -25,4 +25,21 @@ void configure_flight(FlightConfig& fc, const RoverModel& rover, const stream::S
                       std::int32_t channels, const terrain::TerrainClassifier& classifier,
                       StereoCalibration& rectify_storage);
 
+// The output files both write (ground side; std::string). slip_predictions.csv: the columns up to
+// `known` are shared (replay appends its truth columns); a row's fields end without a newline.
+struct PredictionFields {
+  std::int64_t stamp_ns = 0;
+  double cell_x_m = 0, cell_y_m = 0, range_m = 0;
+  const float* p = nullptr;  // class_count() probabilities
+  std::int32_t best_class = kNoClass;
+  double pitch_deg = 0, roll_deg = 0;
+  bool known = false;
+  double slip_x_pct = 0, slip_yaw_pct = 0, sigma_x_pct = 0;
+};
+std::string prediction_csv_header(const terrain::TerrainClassifier& classifier);
+void append_prediction_fields(std::string& out, const PredictionFields& f, const terrain::TerrainClassifier& classifier);
+// measured_steps.csv: the header line and one line per step (with newlines).
+const char* measured_steps_csv_header();
+void append_measured_step(std::string& out, const MeasuredStep& m, const terrain::TerrainClassifier& classifier);
+
 }  // namespace slipnav::setup

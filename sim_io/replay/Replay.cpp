@@ -278,29 +278,25 @@ int run_replay(const ReplayOptions& opt, ReplaySummary* out_summary, std::string
   const Scores scores = score(records_raw, has_truth ? truth.steps : std::vector<TruthStep>{}, 0.4,
                              has_truth ? +truth_class : nullptr, &tctx);
 
-  std::string csv = "stamp_ns,cell_x_m,cell_y_m,range_m";
-  for (std::int32_t c = 0; c < classifier.class_count(); ++c) csv += std::string(",p_") + classifier.class_name(c);
-  csv += ",best_class,pitch_deg,roll_deg,pred_slip_x_pct,pred_slip_yaw_pct,sigma_x_pct,known,true_class,"
-         "true_slip_x_pct,true_slip_yaw_pct\n";
-  char buf[256];
+  std::string csv = setup::prediction_csv_header(classifier) + ",true_class,true_slip_x_pct,true_slip_yaw_pct\n";
+  char buf[64];
   for (const PredictionRecord& e : records_raw) {
-    std::snprintf(buf, sizeof(buf), "%" PRId64 ",%.2f,%.2f,%.3f", e.stamp_ns, e.cell_x_m, e.cell_y_m, e.range_m);
-    csv += buf;
-    for (std::int32_t c = 0; c < classifier.class_count(); ++c) {
-      std::snprintf(buf, sizeof(buf), ",%.4f", static_cast<double>(e.p[static_cast<std::size_t>(c)]));
-      csv += buf;
-    }
-    const char* best = e.best_class >= 0 ? classifier.class_name(e.best_class) : "";
-    const char* tc = e.true_class >= 0 ? classifier.class_name(e.true_class) : "";
-    std::snprintf(buf, sizeof(buf), ",%s,%.3f,%.3f,", best, e.pitch_deg, e.roll_deg);
-    csv += buf;
-    if (e.known) {
-      std::snprintf(buf, sizeof(buf), "%.3f,%.3f,%.3f,1,", e.slip_x_pct, e.slip_yaw_pct, e.sigma_x_pct);
-    } else {
-      std::snprintf(buf, sizeof(buf), ",,,0,");
-    }
-    csv += buf;
-    csv += tc;
+    setup::PredictionFields f;
+    f.stamp_ns = e.stamp_ns;
+    f.cell_x_m = e.cell_x_m;
+    f.cell_y_m = e.cell_y_m;
+    f.range_m = e.range_m;
+    f.p = e.p.data();
+    f.best_class = e.best_class;
+    f.pitch_deg = e.pitch_deg;
+    f.roll_deg = e.roll_deg;
+    f.known = e.known;
+    f.slip_x_pct = e.slip_x_pct;
+    f.slip_yaw_pct = e.slip_yaw_pct;
+    f.sigma_x_pct = e.sigma_x_pct;
+    setup::append_prediction_fields(csv, f, classifier);
+    csv += ",";
+    if (e.true_class >= 0) csv += classifier.class_name(e.true_class);
     if (e.has_true_slip) {
       std::snprintf(buf, sizeof(buf), ",%.3f,%.3f\n", e.true_slip_x_pct, e.true_slip_yaw_pct);
     } else {
@@ -315,18 +311,11 @@ int run_replay(const ReplayOptions& opt, ReplaySummary* out_summary, std::string
     std::fclose(f);
   }
   {
+    std::string steps = setup::measured_steps_csv_header();
+    for (const MeasuredStep& m : measured) setup::append_measured_step(steps, m, classifier);
     std::FILE* f = std::fopen((opt.out_dir + "/measured_steps.csv").c_str(), "w");
     if (f == nullptr) return fail("cannot write measured_steps.csv");
-    std::fprintf(f, "start_ns,end_ns,x_m,y_m,pitch_deg,roll_deg,slip_x_pct,slip_y_pct,slip_yaw_pct,commanded_m,paired,"
-                    "learned,seen_range_m,seen_class\n");
-    for (const MeasuredStep& m : measured) {
-      const SlipMeasurement& s = m.measurement;
-      std::fprintf(f, "%" PRId64 ",%" PRId64 ",%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.4f,%d,%d,%.2f,%s\n", s.start_ns,
-                   s.end_ns, s.x_world_m, s.y_world_m, s.pitch_rad * kRadToDeg, s.roll_rad * kRadToDeg, s.slip_pct[0],
-                   s.slip_pct[1], s.slip_pct[2], s.commanded_forward_m, m.paired ? 1 : 0, m.learned ? 1 : 0,
-                   m.paired ? m.example.seen_range_m : 0.0f,
-                   m.paired && m.example.classes.best >= 0 ? classifier.class_name(m.example.classes.best) : "");
-    }
+    std::fwrite(steps.data(), 1, steps.size(), f);
     std::fclose(f);
   }
   if (!opt.save_models_dir.empty()) {

@@ -8,7 +8,6 @@
 // Record directory: stream.yaml, calibration.yaml, can.log (every frame received, candump -L),
 // images.csv + images/, pose.txt, slip_predictions.csv, measured_steps.csv, slip.model (learned,
 // when online learning is on) and run_onboard's telemetry.csv, events.log, summary.json.
-#include <cinttypes>
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -83,6 +82,7 @@ class FlightSystemProgram final : public FlightProgram {
   std::FILE* steps_csv_ = nullptr;
   std::vector<PredictionRecord> records_;
   std::vector<MeasuredStep> steps_;
+  std::string text_;  // output lines being written (ground side)
   std::int64_t start_ns_ = 0;
   std::uint64_t pairs_delivered_ = 0, pairs_unusable_ = 0;
   std::uint64_t predictions_written_ = 0, steps_written_ = 0, output_overflows_ = 0;
@@ -226,12 +226,9 @@ bool FlightSystemProgram::open_outputs(const OnboardContext& ctx, std::string& w
     why = "key 'record.out_dir': cannot write slip_predictions.csv / measured_steps.csv in " + record_dir_;
     return false;
   }
-  // The columns of `slipnav replay`'s slip_predictions.csv up to `known` (no truth onboard).
-  std::fprintf(predictions_csv_, "stamp_ns,cell_x_m,cell_y_m,range_m");
-  for (std::int32_t c = 0; c < classifier_.class_count(); ++c) std::fprintf(predictions_csv_, ",p_%s", classifier_.class_name(c));
-  std::fprintf(predictions_csv_, ",best_class,pitch_deg,roll_deg,pred_slip_x_pct,pred_slip_yaw_pct,sigma_x_pct,known\n");
-  std::fprintf(steps_csv_, "start_ns,end_ns,x_m,y_m,pitch_deg,roll_deg,slip_x_pct,slip_y_pct,slip_yaw_pct,commanded_m,"
-                           "paired,learned\n");
+  // The columns of `slipnav replay`'s files (slip_predictions.csv without its truth columns).
+  std::fprintf(predictions_csv_, "%s\n", setup::prediction_csv_header(classifier_).c_str());
+  std::fputs(setup::measured_steps_csv_header(), steps_csv_);
   return true;
 }
 
@@ -263,34 +260,36 @@ void FlightSystemProgram::before_tick(const OnboardContext& ctx) {
 }
 
 void FlightSystemProgram::write_outputs() {
-  if (predictions_csv_ != nullptr) {
-    for (const PredictionRecord& e : records_) {
-      std::fprintf(predictions_csv_, "%" PRId64 ",%.2f,%.2f,%.3f", e.stamp_ns, static_cast<double>(e.cell_x_m),
-                   static_cast<double>(e.cell_y_m), static_cast<double>(e.range_m));
-      for (std::int32_t c = 0; c < classifier_.class_count(); ++c) {
-        std::fprintf(predictions_csv_, ",%.4f", static_cast<double>(e.p[c]));
-      }
-      std::fprintf(predictions_csv_, ",%s,%.3f,%.3f,", e.best_class >= 0 ? classifier_.class_name(e.best_class) : "",
-                   static_cast<double>(e.pitch_rad) * kRadToDeg, static_cast<double>(e.roll_rad) * kRadToDeg);
-      if (e.known) {
-        std::fprintf(predictions_csv_, "%.3f,%.3f,%.3f,1\n", static_cast<double>(e.slip_x_pct),
-                     static_cast<double>(e.slip_yaw_pct), static_cast<double>(e.sigma_x_pct));
-      } else {
-        std::fprintf(predictions_csv_, ",,,0\n");
-      }
-    }
-    predictions_written_ += records_.size();
-    std::fflush(predictions_csv_);
+  // Ground side (disarmed): the text is built in a reused string and written in one go.
+  text_.clear();
+  for (const PredictionRecord& e : records_) {
+    setup::PredictionFields f;
+    f.stamp_ns = e.stamp_ns;
+    f.cell_x_m = e.cell_x_m;
+    f.cell_y_m = e.cell_y_m;
+    f.range_m = e.range_m;
+    f.p = e.p;
+    f.best_class = e.best_class;
+    f.pitch_deg = static_cast<double>(e.pitch_rad) * kRadToDeg;
+    f.roll_deg = static_cast<double>(e.roll_rad) * kRadToDeg;
+    f.known = e.known;
+    f.slip_x_pct = e.slip_x_pct;
+    f.slip_yaw_pct = e.slip_yaw_pct;
+    f.sigma_x_pct = e.sigma_x_pct;
+    setup::append_prediction_fields(text_, f, classifier_);
+    text_ += '\n';
   }
+  if (predictions_csv_ != nullptr) {
+    std::fwrite(text_.data(), 1, text_.size(), predictions_csv_);
+    std::fflush(predictions_csv_);
+    predictions_written_ += records_.size();
+  }
+  text_.clear();
+  for (const MeasuredStep& m : steps_) setup::append_measured_step(text_, m, classifier_);
   if (steps_csv_ != nullptr) {
-    for (const MeasuredStep& m : steps_) {
-      const SlipMeasurement& s = m.measurement;
-      std::fprintf(steps_csv_, "%" PRId64 ",%" PRId64 ",%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.4f,%d,%d\n", s.start_ns,
-                   s.end_ns, s.x_world_m, s.y_world_m, s.pitch_rad * kRadToDeg, s.roll_rad * kRadToDeg, s.slip_pct[0],
-                   s.slip_pct[1], s.slip_pct[2], s.commanded_forward_m, m.paired ? 1 : 0, m.learned ? 1 : 0);
-    }
-    steps_written_ += steps_.size();
+    std::fwrite(text_.data(), 1, text_.size(), steps_csv_);
     std::fflush(steps_csv_);
+    steps_written_ += steps_.size();
   }
   records_.clear();
   steps_.clear();
