@@ -50,6 +50,10 @@ if(SLIPNAV_BUILD_TESTS)
   include(GoogleTest)
 endif()
 
+# What a skipped gtest prints; every CTest test that runs gtests (directly or through a script)
+# sets SKIP_REGULAR_EXPRESSION to it, scripts that cannot run exit 77 (SKIP_RETURN_CODE).
+set(SLIPNAV_GTEST_SKIPPED "\\[  SKIPPED \\] ")
+
 # Helper: add a GoogleTest executable and register it with CTest under the given labels.
 #   slipnav_add_gtest(NAME name SOURCES a.cpp ... LIBS lib ... LABELS unit ... [TIMEOUT s])
 function(slipnav_add_gtest)
@@ -69,8 +73,11 @@ function(slipnav_add_gtest)
   # list (gtest_discover_tests flattens list-valued properties) and cross builds need no
   # discovery run under the emulator. Every TEST/TEST_F becomes one CTest test.
   gtest_add_tests(TARGET ${T_NAME} SOURCES ${T_SOURCES} TEST_LIST T_TESTS)
+  # A GTEST_SKIP exits 0: the skip regex makes CTest report it as skipped, not passed (.ci/run
+  # fails on any skip not on its allow-list).
   if(T_TESTS)
-    set_tests_properties(${T_TESTS} PROPERTIES LABELS "${T_LABELS}" TIMEOUT ${T_TIMEOUT})
+    set_tests_properties(${T_TESTS} PROPERTIES LABELS "${T_LABELS}" TIMEOUT ${T_TIMEOUT}
+      SKIP_REGULAR_EXPRESSION "${SLIPNAV_GTEST_SKIPPED}")
   endif()
 endfunction()
 
@@ -78,12 +85,21 @@ endfunction()
 if(SLIPNAV_BUILD_BENCH AND NOT SLIPNAV_UNIT_TESTS_ONLY)
   find_package(benchmark REQUIRED)
 endif()
+# Every program is also registered as the CTest test bench.<name without bench_>_smoke (label
+# bench): one short repetition, failed when a benchmark reports an error (SkipWithError prints
+# "ERROR OCCURRED" and exits 0).
 function(slipnav_add_bench name)
   if(NOT SLIPNAV_BUILD_BENCH OR SLIPNAV_UNIT_TESTS_ONLY)
     return()
   endif()
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE benchmark::benchmark slipnav_warnings)
+  if(SLIPNAV_BUILD_TESTS)
+    string(REGEX REPLACE "^bench_" "" short ${name})
+    add_test(NAME bench.${short}_smoke COMMAND ${name} --benchmark_min_time=0.01)
+    set_tests_properties(bench.${short}_smoke PROPERTIES LABELS "bench" TIMEOUT 300
+      FAIL_REGULAR_EXPRESSION "ERROR OCCURRED")
+  endif()
 endfunction()
 
 # Each folder that holds a CMakeLists.txt is one target (or a few); they are picked up in a fixed

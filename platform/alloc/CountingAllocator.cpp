@@ -67,6 +67,8 @@ void __libc_free(void* ptr);
 void* __libc_calloc(std::size_t n, std::size_t size);
 void* __libc_realloc(void* ptr, std::size_t size);
 void* __libc_memalign(std::size_t alignment, std::size_t size);
+void* __libc_valloc(std::size_t size);
+void* __libc_pvalloc(std::size_t size);
 
 void* malloc(std::size_t size) {
   note_allocation();
@@ -88,6 +90,16 @@ void* memalign(std::size_t alignment, std::size_t size) {
 void* aligned_alloc(std::size_t alignment, std::size_t size) {
   note_allocation();
   return __libc_memalign(alignment, size);
+}
+// Page-aligned legacy entry points: glibc's valloc/pvalloc do not go through malloc, so without
+// these an allocation through them would not be counted.
+void* valloc(std::size_t size) {
+  note_allocation();
+  return __libc_valloc(size);
+}
+void* pvalloc(std::size_t size) {
+  note_allocation();
+  return __libc_pvalloc(size);
 }
 int posix_memalign(void** out, std::size_t alignment, std::size_t size) {
   if (alignment < sizeof(void*) || (alignment & (alignment - 1)) != 0) return EINVAL;

@@ -25,8 +25,6 @@ slipnav_add_gtest(NAME test_can_realdata SOURCES test_can_realdata.cpp
 slipnav_add_bench(bench_can bench_can.cpp)
 if(TARGET bench_can)
   target_link_libraries(bench_can PRIVATE slipnav_can)
-  add_test(NAME bench.can_smoke COMMAND bench_can --benchmark_min_time=0.01)
-  set_tests_properties(bench.can_smoke PROPERTIES LABELS "bench")
 endif()
 if(TARGET test_can_realdata)
   target_compile_definitions(test_can_realdata PRIVATE SLIPNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

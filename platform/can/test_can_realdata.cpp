@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "platform/testing/RealData.hpp"
 #include "platform/can/CanLogRecorder.hpp"
 #include "platform/can/CanLogReplayBus.hpp"
 #include "platform/can/CandumpLog.hpp"
@@ -46,7 +47,7 @@ std::string read_all(const std::string& path) {
 
 TEST(CanRealData, LogsParseCompletelyAndRoundTripByteIdentically) {
   const std::vector<std::string> files = logs();
-  if (files.empty()) GTEST_SKIP() << "no candump logs in " << data_dir() << "/can_logs (set SLIPNAV_DATA_DIR)";
+  if (files.empty()) SLIPNAV_DATA_ABSENT() << "no candump logs in " << data_dir() << "/can_logs (set SLIPNAV_DATA_DIR)";
   std::uint64_t total = 0;
   for (const std::string& path : files) {
     const std::string text = read_all(path);
@@ -76,7 +77,7 @@ TEST(CanRealData, LogsParseCompletelyAndRoundTripByteIdentically) {
 
 TEST(CanRealData, ReplayAndRecordReproduceTheLog) {
   const std::vector<std::string> files = logs();
-  if (files.empty()) GTEST_SKIP() << "no candump logs in " << data_dir() << "/can_logs";
+  if (files.empty()) SLIPNAV_DATA_ABSENT() << "no candump logs in " << data_dir() << "/can_logs";
   for (const std::string& path : files) {
     const std::string text = read_all(path);
     candump::Record first;

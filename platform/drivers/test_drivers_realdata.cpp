@@ -12,6 +12,7 @@
 #include <sstream>
 #include <string>
 
+#include "platform/testing/RealData.hpp"
 #include "components/framework/Topology.hpp"
 #include "platform/can/CanLogReplayBus.hpp"
 #include "platform/drivers/DriverTestRig.hpp"
@@ -32,7 +33,7 @@ std::string data_dir() {
 TEST(DriversRealData, ForeignVehicleBusIsRejectedNeverTrusted) {
   const std::string path = data_dir() + "/can_logs/vehicle_candump.log";
   std::ifstream in(path, std::ios::binary);
-  if (!in) GTEST_SKIP() << "real data absent: " << path;
+  if (!in) SLIPNAV_DATA_ABSENT() << "real data absent: " << path;
   std::stringstream ss;
   ss << in.rdbuf();
   const std::string log = ss.str();

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "platform/testing/RealData.hpp"
 #include "platform/can/CandumpLog.hpp"
 #include "platform/rover_can/DbcFile.hpp"
 #include "platform/rover_can/RoverSignals.hpp"
@@ -80,7 +81,7 @@ rover_can::SignalSpec to_spec(const dbc::Signal& s) {
 
 TEST(NissanLeafDbc, ParsesCompletelyAndEverySignalFitsItsFrame) {
   const std::string path = data_dir() + "/can_logs/nissan_leaf_2018.dbc";
-  if (!file_exists(path)) GTEST_SKIP() << "real data absent: " << path;
+  if (!file_exists(path)) SLIPNAV_DATA_ABSENT() << "real data absent: " << path;
   dbc::Database db;
   std::string err;
   ASSERT_TRUE(dbc::load_dbc(path, db, &err)) << err;
@@ -110,7 +111,7 @@ TEST(NissanLeafDbc, ParsesCompletelyAndEverySignalFitsItsFrame) {
 void decode_log(const std::string& name, std::size_t min_wheel_frames) {
   const std::string dbc_path = data_dir() + "/can_logs/nissan_leaf_2018.dbc";
   const std::string log_path = data_dir() + "/can_logs/" + name;
-  if (!file_exists(dbc_path) || !file_exists(log_path)) GTEST_SKIP() << "real data absent: " << log_path;
+  if (!file_exists(dbc_path) || !file_exists(log_path)) SLIPNAV_DATA_ABSENT() << "real data absent: " << log_path;
   dbc::Database db;
   std::string err;
   ASSERT_TRUE(dbc::load_dbc(dbc_path, db, &err)) << err;

@@ -3,6 +3,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cinttypes>
 #include <cmath>
 #include <cstdio>
@@ -76,6 +77,16 @@ int run_replay(const ReplayOptions& opt, ReplaySummary* out_summary, std::string
     return 1;
   };
   if (!app::make_dirs(opt.out_dir)) return fail("cannot create " + opt.out_dir);
+  // Every file a replay writes into OUT goes first, so a re-run over an existing folder (for
+  // example one with figures, replayed now with --no-figures) leaves nothing stale behind.
+  const char* const kOutputs[] = {"events.log",    "telemetry.csv",     "slip_predictions.csv",
+                                  "measured_steps.csv", "summary.json", "slip_map.png",
+                                  "terrain_overlay.png", "slip_vs_truth.png", "disparity_last_frame.png",
+                                  "error_by_range.png"};
+  for (const char* name : kOutputs) {
+    const std::string p = opt.out_dir + "/" + name;
+    if (std::remove(p.c_str()) != 0 && errno != ENOENT) return fail("cannot clear " + p + " from an earlier run");
+  }
 
   // ---- init (may allocate) ----
   stream::StreamPlayer player;

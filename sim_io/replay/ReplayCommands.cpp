@@ -3,6 +3,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -112,6 +113,20 @@ int run_demo(int argc, char** argv) {
   const double duration = a.get_double("--duration-s", 60.0);
   const std::string scenario = a.get("--scenario", "mars-yard");
   if (!a.ok()) return 2;
+  // A second run into the same folder must give the same answer as the first: nothing the last run
+  // left (above all its learned models, which the learning replays would start from) survives. The
+  // demo owns these sub-folders; the held-out replay clears its own files in OUT itself.
+  const char* const kOwned[] = {"streams", "models", "models-after-slope", "train-replay-1", "train-replay-2",
+                                "slope-replay", "plan", "plan-after-slope", "plan-oracle"};
+  for (const char* sub : kOwned) {
+    std::error_code ec;
+    std::filesystem::remove_all(out + "/" + sub, ec);
+    if (ec) {
+      std::fprintf(stderr, "slipnav: demo: cannot clear %s/%s from an earlier run: %s\n", out.c_str(), sub,
+                   ec.message().c_str());
+      return 1;
+    }
+  }
   if (!make_dirs(out + "/streams") || !make_dirs(out + "/models")) {
     std::fprintf(stderr, "slipnav: demo: cannot create %s\n", out.c_str());
     return 1;

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <string>
 
+#include "platform/testing/RealData.hpp"
 #include "sim_io/sim/Simulator.hpp"
 
 using namespace slipnav;
@@ -58,7 +59,7 @@ std::string run(const std::string& scenario, const std::string& textures, const 
 
 TEST(SimulatorRealTextures, Ai4MarsCropsTextureTheMarsClasses) {
   const std::string dir = data_dir() + "/ai4mars/train";
-  if (!is_dir(dir + "/masks")) GTEST_SKIP() << "AI4Mars data not found at " << dir << " (set SLIPNAV_DATA_DIR)";
+  if (!is_dir(dir + "/masks")) SLIPNAV_DATA_ABSENT() << "AI4Mars data not found at " << dir << " (set SLIPNAV_DATA_DIR)";
   const std::string out = run("mars-yard", dir, "ai4mars");
   for (const char* c : {"soil", "sand", "bedrock", "rocks"}) {
     EXPECT_EQ(texture_of(out + "/truth/classes.csv", c).rfind("ai4mars:", 0), 0u) << c;
@@ -68,7 +69,7 @@ TEST(SimulatorRealTextures, Ai4MarsCropsTextureTheMarsClasses) {
 
 TEST(SimulatorRealTextures, GroundSurfacePhotosTextureTheLagrClasses) {
   const std::string dir = data_dir() + "/ground_surfaces/train";
-  if (!is_dir(dir + "/grass")) GTEST_SKIP() << "ground_surfaces data not found at " << dir;
+  if (!is_dir(dir + "/grass")) SLIPNAV_DATA_ABSENT() << "ground_surfaces data not found at " << dir;
   const std::string out = run("lagr-offroad", dir, "ground");
   for (const char* c : {"soil", "gravel", "asphalt", "grass"}) {
     EXPECT_EQ(texture_of(out + "/truth/classes.csv", c).rfind("photo:", 0), 0u) << c;

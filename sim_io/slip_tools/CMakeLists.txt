@@ -16,15 +16,11 @@ endif()
 slipnav_add_bench(bench_lwpr ${PROJECT_SOURCE_DIR}/tests/bench/bench_lwpr.cpp)
 if(TARGET bench_lwpr)
   target_link_libraries(bench_lwpr PRIVATE slipnav_lwpr Eigen3::Eigen)
-  add_test(NAME bench.lwpr_smoke COMMAND bench_lwpr --benchmark_min_time=0.01)
-  set_tests_properties(bench.lwpr_smoke PROPERTIES LABELS "bench")
 endif()
 
 slipnav_add_bench(bench_slip ${PROJECT_SOURCE_DIR}/tests/bench/bench_slip.cpp)
 if(TARGET bench_slip)
   target_link_libraries(bench_slip PRIVATE slipnav_slip_tools)
-  add_test(NAME bench.slip_smoke COMMAND bench_slip --benchmark_min_time=0.01)
-  set_tests_properties(bench.slip_smoke PROPERTIES LABELS "bench")
 endif()
 
 # Instruction budgets counted by callgrind (tests/timing/lwpr_probe.cpp, label timing), for 200 calls:

@@ -9,6 +9,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <sys/stat.h>
 
+#include "platform/testing/RealData.hpp"
 #include "components/stereo/Rectifier.hpp"
 #include "sim_io/stereo_tools/CalibrateStereo.hpp"
 
@@ -23,7 +24,7 @@ std::string data_dir() {
 TEST(CalibrateStereoRealData, OpenCvChessboardPairs) {
   const std::string list = data_dir() + "/stereo/calibration/stereo_calib.xml";
   struct stat st {};
-  if (::stat(list.c_str(), &st) != 0) GTEST_SKIP() << "no calibration data at " << list;
+  if (::stat(list.c_str(), &st) != 0) SLIPNAV_DATA_ABSENT() << "no calibration data at " << list;
   std::vector<std::pair<std::string, std::string>> pairs;
   std::string err;
   ASSERT_TRUE(read_image_list(list, &pairs, &err)) << err;

@@ -7,6 +7,7 @@
 #include <string>
 #include <sys/stat.h>
 
+#include "platform/testing/RealData.hpp"
 #include "sim_io/stereo_tools/StereoEvalCore.hpp"
 
 namespace slipnav::ground {
@@ -40,7 +41,7 @@ constexpr Pair kPairs[] = {
 
 TEST(StereoRealData, MiddleburyNoWorseThanSgbmOnAverage) {
   const std::string root = data_dir() + "/stereo/middlebury";
-  if (!exists(root + "/tsukuba/im3.png")) GTEST_SKIP() << "no Middlebury data at " << root;
+  if (!exists(root + "/tsukuba/im3.png")) SLIPNAV_DATA_ABSENT() << "no Middlebury data at " << root;
   double ours_sum = 0, sgbm_sum = 0;
   for (const Pair& p : kPairs) {
     const std::string dir = root + "/" + p.name + "/";
@@ -68,7 +69,7 @@ TEST(StereoRealData, MiddleburyNoWorseThanSgbmOnAverage) {
 
 TEST(StereoRealData, AloeFullSizeNoWorseThanSgbm) {
   const std::string dir = data_dir() + "/stereo/aloe/";
-  if (!exists(dir + "aloeL.jpg")) GTEST_SKIP() << "no Aloe data at " << dir;
+  if (!exists(dir + "aloeL.jpg")) SLIPNAV_DATA_ABSENT() << "no Aloe data at " << dir;
   cv::Mat l, r, t;
   std::string err;
   // Full size (1282 x 1110), truth in pixels (scale 1), disparities up to 211.

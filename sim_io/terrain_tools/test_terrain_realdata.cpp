@@ -8,6 +8,7 @@
 #include <string>
 #include <sys/stat.h>
 
+#include "platform/testing/RealData.hpp"
 #include "sim_io/terrain_tools/TerrainTraining.hpp"
 
 namespace slipnav::terrain_tools {
@@ -43,7 +44,7 @@ Scores train_and_score(const std::vector<TrainPatch>& train, const std::vector<T
 
 TEST(TerrainRealData, Ai4MarsHeldOutSites) {
   const std::string dir = data_dir() + "/ai4mars/train";
-  if (!exists(dir + "/images")) GTEST_SKIP() << "AI4Mars data not found at " << dir << " (set SLIPNAV_DATA_DIR)";
+  if (!exists(dir + "/images")) SLIPNAV_DATA_ABSENT() << "AI4Mars data not found at " << dir << " (set SLIPNAV_DATA_DIR)";
   std::vector<MaskClass> map;
   ASSERT_TRUE(parse_class_map("0:soil,1:bedrock,2:sand", map, nullptr));
   SplitConfig tr{Split::Train, 0.2, 0};
@@ -73,7 +74,7 @@ TEST(TerrainRealData, Ai4MarsHeldOutSites) {
 
 TEST(TerrainRealData, EarthGroundSurfacesHeldOutFiles) {
   const std::string dir = data_dir() + "/ground_surfaces/train";
-  if (!exists(dir)) GTEST_SKIP() << "ground_surfaces data not found at " << dir << " (set SLIPNAV_DATA_DIR)";
+  if (!exists(dir)) SLIPNAV_DATA_ABSENT() << "ground_surfaces data not found at " << dir << " (set SLIPNAV_DATA_DIR)";
   std::vector<std::string> names;
   std::vector<TrainPatch> train, test;
   std::string err;

@@ -4,9 +4,7 @@ if(NOT SLIPNAV_BUILD_BENCH OR SLIPNAV_UNIT_TESTS_ONLY)
 endif()
 slipnav_add_bench(bench_framework bench_framework.cpp)
 target_link_libraries(bench_framework PRIVATE slipnav_framework slipnav_reference)
-# Smoke: every benchmark binary runs (one short repetition) as a test.
-add_test(NAME bench.framework_smoke COMMAND bench_framework --benchmark_min_time=0.01)
-set_tests_properties(bench.framework_smoke PROPERTIES LABELS "bench")
+# Smoke: slipnav_add_bench registers each program as a test (bench.<name>_smoke).
 # Map slopes (ours vs cv::solve) and patch-centred vs whole-image classification (engineer "map").
 slipnav_add_bench(bench_map_slopes bench_map_slopes.cpp)
 target_link_libraries(bench_map_slopes PRIVATE slipnav_map opencv_core)
@@ -16,3 +14,6 @@ target_link_libraries(bench_patch_index PRIVATE slipnav_patch_index slipnav_terr
 slipnav_add_bench(bench_stereo bench_stereo.cpp)
 target_link_libraries(bench_stereo PRIVATE slipnav_stereo opencv_imgproc opencv_imgcodecs opencv_calib3d)
 target_compile_definitions(bench_stereo PRIVATE SLIPNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# The smoke registration's own check: a SkipWithError must fail a smoke test.
+slipnav_add_bench(selftest_bench_error selftest_skip_with_error.cpp)
+set_tests_properties(bench.selftest_bench_error_smoke PROPERTIES WILL_FAIL TRUE)

@@ -11,3 +11,9 @@ set_tests_properties(integration.reference_replay PROPERTIES LABELS "integration
 add_test(NAME integration.replay_end_to_end
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/replay_e2e.sh $<TARGET_FILE:slipnav> ${CMAKE_BINARY_DIR}/test-out/replay_e2e)
 set_tests_properties(integration.replay_end_to_end PROPERTIES LABELS "integration;noheap;slow" TIMEOUT 900)
+
+# `slipnav demo` (16 s traverses: the shortest in which the rover learns) twice into one folder:
+# identical files.
+add_test(NAME integration.demo_rerun
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/demo_rerun.sh $<TARGET_FILE:slipnav> ${CMAKE_BINARY_DIR}/test-out/demo_rerun 16)
+set_tests_properties(integration.demo_rerun PROPERTIES LABELS "integration" TIMEOUT 600)

@@ -1,7 +1,7 @@
 # Real-kernel SocketCAN tests (label socketcan): test_socketcan runs inside user-mode-linux against
 # vcan0 (run-in-uml.sh boots it, loads can/can-raw/can-dev/vcan, passes the result out through a
 # file). Each CTest test boots UML once (~3 s idle, ~15 s on a loaded machine) and runs a gtest filter. Skips (77) when the machine
-# cannot boot UML.
+# cannot boot UML; SLIPNAV_REQUIRE_UML=1 (.ci/run) makes that, or a failed module load or vcan0, a failure.
 if(SLIPNAV_UNIT_TESTS_ONLY OR NOT SLIPNAV_BUILD_TESTS)
   return()
 endif()
@@ -21,7 +21,8 @@ foreach(suite backend bench)
   add_test(NAME socketcan.${suite}
     COMMAND bash ${_uml} ${_out}/${suite} 100 $<TARGET_FILE:test_socketcan> --gtest_filter=${_filter}
       --gtest_output=xml:${_out}/${suite}/results.xml)
-  set_tests_properties(socketcan.${suite} PROPERTIES LABELS "socketcan" SKIP_RETURN_CODE 77 TIMEOUT 120)
+  set_tests_properties(socketcan.${suite} PROPERTIES LABELS "socketcan" SKIP_RETURN_CODE 77 TIMEOUT 120
+    SKIP_REGULAR_EXPRESSION "${SLIPNAV_GTEST_SKIPPED}")
 endforeach()
 # The 8,000 frames/s run needs the CPU to itself.
 set_tests_properties(socketcan.bench PROPERTIES RUN_SERIAL TRUE)

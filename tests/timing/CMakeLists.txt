@@ -8,7 +8,8 @@ target_link_libraries(timing_probe PRIVATE slipnav_framework slipnav_reference s
 
 # Scheduler unit tests on the simulated clock carry the timing label too.
 add_test(NAME timing.scheduler_sim_clock COMMAND test_framework --gtest_filter=Scheduler*)
-set_tests_properties(timing.scheduler_sim_clock PROPERTIES LABELS "timing")
+set_tests_properties(timing.scheduler_sim_clock PROPERTIES LABELS "timing"
+  SKIP_REGULAR_EXPRESSION "${SLIPNAV_GTEST_SKIPPED}")
 
 # One cycle of 1000 filter samples: about 30-40 instructions a sample (budget check, 3-tap filter, running sum) plus scheduler overhead.
 add_test(NAME timing.reference_cycle_instructions
