@@ -6,9 +6,9 @@
 // command older than timeout_ns is reported invalid (the rover stops without a fresh command).
 #include <cstdint>
 
+#include "components/drivers/CanRouter.hpp"
 #include "components/framework/Component.hpp"
 #include "components/interfaces/RoverState.hpp"
-#include "platform/drivers/CanRouter.hpp"
 
 namespace slipnav {
 

@@ -16,6 +16,9 @@
 // Memory: all components are members; init() reserves one arena, initialises in order and seals.
 #include <cstdint>
 
+#include "components/drivers/CanRouter.hpp"
+#include "components/drivers/ImuDriver.hpp"
+#include "components/drivers/WheelEncoderDriver.hpp"
 #include "components/flight/DriveCommandMonitor.hpp"
 #include "components/flight/OnlineSlipModel.hpp"
 #include "components/flight/PerceptionStage.hpp"
@@ -31,9 +34,6 @@
 #include "components/patch_index/MapCellIndex.hpp"
 #include "components/slip/SlipEstimator.hpp"
 #include "components/slip/TrainingAssociator.hpp"
-#include "platform/drivers/CanRouter.hpp"
-#include "platform/drivers/ImuDriver.hpp"
-#include "platform/drivers/WheelEncoderDriver.hpp"
 
 namespace slipnav {
 

@@ -2,9 +2,9 @@
 // OnlineSlipModel: per-terrain slip regressors that answer the predictor (SlipModel) and learn
 // from the rover's own associated experience (TrainingExample: evidence seen from afar + slip
 // measured on arrival). Implemented over the LWPR SlipRegressor (components/slip_regressor).
-#include "components/framework/Status.hpp"
 #include "components/interfaces/Slip.hpp"
 #include "components/slip/TrainingAssociator.hpp"
+#include "platform/base/Status.hpp"
 
 namespace slipnav {
 

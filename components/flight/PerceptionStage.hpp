@@ -12,12 +12,12 @@
 // (degraded flag + event), never with a guess of level ground.
 #include <cstdint>
 
+#include "components/drivers/ImuDriver.hpp"
 #include "components/framework/Component.hpp"
 #include "components/image_ring/ImageRing.hpp"
 #include "components/map/ElevationMap.hpp"
 #include "components/patch_index/MapCellIndex.hpp"
 #include "components/stereo/StereoPipeline.hpp"
-#include "platform/drivers/ImuDriver.hpp"
 
 namespace slipnav {
 

@@ -9,9 +9,9 @@
 #include <cstdint>
 
 #include "components/framework/Component.hpp"
-#include "components/framework/RingBuffer.hpp"
 #include "components/framework/SpscQueue.hpp"
 #include "components/interfaces/Pose.hpp"
+#include "platform/base/RingBuffer.hpp"
 
 namespace slipnav {
 

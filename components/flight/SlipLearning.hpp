@@ -9,15 +9,15 @@
 // Outputs: measured steps (pop_measured(), for the ground log), counters, telemetry.
 #include <cstdint>
 
+#include "components/drivers/ImuDriver.hpp"
+#include "components/drivers/WheelEncoderDriver.hpp"
 #include "components/flight/DriveCommandMonitor.hpp"
 #include "components/flight/OnlineSlipModel.hpp"
 #include "components/flight/PoseSource.hpp"
 #include "components/framework/Component.hpp"
-#include "components/framework/RingBuffer.hpp"
 #include "components/slip/SlipEstimator.hpp"
 #include "components/slip/TrainingAssociator.hpp"
-#include "platform/drivers/ImuDriver.hpp"
-#include "platform/drivers/WheelEncoderDriver.hpp"
+#include "platform/base/RingBuffer.hpp"
 
 namespace slipnav {
 

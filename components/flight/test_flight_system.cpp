@@ -5,7 +5,7 @@
 #include <memory>
 
 #include "components/flight/FlightSystem.hpp"
-#include "components/patch_index/MeanIntensityClassifier.hpp"
+#include "components/patch_index/test/MeanIntensityClassifier.hpp"
 #include "platform/alloc/CountingAllocator.hpp"
 #include "platform/can/LoopbackCanBus.hpp"
 

@@ -2,7 +2,7 @@
 
 #include <cstdio>
 
-#include "components/framework/Assert.hpp"
+#include "platform/base/Assert.hpp"
 
 namespace slipnav {
 

@@ -10,9 +10,9 @@
 #include <cstdint>
 
 #include "components/framework/Events.hpp"
-#include "components/framework/InitArena.hpp"
-#include "components/framework/Status.hpp"
 #include "components/framework/Telemetry.hpp"
+#include "platform/base/InitArena.hpp"
+#include "platform/base/Status.hpp"
 #include "platform/os/Clock.hpp"
 
 namespace slipnav {

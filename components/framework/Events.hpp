@@ -6,7 +6,7 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "components/framework/RingBuffer.hpp"
+#include "platform/base/RingBuffer.hpp"
 
 namespace slipnav {
 

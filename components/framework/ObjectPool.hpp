@@ -7,7 +7,7 @@
 #include <new>
 #include <utility>
 
-#include "components/framework/Assert.hpp"
+#include "platform/base/Assert.hpp"
 
 namespace slipnav {
 

@@ -1,6 +1,6 @@
 #include "components/framework/Scheduler.hpp"
 
-#include "components/framework/Assert.hpp"
+#include "platform/base/Assert.hpp"
 
 namespace slipnav {
 

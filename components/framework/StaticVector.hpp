@@ -6,7 +6,7 @@
 #include <type_traits>
 #include <utility>
 
-#include "components/framework/Assert.hpp"
+#include "platform/base/Assert.hpp"
 
 namespace slipnav {
 

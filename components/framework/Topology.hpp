@@ -8,9 +8,9 @@
 
 #include "components/framework/Component.hpp"
 #include "components/framework/Events.hpp"
-#include "components/framework/InitArena.hpp"
 #include "components/framework/StaticVector.hpp"
 #include "components/framework/Telemetry.hpp"
+#include "platform/base/InitArena.hpp"
 
 namespace slipnav {
 

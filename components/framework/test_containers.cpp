@@ -2,11 +2,11 @@
 
 #include <thread>
 
-#include "components/framework/InitArena.hpp"
 #include "components/framework/ObjectPool.hpp"
-#include "components/framework/RingBuffer.hpp"
 #include "components/framework/SpscQueue.hpp"
 #include "components/framework/StaticVector.hpp"
+#include "platform/base/InitArena.hpp"
+#include "platform/base/RingBuffer.hpp"
 
 namespace slipnav {
 

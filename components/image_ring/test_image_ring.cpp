@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "components/image_ring/ImageRing.hpp"
-#include "components/map/TestHarness.hpp"
+#include "components/map/test/TestHarness.hpp"
 
 namespace slipnav {
 namespace {

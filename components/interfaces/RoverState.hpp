@@ -2,13 +2,15 @@
 // Rover state exchanged between the CAN drivers and the flight components.
 #include <cstdint>
 
+#include "platform/rover_can/RoverKind.hpp"
+
 namespace slipnav {
 
 constexpr int kMaxWheels = 6;
 
 // Vehicle kinematic model and geometry (from stream.yaml / rover.yaml).
 struct RoverModel {
-  enum class Kind : std::uint8_t { DifferentialDrive = 0, RockerBogie6 = 1 };
+  using Kind = RoverKind;
   Kind kind = Kind::RockerBogie6;
   std::int32_t wheel_count = 6;          // 2 (or 4, paired) for differential drive, 6 for rocker-bogie
   double wheel_radius_m = 0.10;

@@ -2,8 +2,8 @@
 // Terrain-class evidence shared by the classifier, the map-cell index and the slip predictor.
 #include <cstdint>
 
-#include "components/framework/Status.hpp"
 #include "components/interfaces/Image.hpp"
+#include "platform/base/Status.hpp"
 
 namespace slipnav {
 

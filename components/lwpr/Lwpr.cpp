@@ -3,7 +3,7 @@
 #include <cmath>
 #include <cstring>
 
-#include "components/framework/Assert.hpp"
+#include "platform/base/Assert.hpp"
 
 namespace slipnav {
 

@@ -9,7 +9,7 @@
 
 #include "components/map/ElevationMap.hpp"
 #include "components/map/SlopeScoring.hpp"
-#include "components/map/TestHarness.hpp"
+#include "components/map/test/TestHarness.hpp"
 
 namespace slipnav {
 namespace {

@@ -12,7 +12,7 @@
 
 #include "components/map/ElevationMap.hpp"
 #include "components/map/SlopeScoring.hpp"
-#include "components/map/TestHarness.hpp"
+#include "components/map/test/TestHarness.hpp"
 #include "sim_io/sim/Terrain.hpp"
 
 namespace slipnav {

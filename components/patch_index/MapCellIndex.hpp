@@ -45,10 +45,10 @@
 #include <cstdint>
 
 #include "components/framework/Component.hpp"
-#include "components/framework/RingBuffer.hpp"
 #include "components/image_ring/ImageRing.hpp"
 #include "components/interfaces/Terrain.hpp"
 #include "components/map/ElevationMap.hpp"
+#include "platform/base/RingBuffer.hpp"
 
 namespace slipnav {
 

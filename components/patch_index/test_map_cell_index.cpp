@@ -9,10 +9,10 @@
 #include <memory>
 #include <vector>
 
-#include "components/map/TestHarness.hpp"
+#include "components/map/test/TestHarness.hpp"
 #include "components/patch_index/MapCellIndex.hpp"
-#include "components/patch_index/MeanIntensityClassifier.hpp"
-#include "components/patch_index/SyntheticPanorama.hpp"
+#include "components/patch_index/test/MeanIntensityClassifier.hpp"
+#include "components/patch_index/test/SyntheticPanorama.hpp"
 
 namespace slipnav {
 namespace {

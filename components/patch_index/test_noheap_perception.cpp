@@ -9,8 +9,8 @@
 #include "components/framework/Scheduler.hpp"
 #include "components/framework/Topology.hpp"
 #include "components/patch_index/MapCellIndex.hpp"
-#include "components/patch_index/MeanIntensityClassifier.hpp"
-#include "components/patch_index/SyntheticPanorama.hpp"
+#include "components/patch_index/test/MeanIntensityClassifier.hpp"
+#include "components/patch_index/test/SyntheticPanorama.hpp"
 #include "platform/alloc/CountingAllocator.hpp"
 
 namespace slipnav {

@@ -13,8 +13,8 @@
 
 #include "components/framework/Topology.hpp"
 #include "components/patch_index/MapCellIndex.hpp"
-#include "components/patch_index/MeanIntensityClassifier.hpp"
-#include "components/patch_index/SyntheticPanorama.hpp"
+#include "components/patch_index/test/MeanIntensityClassifier.hpp"
+#include "components/patch_index/test/SyntheticPanorama.hpp"
 
 int main(int argc, char** argv) {
   using namespace slipnav;

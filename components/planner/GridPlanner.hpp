@@ -11,8 +11,8 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "components/framework/InitArena.hpp"
-#include "components/framework/Status.hpp"
+#include "platform/base/InitArena.hpp"
+#include "platform/base/Status.hpp"
 
 namespace slipnav {
 

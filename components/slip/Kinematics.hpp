@@ -14,9 +14,9 @@
 //   phi = -rocker + bogie_right.
 // Body motion: forward s = (dL + dR) / 2, yaw change psi = (dR - dL) / track_width, and a
 // constant-curvature arc: dx = s sin(psi)/psi, dy = s (1 - cos(psi))/psi.
-#include "components/framework/Status.hpp"
 #include "components/interfaces/Pose.hpp"
 #include "components/interfaces/RoverState.hpp"
+#include "platform/base/Status.hpp"
 
 namespace slipnav {
 

@@ -23,11 +23,11 @@
 #include <cstdint>
 
 #include "components/framework/Component.hpp"
-#include "components/framework/RingBuffer.hpp"
 #include "components/interfaces/Pose.hpp"
 #include "components/interfaces/RoverState.hpp"
 #include "components/interfaces/Slip.hpp"
 #include "components/slip/Kinematics.hpp"
+#include "platform/base/RingBuffer.hpp"
 
 namespace slipnav {
 

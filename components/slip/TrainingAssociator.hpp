@@ -14,10 +14,10 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "components/framework/InitArena.hpp"
-#include "components/framework/Status.hpp"
 #include "components/interfaces/Slip.hpp"
 #include "components/interfaces/Terrain.hpp"
+#include "platform/base/InitArena.hpp"
+#include "platform/base/Status.hpp"
 
 namespace slipnav {
 

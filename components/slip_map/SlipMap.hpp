@@ -9,9 +9,9 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "components/framework/InitArena.hpp"
-#include "components/framework/Status.hpp"
 #include "components/interfaces/Slip.hpp"
+#include "platform/base/InitArena.hpp"
+#include "platform/base/Status.hpp"
 
 namespace slipnav {
 

@@ -5,7 +5,7 @@
 #include <cstdio>
 #include <cstring>
 
-#include "components/framework/Assert.hpp"
+#include "platform/base/Assert.hpp"
 
 namespace slipnav {
 

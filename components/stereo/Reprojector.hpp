@@ -9,10 +9,10 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "components/framework/InitArena.hpp"
-#include "components/framework/Status.hpp"
 #include "components/interfaces/Image.hpp"
 #include "components/interfaces/Pose.hpp"
+#include "platform/base/InitArena.hpp"
+#include "platform/base/Status.hpp"
 
 namespace slipnav {
 

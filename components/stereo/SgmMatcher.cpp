@@ -3,7 +3,7 @@
 
 #include <cstring>
 
-#include "components/framework/Assert.hpp"
+#include "platform/base/Assert.hpp"
 
 // Row kernels are inlined into a default and an AVX2 clone (x86); 32-byte vectors by value in
 // inline helpers would otherwise draw the "ABI changes with AVX" note.

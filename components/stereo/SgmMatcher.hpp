@@ -22,9 +22,9 @@
 #include <cstdint>
 
 #include "components/framework/Component.hpp"
-#include "components/framework/InitArena.hpp"
-#include "components/framework/Status.hpp"
 #include "components/interfaces/Image.hpp"
+#include "platform/base/InitArena.hpp"
+#include "platform/base/Status.hpp"
 
 namespace slipnav {
 

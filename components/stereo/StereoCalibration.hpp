@@ -5,7 +5,7 @@
 // `slipnav calibrate-stereo`). Loading is init-time only (it allocates).
 #include <cstdint>
 
-#include "components/framework/Status.hpp"
+#include "platform/base/Status.hpp"
 
 namespace slipnav {
 

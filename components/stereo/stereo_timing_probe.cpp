@@ -12,7 +12,7 @@
 #include <cstring>
 
 #include "components/stereo/StereoPipeline.hpp"
-#include "components/stereo/StereoTestScene.hpp"
+#include "components/stereo/test/StereoTestScene.hpp"
 
 int main(int argc, char** argv) {
   using namespace slipnav;

@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "components/stereo/StereoPipeline.hpp"
-#include "components/stereo/StereoTestScene.hpp"
+#include "components/stereo/test/StereoTestScene.hpp"
 #include "platform/alloc/CountingAllocator.hpp"
 
 namespace slipnav {

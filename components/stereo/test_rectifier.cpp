@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "components/stereo/Rectifier.hpp"
-#include "components/stereo/StereoTestScene.hpp"
+#include "components/stereo/test/StereoTestScene.hpp"
 
 namespace slipnav {
 namespace {

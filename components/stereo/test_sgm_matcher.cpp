@@ -5,7 +5,7 @@
 #include <vector>
 
 #include "components/stereo/SgmMatcher.hpp"
-#include "components/stereo/StereoTestScene.hpp"
+#include "components/stereo/test/StereoTestScene.hpp"
 
 namespace slipnav {
 namespace {

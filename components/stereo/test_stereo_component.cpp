@@ -5,7 +5,7 @@
 #include "components/framework/Scheduler.hpp"
 #include "components/framework/Topology.hpp"
 #include "components/stereo/StereoComponent.hpp"
-#include "components/stereo/StereoTestScene.hpp"
+#include "components/stereo/test/StereoTestScene.hpp"
 #include "platform/alloc/CountingAllocator.hpp"
 
 namespace slipnav {

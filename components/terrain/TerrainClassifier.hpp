@@ -12,11 +12,11 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "components/framework/InitArena.hpp"
-#include "components/framework/Status.hpp"
 #include "components/interfaces/Terrain.hpp"
 #include "components/terrain/TerrainFeatures.hpp"
 #include "components/terrain/TerrainModel.hpp"
+#include "platform/base/InitArena.hpp"
+#include "platform/base/Status.hpp"
 
 namespace slipnav::terrain {
 

@@ -23,8 +23,8 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "components/framework/Status.hpp"
 #include "components/interfaces/Image.hpp"
+#include "platform/base/Status.hpp"
 
 namespace slipnav::terrain {
 

@@ -22,9 +22,9 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "components/framework/Status.hpp"
 #include "components/interfaces/Terrain.hpp"
 #include "components/terrain/TerrainFeatures.hpp"
+#include "platform/base/Status.hpp"
 
 namespace slipnav::terrain {
 

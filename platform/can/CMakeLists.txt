@@ -1,12 +1,12 @@
 # CAN hardware abstraction: frame type and bus interface (backends in subfolders/files added here).
 add_library(slipnav_can_iface INTERFACE)
-target_link_libraries(slipnav_can_iface INTERFACE slipnav_warnings)
+target_link_libraries(slipnav_can_iface INTERFACE slipnav_base slipnav_warnings)
 
 # Backends: loopback (fault injection), candump -L parser/formatter, log replay, log recording,
-# SocketCAN, and the monitor component that turns bus events into framework events.
+# SocketCAN. The component that turns bus events into framework events is components/can_monitor.
 add_library(slipnav_can STATIC
-  CandumpLog.cpp LoopbackCanBus.cpp CanLogReplayBus.cpp CanLogRecorder.cpp SocketCanBus.cpp CanBusMonitor.cpp)
-target_link_libraries(slipnav_can PUBLIC slipnav_can_iface slipnav_framework slipnav_os slipnav_warnings)
+  CandumpLog.cpp LoopbackCanBus.cpp CanLogReplayBus.cpp CanLogRecorder.cpp SocketCanBus.cpp)
+target_link_libraries(slipnav_can PUBLIC slipnav_can_iface slipnav_base slipnav_os slipnav_warnings)
 
 # libFuzzer helper (slipnav_add_fuzzer); see tests/fuzz/README.md. Defined here so that every
 # folder processed after platform/can can add a fuzzer with one line.

@@ -6,7 +6,7 @@
 // with the codes below). Nothing here allocates.
 #include <cstdint>
 
-#include "components/framework/RingBuffer.hpp"
+#include "platform/base/RingBuffer.hpp"
 
 namespace slipnav {
 

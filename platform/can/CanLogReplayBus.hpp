@@ -11,7 +11,7 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "components/framework/InitArena.hpp"
+#include "platform/base/InitArena.hpp"
 #include "platform/can/CanBus.hpp"
 #include "platform/can/CanBusCommon.hpp"
 #include "platform/can/CandumpLog.hpp"

@@ -12,7 +12,7 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "components/framework/Status.hpp"
+#include "platform/base/Status.hpp"
 #include "platform/can/CanBusEvent.hpp"
 #include "platform/can/CanFrame.hpp"
 

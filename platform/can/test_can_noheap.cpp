@@ -1,14 +1,13 @@
 // No heap after init on every CAN path: loopback send/receive with all faults on, candump
-// parse/format, log replay, recording (including buffer flushes to the file), the monitor component.
+// parse/format, log replay, recording (including buffer flushes to the file), draining bus events. The monitor
+// component has its own no-heap test (components/can_monitor).
 #include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <cstdio>
 #include <string>
 
-#include "components/framework/Topology.hpp"
 #include "platform/alloc/CountingAllocator.hpp"
-#include "platform/can/CanBusMonitor.hpp"
 #include "platform/can/CanLogRecorder.hpp"
 #include "platform/can/CanLogReplayBus.hpp"
 #include "platform/can/CandumpLog.hpp"
@@ -84,15 +83,7 @@ TEST(CanNoHeap, ParseFormatReplayRecord) {
   ASSERT_EQ(replay.open_memory(log.data(), log.size()), Status::Ok);
   RecordingCanBus rec(replay, recorder, "can0");
   SimClock clock(0);
-  EventLog events;
-  TelemetryTable telemetry;
-  Topology topology(clock, events, telemetry);
-  CanBusMonitor monitor("replay", rec);
-  ASSERT_EQ(topology.add(monitor), Status::Ok);
-  ASSERT_EQ(topology.init_all(4096), Status::Ok);
-  WorkBudget budget;
-  CycleContext ctx;
-  ctx.budget = &budget;
+  std::uint64_t bus_events = 0;
 
   std::uint64_t frames = 0;
   std::uint64_t parsed = 0;
@@ -105,13 +96,13 @@ TEST(CanNoHeap, ParseFormatReplayRecord) {
     while (reader.next(r) == Status::Ok) {
       parsed += candump::format_line(r.frame, r.iface, line, sizeof(line)) > 0;
     }
-    // Replay on the simulated clock, 10 ms steps, recording everything, monitor draining events.
+    // Replay on the simulated clock, 10 ms steps, recording everything, draining bus events.
     for (int step = 0; step < 300; ++step) {
       clock.advance_ns(10000000);
       CanFrame out;
       while (rec.receive(out, clock.now_ns()) == Status::Ok) ++frames;
-      ctx.now_ns = clock.now_ns();
-      monitor.step(ctx);
+      CanBusEvent e;
+      while (rec.poll_event(e)) ++bus_events;
     }
     EXPECT_EQ(recorder.flush(), Status::Ok);
     EXPECT_EQ(count.allocations(), 0u);
@@ -120,7 +111,7 @@ TEST(CanNoHeap, ParseFormatReplayRecord) {
   EXPECT_EQ(frames, 2000u);
   EXPECT_GT(recorder.stats().flushes, 5u);
   EXPECT_EQ(replay.stats().rx_errors, 20u);
-  EXPECT_GT(monitor.events_forwarded(), 0u);
+  EXPECT_GT(bus_events, 0u);
   EXPECT_EQ(recorder.close(), Status::Ok);
   std::remove(path.c_str());
 }

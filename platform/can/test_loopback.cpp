@@ -1,9 +1,8 @@
 // LoopbackCanBus: delivery timing, each injected fault, acceptance filters, capacities, bus-off and
-// recovery, two connected nodes, and the monitor component turning bus events into events.
+// recovery, and two connected nodes
+// (the monitor component that turns bus events into events: components/can_monitor).
 #include <gtest/gtest.h>
 
-#include "components/framework/Topology.hpp"
-#include "platform/can/CanBusMonitor.hpp"
 #include "platform/can/LoopbackCanBus.hpp"
 
 namespace slipnav {
@@ -281,35 +280,6 @@ TEST(Loopback, BusOffStopsTrafficUntilRecovery) {
   }
   CanBusEvent e;
   EXPECT_FALSE(bus.poll_event(e));
-}
-
-TEST(Loopback, MonitorTurnsBusEventsIntoFrameworkEvents) {
-  SimClock clock(0);
-  EventLog events;
-  TelemetryTable telemetry;
-  Topology topology(clock, events, telemetry);
-  LoopbackCanBus bus(&clock);
-  CanBusMonitor monitor("can0", bus, 3);
-  ASSERT_EQ(topology.add(monitor), Status::Ok);
-  ASSERT_EQ(topology.init_all(4096), Status::Ok);
-  bus.force_bus_off(5);
-  CycleContext ctx;
-  WorkBudget budget;
-  ctx.budget = &budget;
-  monitor.step(ctx);
-  EXPECT_EQ(monitor.events_forwarded(), 2u);
-  Event e;
-  bool saw_bus_off = false;
-  while (events.pop(e)) {
-    if (e.code == event_code::kCanStateChanged) {
-      saw_bus_off = true;
-      EXPECT_EQ(e.severity, Severity::Error);
-      EXPECT_EQ(e.args[0], static_cast<std::int64_t>(CanBusState::BusOff));
-      EXPECT_EQ(e.args[2], 3);
-    }
-  }
-  EXPECT_TRUE(saw_bus_off);
-  EXPECT_NE(telemetry.find("can0.state"), kInvalidChannel);
 }
 
 }  // namespace

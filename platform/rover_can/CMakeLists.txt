@@ -1,7 +1,7 @@
 # Rover CAN interface codecs (docs/can/rover.dbc): hand-written, byte-order independent encoders and
 # decoders, the signal table checked against the DBC, CRC-8 and rolling counters. Flight code.
 add_library(slipnav_rover_can STATIC RoverCodec.cpp RoverSignals.cpp)
-target_link_libraries(slipnav_rover_can PUBLIC slipnav_framework slipnav_interfaces slipnav_can_iface)
+target_link_libraries(slipnav_rover_can PUBLIC slipnav_base slipnav_can_iface)
 
 slipnav_add_gtest(NAME test_rover_can SOURCES test_rover_codec.cpp
   LIBS slipnav_rover_can LABELS "unit")
@@ -19,17 +19,3 @@ foreach(t test_rover_dbc test_rover_dbc_realdata)
     target_compile_definitions(${t} PRIVATE SLIPNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   endif()
 endforeach()
-
-# libFuzzer target for the frame decoders and the drivers (built with SLIPNAV_FUZZ=ON / fuzz.smoke).
-include(${PROJECT_SOURCE_DIR}/tests/fuzz/SlipnavFuzz.cmake)
-slipnav_add_fuzzer(NAME fuzz_rover_decoders SOURCES fuzz_decoders.cpp LIBS slipnav_drivers slipnav_rover_can
-  SEEDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_seeds)
-
-# Decode throughput: hand-written codec vs the generic DBC decoder, and the driver path.
-slipnav_add_bench(bench_rover_can bench_rover_can.cpp)
-if(TARGET bench_rover_can)
-  target_link_libraries(bench_rover_can PRIVATE slipnav_drivers slipnav_rover_can slipnav_dbc)
-  target_compile_definitions(bench_rover_can PRIVATE SLIPNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  add_test(NAME bench.rover_can_smoke COMMAND bench_rover_can --benchmark_min_time=0.01)
-  set_tests_properties(bench.rover_can_smoke PROPERTIES LABELS "bench")
-endif()

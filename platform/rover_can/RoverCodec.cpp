@@ -84,8 +84,8 @@ std::uint8_t frame_checksum(std::uint32_t id, const std::uint8_t* data, std::uin
   return static_cast<std::uint8_t>(crc ^ 0xFFu);
 }
 
-std::uint32_t wheel_encoder_id(RoverModel::Kind kind, int wheel) {
-  if (kind == RoverModel::Kind::RockerBogie6) {
+std::uint32_t wheel_encoder_id(RoverKind kind, int wheel) {
+  if (kind == RoverKind::RockerBogie6) {
     return wheel >= 0 && wheel < kRb6Wheels ? can_id::kWheelEncoderRb6Base + static_cast<std::uint32_t>(wheel) : 0;
   }
   return wheel >= 0 && wheel < kDdWheels ? can_id::kWheelEncoderDdBase + static_cast<std::uint32_t>(wheel) : 0;
@@ -120,7 +120,7 @@ Status encode_wheel_encoder(const WheelEncoderMsg& m, CanFrame& out) {
   begin(out, id, 8);
   FrameWords w;
   bool good = true;
-  if (m.kind == RoverModel::Kind::RockerBogie6) {
+  if (m.kind == RoverKind::RockerBogie6) {
     if (m.ticks >= kRb6TickModulus) return Status::InvalidArgument;
     put_raw(w, L::kWheelRb6[L::wheel_rb6::kTicks], m.ticks);
     good = good && put_phys(w, L::kWheelRb6[L::wheel_rb6::kSpeed], m.speed_rad_s);
@@ -147,7 +147,7 @@ Status decode_wheel_encoder(const CanFrame& f, WheelEncoderMsg& out) {
   WheelEncoderMsg m;
   std::uint8_t status = 0;
   if (kind == MessageKind::WheelEncoderRb6) {
-    m.kind = RoverModel::Kind::RockerBogie6;
+    m.kind = RoverKind::RockerBogie6;
     m.wheel = static_cast<std::uint8_t>(f.id - can_id::kWheelEncoderRb6Base);
     m.ticks = static_cast<std::uint32_t>(get_raw(w, L::kWheelRb6[L::wheel_rb6::kTicks]));
     if (!get_checked(w, L::kWheelRb6[L::wheel_rb6::kSpeed], m.speed_rad_s) ||
@@ -157,7 +157,7 @@ Status decode_wheel_encoder(const CanFrame& f, WheelEncoderMsg& out) {
     }
     m.counter = static_cast<std::uint8_t>(get_raw(w, L::kWheelRb6[L::wheel_rb6::kCounter]));
   } else {
-    m.kind = RoverModel::Kind::DifferentialDrive;
+    m.kind = RoverKind::DifferentialDrive;
     m.wheel = static_cast<std::uint8_t>(f.id - can_id::kWheelEncoderDdBase);
     m.ticks = static_cast<std::uint32_t>(get_raw(w, L::kWheelDd[L::wheel_dd::kTicks]));
     m.motor_current_a = 0;

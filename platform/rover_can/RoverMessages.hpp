@@ -1,7 +1,7 @@
 #pragma once
 // Rover CAN messages (docs/can/rover.dbc, docs/can/interface.md): plain structs in physical units
 // and their hand-written encoders/decoders. Stable API: the simulator writes can.log with the
-// encode_* functions, the drivers (platform/drivers/) read the bus with the decode_* functions.
+// encode_* functions, the drivers (components/drivers/) read the bus with the decode_* functions.
 //
 // Every frame is a standard 11-bit frame. Every rover frame carries a 4-bit rolling counter and
 // ends with a CRC-8 (SAE J1850: poly 0x1D, init 0xFF, xor-out 0xFF) computed over the
@@ -19,9 +19,9 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "components/framework/Status.hpp"
-#include "components/interfaces/RoverState.hpp"
+#include "platform/base/Status.hpp"
 #include "platform/can/CanFrame.hpp"
+#include "platform/rover_can/RoverKind.hpp"
 
 namespace slipnav::rover_can {
 
@@ -69,7 +69,7 @@ enum class NodeState : std::uint8_t { Boot = 0, Operational = 1, Degraded = 2, F
 // Wheel encoder, one frame per wheel. Rocker-bogie nodes (0x200+wheel, Intel layout, 24-bit ticks)
 // or the differential-drive controller (0x210+wheel, Motorola layout, 32-bit ticks).
 struct WheelEncoderMsg {
-  RoverModel::Kind kind = RoverModel::Kind::RockerBogie6;
+  RoverKind kind = RoverKind::RockerBogie6;
   std::uint8_t wheel = 0;          // 0..5 rocker-bogie, 0..1 differential drive (RoverState order)
   std::uint32_t ticks = 0;         // free-running count, wraps at 2^24 (RB6) / 2^32 (DD)
   double speed_rad_s = 0;          // controller-measured wheel speed, [-32.768, 32.767]
@@ -158,7 +158,7 @@ Status encode_heartbeat(const HeartbeatMsg& msg, CanFrame& out);
 Status decode_heartbeat(const CanFrame& frame, HeartbeatMsg& out);
 
 // Identifier helpers.
-std::uint32_t wheel_encoder_id(RoverModel::Kind kind, int wheel);  // 0 when wheel out of range
+std::uint32_t wheel_encoder_id(RoverKind kind, int wheel);  // 0 when wheel out of range
 enum class MessageKind : std::uint8_t {
   Unknown = 0, WheelEncoderRb6, WheelEncoderDd, Suspension, ImuAccel, ImuGyro, ImuGravity,
   DriveCommand, DriveWheelCommand, Heartbeat

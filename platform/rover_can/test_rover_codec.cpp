@@ -47,7 +47,7 @@ TEST(RoverCodec, WheelRb6ByteLayoutIsIntel) {
 
 TEST(RoverCodec, WheelDdByteLayoutIsMotorola) {
   WheelEncoderMsg m;
-  m.kind = RoverModel::Kind::DifferentialDrive;
+  m.kind = RoverKind::DifferentialDrive;
   m.wheel = 1;
   m.ticks = 0xDEADBEEF;
   m.speed_rad_s = 0.258;  // raw 0x0102
@@ -61,7 +61,7 @@ TEST(RoverCodec, WheelDdByteLayoutIsMotorola) {
   WheelEncoderMsg d;
   ASSERT_EQ(decode_wheel_encoder(f, d), Status::Ok);
   EXPECT_EQ(d.ticks, 0xDEADBEEFu);
-  EXPECT_EQ(d.kind, RoverModel::Kind::DifferentialDrive);
+  EXPECT_EQ(d.kind, RoverKind::DifferentialDrive);
   EXPECT_NEAR(d.speed_rad_s, 0.258, 1e-12);
   EXPECT_EQ(d.status, WheelStatus::MotorFault);
   EXPECT_EQ(d.counter, 0xA);

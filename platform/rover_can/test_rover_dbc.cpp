@@ -239,8 +239,8 @@ TEST_F(TypedRoundTrip, WheelEncoders) {
   namespace D = layout::wheel_dd;
   for (int iter = 0; iter < 300; ++iter) {
     WheelEncoderMsg m;
-    m.kind = iter % 2 ? RoverModel::Kind::RockerBogie6 : RoverModel::Kind::DifferentialDrive;
-    const bool rb6 = m.kind == RoverModel::Kind::RockerBogie6;
+    m.kind = iter % 2 ? RoverKind::RockerBogie6 : RoverKind::DifferentialDrive;
+    const bool rb6 = m.kind == RoverKind::RockerBogie6;
     m.wheel = static_cast<std::uint8_t>(rng() % (rb6 ? 6 : 2));
     m.ticks = static_cast<std::uint32_t>(rb6 ? rng() % kRb6TickModulus : rng());
     m.speed_rad_s = rb6 ? rnd(layout::kWheelRb6, R::kSpeed) : rnd(layout::kWheelDd, D::kSpeed);

@@ -6,8 +6,8 @@
 #include <string>
 
 #include "components/flight/FlightSystem.hpp"
-#include "components/framework/InitArena.hpp"
 #include "components/terrain/TerrainClassifier.hpp"
+#include "platform/base/InitArena.hpp"
 #include "sim_io/stream/StreamFormat.hpp"
 
 namespace slipnav::setup {

@@ -9,8 +9,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "components/framework/InitArena.hpp"
 #include "components/stereo/SgmMatcher.hpp"
+#include "platform/base/InitArena.hpp"
 
 namespace slipnav::ground {
 namespace {

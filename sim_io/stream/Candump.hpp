@@ -4,7 +4,7 @@
 // `candump -L` and CanLogReplayBus read and write. No allocation in either call.
 #include <cstddef>
 
-#include "components/framework/Status.hpp"
+#include "platform/base/Status.hpp"
 #include "platform/can/CanFrame.hpp"
 
 namespace slipnav::stream {

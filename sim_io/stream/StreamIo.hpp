@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
-#include "components/framework/Status.hpp"
 #include "components/interfaces/Image.hpp"
+#include "platform/base/Status.hpp"
 #include "platform/can/CanFrame.hpp"
 #include "sim_io/stream/StreamFormat.hpp"
 

@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "components/map/ElevationMap.hpp"
-#include "components/map/TestHarness.hpp"
+#include "components/map/test/TestHarness.hpp"
 
 namespace slipnav {
 namespace {

@@ -8,10 +8,10 @@
 #include <cmath>
 #include <memory>
 
-#include "components/map/TestHarness.hpp"
+#include "components/map/test/TestHarness.hpp"
 #include "components/patch_index/MapCellIndex.hpp"
-#include "components/patch_index/MeanIntensityClassifier.hpp"
-#include "components/patch_index/SyntheticPanorama.hpp"
+#include "components/patch_index/test/MeanIntensityClassifier.hpp"
+#include "components/patch_index/test/SyntheticPanorama.hpp"
 #include "components/terrain/TerrainClassifier.hpp"
 #include "sim_io/terrain_tools/TerrainTraining.hpp"
 

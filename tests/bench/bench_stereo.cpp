@@ -15,7 +15,7 @@
 
 #include "components/stereo/Rectifier.hpp"
 #include "components/stereo/SgmMatcher.hpp"
-#include "components/stereo/StereoTestScene.hpp"
+#include "components/stereo/test/StereoTestScene.hpp"
 
 namespace {
 

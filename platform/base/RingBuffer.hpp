@@ -5,7 +5,7 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "components/framework/Assert.hpp"
+#include "platform/base/Assert.hpp"
 
 namespace slipnav {
 

@@ -12,10 +12,10 @@
 #include <sstream>
 #include <string>
 
-#include "platform/testing/RealData.hpp"
+#include "components/drivers/test/DriverTestRig.hpp"
 #include "components/framework/Topology.hpp"
 #include "platform/can/CanLogReplayBus.hpp"
-#include "platform/drivers/DriverTestRig.hpp"
+#include "platform/testing/RealData.hpp"
 
 #ifndef SLIPNAV_SOURCE_DIR
 #error "SLIPNAV_SOURCE_DIR must be defined"

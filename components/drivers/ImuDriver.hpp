@@ -14,9 +14,9 @@
 // No heap; O(1) per frame.
 #include <cstdint>
 
+#include "components/drivers/CanRouter.hpp"
 #include "components/framework/Component.hpp"
 #include "components/interfaces/RoverState.hpp"
-#include "platform/drivers/CanRouter.hpp"
 #include "platform/rover_can/RoverMessages.hpp"
 
 namespace slipnav {

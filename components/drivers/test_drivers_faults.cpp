@@ -7,12 +7,12 @@
 #include <cstdio>
 #include <memory>
 
+#include "components/drivers/CanRouter.hpp"
+#include "components/drivers/ImuDriver.hpp"
+#include "components/drivers/WheelEncoderDriver.hpp"
+#include "components/drivers/test/DriverTestRig.hpp"
 #include "components/framework/Topology.hpp"
 #include "platform/can/LoopbackCanBus.hpp"
-#include "platform/drivers/CanRouter.hpp"
-#include "platform/drivers/DriverTestRig.hpp"
-#include "platform/drivers/ImuDriver.hpp"
-#include "platform/drivers/WheelEncoderDriver.hpp"
 
 namespace slipnav {
 namespace {

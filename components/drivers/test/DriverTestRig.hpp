@@ -6,12 +6,12 @@
 #include <cmath>
 #include <cstdint>
 
+#include "components/drivers/CanRouter.hpp"
+#include "components/drivers/DriveCommandPublisher.hpp"
+#include "components/drivers/ImuDriver.hpp"
+#include "components/drivers/WheelEncoderDriver.hpp"
+#include "components/drivers/test/TestCanBus.hpp"
 #include "components/framework/Topology.hpp"
-#include "platform/drivers/CanRouter.hpp"
-#include "platform/drivers/DriveCommandPublisher.hpp"
-#include "platform/drivers/ImuDriver.hpp"
-#include "platform/drivers/TestCanBus.hpp"
-#include "platform/drivers/WheelEncoderDriver.hpp"
 
 namespace slipnav::testrig {
 

@@ -13,7 +13,7 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "platform/drivers/DriverTestRig.hpp"
+#include "components/drivers/test/DriverTestRig.hpp"
 #include "platform/rover_can/RoverMessages.hpp"
 #include "platform/rover_can/RoverSignals.hpp"
 

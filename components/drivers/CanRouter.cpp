@@ -1,6 +1,6 @@
-#include "platform/drivers/CanRouter.hpp"
+#include "components/drivers/CanRouter.hpp"
 
-#include "platform/drivers/DriverEvents.hpp"
+#include "components/drivers/DriverEvents.hpp"
 
 namespace slipnav {
 

@@ -9,7 +9,7 @@
 #include <cstring>
 #include <new>
 
-#include "components/framework/Assert.hpp"
+#include "platform/base/Assert.hpp"
 
 namespace slipnav {
 

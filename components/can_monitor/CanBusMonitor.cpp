@@ -1,4 +1,4 @@
-#include "platform/can/CanBusMonitor.hpp"
+#include "components/can_monitor/CanBusMonitor.hpp"
 
 namespace slipnav {
 

@@ -1,8 +1,8 @@
-#include "platform/drivers/DriveCommandPublisher.hpp"
+#include "components/drivers/DriveCommandPublisher.hpp"
 
 #include <cmath>
 
-#include "platform/drivers/DriverEvents.hpp"
+#include "components/drivers/DriverEvents.hpp"
 #include "platform/rover_can/RoverLayouts.hpp"
 
 namespace slipnav {

@@ -1,8 +1,8 @@
-#include "platform/drivers/ImuDriver.hpp"
+#include "components/drivers/ImuDriver.hpp"
 
 #include <cmath>
 
-#include "platform/drivers/DriverEvents.hpp"
+#include "components/drivers/DriverEvents.hpp"
 
 namespace slipnav {
 

@@ -7,8 +7,8 @@
 #include <cmath>
 #include <memory>
 
-#include "platform/drivers/DriverEvents.hpp"
-#include "platform/drivers/DriverTestRig.hpp"
+#include "components/drivers/DriverEvents.hpp"
+#include "components/drivers/test/DriverTestRig.hpp"
 #include "platform/rover_can/RoverLayouts.hpp"
 
 namespace slipnav {

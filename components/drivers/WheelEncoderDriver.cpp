@@ -1,8 +1,8 @@
-#include "platform/drivers/WheelEncoderDriver.hpp"
+#include "components/drivers/WheelEncoderDriver.hpp"
 
 #include <cmath>
 
-#include "platform/drivers/DriverEvents.hpp"
+#include "components/drivers/DriverEvents.hpp"
 
 namespace slipnav {
 

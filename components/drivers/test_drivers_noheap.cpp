@@ -6,9 +6,9 @@
 
 #include <memory>
 
+#include "components/drivers/test/DriverTestRig.hpp"
 #include "components/framework/Scheduler.hpp"
 #include "platform/alloc/CountingAllocator.hpp"
-#include "platform/drivers/DriverTestRig.hpp"
 
 namespace slipnav {
 namespace {

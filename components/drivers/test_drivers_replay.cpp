@@ -8,10 +8,10 @@
 #include <memory>
 #include <string>
 
+#include "components/drivers/test/DriverTestRig.hpp"
 #include "components/framework/Topology.hpp"
 #include "platform/can/CanLogReplayBus.hpp"
 #include "platform/can/CandumpLog.hpp"
-#include "platform/drivers/DriverTestRig.hpp"
 
 namespace slipnav {
 namespace {

@@ -20,10 +20,10 @@
 // Outputs: state() (WheelState), per-wheel counters. No heap; O(1) per frame.
 #include <cstdint>
 
+#include "components/drivers/CanRouter.hpp"
 #include "components/framework/Component.hpp"
-#include "components/framework/RingBuffer.hpp"
 #include "components/interfaces/RoverState.hpp"
-#include "platform/drivers/CanRouter.hpp"
+#include "platform/base/RingBuffer.hpp"
 #include "platform/rover_can/RoverMessages.hpp"
 
 namespace slipnav {

@@ -18,3 +18,15 @@ slipnav_add_gtest(NAME test_drivers_realdata SOURCES test_drivers_realdata.cpp
 if(TARGET test_drivers_realdata)
   target_compile_definitions(test_drivers_realdata PRIVATE SLIPNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
+
+# libFuzzer target for the frame decoders and the drivers (built with SLIPNAV_FUZZ=ON / fuzz.smoke).
+include(${PROJECT_SOURCE_DIR}/tests/fuzz/SlipnavFuzz.cmake)
+slipnav_add_fuzzer(NAME fuzz_rover_decoders SOURCES fuzz_decoders.cpp LIBS slipnav_drivers slipnav_rover_can
+  SEEDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_seeds)
+
+# Decode throughput: hand-written codec vs the generic DBC decoder, and the driver path.
+slipnav_add_bench(bench_rover_can bench_rover_can.cpp)
+if(TARGET bench_rover_can)
+  target_link_libraries(bench_rover_can PRIVATE slipnav_drivers slipnav_rover_can slipnav_dbc)
+  target_compile_definitions(bench_rover_can PRIVATE SLIPNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()

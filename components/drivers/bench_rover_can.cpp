@@ -10,7 +10,7 @@
 #include <unordered_map>
 #include <vector>
 
-#include "platform/drivers/DriverTestRig.hpp"
+#include "components/drivers/test/DriverTestRig.hpp"
 #include "platform/rover_can/DbcFile.hpp"
 #include "platform/rover_can/RoverMessages.hpp"
 
