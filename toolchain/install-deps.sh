@@ -8,6 +8,7 @@ PKGS=(
   valgrind python3
   can-utils user-mode-linux busybox-static iproute2
   clang libclang-rt-14-dev clang-format clang-tidy
+  libaravis-dev libusb-1.0-0-dev aravis-tools aravis-tools-cli
 )
 missing=()
 for p in "${PKGS[@]}"; do

@@ -24,12 +24,17 @@ can:
   log_path: ""               # candump -l log (backend log)
 
 camera:
-  source: none               # none | image_dir (a recorded stream's images) | v4l2
+  source: none               # none | image_dir (a recorded stream's images) | aravis (GigE Vision) | v4l2 (refused)
   image_dir: ""              # a recorded stream directory, images + pose.txt (source image_dir)
   device: /dev/video0        # V4L2 capture device (source v4l2)
   rate_hz: 2.0               # expected frame rate, (0, 100]
   channels: 3                # 1 (grey) or 3 (BGR); the image size comes from the calibration
   sync: first_can_frame      # image_dir playback clock, first_can_frame (aligned at the first CAN frame) or none
+  left_id: ""                # source aravis: the left camera's Aravis id, serial or address (arv-tool-0.8 lists them)
+  right_id: ""               # source aravis: the right camera
+  pixel_format: Mono8        # source aravis: Mono8 (channels 1) | BayerRG8 | RGB8
+  frame_rate_hz: 10.0        # source aravis: the cameras' AcquisitionFrameRate, (0, 100]
+  pair_tolerance_ms: 5.0     # source aravis: left/right stamps further apart never pair (< half a frame period)
 
 realtime:
   fifo_priority: 50          # SCHED_FIFO priority of the flight thread, 1..99; 0 = normal scheduling

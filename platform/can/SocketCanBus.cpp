@@ -74,12 +74,9 @@ Status SocketCanBus::open(const SocketCanConfig& config) {
   config_.iface = iface_;
   configured_ = true;
   const Status s = open_socket();
-  if (s == Status::Unsupported) {
-    configured_ = false;
-    return s;
-  }
   if (s != Status::Ok) {
-    // Absent interface: Down, retried from send()/receive().
+    // Absent interface, or a kernel without SocketCAN yet (no can module; Unsupported is returned
+    // so the caller can say which): Down, retried from send()/receive().
     tracker_.set_state(CanBusState::Down, clock_.now_ns(), stats_, events_);
     next_check_ns_ = clock_.now_ns() + config_.reopen_interval_ns;
     return s;

@@ -62,8 +62,9 @@ class SocketCanBus final : public CanBus {
   SocketCanBus(const SocketCanBus&) = delete;
   SocketCanBus& operator=(const SocketCanBus&) = delete;
 
-  // Opens and binds the socket. IoError when the interface does not exist (the bus then stays Down
-  // and keeps trying to reopen it); InvalidArgument for a bad name; Unsupported without PF_CAN.
+  // Opens and binds the socket. IoError when the interface does not exist, Unsupported when the
+  // kernel has no PF_CAN (yet: the can module may be loaded later): in both cases the bus stays
+  // Down and keeps trying to reopen it. InvalidArgument for a bad name.
   Status open(const SocketCanConfig& config);
   // Closes the socket and forgets the configuration (open() may be called again).
   void close();

@@ -217,12 +217,17 @@ void read_all(Reader& r, RoverConfig& c) {
   r.read_string("can.interface", c.can.interface);
   r.read_string("can.log_path", c.can.log_path);
 
-  r.read_choice("camera.source", c.camera.source, {"none", "image_dir", "v4l2"});
+  r.read_choice("camera.source", c.camera.source, {"none", "image_dir", "aravis", "v4l2"});
   r.read_string("camera.image_dir", c.camera.image_dir);
   r.read_string("camera.device", c.camera.device);
   r.read_double("camera.rate_hz", c.camera.rate_hz, 0.0, 100.0, true);
   r.read_int("camera.channels", c.camera.channels, 1, 3);
   r.read_choice("camera.sync", c.camera.sync, {"first_can_frame", "none"});
+  r.read_string("camera.left_id", c.camera.left_id);
+  r.read_string("camera.right_id", c.camera.right_id);
+  r.read_choice("camera.pixel_format", c.camera.pixel_format, {"Mono8", "BayerRG8", "RGB8"});
+  r.read_double("camera.frame_rate_hz", c.camera.frame_rate_hz, 0.0, 100.0, true);
+  r.read_double("camera.pair_tolerance_ms", c.camera.pair_tolerance_ms, 0.0, 1000.0, true);
 
   r.read_int("realtime.fifo_priority", c.realtime.fifo_priority, 0, 99);
   r.read_bool("realtime.lock_memory", c.realtime.lock_memory);
@@ -275,6 +280,17 @@ bool validate_rover_config(const RoverConfig& c, ConfigError& error) {
   if (c.camera.source == "image_dir") {
     if (c.camera.image_dir.empty()) return fail("camera.image_dir", "required when camera.source is image_dir");
     if (!is_dir(c.camera.image_dir)) return fail("camera.image_dir", "no such directory " + quote(c.camera.image_dir));
+  }
+  if (c.camera.source == "aravis") {
+    if (c.camera.left_id.empty()) return fail("camera.left_id", "required when camera.source is aravis");
+    if (c.camera.right_id.empty()) return fail("camera.right_id", "required when camera.source is aravis");
+    if (c.camera.left_id == c.camera.right_id) return fail("camera.right_id", "names the same camera as camera.left_id");
+    if (c.camera.pixel_format == "Mono8" && c.camera.channels != 1) {
+      return fail("camera.pixel_format", "Mono8 gives grey images: set camera.channels 1, or a colour format");
+    }
+    if (c.camera.pair_tolerance_ms * 2e-3 * c.camera.frame_rate_hz >= 1.0) {
+      return fail("camera.pair_tolerance_ms", "must be under half a frame period (1 / (2 camera.frame_rate_hz))");
+    }
   }
   if (c.camera.source == "v4l2" && c.camera.device.empty()) {
     return fail("camera.device", "required when camera.source is v4l2");

@@ -23,7 +23,7 @@ struct CanConfig {
 };
 
 struct CameraConfig {
-  std::string source = "none";  // none | image_dir | v4l2
+  std::string source = "none";  // none | image_dir | aravis | v4l2 (refused: not in this build)
   std::string image_dir;        // a recorded stream's image directory (source image_dir)
   std::string device = "/dev/video0";  // V4L2 device (source v4l2)
   double rate_hz = 2.0;         // expected frame rate (0 < rate_hz <= 100)
@@ -31,6 +31,12 @@ struct CameraConfig {
   // image_dir playback: first_can_frame maps the stream's time onto the run's clock at the first
   // CAN frame received (the stream's can.log played by canplayer); none maps it at the run's start.
   std::string sync = "first_can_frame";
+  // source aravis: two GigE Vision cameras (platform/camera/AravisStereoCamera.hpp).
+  std::string left_id;                 // Aravis device id, serial or address of the left camera
+  std::string right_id;                // ... of the right camera
+  std::string pixel_format = "Mono8";  // Mono8 (grey only) | BayerRG8 | RGB8
+  double frame_rate_hz = 10.0;         // the cameras' AcquisitionFrameRate, (0, 100]
+  double pair_tolerance_ms = 5.0;      // left/right stamps further apart never pair, (0, 1000]
 };
 
 struct RoverGeometryConfig {

@@ -166,6 +166,17 @@ TEST(RoverConfig, RefusesBadValuesNamingTheKey) {
   expect_refused("camera:\n  source: image_dir\n", "camera.image_dir", "required");
   expect_refused("camera:\n  source: image_dir\n  image_dir: /no/such/dir\n", "camera.image_dir", "no such directory");
   expect_refused("camera:\n  rate_hz: 0\n", "camera.rate_hz", "(0, 100]");
+  const std::string aravis = "camera:\n  source: aravis\n  channels: 1\n";
+  expect_refused(aravis, "camera.left_id", "required");
+  expect_refused(aravis + "  left_id: A\n", "camera.right_id", "required");
+  expect_refused(aravis + "  left_id: A\n  right_id: A\n", "camera.right_id", "same camera");
+  expect_refused("camera:\n  source: aravis\n  left_id: A\n  right_id: B\n", "camera.pixel_format", "Mono8 gives grey");
+  expect_refused(aravis + "  left_id: A\n  right_id: B\n  pixel_format: Mono16\n", "camera.pixel_format",
+                 "one of Mono8, BayerRG8, RGB8");
+  expect_refused(aravis + "  left_id: A\n  right_id: B\n  frame_rate_hz: 0\n", "camera.frame_rate_hz", "(0, 100]");
+  expect_refused(aravis + "  left_id: A\n  right_id: B\n  frame_rate_hz: 20\n  pair_tolerance_ms: 25\n",
+                 "camera.pair_tolerance_ms", "half a frame period");
+  expect_refused("camera:\n  source: usb\n", "camera.source", "one of none, image_dir, aravis, v4l2");
   expect_refused("record:\n  out_dir: \"\"\n", "record.out_dir", "required");
   expect_refused("record:\n  run_name: a/b\n", "record.run_name", "'/'");
   expect_refused("record:\n  telemetry_period_s: 0\n", "record.telemetry_period_s", "must be in");

@@ -1,9 +1,13 @@
 # The onboard run mode: `slipnav run --config rover.yaml` (run loop on the monotonic clock,
 # real-time setup, SIGINT/SIGTERM clean stop, recording). See OnboardRun.hpp.
-add_library(slipnav_run STATIC OnboardRun.cpp RunCommand.cpp FlightProgram.cpp ImageDirCamera.cpp StereoHandoff.cpp)
+add_library(slipnav_run STATIC OnboardRun.cpp RunCommand.cpp FlightProgram.cpp ImageDirCamera.cpp StereoHandoff.cpp
+  AravisRunCamera.cpp)
 target_link_libraries(slipnav_run PUBLIC slipnav_config slipnav_framework slipnav_ground slipnav_reference
   slipnav_cli slipnav_counting_alloc slipnav_os slipnav_flight slipnav_flight_setup slipnav_stream slipnav_can
-  Threads::Threads)
+  slipnav_camera_link Threads::Threads)
+if(TARGET slipnav_camera_aravis)  # camera.source aravis (host builds; refused where Aravis is absent)
+  target_link_libraries(slipnav_run PUBLIC slipnav_camera_aravis)
+endif()
 
 slipnav_add_gtest(NAME test_onboard_run SOURCES test_onboard_run.cpp LIBS slipnav_run LABELS "unit;noheap")
 slipnav_add_gtest(NAME test_image_dir_camera SOURCES test_image_dir_camera.cpp LIBS slipnav_run LABELS "unit")

@@ -8,17 +8,20 @@
 // Record directory: stream.yaml, calibration.yaml, can.log (every frame received, candump -L),
 // images.csv + images/, pose.txt, slip_predictions.csv, measured_steps.csv, slip.model (learned,
 // when online learning is on) and run_onboard's telemetry.csv, events.log, summary.json.
+#include <algorithm>
 #include <cstdio>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "components/camera_link/CameraLinkMonitor.hpp"
 #include "components/flight/FlightSystem.hpp"
 #include "components/terrain/TerrainClassifier.hpp"
 #include "platform/alloc/CountingAllocator.hpp"
 #include "platform/can/CanLogRecorder.hpp"
 #include "platform/can/SocketCanBus.hpp"
 #include "sim_io/flight_setup/FlightSetup.hpp"
+#include "sim_io/run/AravisRunCamera.hpp"
 #include "sim_io/run/CameraSource.hpp"
 #include "sim_io/run/ImageDirCamera.hpp"
 #include "sim_io/run/OnboardRun.hpp"
@@ -38,6 +41,7 @@ class FlightSystemProgram final : public FlightProgram {
   explicit FlightSystemProgram(Clock& clock) : clock_(clock), socket_bus_(clock) {}
   ~FlightSystemProgram() override {
     if (camera_) camera_->stop();
+    if (aravis_) aravis_->stop();
   }
   const char* name() const override { return "flight"; }
   Topology& topology() override { return system_->topology(); }
@@ -55,6 +59,7 @@ class FlightSystemProgram final : public FlightProgram {
  private:
   bool open_outputs(const OnboardContext& ctx, std::string& why);
   void write_outputs();
+  void add_aravis_summary(ground::JsonObject& j) const;
 
   Clock& clock_;
   std::string iface_;
@@ -73,6 +78,10 @@ class FlightSystemProgram final : public FlightProgram {
   std::unique_ptr<FlightSystem> system_;
   StereoHandoff handoff_;
   std::unique_ptr<ImageDirCamera> camera_;
+  std::unique_ptr<AravisRunCamera> aravis_;  // camera.source aravis
+  CameraLinkMonitor camera_link_;            // its flight-side health (in the topology with aravis)
+  WorkBudget camera_link_budget_{0};
+  bool camera_stopped_ = false;
   stream::StreamRecorder stream_recorder_;
   bool recording_ = false;
   bool learning_ = true;
@@ -101,8 +110,8 @@ bool FlightSystemProgram::init(const OnboardContext& ctx, std::string& why) {
     return false;
   }
   if (cfg.camera.source == "v4l2") {
-    why = "key 'camera.source': no V4L2 source in this build (a camera plugs in as a CameraSource, "
-          "sim_io/run/CameraSource.hpp; docs/deploy.md)";
+    why = "key 'camera.source': no V4L2 source in this build (GigE Vision cameras: camera.source aravis; "
+          "another camera plugs in as a CameraSource, sim_io/run/CameraSource.hpp; docs/deploy.md)";
     return false;
   }
   if (cfg.camera.source == "image_dir" && dynamic_cast<MonotonicClock*>(&clock_) == nullptr) {
@@ -151,8 +160,11 @@ bool FlightSystemProgram::init(const OnboardContext& ctx, std::string& why) {
   sc.iface = iface_.c_str();
   sc.rcvbuf_bytes = 1 << 20;  // ~2 s of the rover bus: a stalled tick never overflows the socket
   const Status opened = socket_bus_.open(sc);
-  if (opened == Status::IoError) {
-    startup_note_ = "interface " + iface_ + " is not there yet: the bus stays down and is reopened when it appears";
+  if (opened == Status::IoError || opened == Status::Unsupported) {
+    startup_note_ = "can.interface: " +
+                    (opened == Status::Unsupported ? "this kernel has no SocketCAN (can module) yet"
+                                                   : "interface " + iface_ + " is not there yet") +
+                    ": the bus stays down and is reopened when it appears";
   } else if (opened != Status::Ok) {
     why = "key 'can.interface': cannot open SocketCAN interface '" + iface_ + "': " + to_string(opened);
     return false;
@@ -173,6 +185,20 @@ bool FlightSystemProgram::init(const OnboardContext& ctx, std::string& why) {
   anchoring_bus_ = std::make_unique<AnchoringCanBus>(*bus, anchor_);
 
   system_ = std::make_unique<FlightSystem>(clock_, *anchoring_bus_, classifier_, fc);
+  if (cfg.camera.source == "aravis") {
+    aravis_ = AravisRunCamera::make(clock_, handoff_);
+    if (!aravis_) {
+      why = "key 'camera.source': this build has no Aravis (GigE Vision) camera source (built without libaravis-dev)";
+      return false;
+    }
+    // Stale after five frame periods without a pair (at least half a second).
+    const double stale_s = std::max(0.5, 5.0 / cfg.camera.frame_rate_hz);
+    camera_link_.watch(&aravis_->status(), static_cast<std::int64_t>(stale_s * 1e9));
+    if (system_->topology().add(camera_link_) != Status::Ok) {
+      why = "camera link monitor wiring failed";
+      return false;
+    }
+  }
   const Status init = system_->init(static_cast<std::size_t>(cfg.arena_bytes));
   if (init != Status::Ok) {
     const Component* failed = system_->topology().failed_component();
@@ -197,6 +223,11 @@ bool FlightSystemProgram::init(const OnboardContext& ctx, std::string& why) {
       return false;
     }
   }
+  if (aravis_) {
+    std::string note;
+    if (!aravis_->open(cfg.camera, why, note)) return false;
+    if (!note.empty()) startup_note_ += (startup_note_.empty() ? "" : "; ") + note;
+  }
   records_.reserve(kBufferedRecords);
   steps_.reserve(kBufferedSteps);
   return !recording_ || open_outputs(ctx, why);
@@ -204,12 +235,12 @@ bool FlightSystemProgram::init(const OnboardContext& ctx, std::string& why) {
 
 bool FlightSystemProgram::open_outputs(const OnboardContext& ctx, std::string& why) {
   stream::StreamMeta meta;
-  meta.source = camera_ ? "rover (image_dir playback)" : "rover";
+  meta.source = camera_ ? "rover (image_dir playback)" : (aravis_ ? "rover (aravis gige vision)" : "rover");
   meta.start_ns = clock_.now_ns();
   meta.pose_source = camera_ ? "playback" : "visual_odometry";
   meta.rover = rover_;
   meta.can_interface = iface_;
-  meta.camera.rate_hz = ctx.config.camera.rate_hz;
+  meta.camera.rate_hz = aravis_ ? ctx.config.camera.frame_rate_hz : ctx.config.camera.rate_hz;
   meta.camera.width = handoff_.width();
   meta.camera.height = handoff_.height();
   meta.camera.channels = handoff_.channels();
@@ -220,6 +251,7 @@ bool FlightSystemProgram::open_outputs(const OnboardContext& ctx, std::string& w
     return false;
   }
   if (camera_) camera_->set_recorder(&stream_recorder_);
+  if (aravis_) aravis_->set_recorder(&stream_recorder_);
   predictions_csv_ = std::fopen((record_dir_ + "/slip_predictions.csv").c_str(), "w");
   steps_csv_ = std::fopen((record_dir_ + "/measured_steps.csv").c_str(), "w");
   if (predictions_csv_ == nullptr || steps_csv_ == nullptr) {
@@ -235,7 +267,8 @@ bool FlightSystemProgram::open_outputs(const OnboardContext& ctx, std::string& w
 bool FlightSystemProgram::start(const OnboardContext& ctx, std::string& why) {
   (void)ctx;
   start_ns_ = clock_.now_ns();
-  if (!startup_note_.empty()) std::fprintf(stderr, "slipnav run: can.interface: %s\n", startup_note_.c_str());
+  if (!startup_note_.empty()) std::fprintf(stderr, "slipnav run: %s\n", startup_note_.c_str());
+  if (aravis_ && !aravis_->start(why)) return false;
   return !camera_ || camera_->start(why);
 }
 
@@ -246,11 +279,19 @@ void FlightSystemProgram::before_tick(const OnboardContext& ctx) {
   while (handoff_.take(slot, stamp_ns)) {
     if (stamp_ns >= 0) {
       ++pairs_delivered_;
+      if (aravis_) camera_link_.on_pair(stamp_ns, clock_.now_ns());
       (void)system_->on_stereo_pair(stamp_ns, handoff_.left_view(slot), handoff_.right_view(slot));  // refusals counted there
     } else {
       ++pairs_unusable_;
     }
     handoff_.release(slot);
+  }
+  if (aravis_ && !camera_stopped_) {  // after stop() the silence is ours, not the link's
+    CycleContext cc;
+    cc.tick = system_->scheduler().ticks();
+    cc.now_ns = clock_.now_ns();
+    cc.budget = &camera_link_budget_;
+    camera_link_.step(cc);
   }
   PredictionRecord r;
   while (records_.size() < records_.capacity() && system_->prediction().pop_record(r)) records_.push_back(r);
@@ -303,6 +344,8 @@ void FlightSystemProgram::on_period(const OnboardContext& ctx) {
 
 void FlightSystemProgram::on_stop(const OnboardContext& ctx) {
   if (camera_) camera_->stop();
+  if (aravis_) aravis_->stop();
+  camera_stopped_ = true;
   // Drain: every pair already published and every CAN frame already in the socket is processed
   // (ticks keep running, armed) until perception has made no progress for one second, at most 10 s.
   Scheduler& sched = system_->scheduler();
@@ -371,6 +414,8 @@ void FlightSystemProgram::summarize(ground::JsonObject& j) const {
         .add("camera_pairs_recorded", c.pairs_recorded.load())
         .add("camera_record_errors", c.record_errors.load())
         .add("camera_finished", c.finished.load());
+  } else if (aravis_) {
+    add_aravis_summary(j);
   } else {
     j.add("camera_source", "none");
   }
@@ -394,6 +439,48 @@ void FlightSystemProgram::summarize(ground::JsonObject& j) const {
       .add("drain_ticks", drain_ticks_)
       .add("arena_bytes_used", static_cast<std::uint64_t>(system_->topology().arena().used_bytes()))
       .add("terrain_classifier_bytes", static_cast<std::uint64_t>(classifier_arena_.used_bytes()));
+}
+
+void FlightSystemProgram::add_aravis_summary(ground::JsonObject& j) const {
+  const CameraStats& c = aravis_->stats();
+  const camera::StereoStatus& st = aravis_->status();
+  j.add("camera_source", aravis_->name())
+      .add("camera_pairs_published", c.pairs_published.load())
+      .add("camera_pairs_dropped", st.pairs_dropped.load())
+      .add("camera_pairs_recorded", c.pairs_recorded.load())
+      .add("camera_record_errors", c.record_errors.load())
+      .add("camera_pair_max_skew_ns", st.max_abs_skew_ns.load())
+      .add("camera_pairs_handed_over", camera_link_.pairs())
+      .add("camera_stamps_not_rising", camera_link_.stamps_not_rising())
+      .add("camera_stale_events", camera_link_.stale_events())
+      .add("camera_recoveries", camera_link_.recoveries())
+      .add("camera_longest_outage_ns", camera_link_.longest_outage_ns())
+      .add("camera_max_pair_gap_ns", camera_link_.max_gap_ns())
+      .add("camera_stale_at_end", camera_link_.stale())
+      .add("camera_latency_p50_ns", camera_link_.latency_quantile_ns(0.5))
+      .add("camera_latency_p95_ns", camera_link_.latency_quantile_ns(0.95))
+      .add("camera_latency_max_ns", camera_link_.latency_max_ns())
+      .add("camera_latency_mean_ns", camera_link_.latency_mean_ns());
+  const char* side_name[2] = {"left", "right"};
+  for (int i = 0; i < 2; ++i) {
+    const camera::SideStatus& s = st.side[i];
+    const std::string p = std::string("camera_") + side_name[i] + "_";
+    j.add(p + "state", camera::to_string(static_cast<camera::LinkState>(s.state.load())))
+        .add(p + "connects", s.connects.load())
+        .add(p + "losses", s.losses.load())
+        .add(p + "connect_failures", s.connect_failures.load())
+        .add(p + "frames", s.frames.load())
+        .add(p + "frames_incomplete", s.frames_incomplete.load())
+        .add(p + "format_mismatches", s.format_mismatches.load())
+        .add(p + "packets_resent", s.packets_resent.load())
+        .add(p + "packets_missing", s.packets_missing.load())
+        .add(p + "buffer_underruns", s.buffer_underruns.load())
+        .add(p + "host_stamped", s.host_stamped.load())
+        .add(p + "clock_resets", s.clock_resets.load())
+        .add(p + "clock_offset_ns", s.clock_offset_ns.load())
+        .add(p + "unpaired", st.unpaired[i].load())
+        .add(p + "stamp_regressions", st.stamp_regressions[i].load());
+  }
 }
 
 }  // namespace

@@ -14,6 +14,17 @@ Status AnchoringCanBus::receive(CanFrame& out, std::int64_t deadline_ns) {
   return s;
 }
 
+void record_pair(stream::StreamRecorder& recorder, std::int64_t stamp_ns, const ImageU8& l, const ImageU8& r,
+                 CameraStats& stats) {
+  const ConstImageU8 lv(l.data, l.width, l.height, l.stride, l.channels);
+  const ConstImageU8 rv(r.data, r.width, r.height, r.stride, r.channels);
+  if (recorder.record_images(stamp_ns, lv, rv)) {
+    stats.pairs_recorded.fetch_add(1);
+  } else {
+    stats.record_errors.fetch_add(1);
+  }
+}
+
 bool ImageDirCamera::open(const std::string& stream_dir, Sync sync, std::string& why) {
   dir_ = stream_dir;
   sync_ = sync;
@@ -151,15 +162,7 @@ void ImageDirCamera::run() {
       continue;
     }
     stats_.pairs_published.fetch_add(1);
-    if (recorder_ != nullptr) {
-      const ConstImageU8 lv(l.data, l.width, l.height, l.stride, l.channels);
-      const ConstImageU8 rv(r.data, r.width, r.height, r.stride, r.channels);
-      if (recorder_->record_images(stamp, lv, rv)) {
-        stats_.pairs_recorded.fetch_add(1);
-      } else {
-        stats_.record_errors.fetch_add(1);
-      }
-    }
+    if (recorder_ != nullptr) record_pair(*recorder_, stamp, l, r, stats_);
   }
   stats_.finished.store(true);
 }

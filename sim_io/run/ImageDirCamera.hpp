@@ -50,6 +50,10 @@ class AnchoringCanBus final : public CanBus {
   bool anchored_ = false;
 };
 
+// Records a published pair (camera thread), counted in stats (pairs_recorded / record_errors).
+void record_pair(stream::StreamRecorder& recorder, std::int64_t stamp_ns, const ImageU8& left, const ImageU8& right,
+                 CameraStats& stats);
+
 class ImageDirCamera final : public CameraSource {
  public:
   enum class Sync : std::uint8_t { FirstCanFrame, None };
