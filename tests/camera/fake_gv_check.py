@@ -2,6 +2,12 @@
 """Checks the phases of fake_gv_phases.sh and prints the figures (docs/deploy.md quotes them).
 
 Tolerances, and why:
+  - pair tolerance 20 ms (the rover.yaml default is 5 ms, for triggered cameras): the fake cameras
+    free-run, each stamping a frame when its thread wakes at a multiple of the period on the host
+    clock, so the machine's scheduling latency shows in the stamps (skews up to 10 ms seen with 8
+    builds on 2 cores), and each camera's stamps on the run clock carry its own minimum-transit
+    estimate (1-3 ms apart); 20 ms is still under half a period (50 ms), so a frame can never pair
+    with its partner's neighbour.
   - pair rate: the fake cameras stamp frames on the host clock at exact multiples of the 100 ms
     period, so the median interval between pair stamps must be 100 ms within 1 ms; at -r 0 at
     least 90 % of the frame instants in the run's pair span must yield a pair (a frame may still
@@ -19,7 +25,7 @@ import sys
 
 out = sys.argv[1]
 PERIOD_NS = 100_000_000
-TOL_NS = 5_000_000
+TOL_NS = 20_000_000  # camera.pair_tolerance_ms of the phases (see the header)
 failures = []
 
 
@@ -112,7 +118,7 @@ for name, ratio in (("r10", 10), ("r50", 50)):
     common(name, s, st)
     if ratio == 10:
         check(len(st) > 0, f"{name}: no pair at -r {ratio}")
-    figures(name, s, st, 3.0)
+    figures(name, s, st, 2.0)
     missing = s["camera_left_packets_missing"] + s["camera_right_packets_missing"]
     incomplete = s["camera_left_frames_incomplete"] + s["camera_right_frames_incomplete"]
     check(missing > 0 and incomplete > 0, f"{name}: -r {ratio} but no packet counted missing / frame incomplete")

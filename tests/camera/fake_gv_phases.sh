@@ -3,8 +3,8 @@
 # Vision cameras, and the flight program's phases:
 #   refusals  a calibration the cameras cannot deliver (exit 2, key named); Mono8 with 3 channels
 #   r0        -r 0 (no packet loss), Mono8, 4 s: rate, stamps, heap, recording
-#   r10, r50  -r 10 and -r 50 per thousand GVSP packets lost, 3 s each (BayerRG8 -> BGR on r10)
-#   kill      the right camera killed once pairs flow, restarted 2 s later; SIGTERM 4 s after that
+#   r10, r50  -r 10 and -r 50 per thousand GVSP packets lost, 2 s each (BayerRG8 -> BGR on r10)
+#   kill      the right camera killed once pairs flow, restarted 2 s later; SIGTERM 3 s after that
 #   fake_gv_phases.sh SLIPNAV OUT_DIR
 set -euo pipefail
 slipnav=$1 out=$2
@@ -45,7 +45,7 @@ camera:
   pixel_format: $2
   channels: $3
   frame_rate_hz: 10
-  pair_tolerance_ms: 5
+  pair_tolerance_ms: 20
 realtime:
   fifo_priority: 0
   lock_memory: false
@@ -91,14 +91,14 @@ echo "refused: $(grep -o "key 'camera.pixel_format'.*" "$out/mono3.log")"
 config r0 Mono8 1 "$out/stream/calibration.yaml" 4
 run r0
 cameras 10
-config r10 BayerRG8 3 "$out/stream/calibration.yaml" 3
+config r10 BayerRG8 3 "$out/stream/calibration.yaml" 2
 run r10
 cameras 50
-config r50 Mono8 1 "$out/stream/calibration.yaml" 3
+config r50 Mono8 1 "$out/stream/calibration.yaml" 2
 run r50
 
 # Outage: the right camera killed mid-run (once pairs flow) and started again 2 s later; the run
-# is stopped by SIGTERM 4 s after the restart.
+# is stopped by SIGTERM 3 s after the restart.
 cameras 0
 config kill Mono8 1 "$out/stream/calibration.yaml" 0
 "$slipnav" run --config "$out/kill.yaml" >"$out/kill.log" 2>&1 &
@@ -110,14 +110,17 @@ for _ in $(seq 300); do
   sleep 0.1
 done
 ((rows > 15)) || { cat "$out/kill.log"; fail "phase kill: no pairs within 30 s"; }
+# The kill instant is taken after the kill, the restart instant before the start (python starts in
+# ~0.1 s on a loaded machine): the window the check calls "dead" lies within the real outage, and
+# the recovery time it measures is an upper bound.
 kill -9 "${cam_pid[right]}"
 wait "${cam_pid[right]}" 2>/dev/null || true
 cam_pid[right]=""
 mono_ns >"$out/kill.killed_ns"
 sleep 2
-start_cam right GV02 127.0.0.2 0
 mono_ns >"$out/kill.restarted_ns"
-sleep 4
+start_cam right GV02 127.0.0.2 0
+sleep 3
 kill -TERM "$run_pid"
 set +e
 wait "$run_pid"

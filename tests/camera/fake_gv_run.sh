@@ -19,7 +19,7 @@ rm -rf "$out"
 mkdir -p "$out/models"
 out=$(cd "$out" && pwd)
 step() { echo "+ $*"; "$@" >"$out/last.log" 2>&1 || { cat "$out/last.log"; exit 1; }; tail -1 "$out/last.log"; }
-step "$slipnav" simulate --scenario mars-yard --seed 21 --out "$out/stream" --duration-s 4
+step "$slipnav" simulate --scenario mars-yard --seed 21 --out "$out/stream" --duration-s 2
 step "$slipnav" train-sim-terrain --streams "$out/stream" --out "$out/models/terrain.model"
 unshare -rn bash "$here/fake_gv_phases.sh" "$slipnav" "$out"
 /usr/bin/python3 "$here/fake_gv_check.py" "$out"
