@@ -5,7 +5,9 @@
 // copies them into the ImageRing) and gives the slots back.
 //
 // Sources in this build: ImageDirCamera (a recorded stream's images and poses, played on the run's
-// clock). A real camera plugs in as another CameraSource: its thread captures a synchronised pair
+// clock) and AravisRunCamera (two GigE Vision cameras through Aravis: platform/camera/
+// AravisStereoCamera feeds the handoff through a StereoFrameSink). Another camera plugs in as a
+// CameraSource the same way: its thread captures a synchronised pair
 // (e.g. V4L2 mmap buffers or a vendor SDK callback), converts it into handoff.acquire()'d slot
 // buffers of the calibrated size, stamps it on the run's clock (CLOCK_MONOTONIC) at exposure and
 // publishes it; poses come from the VO component through FlightSystem::poses().
