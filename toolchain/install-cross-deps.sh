@@ -6,7 +6,7 @@
 set -euo pipefail
 arches=("$@")
 ((${#arches[@]} > 0)) || arches=(arm64 armhf s390x)
-PKGS=(mmdebstrap qemu-user ccache cmake file)
+PKGS=(mmdebstrap qemu-user ccache cmake file libcli11-dev)
 for a in "${arches[@]}"; do
   case "$a" in
     arm64 | armhf | s390x) PKGS+=("crossbuild-essential-$a") ;;

@@ -3,7 +3,7 @@
 set -euo pipefail
 PKGS=(
   build-essential cmake ccache pkg-config
-  libeigen3-dev libopencv-dev
+  libeigen3-dev libopencv-dev libcli11-dev
   libgtest-dev libgmock-dev googletest libbenchmark-dev
   valgrind python3
   can-utils user-mode-linux busybox-static iproute2

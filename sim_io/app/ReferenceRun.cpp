@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <memory>
 #include <string>
 
 #include "components/framework/Health.hpp"
@@ -15,7 +16,8 @@
 #include "components/reference/ReferenceWorkload.hpp"
 #include "platform/alloc/CountingAllocator.hpp"
 #include "sim_io/app/Commands.hpp"
-#include "sim_io/app/CliArgs.hpp"
+#include "sim_io/app/Dirs.hpp"
+#include "sim_io/app/Version.hpp"
 #include "sim_io/ground/GroundWriters.hpp"
 
 namespace slipnav::app {
@@ -76,7 +78,8 @@ int run_reference_topology(const std::string& out_dir, double duration_s) {
   std::fclose(log);
 
   ground::JsonObject summary;
-  summary.add("cycles", scheduler.ticks())
+  summary.add("version", build_version())
+      .add("cycles", scheduler.ticks())
       .add("deadline_overruns", scheduler.deadline_overruns())
       .add("heap_allocations_after_init", heap::armed_allocations_total())
       .add("heap_counting_active", heap::counting_works())
@@ -92,12 +95,15 @@ int run_reference_topology(const std::string& out_dir, double duration_s) {
   return heap::armed_allocations_total() == 0 ? 0 : 1;
 }
 
-int run_replay_reference(int argc, char** argv) {
-  CliArgs args(argc, argv);
-  const std::string out = args.get("--out", "out/reference");
-  const double duration = args.get_double("--duration-s", 10.0);
-  if (!args.ok()) return 2;
-  return run_reference_topology(out, duration);
+Job declare_replay_reference(CLI::App& cmd) {
+  struct Options {
+    std::string out = "out/reference";
+    double duration_s = 10.0;
+  };
+  auto o = std::make_shared<Options>();
+  cmd.add_option("--out", o->out, "output directory (summary.json, telemetry.csv, events.log)");
+  cmd.add_option("--duration-s", o->duration_s, "simulated seconds to run")->check(CLI::Range(0.0, 86400.0));
+  return [o] { return run_reference_topology(o->out, o->duration_s); };
 }
 
 

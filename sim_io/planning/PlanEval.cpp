@@ -14,7 +14,7 @@
 #include "components/slip_map/SlipMap.hpp"
 #include "components/slip_regressor/SlipRegressor.hpp"
 #include "components/terrain/TerrainClassifier.hpp"
-#include "sim_io/app/CliArgs.hpp"
+#include "sim_io/app/Dirs.hpp"
 #include "sim_io/app/Commands.hpp"
 #include "sim_io/ground/GroundWriters.hpp"
 #include "sim_io/report/Plot.hpp"
@@ -272,21 +272,21 @@ int run_plan_eval(const PlanEvalOptions& o, std::string* report, std::string* er
 
 namespace slipnav::app {
 
-int run_plan_eval(int argc, char** argv) {
-  CliArgs a(argc, argv);
-  planning::PlanEvalOptions o;
-  o.scenario = a.get("--scenario", o.scenario);
-  o.seed = static_cast<unsigned long long>(a.get_int("--seed", 1));
-  o.out_dir = a.get("--out", o.out_dir);
-  o.models_dir = a.get("--models", "");
-  if (!a.ok()) return 2;
-  std::string report, err;
-  if (planning::run_plan_eval(o, &report, &err) != 0) {
-    std::fprintf(stderr, "slipnav: plan-eval: %s\n", err.c_str());
-    return 1;
-  }
-  std::printf("slipnav plan-eval: %s -> %s/metrics.json, plan.png\n", report.c_str(), o.out_dir.c_str());
-  return 0;
+Job declare_plan_eval(CLI::App& cmd) {
+  auto o = std::make_shared<planning::PlanEvalOptions>();
+  cmd.add_option("--scenario", o->scenario, "scenario with a goal to plan to")->check(one_of(sim::scenario_list()));
+  cmd.add_option("--seed", o->seed, "scenario seed");
+  cmd.add_option("--out", o->out_dir, "output directory: metrics.json, plan.png");
+  cmd.add_option("--models", o->models_dir, "slip.model + terrain.model to plan with (empty: the simulator's curves)");
+  return [o] {
+    std::string report, err;
+    if (planning::run_plan_eval(*o, &report, &err) != 0) {
+      std::fprintf(stderr, "slipnav: plan-eval: %s\n", err.c_str());
+      return kExitFailed;
+    }
+    std::printf("slipnav plan-eval: %s -> %s/metrics.json, plan.png\n", report.c_str(), o->out_dir.c_str());
+    return kExitOk;
+  };
 }
 
 }  // namespace slipnav::app

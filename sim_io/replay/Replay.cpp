@@ -16,7 +16,8 @@
 #include "components/map/SlopeScoring.hpp"
 #include "components/terrain/TerrainClassifier.hpp"
 #include "platform/alloc/CountingAllocator.hpp"
-#include "sim_io/app/CliArgs.hpp"
+#include "sim_io/app/Dirs.hpp"
+#include "sim_io/app/Version.hpp"
 #include "sim_io/flight_setup/FlightSetup.hpp"
 #include "sim_io/ground/GroundWriters.hpp"
 #include "sim_io/replay/Evaluation.hpp"
@@ -351,7 +352,8 @@ int run_replay(const ReplayOptions& opt, ReplaySummary* out_summary, std::string
   sum.output_digest = digest;
 
   ground::JsonObject j;
-  j.add("stream", opt.stream_dir)
+  j.add("version", app::build_version())
+      .add("stream", opt.stream_dir)
       .add("cycles", sum.cycles)
       .add("deadline_overruns", sum.deadline_overruns)
       .add("heap_allocations_after_init", sum.heap_allocations_after_init)

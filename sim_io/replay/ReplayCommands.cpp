@@ -5,12 +5,13 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
 
-#include "sim_io/app/CliArgs.hpp"
+#include "sim_io/app/Dirs.hpp"
 #include "sim_io/app/Commands.hpp"
 #include "sim_io/planning/PlanEval.hpp"
 #include "sim_io/replay/Replay.hpp"
@@ -55,64 +56,73 @@ void print_summary(const replay::ReplaySummary& s, const std::string& out) {
 
 }  // namespace
 
-int run_replay(int argc, char** argv) {
-  CliArgs a(argc, argv);
-  replay::ReplayOptions o;
-  if (a.positional().empty()) {
-    std::fprintf(stderr,
-                 "usage: slipnav replay STREAM --out DIR [--models DIR] [--freeze] [--save-models DIR] [--rate R]\n"
-                 "       [--duration-s S] [--no-figures] [--no-progress]\n");
-    return 2;
-  }
-  o.stream_dir = a.positional().front();
-  o.out_dir = a.get("--out", "out/replay");
-  o.models_dir = a.get("--models", "out/models");
-  o.save_models_dir = a.get("--save-models", "");
-  o.learn = !a.has("--freeze");
-  o.figures = !a.has("--no-figures");
-  o.progress = !a.has("--no-progress");
-  o.rate = a.get_double("--rate", 0.0);
-  o.max_duration_s = a.get_double("--duration-s", 0.0);
-  o.learn_min_class_p = static_cast<float>(a.get_double("--learn-min-class-p", 0.5));
-  if (!a.ok()) return 2;
-  replay::ReplaySummary s;
-  std::string err;
-  if (replay::run_replay(o, &s, &err) != 0) {
-    std::fprintf(stderr, "slipnav: replay: %s\n", err.c_str());
-    return 1;
-  }
-  print_summary(s, o.out_dir);
-  return s.heap_allocations_after_init == 0 ? 0 : 1;
+Job declare_replay(CLI::App& cmd) {
+  struct Options {
+    replay::ReplayOptions replay;
+    bool freeze = false, no_figures = false, no_progress = false;
+  };
+  auto o = std::make_shared<Options>();
+  replay::ReplayOptions& r = o->replay;
+  r.out_dir = "out/replay";
+  r.models_dir = "out/models";
+  cmd.add_option("stream", r.stream_dir, "recorded stream directory (docs/formats.md)")->required();
+  cmd.add_option("--out", r.out_dir, "output directory: summary.json, CSVs, figures");
+  cmd.add_option("--models", r.models_dir, "terrain.model (required) and slip.model (optional) are read here");
+  cmd.add_option("--save-models", r.save_models_dir, "write the learned slip model here at the end");
+  cmd.add_flag("--freeze", o->freeze, "no online learning (held-out evaluation)");
+  cmd.add_flag("--no-figures", o->no_figures, "skip the PNG figures");
+  cmd.add_flag("--no-progress", o->no_progress, "no progress bar");
+  cmd.add_option("--rate", r.rate, "stream time per wall time (0: as fast as possible, 1: real time)")
+      ->check(CLI::NonNegativeNumber);
+  cmd.add_option("--duration-s", r.max_duration_s, "stop after this much stream time (0: all of it)")
+      ->check(CLI::NonNegativeNumber);
+  cmd.add_option("--learn-min-class-p", r.learn_min_class_p,
+                 "a measured step teaches its cell's class only at this class probability or above")
+      ->check(CLI::Range(0.0, 1.0));
+  return [o] {
+    replay::ReplayOptions opt = o->replay;
+    opt.learn = !o->freeze;
+    opt.figures = !o->no_figures;
+    opt.progress = !o->no_progress;
+    replay::ReplaySummary s;
+    std::string err;
+    if (replay::run_replay(opt, &s, &err) != 0) {
+      std::fprintf(stderr, "slipnav: replay: %s\n", err.c_str());
+      return kExitFailed;
+    }
+    print_summary(s, opt.out_dir);
+    return s.heap_allocations_after_init == 0 ? kExitOk : kExitFailed;
+  };
 }
 
-int run_train_sim_terrain(int argc, char** argv) {
-  CliArgs a(argc, argv);
-  const std::string streams = a.require("--streams");
-  const std::string out = a.require("--out");
-  replay::SimPatchOptions o;
-  o.channels = static_cast<int>(a.get_int("--channels", 3));
-  o.image_stride = static_cast<int>(a.get_int("--image-stride", 2));
-  o.max_per_class = static_cast<int>(a.get_int("--max-per-class", 2500));
-  if (!a.ok()) return 2;
-  std::string report, err;
-  if (!replay::train_sim_terrain(split_list(streams), out, o, &report, &err)) {
-    std::fprintf(stderr, "slipnav: train-sim-terrain: %s\n", err.c_str());
-    return 1;
-  }
-  std::printf("slipnav: terrain model %s: %s\n", out.c_str(), report.c_str());
-  return 0;
+Job declare_train_sim_terrain(CLI::App& cmd) {
+  struct Options {
+    std::string streams, out;
+    replay::SimPatchOptions patches;
+  };
+  auto o = std::make_shared<Options>();
+  cmd.add_option("--streams", o->streams, "simulated stream directories, comma-separated")->required();
+  cmd.add_option("--out", o->out, "terrain model file to write")->required();
+  cmd.add_option("--channels", o->patches.channels, "1 grey, 3 BGR")->check(CLI::IsMember({1, 3}));
+  cmd.add_option("--image-stride", o->patches.image_stride, "use every n-th stereo frame")->check(CLI::Range(1, 1000));
+  cmd.add_option("--max-per-class", o->patches.max_per_class, "deterministic subsampling above this")
+      ->check(CLI::Range(1, 10000000));
+  return [o] {
+    std::string report, err;
+    if (!replay::train_sim_terrain(split_list(o->streams), o->out, o->patches, &report, &err)) {
+      std::fprintf(stderr, "slipnav: train-sim-terrain: %s\n", err.c_str());
+      return kExitFailed;
+    }
+    std::printf("slipnav: terrain model %s: %s\n", o->out.c_str(), report.c_str());
+    return kExitOk;
+  };
 }
 
 // The main job on its built-in default: simulate two training traverses and one held-out traverse
 // of the mars-yard scenario, train the terrain classifier from the training streams' images and
 // truth, learn slip online by replaying the training streams, then replay the held-out traverse
 // with the models frozen and write its figures and summary into out/demo/.
-int run_demo(int argc, char** argv) {
-  CliArgs a(argc, argv);
-  const std::string out = a.get("--out", "out/demo");
-  const double duration = a.get_double("--duration-s", 60.0);
-  const std::string scenario = a.get("--scenario", "mars-yard");
-  if (!a.ok()) return 2;
+int run_demo(const std::string& out, double duration, const std::string& scenario) {
   // A second run into the same folder must give the same answer as the first: nothing the last run
   // left (above all its learned models, which the learning replays would start from) survives. The
   // demo owns these sub-folders; the held-out replay clears its own files in OUT itself.
@@ -258,6 +268,19 @@ int run_demo(int argc, char** argv) {
               "terrain_overlay.png, slip_vs_truth.png, error_by_range.png, events.log, telemetry.csv\n",
               elapsed(), out.c_str());
   return s.heap_allocations_after_init == 0 ? 0 : 1;
+}
+
+Job declare_demo(CLI::App& cmd) {
+  struct Options {
+    std::string out = "out/demo";
+    double duration_s = 60.0;
+    std::string scenario = "mars-yard";
+  };
+  auto o = std::make_shared<Options>();
+  cmd.add_option("--out", o->out, "output directory (streams, models, held-out replay, plans)");
+  cmd.add_option("--duration-s", o->duration_s, "rover time per simulated traverse")->check(CLI::Range(1.0, 3600.0));
+  cmd.add_option("--scenario", o->scenario, "terrain of the three traverses")->check(one_of(sim::scenario_list()));
+  return [o] { return run_demo(o->out, o->duration_s, o->scenario); };
 }
 
 }  // namespace slipnav::app

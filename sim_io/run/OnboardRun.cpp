@@ -12,7 +12,8 @@
 #include "platform/alloc/CountingAllocator.hpp"
 #include "platform/os/Realtime.hpp"
 #include "platform/os/StopSignal.hpp"
-#include "sim_io/app/CliArgs.hpp"
+#include "sim_io/app/Dirs.hpp"
+#include "sim_io/app/Version.hpp"
 
 namespace slipnav::run {
 
@@ -219,7 +220,8 @@ RunResult run_onboard_ex(const config::RoverConfig& cfg, FlightProgramFactory fa
   result.heap_allocations_after_init = heap::armed_allocations_total();
 
   ground::JsonObject summary;
-  summary.add("program", program->name())
+  summary.add("version", app::build_version())
+      .add("program", program->name())
       .add("stop_reason", signal_name(result.stop_signal))
       .add("cycles", result.ticks)
       .add("deadline_overruns", result.deadline_overruns)

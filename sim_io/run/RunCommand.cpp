@@ -1,16 +1,10 @@
 // `slipnav run --config rover.yaml`: the onboard run mode (see sim_io/run/OnboardRun.hpp).
-//   --config FILE     the configuration (default /etc/slipnav/rover.yaml)
-//   --check           load and validate the configuration, print the verdict, exit (0 good, 2 bad)
-//   --duration-s S    override duration_s (0 = until SIGINT/SIGTERM)
-//   --out DIR         override record.out_dir
-//   --run-name NAME   override record.run_name
-//   --program NAME    the topology to fly (default: the first of kPrograms below)
-//   --sim-clock       measurement runs (docs/resources.md): a simulated clock, ticks do not wait,
-//                     no real-time setup; needs duration_s > 0
+// Options: `slipnav run --help` (declared in declare_run below).
 #include <cstdio>
+#include <memory>
 #include <string>
+#include <vector>
 
-#include "sim_io/app/CliArgs.hpp"
 #include "sim_io/app/Commands.hpp"
 #include "sim_io/config/RoverConfig.hpp"
 #include "sim_io/run/OnboardRun.hpp"
@@ -27,62 +21,71 @@ constexpr Program kPrograms[] = {
     {"flight", run::make_flight_program},
     {"reference", run::make_reference_program},
 };
-}  // namespace
 
-int run_run(int argc, char** argv) {
-  CliArgs args(argc, argv);
-  const std::string path = args.get("--config", "/etc/slipnav/rover.yaml");
-  const bool check_only = args.has("--check");
-  const std::string duration = args.get("--duration-s", "");
-  const std::string out = args.get("--out", "");
-  const std::string run_name = args.get("--run-name", "");
-  const double duration_s = args.get_double("--duration-s", 0.0);
-  const std::string program = args.get("--program", kPrograms[0].name);
-  if (!args.ok()) return 2;
+struct RunCliOptions {
+  std::string config = "/etc/slipnav/rover.yaml";
+  bool check = false, sim_clock = false;
+  double duration_s = 0.0;
+  bool duration_given = false;
+  std::string out, run_name, program = kPrograms[0].name;
+};
+
+int run_mode(const CLI::App& cmd, const RunCliOptions& o) {
   run::FlightProgramFactory factory = nullptr;
   for (const Program& p : kPrograms) {
-    if (program == p.name) factory = p.factory;
+    if (o.program == p.name) factory = p.factory;
   }
-  if (factory == nullptr) {
-    std::fprintf(stderr, "slipnav run: unknown --program '%s'\n", program.c_str());
-    return 2;
-  }
+  if (factory == nullptr) return refuse_usage(cmd, "unknown --program '" + o.program + "'");
 
   config::RoverConfig cfg;
   config::ConfigError error;
-  if (!config::load_rover_config(path, cfg, error)) {
+  if (!config::load_rover_config(o.config, cfg, error)) {
     std::fprintf(stderr, "slipnav run: refusing to start: %s\n", error.message().c_str());
-    return 2;
+    return kExitUsage;
   }
-  if (!duration.empty()) {
-    if (duration_s < 0.0) {
-      std::fprintf(stderr, "slipnav run: --duration-s must be >= 0\n");
-      return 2;
-    }
-    cfg.duration_s = duration_s;
-  }
-  if (!out.empty()) cfg.record.out_dir = out;
-  if (!run_name.empty()) cfg.record.run_name = run_name;
-  if (!out.empty() || !run_name.empty()) {
+  if (o.duration_given) cfg.duration_s = o.duration_s;
+  if (!o.out.empty()) cfg.record.out_dir = o.out;
+  if (!o.run_name.empty()) cfg.record.run_name = o.run_name;
+  if (!o.out.empty() || !o.run_name.empty()) {
     if (!config::validate_rover_config(cfg, error)) {
       std::fprintf(stderr, "slipnav run: refusing to start: %s\n", error.message().c_str());
-      return 2;
+      return kExitUsage;
     }
   }
-  if (check_only) {
-    std::printf("slipnav run: %s: configuration ok\n", path.c_str());
-    return 0;
+  if (o.check) {
+    std::printf("slipnav run: %s: configuration ok\n", o.config.c_str());
+    return kExitOk;
   }
   run::RunOptions options;
-  if (args.has("--sim-clock")) {
-    if (cfg.duration_s <= 0.0) {
-      std::fprintf(stderr, "slipnav run: --sim-clock needs a duration (--duration-s)\n");
-      return 2;
-    }
+  if (o.sim_clock) {
+    if (cfg.duration_s <= 0.0) return refuse_usage(cmd, "--sim-clock needs a duration (--duration-s)");
     options.use_sim_clock = true;
     options.apply_realtime = false;
   }
   return run::run_onboard(cfg, factory, options);
+}
+
+}  // namespace
+
+Job declare_run(CLI::App& cmd) {
+  auto o = std::make_shared<RunCliOptions>();
+  std::vector<std::string> programs;
+  for (const Program& p : kPrograms) programs.push_back(p.name);
+  cmd.add_option("--config", o->config, "the rover configuration (docs/deploy.md)");
+  cmd.add_flag("--check", o->check, "load and validate the configuration, print the verdict, exit (0 good, 2 bad)");
+  CLI::Option* duration = cmd.add_option("--duration-s", o->duration_s, "override duration_s (0: until SIGINT/SIGTERM)")
+                              ->check(CLI::NonNegativeNumber);
+  cmd.add_option("--out", o->out, "override record.out_dir");
+  cmd.add_option("--run-name", o->run_name, "override record.run_name");
+  cmd.add_option("--program", o->program, "the topology to fly")->check(one_of(programs));
+  cmd.add_flag("--sim-clock", o->sim_clock,
+               "measurement runs (docs/resources.md): simulated clock, ticks do not wait, no real-time setup; "
+               "needs a duration");
+  return [o, duration, &cmd] {
+    RunCliOptions given = *o;
+    given.duration_given = duration->count() > 0;
+    return run_mode(cmd, given);
+  };
 }
 
 }  // namespace slipnav::app

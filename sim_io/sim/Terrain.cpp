@@ -277,6 +277,18 @@ void Terrain::gradient(double x, double y, double half_m, double& gx, double& gy
 
 const char* scenario_names() { return "mars-yard, lagr-offroad, sandy-slope"; }
 
+std::vector<std::string> scenario_list() {
+  std::vector<std::string> names;
+  std::string all = scenario_names();
+  for (std::size_t start = 0; start < all.size();) {
+    std::size_t end = all.find(", ", start);
+    if (end == std::string::npos) end = all.size();
+    names.push_back(all.substr(start, end - start));
+    start = end + 2;
+  }
+  return names;
+}
+
 bool make_scenario(const std::string& name, std::uint64_t seed, Scenario& s) {
   s = Scenario{};
   s.name = name;

@@ -63,6 +63,7 @@ double fbm(double x, double y, double cell_m, int octaves, std::uint64_t salt);
 
 // Known: "mars-yard", "lagr-offroad", "sandy-slope". False for an unknown name.
 bool make_scenario(const std::string& name, std::uint64_t seed, Scenario& out);
-const char* scenario_names();  // for usage text
+const char* scenario_names();              // for usage text
+std::vector<std::string> scenario_list();  // the same names, for the command line's choices
 
 }  // namespace slipnav::sim

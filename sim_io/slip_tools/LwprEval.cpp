@@ -8,10 +8,11 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <memory>
 #include <sstream>
 
 #include "components/lwpr/CrossFunction.hpp"
-#include "sim_io/app/CliArgs.hpp"
+#include "sim_io/app/Dirs.hpp"
 #include "sim_io/app/Commands.hpp"
 #include "sim_io/ground/GroundWriters.hpp"
 
@@ -153,31 +154,28 @@ LwprEvalResult evaluate_lwpr(Lwpr& model, const Dataset& train, const Dataset& t
 
 namespace slipnav::app {
 
-int run_lwpr_eval(int argc, char** argv) {
-  CliArgs args(argc, argv);
-  if (args.has("--help")) {
-    std::printf("usage: slipnav lwpr-eval (--train TRAIN.csv --test TEST.csv | --cross) --out DIR\n"
-                "         [--epochs 20] [--init-d 25] [--init-alpha 50] [--w-gen 0.1] [--penalty 1e-6]\n"
-                "         [--max-fields 1000] [--seed 1]\n");
-    return 0;
-  }
-  const std::string out = args.require("--out");
-  const bool use_cross = args.has("--cross");
-  const std::string train_path = use_cross ? out + "/cross_train.csv" : args.require("--train");
-  const std::string test_path = use_cross ? out + "/cross_test.csv" : args.require("--test");
+namespace {
+
+struct LwprEvalOptions {
+  std::string out, train, test;
+  bool cross = false;
   LwprConfig cfg;
-  const long long epochs = args.get_int("--epochs", 20);
-  cfg.init_d = args.get_double("--init-d", cfg.init_d);
-  cfg.init_alpha = args.get_double("--init-alpha", cfg.init_alpha);
-  cfg.w_gen = args.get_double("--w-gen", cfg.w_gen);
-  cfg.penalty = args.get_double("--penalty", cfg.penalty);
-  const long long max_fields = args.get_int("--max-fields", 1000);
-  const long long seed = args.get_int("--seed", 1);
-  if (!args.ok()) return 2;
-  if (epochs < 1 || epochs > 100000 || max_fields < 1 || max_fields > 1000000) {
-    std::fprintf(stderr, "slipnav lwpr-eval: --epochs must be 1..100000 and --max-fields 1..1000000\n");
-    return 2;
-  }
+  long long epochs = 20, max_fields = 1000, seed = 1;
+};
+
+int lwpr_eval(const CLI::App& cmd, const LwprEvalOptions& o) {
+  const std::string& out = o.out;
+  const bool use_cross = o.cross;
+  if (!use_cross && (o.train.empty() || o.test.empty())) return refuse_usage(cmd, "give --train and --test, or --cross");
+  const std::string train_path = use_cross ? out + "/cross_train.csv" : o.train;
+  const std::string test_path = use_cross ? out + "/cross_test.csv" : o.test;
+  LwprConfig cfg = o.cfg;
+  const long long epochs = o.epochs;
+  const long long max_fields = o.max_fields;
+  const long long seed = o.seed;
+  LwprConfig probe = cfg;  // the settings given, checked before anything is written
+  probe.n_in = 1;
+  if (!ok(Lwpr::validate(probe))) return refuse_usage(cmd, "invalid LWPR settings (see Lwpr::validate)");
   if (!make_dirs(out)) {
     std::fprintf(stderr, "slipnav lwpr-eval: cannot create %s: %s\n", out.c_str(), std::strerror(errno));
     return 1;
@@ -203,8 +201,8 @@ int run_lwpr_eval(int argc, char** argv) {
   }
   cfg.n_in = train.n_in;
   if (!ok(Lwpr::validate(cfg))) {
-    std::fprintf(stderr, "slipnav lwpr-eval: invalid LWPR settings\n");
-    return 2;
+    std::fprintf(stderr, "slipnav lwpr-eval: the data's %d inputs are more than LWPR takes\n", cfg.n_in);
+    return 1;
   }
   InitArena arena;
   Lwpr model;
@@ -233,6 +231,25 @@ int run_lwpr_eval(int argc, char** argv) {
   std::printf("lwpr-eval: nMSE %.4f, %zu receptive fields, %zu invalid, update %.0f ns, predict %.0f ns -> %s/metrics.json\n",
               r.nmse, r.receptive_fields, r.invalid_predictions, r.update_ns, r.predict_ns, out.c_str());
   return 0;
+}
+
+}  // namespace
+
+Job declare_lwpr_eval(CLI::App& cmd) {
+  auto o = std::make_shared<LwprEvalOptions>();
+  LwprConfig& c = o->cfg;
+  cmd.add_option("--out", o->out, "output directory: metrics.json")->required();
+  CLI::Option* cross = cmd.add_flag("--cross", o->cross, "the LWPR paper's cross function (data written into --out)");
+  cmd.add_option("--train", o->train, "training CSV (inputs..., y)")->excludes(cross);
+  cmd.add_option("--test", o->test, "test CSV, same columns")->excludes(cross);
+  cmd.add_option("--epochs", o->epochs, "passes over the training set")->check(CLI::Range(1, 100000));
+  cmd.add_option("--init-d", c.init_d, "initial distance metric of a new receptive field")->check(CLI::PositiveNumber);
+  cmd.add_option("--init-alpha", c.init_alpha, "learning rate of the distance metric")->check(CLI::PositiveNumber);
+  cmd.add_option("--w-gen", c.w_gen, "activation below which a new field is made, in (0,1)")->check(open_interval(0.0, 1.0));
+  cmd.add_option("--penalty", c.penalty, "distance-metric regularisation")->check(CLI::NonNegativeNumber);
+  cmd.add_option("--max-fields", o->max_fields, "receptive-field capacity")->check(CLI::Range(1, 1000000));
+  cmd.add_option("--seed", o->seed, "data and shuffling seed")->check(CLI::NonNegativeNumber);
+  return [o, &cmd] { return lwpr_eval(cmd, *o); };
 }
 
 }  // namespace slipnav::app

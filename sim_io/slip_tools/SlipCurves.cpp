@@ -16,7 +16,7 @@
 #include "components/lwpr/CrossFunction.hpp"
 #include "components/slip_regressor/SlipRegressor.hpp"
 #include "platform/os/Clock.hpp"
-#include "sim_io/app/CliArgs.hpp"
+#include "sim_io/app/Dirs.hpp"
 #include "sim_io/app/Commands.hpp"
 #include "sim_io/ground/GroundWriters.hpp"
 #include "sim_io/sim/SlipModel.hpp"
@@ -300,26 +300,21 @@ std::vector<SlipCurveResult> evaluate_slip_curves(const std::vector<SlipSample>&
 
 namespace slipnav::app {
 
-int run_slip_curves(int argc, char** argv) {
-  CliArgs args(argc, argv);
-  if (args.has("--help")) {
-    std::printf("usage: slipnav slip-curves --out DIR [--scenario lagr-offroad] [--seed 1] [--steps 800]\n"
-                "         [--train-fraction 0.5] [--epochs 1] [--stream STREAM_DIR]\n");
-    return 0;
-  }
-  const std::string out = args.require("--out");
-  const std::string scenario = args.get("--scenario", "lagr-offroad");
-  const long long seed = args.get_int("--seed", 1);
-  const long long steps = args.get_int("--steps", 800);
-  const std::string stream = args.get("--stream", "");
-  ground::SlipCurveOptions opt;
-  opt.train_fraction = args.get_double("--train-fraction", 0.5);
-  opt.epochs = static_cast<int>(args.get_int("--epochs", 1));
-  if (!args.ok()) return 2;
-  if (steps < 40 || steps > 1000000 || !(opt.train_fraction > 0.0 && opt.train_fraction < 1.0) || opt.epochs < 1) {
-    std::fprintf(stderr, "slip-curves: --steps 40.., --train-fraction in (0,1), --epochs >= 1\n");
-    return 2;
-  }
+namespace {
+
+struct SlipCurvesOptions {
+  std::string out, scenario = "lagr-offroad", stream;
+  long long seed = 1, steps = 800;
+  ground::SlipCurveOptions curves;
+};
+
+int slip_curves(const SlipCurvesOptions& options) {
+  const std::string& out = options.out;
+  const std::string& scenario = options.scenario;
+  const long long seed = options.seed;
+  const long long steps = options.steps;
+  const std::string& stream = options.stream;
+  ground::SlipCurveOptions opt = options.curves;
   if (!make_dirs(out)) {
     std::fprintf(stderr, "slip-curves: cannot create %s: %s\n", out.c_str(), std::strerror(errno));
     return 1;
@@ -327,7 +322,7 @@ int run_slip_curves(int argc, char** argv) {
   sim::Scenario sc;
   if (!sim::make_scenario(scenario, static_cast<std::uint64_t>(seed), sc)) {
     std::fprintf(stderr, "slip-curves: unknown scenario '%s' (known: %s)\n", scenario.c_str(), sim::scenario_names());
-    return 2;
+    return 1;
   }
   std::vector<std::string> names;
   std::vector<ground::TruthCurve> truth;
@@ -383,6 +378,23 @@ int run_slip_curves(int argc, char** argv) {
     return 1;
   }
   return res.empty() ? 1 : 0;
+}
+
+}  // namespace
+
+Job declare_slip_curves(CLI::App& cmd) {
+  auto o = std::make_shared<SlipCurvesOptions>();
+  cmd.add_option("--out", o->out, "output directory: metrics.json, one PNG per class")->required();
+  cmd.add_option("--scenario", o->scenario, "simulated terrain whose slip curves are learned")
+      ->check(one_of(sim::scenario_list()));
+  cmd.add_option("--seed", o->seed, "scenario and sampling seed")->check(CLI::NonNegativeNumber);
+  cmd.add_option("--steps", o->steps, "simulated slip steps")->check(CLI::Range(40, 1000000));
+  cmd.add_option("--stream", o->stream, "learn from this recorded stream's measured steps instead");
+  cmd.add_option("--train-fraction", o->curves.train_fraction, "share of the steps learned from")
+      ->check(open_interval(0.0, 1.0));
+  cmd.add_option("--epochs", o->curves.epochs, "LWPR passes over the training part (1 = online, as on the rover)")
+      ->check(CLI::Range(1, 100000));
+  return [o] { return slip_curves(*o); };
 }
 
 }  // namespace slipnav::app

@@ -97,7 +97,7 @@ TEST(LwprEvalCommand, CrossReachesThePaperAccuracy) {
                                 "--init-alpha", "250", "--w-gen", "0.2", "--penalty", "1e-7"};
   std::vector<char*> argv;
   for (auto& s : a) argv.push_back(s.data());
-  ASSERT_EQ(app::run_lwpr_eval(static_cast<int>(argv.size()), argv.data()), 0);
+  ASSERT_EQ(app::run_command("lwpr-eval", app::declare_lwpr_eval, static_cast<int>(argv.size()), argv.data()), 0);
   const std::string json = read_all(dir + "/metrics.json");
   const double nmse = json_number(json, "nmse");
   const double fields = json_number(json, "receptive_fields");
@@ -112,13 +112,13 @@ TEST(LwprEvalCommand, CrossReachesThePaperAccuracy) {
                                 "--out", dir + "/again", "--epochs", "2"};
   std::vector<char*> argv2;
   for (auto& s : b) argv2.push_back(s.data());
-  EXPECT_EQ(app::run_lwpr_eval(static_cast<int>(argv2.size()), argv2.data()), 0);
+  EXPECT_EQ(app::run_command("lwpr-eval", app::declare_lwpr_eval, static_cast<int>(argv2.size()), argv2.data()), 0);
   EXPECT_GT(json_number(read_all(dir + "/again/metrics.json"), "nmse"), 0.0);
   // Usage errors.
   std::vector<std::string> c = {"lwpr-eval", "--train", dir + "/nope.csv", "--test", dir + "/nope.csv", "--out", dir};
   std::vector<char*> argv3;
   for (auto& s : c) argv3.push_back(s.data());
-  EXPECT_EQ(app::run_lwpr_eval(static_cast<int>(argv3.size()), argv3.data()), 1);
+  EXPECT_EQ(app::run_command("lwpr-eval", app::declare_lwpr_eval, static_cast<int>(argv3.size()), argv3.data()), 1);
   ASSERT_EQ(std::system(("rm -rf " + dir).c_str()), 0);
 }
 

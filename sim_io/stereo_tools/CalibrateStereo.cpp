@@ -7,12 +7,12 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <memory>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "sim_io/app/CliArgs.hpp"
 #include "sim_io/app/Commands.hpp"
 #include "sim_io/ground/GroundWriters.hpp"
 
@@ -164,20 +164,28 @@ bool calibrate_stereo(const std::vector<std::pair<std::string, std::string>>& pa
 
 namespace slipnav::app {
 
-int run_calibrate_stereo(int argc, char** argv) {
-  CliArgs args(argc, argv);
-  const std::string list = args.get("--list", "");
-  const std::string dir = args.get("--dir", "");
-  const std::string board = args.get("--board", "9x6");
-  const double square = args.get_double("--square-m", 0.025);
-  const std::string out = args.get("--out", "calibration.yaml");
+namespace {
+
+struct CalibrateOptions {
+  std::string list, dir, board = "9x6", out = "calibration.yaml";
+  double square_m = 0.025;
+};
+
+// "COLSxROWS" inner corners, each 2..100.
+bool parse_board(const std::string& text, int& cols, int& rows) {
+  char tail = 0;
+  return std::sscanf(text.c_str(), "%dx%d%c", &cols, &rows, &tail) == 2 && cols >= 2 && rows >= 2 && cols <= 100 &&
+         rows <= 100;
+}
+
+int calibrate_command(const CLI::App& cmd, const CalibrateOptions& options) {
+  const std::string& list = options.list;
+  const std::string& dir = options.dir;
+  const double square = options.square_m;
+  const std::string& out = options.out;
   int bw = 0, bh = 0;
-  if (!args.ok() || (list.empty() == dir.empty()) || std::sscanf(board.c_str(), "%dx%d", &bw, &bh) != 2) {
-    std::fprintf(stderr,
-                 "usage: slipnav calibrate-stereo (--list stereo_calib.xml | --dir DIR) --board 9x6 --square-m 0.025 "
-                 "--out calibration.yaml\n");
-    return 2;
-  }
+  if (list.empty() == dir.empty()) return refuse_usage(cmd, "give exactly one of --list and --dir");
+  if (!parse_board(options.board, bw, bh)) return refuse_usage(cmd, "--board expects COLSxROWS inner corners, e.g. 9x6");
   std::vector<std::pair<std::string, std::string>> pairs;
   std::string error;
   const bool listed = list.empty() ? ground::list_folder_pairs(dir, &pairs, &error)
@@ -212,6 +220,23 @@ int run_calibrate_stereo(int argc, char** argv) {
               rep.pairs_used, rep.pairs_total, rep.rms_px, rep.left_rms_px, rep.right_rms_px, rep.baseline_m);
   std::printf("wrote %s and %s\n", out.c_str(), json.c_str());
   return 0;
+}
+
+}  // namespace
+
+Job declare_calibrate_stereo(CLI::App& cmd) {
+  auto o = std::make_shared<CalibrateOptions>();
+  CLI::Option* list = cmd.add_option("--list", o->list, "OpenCV image list (stereo_calib.xml: left, right, ...)");
+  cmd.add_option("--dir", o->dir, "folder of left*/right* image pairs")->excludes(list);
+  cmd.add_option("--board", o->board, "chessboard inner corners, COLSxROWS")->check(CLI::Validator(
+      [](std::string& v) {
+        int c = 0, r = 0;
+        return parse_board(v, c, r) ? std::string() : "expects COLSxROWS inner corners, e.g. 9x6";
+      },
+      "COLSxROWS"));
+  cmd.add_option("--square-m", o->square_m, "chessboard square size")->check(CLI::Range(0.001, 1.0));
+  cmd.add_option("--out", o->out, "calibration YAML to write (and .json beside it with the errors)");
+  return [o, &cmd] { return calibrate_command(cmd, *o); };
 }
 
 }  // namespace slipnav::app

@@ -4,10 +4,11 @@
 //                       [--repeats N]
 #include <cstdio>
 #include <opencv2/imgcodecs.hpp>
+#include <memory>
 #include <string>
 
-#include "sim_io/app/CliArgs.hpp"
 #include "sim_io/app/Commands.hpp"
+#include "sim_io/app/Dirs.hpp"
 #include "sim_io/ground/GroundWriters.hpp"
 #include "sim_io/stereo_tools/StereoEvalCore.hpp"
 
@@ -20,23 +21,21 @@ std::string score_json(const ground::MatcherScore& s) {
   return o.str(0);
 }
 
-}  // namespace
+struct StereoEvalOptions {
+  std::string left, right, truth, out;
+  double truth_scale = 1.0;
+  int max_disparity = 64;
+  int repeats = 3;
+};
 
-int run_stereo_eval(int argc, char** argv) {
-  CliArgs args(argc, argv);
-  const std::string left = args.require("--left");
-  const std::string right = args.require("--right");
-  const std::string truth_path = args.require("--truth");
-  const double scale = args.get_double("--truth-scale", 1.0);
-  const long long max_disp = args.get_int("--max-disparity", 64);
-  const std::string out = args.require("--out");
-  const long long repeats = args.get_int("--repeats", 3);
-  if (!args.ok() || max_disp < 1 || max_disp > 256 || scale <= 0.0 || repeats < 1) {
-    std::fprintf(stderr,
-                 "usage: slipnav stereo-eval --left L --right R --truth GT --truth-scale S --max-disparity D "
-                 "--out DIR [--repeats N]\n");
-    return 2;
-  }
+int stereo_eval(const StereoEvalOptions& o) {
+  const std::string& left = o.left;
+  const std::string& right = o.right;
+  const std::string& truth_path = o.truth;
+  const double scale = o.truth_scale;
+  const int max_disp = o.max_disparity;
+  const std::string& out = o.out;
+  const int repeats = o.repeats;
   std::string error;
   cv::Mat l, r, truth;
   if (!ground::load_grey(left, &l, &error) || !ground::load_grey(right, &r, &error) ||
@@ -78,6 +77,20 @@ int run_stereo_eval(int argc, char** argv) {
                 all[i]->time_ms);
   }
   return 0;
+}
+
+}  // namespace
+
+Job declare_stereo_eval(CLI::App& cmd) {
+  auto o = std::make_shared<StereoEvalOptions>();
+  cmd.add_option("--left", o->left, "left image")->required();
+  cmd.add_option("--right", o->right, "right image")->required();
+  cmd.add_option("--truth", o->truth, "ground-truth disparity image")->required();
+  cmd.add_option("--truth-scale", o->truth_scale, "truth pixel value per pixel of disparity")->check(CLI::PositiveNumber);
+  cmd.add_option("--max-disparity", o->max_disparity, "disparity search range, px")->check(CLI::Range(1, 256));
+  cmd.add_option("--out", o->out, "output directory: metrics.json, disparity PNGs")->required();
+  cmd.add_option("--repeats", o->repeats, "timing repeats per matcher (the best is kept)")->check(CLI::Range(1, 1000));
+  return [o] { return stereo_eval(*o); };
 }
 
 }  // namespace slipnav::app

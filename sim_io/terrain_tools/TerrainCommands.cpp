@@ -2,14 +2,15 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "sim_io/app/CliArgs.hpp"
 #include "sim_io/app/Commands.hpp"
+#include "sim_io/app/Dirs.hpp"
 #include "sim_io/ground/GroundWriters.hpp"
 #include "sim_io/terrain_tools/TerrainTraining.hpp"
 
@@ -23,58 +24,56 @@ using terrain_tools::TrainPatch;
 
 constexpr const char* kDefaultClasses = "0:soil,1:bedrock,2:sand,3:big_rock";
 
-bool parse_split(CliArgs& a, SplitConfig& s) {
-  const std::string v = a.get("--split", "all");
-  if (v == "all") {
-    s.split = terrain_tools::Split::All;
-  } else if (v == "train") {
-    s.split = terrain_tools::Split::Train;
-  } else if (v == "test") {
-    s.split = terrain_tools::Split::Test;
-  } else {
-    std::fprintf(stderr, "slipnav: --split expects all|train|test\n");
-    return false;
-  }
-  s.test_fraction = a.get_double("--test-fraction", 0.2);
-  s.seed = static_cast<std::uint64_t>(a.get_int("--split-seed", 0));
-  return a.ok() && s.test_fraction >= 0.0 && s.test_fraction <= 1.0;
+// The data options train-terrain and eval-terrain share.
+struct PatchOptions {
+  std::string data, layout, classes = kDefaultClasses, split = "all";
+  int patch = 32, stride = 0, max_images = 0, max_side = 32;
+  double test_fraction = 0.2;
+  std::uint64_t split_seed = 0;
+};
+
+void declare_patch_options(CLI::App& cmd, PatchOptions& o) {
+  cmd.add_option("--data", o.data, "data set directory")->required();
+  cmd.add_option("--layout", o.layout, "folders: one folder per class; masks: images with label masks")
+      ->required()
+      ->check(one_of({"folders", "masks"}));
+  cmd.add_option("--classes", o.classes, "masks: label value to class name, VALUE:NAME,...");
+  cmd.add_option("--patch", o.patch, "masks: patch side, px")->check(CLI::Range(8, 512));
+  cmd.add_option("--stride", o.stride, "masks: patch stride, px (0: the patch side)")->check(CLI::Range(0, 512));
+  cmd.add_option("--max-images", o.max_images, "masks: at most this many images (0: all)")->check(CLI::NonNegativeNumber);
+  cmd.add_option("--max-side", o.max_side, "folders: patches resized to at most this side, px")->check(CLI::Range(8, 512));
+  cmd.add_option("--split", o.split, "which part of the deterministic train/test split")
+      ->check(one_of({"all", "train", "test"}));
+  cmd.add_option("--test-fraction", o.test_fraction, "share of sites/files in the test part")->check(CLI::Range(0.0, 1.0));
+  cmd.add_option("--split-seed", o.split_seed, "seed of the split");
 }
 
 // Loads patches of either layout. For masks, `names` receives the class names of the map; for
-// folders, `names` is the vocabulary (empty: learnt from the folders).
-bool load_patches(CliArgs& a, const std::string& layout, std::vector<std::string>& names,
-                  std::vector<MaskClass>& map, std::vector<TrainPatch>& patches) {
-  const std::string data = a.require("--data");
+// folders, `names` is the vocabulary (empty: learnt from the folders). Returns an exit status.
+int load_patches(const CLI::App& cmd, const PatchOptions& o, std::vector<std::string>& names,
+                 std::vector<MaskClass>& map, std::vector<TrainPatch>& patches) {
   SplitConfig split;
-  if (!a.ok() || !parse_split(a, split)) return false;
+  split.split = o.split == "train"  ? terrain_tools::Split::Train
+                : o.split == "test" ? terrain_tools::Split::Test
+                                    : terrain_tools::Split::All;
+  split.test_fraction = o.test_fraction;
+  split.seed = o.split_seed;
   std::string err;
   terrain_tools::LoadStats stats;
-  if (layout == "masks") {
-    if (!terrain_tools::parse_class_map(a.get("--classes", kDefaultClasses), map, &err)) {
+  if (o.layout == "masks") {
+    if (!terrain_tools::parse_class_map(o.classes, map, &err)) return refuse_usage(cmd, "--classes: " + err);
+    const int stride = o.stride > 0 ? o.stride : o.patch;
+    if (!terrain_tools::load_mask_patches(o.data, map, o.patch, stride, split, o.max_images, patches, &stats, &err)) {
       std::fprintf(stderr, "slipnav: %s\n", err.c_str());
-      return false;
+      return kExitFailed;
     }
-    const int patch = static_cast<int>(a.get_int("--patch", 32));
-    const int stride = static_cast<int>(a.get_int("--stride", patch));
-    const int max_images = static_cast<int>(a.get_int("--max-images", 0));
-    if (!a.ok() ||
-        !terrain_tools::load_mask_patches(data, map, patch, stride, split, max_images, patches, &stats, &err)) {
-      std::fprintf(stderr, "slipnav: %s\n", err.c_str());
-      return false;
-    }
-  } else if (layout == "folders") {
-    const int max_side = static_cast<int>(a.get_int("--max-side", 32));
-    if (!a.ok() || !terrain_tools::load_folder_patches(data, names, max_side, split, patches, &stats, &err)) {
-      std::fprintf(stderr, "slipnav: %s\n", err.c_str());
-      return false;
-    }
-  } else {
-    std::fprintf(stderr, "slipnav: --layout expects folders|masks\n");
-    return false;
+  } else if (!terrain_tools::load_folder_patches(o.data, names, o.max_side, split, patches, &stats, &err)) {
+    std::fprintf(stderr, "slipnav: %s\n", err.c_str());
+    return kExitFailed;
   }
   std::fprintf(stderr, "terrain: %zu patches from %d images (%d %s) in %s\n", patches.size(), stats.images,
-               stats.groups, layout == "masks" ? "sites" : "files", data.c_str());
-  return true;
+               stats.groups, o.layout == "masks" ? "sites" : "files", o.data.c_str());
+  return kExitOk;
 }
 
 bool parse_bands(const std::string& text, bool enabled[kRangeBands]) {
@@ -166,70 +165,51 @@ std::string metrics_json(const EvalResult& r, const std::string& extra_key, cons
   return o.str();
 }
 
-}  // namespace
+// train-terrain's options. The feature options start from --preset; one given on the command
+// line overrides it (`given` says which were).
+struct TrainTerrainOptions {
+  PatchOptions data;
+  std::string out, preset = "best", normalise = "patch", bands = "all";
+  terrain::FeatureConfig features;
+  terrain_tools::TrainConfig cfg;
+  std::vector<CLI::Option*> given;  // --channels, --normalise, --lbp, --grad, --colour, --w-*
+};
 
-int run_train_terrain(int argc, char** argv) {
-  CliArgs a(argc, argv);
-  if (a.has("--help")) {
-    std::fprintf(stderr,
-                 "usage: slipnav train-terrain --data DIR --layout folders|masks --out MODEL\n"
-                 "  [--classes 0:soil,1:bedrock,2:sand,3:big_rock] [--bands all|0,1,..] [--preset best|textbook|thesis]\n"
-                 "  [--split all|train|test --test-fraction F --split-seed S] [--patch 32 --stride 32 --max-images N]\n"
-                 "  [--max-side 32] [--channels 1|3 --normalise none|patch --lbp 0|1 --grad 0|1 --colour 0|1]\n"
-                 "  [--w-texton W --w-lbp W --w-grad W --w-colour W] [--textons-per-class 30 --k 7 --alpha 0.5]\n"
-                 "  [--kmeans-samples N --kmeans-iters N --max-per-class N --seed S --focal-px F --cell-m M]\n");
-    return 0;
+int train_terrain(const CLI::App& cmd, const TrainTerrainOptions& o) {
+  terrain_tools::TrainConfig cfg = o.cfg;
+  if (!parse_bands(o.bands, cfg.band_enabled)) {
+    return refuse_usage(cmd, "--bands expects all or a list of band indices 0..4");
   }
-  const std::string layout = a.require("--layout");
-  const std::string out = a.require("--out");
-  if (!a.ok()) return 2;
   std::vector<std::string> names;
   std::vector<MaskClass> map;
   std::vector<TrainPatch> patches;
   const auto t0 = std::chrono::steady_clock::now();
-  if (!load_patches(a, layout, names, map, patches)) return a.ok() ? 1 : 2;
-  terrain_tools::TrainConfig cfg;
-  if (layout == "masks") {
+  const int loaded = load_patches(cmd, o.data, names, map, patches);
+  if (loaded != kExitOk) return loaded;
+  if (o.data.layout == "masks") {
     for (const MaskClass& m : map) cfg.class_names.push_back(m.name);
   } else {
     cfg.class_names = names;
   }
   const bool colour_data = !patches.empty() && patches.front().image.channels() == 3;
-  const std::string preset = a.get("--preset", "best");
   terrain::FeatureConfig& f = cfg.features;
-  if (!terrain_tools::preset_features(preset, colour_data, f)) {
-    std::fprintf(stderr, "slipnav: --preset expects best|textbook|thesis\n");
-    return 2;
-  }
-  f.channels = static_cast<std::uint32_t>(a.get_int("--channels", f.channels));
-  const std::string norm = a.get("--normalise", f.normalise == terrain::Normalise::None ? "none" : "patch");
-  if (norm != "none" && norm != "patch") {
-    std::fprintf(stderr, "slipnav: --normalise expects none|patch\n");
-    return 2;
-  }
-  f.normalise = norm == "none" ? terrain::Normalise::None : terrain::Normalise::PatchMeanStd;
-  f.lbp = static_cast<std::uint32_t>(a.get_int("--lbp", f.lbp));
-  f.grad = static_cast<std::uint32_t>(a.get_int("--grad", f.grad));
-  f.colour = static_cast<std::uint32_t>(a.get_int("--colour", f.colour));
-  f.w_texton = static_cast<float>(a.get_double("--w-texton", f.w_texton));
-  f.w_lbp = static_cast<float>(a.get_double("--w-lbp", f.w_lbp));
-  f.w_grad = static_cast<float>(a.get_double("--w-grad", f.w_grad));
-  f.w_colour = static_cast<float>(a.get_double("--w-colour", f.w_colour));
-  cfg.textons_per_class = static_cast<std::int32_t>(a.get_int("--textons-per-class", cfg.textons_per_class));
-  cfg.knn_k = static_cast<std::uint32_t>(a.get_int("--k", cfg.knn_k));
-  cfg.vote_alpha = static_cast<float>(a.get_double("--alpha", cfg.vote_alpha));
-  cfg.kmeans_samples_per_class = static_cast<std::int32_t>(a.get_int("--kmeans-samples", cfg.kmeans_samples_per_class));
-  cfg.kmeans_iterations = static_cast<std::int32_t>(a.get_int("--kmeans-iters", cfg.kmeans_iterations));
-  cfg.max_histograms_per_class_per_band =
-      static_cast<std::int32_t>(a.get_int("--max-per-class", cfg.max_histograms_per_class_per_band));
-  cfg.seed = static_cast<std::uint64_t>(a.get_int("--seed", 1));
-  cfg.focal_px = static_cast<float>(a.get_double("--focal-px", cfg.focal_px));
-  cfg.cell_m = static_cast<float>(a.get_double("--cell-m", cfg.cell_m));
-  if (!parse_bands(a.get("--bands", "all"), cfg.band_enabled)) {
-    std::fprintf(stderr, "slipnav: --bands expects all or a list of band indices 0..4\n");
-    return 2;
-  }
-  if (!a.ok()) return 2;
+  if (!terrain_tools::preset_features(o.preset, colour_data, f)) return refuse_usage(cmd, "unknown --preset");
+  const auto given = [&](const char* name) {
+    for (const CLI::Option* opt : o.given) {
+      if (opt->get_name() == name && opt->count() > 0) return true;
+    }
+    return false;
+  };
+  if (given("--channels")) f.channels = o.features.channels;
+  if (given("--normalise")) f.normalise = o.normalise == "none" ? terrain::Normalise::None : terrain::Normalise::PatchMeanStd;
+  if (given("--lbp")) f.lbp = o.features.lbp;
+  if (given("--grad")) f.grad = o.features.grad;
+  if (given("--colour")) f.colour = o.features.colour;
+  if (given("--w-texton")) f.w_texton = o.features.w_texton;
+  if (given("--w-lbp")) f.w_lbp = o.features.w_lbp;
+  if (given("--w-grad")) f.w_grad = o.features.w_grad;
+  if (given("--w-colour")) f.w_colour = o.features.w_colour;
+  const std::string& out = o.out;
   std::string err;
   terrain_tools::TrainReport report;
   const std::vector<std::uint8_t> model = terrain_tools::train_from_patches(patches, cfg, &err, &report);
@@ -248,18 +228,15 @@ int run_train_terrain(int argc, char** argv) {
   return 0;
 }
 
-int run_eval_terrain(int argc, char** argv) {
-  CliArgs a(argc, argv);
-  if (a.has("--help")) {
-    std::fprintf(stderr,
-                 "usage: slipnav eval-terrain --model MODEL --data DIR --layout folders|masks --out DIR2\n"
-                 "  [--classes ...] [--split all|train|test ...] [--bands native|all] (see train-terrain)\n");
-    return 0;
-  }
-  const std::string model_path = a.require("--model");
-  const std::string layout = a.require("--layout");
-  const std::string out = a.require("--out");
-  if (!a.ok()) return 2;
+struct EvalTerrainOptions {
+  PatchOptions data;
+  std::string model, out, bands = "native";
+};
+
+int eval_terrain(const CLI::App& cmd, const EvalTerrainOptions& o) {
+  const std::string& model_path = o.model;
+  const std::string& layout = o.data.layout;
+  const std::string& out = o.out;
   std::vector<std::uint8_t> bytes;
   if (!terrain_tools::read_file(model_path, bytes)) {
     std::fprintf(stderr, "slipnav: cannot read %s\n", model_path.c_str());
@@ -276,7 +253,8 @@ int run_eval_terrain(int argc, char** argv) {
   std::vector<std::string> names = vocabulary;
   std::vector<MaskClass> map;
   std::vector<TrainPatch> patches;
-  if (!load_patches(a, layout, names, map, patches)) return a.ok() ? 1 : 2;
+  const int loaded = load_patches(cmd, o.data, names, map, patches);
+  if (loaded != kExitOk) return loaded;
   if (layout == "masks") {  // map names of the mask classes onto the model's classes
     std::vector<TrainPatch> kept;
     for (TrainPatch& p : patches) {
@@ -299,7 +277,7 @@ int run_eval_terrain(int argc, char** argv) {
   }
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::string band_json;
-  if (a.get("--bands", "native") == "all") {
+  if (o.bands == "all") {
     const terrain::ModelMeta& meta = gc.classifier.meta();
     const terrain_tools::TrainConfig defaults;
     ground::JsonObject bands;
@@ -345,6 +323,51 @@ int run_eval_terrain(int argc, char** argv) {
     std::fprintf(stderr, "  %-16s precision %.3f recall %.3f\n", r.classes[c].c_str(), r.precision[c], r.recall[c]);
   }
   return 0;
+}
+
+}  // namespace
+
+Job declare_train_terrain(CLI::App& cmd) {
+  auto o = std::make_shared<TrainTerrainOptions>();
+  terrain::FeatureConfig& f = o->features;
+  terrain_tools::TrainConfig& c = o->cfg;
+  declare_patch_options(cmd, o->data);
+  cmd.add_option("--out", o->out, "model file to write")->required();
+  cmd.add_option("--preset", o->preset, "feature preset (docs/terrain.md); the options below override it")
+      ->check(one_of({"best", "textbook", "thesis"}));
+  const auto preset = [&](CLI::Option* opt) { o->given.push_back(opt->default_str("from --preset")); };
+  preset(cmd.add_option("--channels", f.channels, "texton channels: 1 grey, 3 BGR")->check(CLI::IsMember({1, 3})));
+  preset(cmd.add_option("--normalise", o->normalise, "patch normalisation")->check(one_of({"none", "patch"})));
+  preset(cmd.add_option("--lbp", f.lbp, "LBP block (0 off)")->check(CLI::Range(0, 2)));
+  preset(cmd.add_option("--grad", f.grad, "gradient-magnitude block (0 off)")->check(CLI::Range(0, 2)));
+  preset(cmd.add_option("--colour", f.colour, "colour block (needs 3-channel data)")->check(CLI::Range(0, 1)));
+  preset(cmd.add_option("--w-texton", f.w_texton, "weight of the texton block")->check(CLI::NonNegativeNumber));
+  preset(cmd.add_option("--w-lbp", f.w_lbp, "weight of the LBP block")->check(CLI::NonNegativeNumber));
+  preset(cmd.add_option("--w-grad", f.w_grad, "weight of the gradient block")->check(CLI::NonNegativeNumber));
+  preset(cmd.add_option("--w-colour", f.w_colour, "weight of the colour block")->check(CLI::NonNegativeNumber));
+  cmd.add_option("--textons-per-class", c.textons_per_class, "k-means textons per class")->check(CLI::Range(1, 1000));
+  cmd.add_option("--k", c.knn_k, "k of the k-NN vote")->check(CLI::Range(1, 100));
+  cmd.add_option("--alpha", c.vote_alpha, "vote weighting exponent")->check(CLI::Range(0.0, 10.0));
+  cmd.add_option("--kmeans-samples", c.kmeans_samples_per_class, "k-means samples per class")
+      ->check(CLI::Range(1, 10000000));
+  cmd.add_option("--kmeans-iters", c.kmeans_iterations, "k-means iterations")->check(CLI::Range(1, 10000));
+  cmd.add_option("--max-per-class", c.max_histograms_per_class_per_band, "training histograms per class and band")
+      ->check(CLI::Range(1, 10000000));
+  cmd.add_option("--seed", c.seed, "k-means and subsampling seed");
+  cmd.add_option("--focal-px", c.focal_px, "camera focal length for far-band emulation")->check(CLI::PositiveNumber);
+  cmd.add_option("--cell-m", c.cell_m, "map cell size for far-band emulation")->check(CLI::PositiveNumber);
+  cmd.add_option("--bands", o->bands, "range bands to train: all, or indices 0..4 (e.g. 0,1,2)");
+  return [o, &cmd] { return train_terrain(cmd, *o); };
+}
+
+Job declare_eval_terrain(CLI::App& cmd) {
+  auto o = std::make_shared<EvalTerrainOptions>();
+  cmd.add_option("--model", o->model, "terrain model file")->required();
+  declare_patch_options(cmd, o->data);
+  cmd.add_option("--out", o->out, "output directory: metrics.json, confusion.png")->required();
+  cmd.add_option("--bands", o->bands, "native: patches as they are; all: also emulated at each band's range")
+      ->check(one_of({"native", "all"}));
+  return [o, &cmd] { return eval_terrain(cmd, *o); };
 }
 
 }  // namespace slipnav::app
