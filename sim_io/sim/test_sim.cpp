@@ -156,6 +156,16 @@ TEST(Simulator, UnknownScenarioIsRefused) {
   EXPECT_NE(r.error.find("moon-base"), std::string::npos);
 }
 
+// The command line's --scenario choices (scenario_list) are exactly the scenarios make_scenario knows.
+TEST(Scenarios, EveryListedNameIsAScenario) {
+  const std::vector<std::string> names = sim::scenario_list();
+  ASSERT_GE(names.size(), 3u) << sim::scenario_names();
+  for (const std::string& n : names) {
+    sim::Scenario sc;
+    EXPECT_TRUE(sim::make_scenario(n, 1, sc)) << "'" << n << "' listed by scenario_names() but unknown";
+  }
+}
+
 // Measured slip recomputed from the CAN log (decoded with the rover codecs) and pose.txt must equal
 // truth/steps.csv; the truth must follow the class slip model; the IMU must agree with the pose.
 void check_against_truth(const std::string& scenario, std::uint64_t seed, double duration_s, bool dd) {
