@@ -11,6 +11,10 @@
 
 #include "platform/testing/RealData.hpp"
 #include "sim_io/sim/Simulator.hpp"
+#include "sim_io/sim/Texture.hpp"
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/core.hpp>
 
 using namespace slipnav;
 
@@ -55,6 +59,17 @@ std::string run(const std::string& scenario, const std::string& textures, const 
   EXPECT_EQ(r.images, 2u);
   return c.out_dir;
 }
+// Mean absolute difference of the first left images of two streams (grey levels).
+double left_image_difference(const std::string& a, const std::string& b) {
+  const cv::Mat ia = cv::imread(a + "/images/left/000000.png", cv::IMREAD_UNCHANGED);
+  const cv::Mat ib = cv::imread(b + "/images/left/000000.png", cv::IMREAD_UNCHANGED);
+  EXPECT_FALSE(ia.empty());
+  EXPECT_EQ(ia.size(), ib.size());
+  if (ia.empty() || ia.size() != ib.size() || ia.type() != ib.type()) return 0.0;
+  cv::Mat d;
+  cv::absdiff(ia, ib, d);
+  return cv::mean(d)[0];
+}
 }  // namespace
 
 TEST(SimulatorRealTextures, Ai4MarsCropsTextureTheMarsClasses) {
@@ -65,6 +80,9 @@ TEST(SimulatorRealTextures, Ai4MarsCropsTextureTheMarsClasses) {
     EXPECT_EQ(texture_of(out + "/truth/classes.csv", c).rfind("ai4mars:", 0), 0u) << c;
   }
   EXPECT_EQ(texture_of(out + "/truth/classes.csv", "gravel"), "procedural");  // no AI4Mars label
+  // The imagery really changed: the same traverse rendered with procedural textures differs.
+  const std::string procedural = run("mars-yard", "", "procedural-mars");
+  EXPECT_GT(left_image_difference(out, procedural), 5.0) << "grey levels, photo vs procedural rendering";
 }
 
 TEST(SimulatorRealTextures, GroundSurfacePhotosTextureTheLagrClasses) {
@@ -74,4 +92,23 @@ TEST(SimulatorRealTextures, GroundSurfacePhotosTextureTheLagrClasses) {
   for (const char* c : {"soil", "gravel", "asphalt", "grass"}) {
     EXPECT_EQ(texture_of(out + "/truth/classes.csv", c).rfind("photo:", 0), 0u) << c;
   }
+  // Each tile is made from its photograph: the tile's mean colour is the photo's (its centre
+  // square, the part used), channel by channel.
+  std::uint64_t seed = 7;
+  for (const char* c : {"gravel", "asphalt", "grass"}) {
+    sim::ClassTexture t;
+    std::string why;
+    ASSERT_TRUE(sim::make_photo_texture(dir, c, seed++, t, &why)) << c << ": " << why;
+    ASSERT_EQ(t.source.rfind("photo:", 0), 0u) << t.source;
+    const cv::Mat photo = cv::imread(t.source.substr(6), cv::IMREAD_COLOR);
+    ASSERT_FALSE(photo.empty()) << t.source;
+    const int side = std::min(photo.cols, photo.rows);
+    const cv::Scalar want = cv::mean(photo(cv::Rect((photo.cols - side) / 2, (photo.rows - side) / 2, side, side)));
+    const sim::MipLevel& l0 = t.levels.front();
+    const cv::Mat tile(l0.size, l0.size, CV_8UC3, const_cast<std::uint8_t*>(l0.bgr.data()));
+    const cv::Scalar got = cv::mean(tile);
+    for (int ch = 0; ch < 3; ++ch) EXPECT_NEAR(got[ch], want[ch], 2.0) << c << " channel " << ch << " of " << t.source;
+  }
+  const std::string procedural = run("lagr-offroad", "", "procedural-lagr");
+  EXPECT_GT(left_image_difference(out, procedural), 5.0) << "grey levels, photo vs procedural rendering";
 }
