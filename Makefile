@@ -4,7 +4,7 @@ JOBS ?= $(shell nproc)
 DEPS := toolchain/install-deps.sh
 
 .PHONY: deps build test test-host test-asan demo bench fuzz cross-aarch64 cross-armhf cross-s390x-check \
-  package-arm64 resources clean format tidy
+  package-arm64 resources clean format tidy coverage fuzz-long
 
 deps:
 	@$(DEPS)
@@ -30,6 +30,16 @@ bench: build
 fuzz: deps
 	cmake --preset fuzz
 	cmake --build --preset fuzz -j $(JOBS)
+
+# Every fuzz target for FUZZ_SECONDS each (default 600), one after the other, corpus kept in
+# out/fuzz/corpus/; execs, coverage and crashes in out/fuzz/summary.json (tests/fuzz/README.md).
+FUZZ_SECONDS ?= 600
+fuzz-long: fuzz
+	tests/fuzz/run-fuzz-long.sh build/fuzz out/fuzz $(FUZZ_SECONDS)
+
+# Line and branch coverage of components/ and platform/ by the unit tests: out/coverage/.
+coverage: deps
+	toolchain/coverage.sh out/coverage
 
 # Cross builds against a Debian bookworm sysroot (built once per machine, cached), unit tests under
 # qemu-user. CROSS_JOBS defaults to JOBS.

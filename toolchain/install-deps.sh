@@ -9,6 +9,7 @@ PKGS=(
   can-utils user-mode-linux busybox-static iproute2
   clang libclang-rt-14-dev clang-format clang-tidy
   libaravis-dev libusb-1.0-0-dev aravis-tools aravis-tools-cli
+  gcovr
 )
 missing=()
 for p in "${PKGS[@]}"; do

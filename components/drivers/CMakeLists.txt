@@ -21,8 +21,7 @@ endif()
 
 # libFuzzer target for the frame decoders and the drivers (built with SLIPNAV_FUZZ=ON / fuzz.smoke).
 include(${PROJECT_SOURCE_DIR}/tests/fuzz/SlipnavFuzz.cmake)
-slipnav_add_fuzzer(NAME fuzz_rover_decoders SOURCES fuzz_decoders.cpp LIBS slipnav_drivers slipnav_rover_can
-  SEEDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_seeds)
+slipnav_add_fuzzer(NAME fuzz_rover_decoders SOURCES fuzz_decoders.cpp LIBS slipnav_drivers slipnav_rover_can)
 
 # Decode throughput: hand-written codec vs the generic DBC decoder, and the driver path.
 slipnav_add_bench(bench_rover_can bench_rover_can.cpp)

@@ -9,9 +9,11 @@
 //   - a frame a decoder accepts re-encodes, and the re-encoded frame decodes to the same message
 //     and carries the same signal bits (decode is a left inverse of encode on valid frames);
 //   - the drivers never report a valid wheel or IMU sample with non-finite values.
+// No state survives from one input to the next (a fresh rig each time).
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 
 #include "components/drivers/test/DriverTestRig.hpp"
 #include "platform/rover_can/RoverMessages.hpp"
@@ -84,20 +86,15 @@ void decoders(const CanFrame& f) {
   });
 }
 
-testrig::Rig* rig() {
-  static testrig::Rig* r = [] {
-    auto* p = new testrig::Rig();  // once, outside the measured path
-    check(p->init() == Status::Ok);
-    return p;
-  }();
-  return r;
-}
-
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  testrig::Rig& r = *rig();
-  static std::int64_t t_ns = 1000000000;
+  // A fresh rig and clock for every input: nothing one input did may change how the next one
+  // runs (libFuzzer's crash reproducers replay a single input).
+  const std::unique_ptr<testrig::Rig> owner = std::make_unique<testrig::Rig>();
+  testrig::Rig& r = *owner;
+  check(r.init() == Status::Ok);
+  std::int64_t t_ns = 1000000000;
   const std::size_t records = size / 12 > 256 ? 256 : size / 12;
   for (std::size_t k = 0; k < records; ++k) {
     const std::uint8_t* p = data + 12 * k;

@@ -7,8 +7,14 @@ namespace slipnav {
 namespace {
 
 bool read_mat(const cv::FileStorage& fs, const char* key, int rows, int max_cols, double* out) {
+  // The matrix header is checked before OpenCV allocates what it declares (fuzz_calibration: a
+  // "rows: 80000000" made it try 80 GB).
+  const cv::FileNode node = fs[key];
+  if (!node.isMap()) return false;
+  const long long r = static_cast<int>(node["rows"]), c = static_cast<int>(node["cols"]);
+  if (r <= 0 || c <= 0 || r * c > static_cast<long long>(rows) * max_cols) return false;
   cv::Mat m;
-  fs[key] >> m;
+  node >> m;
   if (m.empty() || m.total() > static_cast<std::size_t>(rows * max_cols) || m.total() < static_cast<std::size_t>(rows)) {
     return false;
   }
@@ -41,14 +47,21 @@ Status load_stereo_calibration(const char* path, StereoCalibration* out) {
   }
 }
 
+namespace {
+// 5 coefficients (k1 k2 p1 p2 k3), or all 8 when the rational model's k4..k6 are in use: a
+// calibration that is loaded and saved again keeps every coefficient (fuzz_calibration found
+// k4..k6 dropped).
+int distortion_count(const double* d) { return d[5] != 0.0 || d[6] != 0.0 || d[7] != 0.0 ? 8 : 5; }
+}  // namespace
+
 Status save_stereo_calibration(const char* path, const StereoCalibration& c) {
   try {
     cv::FileStorage fs(path, cv::FileStorage::WRITE);
     if (!fs.isOpened()) return Status::IoError;
     fs << "K1" << cv::Mat(3, 3, CV_64F, const_cast<double*>(c.k1));
-    fs << "D1" << cv::Mat(1, 5, CV_64F, const_cast<double*>(c.d1));
+    fs << "D1" << cv::Mat(1, distortion_count(c.d1), CV_64F, const_cast<double*>(c.d1));
     fs << "K2" << cv::Mat(3, 3, CV_64F, const_cast<double*>(c.k2));
-    fs << "D2" << cv::Mat(1, 5, CV_64F, const_cast<double*>(c.d2));
+    fs << "D2" << cv::Mat(1, distortion_count(c.d2), CV_64F, const_cast<double*>(c.d2));
     fs << "R" << cv::Mat(3, 3, CV_64F, const_cast<double*>(c.r));
     fs << "T" << cv::Mat(3, 1, CV_64F, const_cast<double*>(c.t));
     fs << "image_width" << c.image_width << "image_height" << c.image_height;

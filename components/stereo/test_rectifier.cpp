@@ -2,11 +2,14 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <string>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 #include <vector>
 
 #include "components/stereo/Rectifier.hpp"
+#include "components/stereo/StereoCalibration.hpp"
 #include "components/stereo/test/StereoTestScene.hpp"
 
 namespace slipnav {
@@ -145,4 +148,31 @@ TEST(Rectifier, RejectsBadInput) {
 }
 
 }  // namespace
+}  // namespace slipnav
+
+namespace slipnav {
+// calibration.yaml save + load keeps every number, the rational model's k4..k6 included.
+TEST(StereoCalibrationFile, SaveLoadKeepsEveryCoefficient) {
+  for (const bool rational : {false, true}) {
+    StereoCalibration c;
+    const double k[9] = {400.5, 0, 160.25, 0, 401.75, 120.125, 0, 0, 1};
+    for (int i = 0; i < 9; ++i) c.k1[i] = c.k2[i] = k[i];
+    for (int i = 0; i < 8; ++i) c.d1[i] = (i < 5 || rational) ? 0.001 * (i + 1) : 0.0;
+    c.d2[1] = -0.25;
+    c.t[0] = -0.12;
+    c.image_width = 320;
+    c.image_height = 240;
+    c.rms_px = 0.3;
+    const std::string path = ::testing::TempDir() + "/slipnav_calibration_" + (rational ? "8" : "5") + ".yaml";
+    ASSERT_EQ(save_stereo_calibration(path.c_str(), c), Status::Ok);
+    StereoCalibration back;
+    ASSERT_EQ(load_stereo_calibration(path.c_str(), &back), Status::Ok);
+    for (int i = 0; i < 8; ++i) EXPECT_EQ(back.d1[i], c.d1[i]) << "rational " << rational << " d1[" << i << "]";
+    for (int i = 0; i < 8; ++i) EXPECT_EQ(back.d2[i], c.d2[i]) << i;
+    for (int i = 0; i < 9; ++i) EXPECT_EQ(back.k1[i], c.k1[i]) << i;
+    EXPECT_EQ(back.t[0], c.t[0]);
+    EXPECT_EQ(back.image_width, 320);
+    std::remove(path.c_str());
+  }
+}
 }  // namespace slipnav

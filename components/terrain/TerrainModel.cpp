@@ -347,7 +347,9 @@ Status parse_model(const std::uint8_t* bytes, std::size_t n, ModelMeta& meta, st
     say(why, why_len, "trailing bytes after the database");
     return Status::BadData;
   }
-  if (textons != nullptr) {
+  // Texton values are checked on the metadata pass too (found by fuzz_terrain_model): a file the
+  // first pass accepts must decode, or the caller sizes its arrays for a model it cannot load.
+  {
     Reader tr(tp, tbytes);
     for (std::int64_t i = 0; i < static_cast<std::int64_t>(m.texton_count) * m.dim; ++i) {
       std::uint16_t v = 0;
@@ -357,7 +359,7 @@ Status parse_model(const std::uint8_t* bytes, std::size_t n, ModelMeta& meta, st
         say(why, why_len, "texton value out of range");
         return Status::BadData;
       }
-      textons[i] = s;
+      if (textons != nullptr) textons[i] = s;
     }
   }
   meta = m;

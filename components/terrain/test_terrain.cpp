@@ -412,6 +412,16 @@ TEST(TerrainModelFile, RejectsDamagedAndMismatchedFiles) {
     EXPECT_EQ(parse(b), Status::BadData);
     EXPECT_NE(std::strstr(why, "class count"), nullptr);
   }
+  {  // consistent CRC but a texton value beyond the quantiser's range: the metadata pass (no
+     // outputs) refuses it too, not only the decoding pass (fuzz_terrain_model found the gap)
+    auto b = m.bytes;
+    const std::size_t first_texton_at = 16 + 4 * 19 + 3 * kClassNameBytes + 8;
+    b[first_texton_at] = 0xFF;
+    b[first_texton_at + 1] = 0x7F;  // 32767 > kQuantClamp
+    refresh_crc(b);
+    EXPECT_EQ(parse(b), Status::BadData);
+    EXPECT_NE(std::strstr(why, "texton value"), nullptr) << why;
+  }
   {  // consistent CRC but a texton dimension that does not match the feature configuration
     auto b = m.bytes;
     const std::size_t dim_at = 16 + 4 * 19 + 3 * kClassNameBytes + 4;

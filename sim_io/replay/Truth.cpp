@@ -1,5 +1,6 @@
 #include "sim_io/replay/Truth.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
@@ -69,7 +70,10 @@ bool load_truth(const std::string& dir, StreamTruth& t, std::string* err) {
   std::stringstream ys;
   ys << yf.rdbuf();
   std::string v;
-  if (!yaml_value(ys.str(), "cells_x", v)) return (err && (*err = td + "/terrain.yaml: no cells_x", true)), false;
+  if (!yaml_value(ys.str(), "cells_x", v)) {
+    if (err) *err = td + "/terrain.yaml: no cells_x";
+    return false;
+  }
   t.cells_x = std::atoi(v.c_str());
   if (yaml_value(ys.str(), "cells_y", v)) t.cells_y = std::atoi(v.c_str());
   if (yaml_value(ys.str(), "resolution_m", v)) t.res_m = std::atof(v.c_str());
@@ -110,8 +114,11 @@ bool load_truth(const std::string& dir, StreamTruth& t, std::string* err) {
   std::getline(cf, line);
   while (std::getline(cf, line)) {
     const auto f = split(line, ',');
-    if (f.size() >= 2) {
-      const auto id = static_cast<std::size_t>(std::atoi(f[0].c_str()));
+    // Class ids are the class map's u8 pixel values: anything else is ignored (fuzz_stream: a
+    // huge or negative id made the name table allocate without bound).
+    const int raw_id = f.size() >= 2 ? std::atoi(f[0].c_str()) : -1;
+    if (raw_id >= 0 && raw_id <= 255) {
+      const auto id = static_cast<std::size_t>(raw_id);
       if (t.class_names.size() <= id) t.class_names.resize(id + 1);
       t.class_names[id] = f[1];
     }
@@ -124,6 +131,7 @@ bool load_truth(const std::string& dir, StreamTruth& t, std::string* err) {
     if (f.size() < 9) continue;
     TruthCell c;
     const int ix = std::atoi(f[0].c_str());
+    if (ix < 0 || ix > 1 << 15) continue;  // not a cell of any map we write (and no overflow below)
     c.x_m = std::atof(f[2].c_str());
     c.y_m = std::atof(f[3].c_str());
     c.cls = std::atoi(f[4].c_str());
@@ -152,13 +160,15 @@ bool load_truth(const std::string& dir, StreamTruth& t, std::string* err) {
   };
   const int c_end = col("end_ns"), c_valid = col("valid"), c_x = col("x_m"), c_y = col("y_m"),
             c_sx = col("slip_x_pct"), c_sy = col("slip_y_pct"), c_syaw = col("slip_yaw_pct");
-  if (c_end < 0 || c_x < 0 || c_sx < 0) {
+  if (c_end < 0 || c_x < 0 || c_y < 0 || c_sx < 0) {
     if (err) *err = td + "/steps.csv: missing columns";
     return false;
   }
   while (std::getline(stf, line)) {
     const auto f = split(line, ',');
-    if (static_cast<int>(f.size()) <= c_sx) continue;
+    // Every column used must be on this line (a short line is skipped, never read past).
+    const int needed = std::max(std::max(c_end, c_valid), std::max(std::max(c_x, c_y), std::max(c_sx, std::max(c_sy, c_syaw))));
+    if (static_cast<int>(f.size()) <= needed) continue;
     if (c_valid >= 0 && std::atoi(f[static_cast<std::size_t>(c_valid)].c_str()) == 0) continue;
     TruthStep s;
     s.end_ns = std::strtoll(f[static_cast<std::size_t>(c_end)].c_str(), nullptr, 10);

@@ -345,9 +345,13 @@ bool read_calibration(const std::string& path, StereoCalibration& c, std::vector
     }
     bool good = true;
     auto mat = [&](const char* key, double* dst, int rows, int cols) {
+      // Header first: OpenCV would allocate whatever rows x cols the file declares.
+      const cv::FileNode node = fs[key];
+      const bool header_ok = node.isMap() && static_cast<long long>(static_cast<int>(node["rows"])) *
+                                                     static_cast<int>(node["cols"]) == static_cast<long long>(rows) * cols;
       cv::Mat m;
-      fs[key] >> m;
-      if (m.empty() || m.rows * m.cols != rows * cols) {
+      if (header_ok) node >> m;
+      if (!header_ok || m.empty() || m.rows * m.cols != rows * cols) {
         fault(faults, path, 0, std::string("missing or mis-sized matrix '") + key + "' (expected " +
                                    std::to_string(rows) + "x" + std::to_string(cols) + ")");
         good = false;

@@ -1,4 +1,5 @@
 # libFuzzer targets. slipnav_add_fuzzer(NAME fuzz_x SOURCES src.cpp... LIBS lib... [SEEDS dir])
+# (SEEDS defaults to tests/fuzz/seeds/fuzz_x when that folder exists)
 # builds a fuzzer only when SLIPNAV_FUZZ=ON with clang (the `fuzz` preset, or the fuzz.smoke test of
 # the host build); otherwise it does nothing, so calls can stay in any CMakeLists.txt. The source
 # defines extern "C" int LLVMFuzzerTestOneInput(const uint8_t*, size_t). Every fuzzer is collected
@@ -25,13 +26,17 @@ function(slipnav_add_fuzzer)
     if(TARGET ${lib})
       get_target_property(done ${lib} SLIPNAV_FUZZ_INSTRUMENTED)
       get_target_property(type ${lib} TYPE)
-      if(NOT done AND NOT type STREQUAL "INTERFACE_LIBRARY")
+      get_target_property(imported ${lib} IMPORTED)
+      if(NOT done AND NOT imported AND NOT type STREQUAL "INTERFACE_LIBRARY")
         target_compile_options(${lib} PRIVATE -fsanitize=fuzzer-no-link,address,undefined
           -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
         set_target_properties(${lib} PROPERTIES SLIPNAV_FUZZ_INSTRUMENTED ON)
       endif()
     endif()
   endforeach()
+  if(NOT F_SEEDS AND IS_DIRECTORY ${PROJECT_SOURCE_DIR}/tests/fuzz/seeds/${F_NAME})
+    set(F_SEEDS ${PROJECT_SOURCE_DIR}/tests/fuzz/seeds/${F_NAME})
+  endif()
   if(NOT F_SEEDS)
     set(F_SEEDS "-")
   endif()

@@ -3,7 +3,7 @@
 # folder and runs each for SECONDS. Exit 77 (CTest skip) when clang or libFuzzer is unavailable.
 #   run-fuzz-smoke.sh SOURCE_DIR BUILD_DIR [SECONDS]
 set -uo pipefail
-src=$1 bdir=$2 secs=${3:-20}
+src=$1 bdir=$2 secs=${3:-10}
 if ! command -v clang++ >/dev/null || ! command -v clang >/dev/null; then
   echo "SKIP: clang/clang++ not installed (toolchain/install-deps.sh installs clang and libclang-rt-14-dev)"
   exit 77

@@ -1,0 +1,89 @@
+// Writes the binary seed inputs of fuzz_terrain_model and fuzz_slip_model (flags byte + a small,
+// valid model file) into tests/fuzz/seeds/: `build/host/bin/fuzz_seed_writer tests/fuzz/seeds`.
+// The text seeds there are copies of real files (README.md in seeds/ says which).
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "components/slip_regressor/SlipRegressor.hpp"
+#include "components/terrain/TerrainModel.hpp"
+#include "platform/os/Clock.hpp"
+
+using namespace slipnav;
+
+namespace {
+bool write(const std::string& path, std::uint8_t flags, const std::uint8_t* data, std::size_t n) {
+  std::FILE* f = std::fopen(path.c_str(), "wb");
+  if (f == nullptr) return false;
+  const bool ok = std::fputc(flags, f) != EOF && std::fwrite(data, 1, n, f) == n;
+  return std::fclose(f) == 0 && ok;
+}
+
+bool terrain_seed(const std::string& dir) {
+  terrain::ModelMeta m;
+  m.features.channels = 1;
+  m.features.lbp = 1;
+  m.features.texton_count = 4;
+  m.class_count = 2;
+  std::snprintf(m.class_names[0], terrain::kClassNameBytes, "sand");
+  std::snprintf(m.class_names[1], terrain::kClassNameBytes, "gravel");
+  m.texton_count = 4;
+  m.dim = 25;
+  m.feature_length = m.features.feature_length();
+  m.band_n[0] = 2;
+  m.band_n[2] = 2;
+  std::vector<std::int16_t> textons(100);
+  for (std::size_t i = 0; i < textons.size(); ++i) textons[i] = static_cast<std::int16_t>(i * 37 % 200 - 100);
+  std::vector<float> hist(static_cast<std::size_t>(4 * m.feature_length));
+  for (std::size_t i = 0; i < hist.size(); ++i) hist[i] = static_cast<float>(i % 5) * 0.1f;
+  const std::int32_t labels[4] = {0, 1, 0, 1};
+  std::vector<std::uint8_t> bytes(terrain::model_file_bytes(m));
+  if (terrain::serialise_model(m, textons.data(), hist.data(), labels, bytes.data(), bytes.size()) != bytes.size()) {
+    return false;
+  }
+  return write(dir + "/fuzz_terrain_model/tiny.sntx", 0, bytes.data(), bytes.size()) &&
+         write(dir + "/fuzz_terrain_model/tiny-fixcrc.sntx", 1, bytes.data(), bytes.size());
+}
+
+bool slip_seed(const std::string& dir, std::uint8_t flags) {
+  SlipRegressorConfig c;
+  c.class_count = (flags & 2) ? 2 : 1;  // as fuzz_slip_config() in fuzz_slip_model.cpp
+  c.max_fields = 8;
+  SimClock clock{0};
+  EventLog events;
+  TelemetryTable telemetry;
+  InitArena arena;
+  SlipRegressor reg(c);
+  if (!arena.reserve(1 << 20)) return false;
+  InitContext ctx{&arena, &events, &telemetry, &clock, 3};
+  if (reg.init(ctx) != Status::Ok) return false;
+  for (int i = 0; i < 200; ++i) {
+    const double pitch = -5.0 + 0.1 * i, roll = std::sin(0.3 * i) * 3.0;
+    for (std::int32_t k = 0; k < c.class_count; ++k) {
+      if (reg.learn_one(k, SlipAxis::X, pitch, roll, 2.0 + 1.5 * pitch * (k + 1)) != Status::Ok) return false;
+      if (reg.learn_one(k, SlipAxis::Yaw, pitch, roll, 0.5 * roll) != Status::Ok) return false;
+    }
+  }
+  std::vector<std::uint8_t> bytes(reg.max_file_bytes());
+  std::size_t n = 0;
+  if (reg.encode(bytes.data(), bytes.size(), n) != Status::Ok) return false;
+  const std::string name = (flags & 2) ? "two-classes" : "one-class";
+  return write(dir + "/fuzz_slip_model/" + name + ".snsr", flags, bytes.data(), n) &&
+         write(dir + "/fuzz_slip_model/" + name + "-fixcrc.snsr", static_cast<std::uint8_t>(flags | 1), bytes.data(), n);
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc != 2) {
+    std::fprintf(stderr, "usage: fuzz_seed_writer SEEDS_DIR\n");
+    return 2;
+  }
+  const std::string dir = argv[1];
+  if (!terrain_seed(dir) || !slip_seed(dir, 0) || !slip_seed(dir, 2)) {
+    std::fprintf(stderr, "fuzz_seed_writer: failed (do %s/fuzz_terrain_model and fuzz_slip_model exist?)\n", argv[1]);
+    return 1;
+  }
+  std::printf("fuzz_seed_writer: seeds written under %s\n", argv[1]);
+  return 0;
+}
