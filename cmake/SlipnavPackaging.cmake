@@ -12,7 +12,21 @@ endif()
 set(SLIPNAV_MODELS_DIR "" CACHE PATH "Directory of trained model files to ship in the package (optional)")
 
 install(TARGETS slipnav RUNTIME DESTINATION bin)
-install(FILES ${SLIPNAV_COMPLETION_FILE} DESTINATION share/bash-completion/completions)
+
+# Bash completion of each program, generated at build time by the program itself from the option
+# declarations its parser uses (`PROGRAM --completion bash`; cross builds run it under qemu).
+foreach(_prog slipnav slipnav-flight)
+  if(NOT TARGET ${_prog} OR (CMAKE_CROSSCOMPILING AND NOT CMAKE_CROSSCOMPILING_EMULATOR))
+    continue()
+  endif()
+  set(_completion ${CMAKE_BINARY_DIR}/completion/${_prog})
+  add_custom_command(OUTPUT ${_completion}
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_BINARY_DIR}/completion
+    COMMAND ${CMAKE_CROSSCOMPILING_EMULATOR} $<TARGET_FILE:${_prog}> --completion bash > ${_completion}
+    DEPENDS ${_prog} VERBATIM)
+  add_custom_target(${_prog}_completion ALL DEPENDS ${_completion})
+  install(FILES ${_completion} DESTINATION share/bash-completion/completions)
+endforeach()
 install(FILES ${PROJECT_SOURCE_DIR}/toolchain/rover.yaml DESTINATION /etc/slipnav)
 install(FILES ${PROJECT_SOURCE_DIR}/toolchain/slipnav.service DESTINATION /lib/systemd/system)
 install(FILES ${PROJECT_SOURCE_DIR}/toolchain/models-README.txt DESTINATION share/slipnav/models RENAME README)

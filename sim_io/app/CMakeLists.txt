@@ -37,11 +37,3 @@ target_link_libraries(slipnav PRIVATE slipnav_terrain_tools)
 target_link_libraries(slipnav PRIVATE slipnav_sim_cli)
 target_link_libraries(slipnav PRIVATE slipnav_replay)
 target_link_libraries(slipnav PRIVATE slipnav_planning)
-
-# The bash completion the .deb installs, generated from the same declarations the parser uses.
-set(SLIPNAV_COMPLETION_FILE ${CMAKE_BINARY_DIR}/completion/slipnav CACHE INTERNAL "")
-add_custom_command(OUTPUT ${SLIPNAV_COMPLETION_FILE}
-  COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_BINARY_DIR}/completion
-  COMMAND ${CMAKE_CROSSCOMPILING_EMULATOR} $<TARGET_FILE:slipnav> --completion bash > ${SLIPNAV_COMPLETION_FILE}
-  DEPENDS slipnav VERBATIM)
-add_custom_target(slipnav_completion ALL DEPENDS ${SLIPNAV_COMPLETION_FILE})

@@ -200,10 +200,10 @@ int refuse_usage(const CLI::App& cmd, const std::string& why) {
   return kExitUsage;
 }
 
-int run_command(const char* name, DeclareFn declare, int argc, char** argv) {
+int run_command(const char* name, DeclareFn declare, int argc, char** argv, const char* description) {
   ProgramSpec program;
   program.name = name;
-  program.description = name;
+  program.description = description != nullptr ? description : name;
   program.declare = declare;
   return run_program(program, argc, argv);
 }
@@ -226,8 +226,13 @@ int run_program(const ProgramSpec& program, int argc, char** argv) {
     jobs.push_back(program.commands[i].declare(*sub));
   }
   if (program.command_count > 0) root.require_subcommand(0, 1);
+  // The hidden listings stand alone (`PROGRAM --list-commands`, `PROGRAM --completion bash`): they
+  // are answered before parsing, so a program's required options do not stand in their way.
+  const std::string first = argc > 1 ? argv[1] : "";
+  if (argc == 2 && first == "--list-commands") list_commands = true;
+  if (argc == 3 && first == "--completion" && std::string(argv[2]) == "bash") completion = "bash";
   try {
-    root.parse(argc, argv);
+    if (!list_commands && completion.empty()) root.parse(argc, argv);
   } catch (const CLI::Success& e) {  // --help, --version (CallForHelp, CallForVersion)
     return root.exit(e);
   } catch (const CLI::ParseError& e) {

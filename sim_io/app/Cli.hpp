@@ -14,7 +14,9 @@
 //     return [c] { return simulate_job(*c); };
 //   }
 //
-// then list it once in kCommands (sim_io/app/main.cpp) with its one-line help. The default of every
+// then list it once in kCommands (sim_io/app/main.cpp) with its one-line help. A program with no
+// subcommands (slipnav-flight) is one such declaration:
+//   int main(int argc, char** argv) { return app::run_command("slipnav-flight", app::declare_run, argc, argv); } The default of every
 // option is the value of the bound variable when declared: --help prints it. Checks that involve
 // several options go in the job, which refuses with kExitUsage BEFORE it writes anything.
 //
@@ -65,7 +67,7 @@ CLI::Validator open_interval(double lo, double hi);
 // on stderr and returns kExitUsage. Call it before anything is written.
 int refuse_usage(const CLI::App& cmd, const std::string& why);
 
-// One subcommand on its own, as the program would run it (tests): argv[0] is its name.
-int run_command(const char* name, DeclareFn declare, int argc, char** argv);
+// One subcommand on its own, as a program of its own (slipnav-flight) or a test: argv[0] is its name.
+int run_command(const char* name, DeclareFn declare, int argc, char** argv, const char* description = nullptr);
 
 }  // namespace slipnav::app

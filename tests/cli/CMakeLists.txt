@@ -9,3 +9,17 @@ add_test(NAME cli.every_subcommand
   COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_cli.py $<TARGET_FILE:slipnav>
   ${CMAKE_BINARY_DIR}/test-out/cli)
 set_tests_properties(cli.every_subcommand PROPERTIES LABELS unit TIMEOUT 120)
+# A program with no subcommands (as slipnav-flight is): `simulate` on its own.
+add_executable(cli_single_program single_program.cpp)
+target_link_libraries(cli_single_program PRIVATE slipnav_cli slipnav_sim_cli)
+add_test(NAME cli.single_program
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_cli.py $<TARGET_FILE:cli_single_program>
+  ${CMAKE_BINARY_DIR}/test-out/cli-single)
+set_tests_properties(cli.single_program PROPERTIES LABELS unit TIMEOUT 60)
+# The rover's own program (no subcommands): the same checks on its options.
+if(TARGET slipnav-flight)
+  add_test(NAME cli.slipnav_flight
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_cli.py $<TARGET_FILE:slipnav-flight>
+    ${CMAKE_BINARY_DIR}/test-out/cli-flight)
+  set_tests_properties(cli.slipnav_flight PROPERTIES LABELS unit TIMEOUT 60)
+endif()

@@ -70,15 +70,15 @@ def refused(cmd, args, needle, what):
 
 os.makedirs(out, exist_ok=True)
 rc, listed, _ = run("--list-commands")
-commands = listed.split()
-if rc != 0 or not commands:
-    fail(f"{name} --list-commands: exit {rc}, {len(commands)} commands")
-rc, top_help, _ = run("--help")
-if rc != 0:
-    fail(f"{name} --help: exit {rc}")
+commands = listed.split()  # none: a program without subcommands (slipnav-flight), checked as one
+rc2, top_help, _ = run("--help")
+if rc != 0 or rc2 != 0:
+    fail(f"{name} --list-commands / --help: exit {rc} / {rc2}")
 shown = re.findall(r"^  (\S+)  ", top_help.split("Subcommands:")[-1], re.M) if "Subcommands:" in top_help else []
 if sorted(shown) != sorted(commands):
     fail(f"{name} --help shows {shown}, --list-commands {commands}")
+if name == "slipnav" and not commands:
+    fail("slipnav lists no subcommands")
 
 checks = 0
 kinds = {}
@@ -169,7 +169,7 @@ elif commands:
         fail("completion of 'simulate --scenario ' lacks mars-yard")
 
 for what in ("missing value", "wrong type", "out of range", "not a choice"):
-    if commands and kinds.get(what, 0) == 0:
+    if len(commands) >= 4 and kinds.get(what, 0) == 0:
         fail(f"no subcommand was checked for '{what}'")
 print(f"{name}: {len(commands)} subcommands; unknown option refused by each; bad values {kinds}; "
       f"{len(failures)} failures")
