@@ -160,9 +160,10 @@ done <"$conf"
 
 # --- binary sizes per architecture ------------------------------------------------------------
 sizes_md=$work/sizes.md
-printf '| architecture | build | text | data | bss | file (stripped) |\n|---|---|---:|---:|---:|---:|\n' >"$sizes_md"
+printf '| program | architecture | build | text | data | bss | file (stripped) |\n|---|---|---|---:|---:|---:|---:|\n' >"$sizes_md"
 for dir in "$build" "$root"/build/cross-*; do
-  bin=$dir/bin/slipnav
+ for prog in slipnav-flight slipnav; do
+  bin=$dir/bin/$prog
   [[ -f $bin ]] || continue
   arch=$(file -b "$bin" | sed -n 's/^ELF [0-9]*-bit [LM]SB [a-z ]*, \([^,]*\),.*/\1/p')
   triplet=""
@@ -173,8 +174,9 @@ for dir in "$build" "$root"/build/cross-*; do
   esac
   read -r text data bss _ < <("${triplet}size" "$bin" | tail -n 1)
   "${triplet}strip" -o "$work/stripped" "$bin"
-  printf '| %s | %s | %s | %s | %s | %s |\n' "$arch" "$(basename "$dir")" "$text" "$data" "$bss" \
+  printf '| `%s` | %s | %s | %s | %s | %s | %s |\n' "$prog" "$arch" "$(basename "$dir")" "$text" "$data" "$bss" \
     "$(stat -c %s "$work/stripped")" >>"$sizes_md"
+ done
 done
 
 {
@@ -208,8 +210,10 @@ done
     cat "$work/probes.md"
   fi
   echo
-  echo "## Binary sizes per architecture (\`slipnav\`, bytes)"
+  echo "## Binary sizes per architecture (bytes)"
   echo
+  echo "\`slipnav-flight\` is the rover's program (platform + components + the run-mode setup);"
+  echo "\`slipnav\` adds the ground tools (simulator, replay, training, evaluation, figures)."
   echo "\`size\` of the unstripped program (text = code + read-only data) and the stripped file size."
   echo "Cross builds are \`make cross-aarch64\`, \`make cross-armhf\`, \`make cross-s390x-check\`"
   echo "(Release, against Debian bookworm; OpenCV is linked dynamically and not counted)."

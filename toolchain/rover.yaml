@@ -1,7 +1,7 @@
 %YAML:1.0
 ---
 # slipnav onboard configuration (installed as /etc/slipnav/rover.yaml). Read once at start by
-# `slipnav run --config FILE`; check a file without starting with `slipnav run --config FILE --check`.
+# `slipnav-flight --config FILE`; check a file without starting with `slipnav-flight --config FILE --check`.
 # Every key is optional: the value shown is the default. Unknown keys are refused (a typo must not
 # silently become a default). Booleans: true/false (or 1/0). Documented in docs/deploy.md.
 config_version: 1            # format of this file; must be 1

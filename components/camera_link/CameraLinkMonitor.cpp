@@ -7,19 +7,24 @@ namespace slipnav {
 namespace {
 constexpr std::int64_t kBinNs = 100000;                     // 0.1 ms
 constexpr std::int64_t kCounterEventPeriodNs = 1000000000;  // counter events at most once a second
+namespace ev = camera_event;
+constexpr EventSpec kEvents[] = {
+    {ev::kCameraLost, Severity::Warning, "camera.lost", {"side", "losses"}},
+    {ev::kCameraStreaming, Severity::Info, "camera.streaming", {"side", "connects"}},
+    {ev::kCameraIncomplete, Severity::Warning, "camera.incomplete_frames",
+     {"side", "incomplete", "packets_missing", "packets_resent"}},
+    {ev::kCameraUnpaired, Severity::Info, "camera.unpaired_frames", {"unpaired_left", "unpaired_right", "stamp_regressions"}},
+    {ev::kCameraPairsDropped, Severity::Warning, "camera.pairs_dropped", {"dropped"}},
+    {ev::kCameraPairsStale, Severity::Warning, "camera.pairs_stale", {"silence_ns", "left_state", "right_state"}},
+    {ev::kCameraPairsRecovered, Severity::Info, "camera.pairs_recovered", {"outage_ns"}},
+    {ev::kCameraFormat, Severity::Warning, "camera.wrong_format", {"side", "frames"}},
+};
 }  // namespace
 
-Status CameraLinkMonitor::on_init(const InitContext& ctx) {
+EventTable CameraLinkMonitor::event_table() const { return slipnav::event_table(kEvents); }
+
+Status CameraLinkMonitor::on_init(const InitContext&) {
   if (status_ == nullptr || stale_after_ns_ <= 0) return Status::InvalidArgument;
-  EventLog* log = ctx.events;
-  (void)log->name_code(event_code::kCameraLost, "camera.lost");
-  (void)log->name_code(event_code::kCameraStreaming, "camera.streaming");
-  (void)log->name_code(event_code::kCameraIncomplete, "camera.incomplete_frames");
-  (void)log->name_code(event_code::kCameraUnpaired, "camera.unpaired_frames");
-  (void)log->name_code(event_code::kCameraPairsDropped, "camera.pairs_dropped");
-  (void)log->name_code(event_code::kCameraPairsStale, "camera.pairs_stale");
-  (void)log->name_code(event_code::kCameraPairsRecovered, "camera.pairs_recovered");
-  (void)log->name_code(event_code::kCameraFormat, "camera.wrong_format");
   ch_stale_ = add_channel("stale", "bool");
   ch_pairs_ = add_channel("pairs", "count");
   ch_latency_ = add_channel("latency_ms", "ms");
@@ -34,7 +39,7 @@ void CameraLinkMonitor::on_pair(std::int64_t stamp_ns, std::int64_t now_ns) {
     if (outage > longest_outage_ns_) longest_outage_ns_ = outage;
     stale_ = false;
     ++recoveries_;
-    emit(Severity::Info, event_code::kCameraPairsRecovered, outage);
+    emit(Severity::Info, camera_event::kCameraPairsRecovered, outage);
   }
   last_stamp_ns_ = stamp_ns;
   last_pair_now_ns_ = now_ns;
@@ -66,18 +71,18 @@ bool CameraLinkMonitor::check_side(int side, bool counters_due) {
   const std::uint64_t connects = s.connects.load(std::memory_order_relaxed);
   if (losses != seen.losses) {
     seen.losses = losses;
-    emit(Severity::Warning, event_code::kCameraLost, side, static_cast<std::int64_t>(losses));
+    emit(Severity::Warning, camera_event::kCameraLost, side, static_cast<std::int64_t>(losses));
   }
   if (connects != seen.connects) {
     seen.connects = connects;
-    emit(Severity::Info, event_code::kCameraStreaming, side, static_cast<std::int64_t>(connects));
+    emit(Severity::Info, camera_event::kCameraStreaming, side, static_cast<std::int64_t>(connects));
   }
   if (!counters_due) return false;
   bool emitted = false;
   const std::uint64_t incomplete = s.frames_incomplete.load(std::memory_order_relaxed);
   if (incomplete != seen.incomplete) {
     seen.incomplete = incomplete;
-    emit(Severity::Warning, event_code::kCameraIncomplete, side, static_cast<std::int64_t>(incomplete),
+    emit(Severity::Warning, camera_event::kCameraIncomplete, side, static_cast<std::int64_t>(incomplete),
          static_cast<std::int64_t>(s.packets_missing.load(std::memory_order_relaxed)),
          static_cast<std::int64_t>(s.packets_resent.load(std::memory_order_relaxed)));
     emitted = true;
@@ -85,7 +90,7 @@ bool CameraLinkMonitor::check_side(int side, bool counters_due) {
   const std::uint64_t format = s.format_mismatches.load(std::memory_order_relaxed);
   if (format != seen.format) {
     seen.format = format;
-    emit(Severity::Warning, event_code::kCameraFormat, side, static_cast<std::int64_t>(format));
+    emit(Severity::Warning, camera_event::kCameraFormat, side, static_cast<std::int64_t>(format));
     emitted = true;
   }
   return emitted;
@@ -105,13 +110,13 @@ void CameraLinkMonitor::on_step(const CycleContext& ctx) {
     const std::uint64_t dropped = status_->pairs_dropped.load(std::memory_order_relaxed);
     if (ul + ur + reg != seen_unpaired_) {
       seen_unpaired_ = ul + ur + reg;
-      emit(Severity::Info, event_code::kCameraUnpaired, static_cast<std::int64_t>(ul), static_cast<std::int64_t>(ur),
+      emit(Severity::Info, camera_event::kCameraUnpaired, static_cast<std::int64_t>(ul), static_cast<std::int64_t>(ur),
            static_cast<std::int64_t>(reg));
       emitted = true;
     }
     if (dropped != seen_dropped_) {
       seen_dropped_ = dropped;
-      emit(Severity::Warning, event_code::kCameraPairsDropped, static_cast<std::int64_t>(dropped));
+      emit(Severity::Warning, camera_event::kCameraPairsDropped, static_cast<std::int64_t>(dropped));
       emitted = true;
     }
     // Rate limit: the next counter events a second later (state changes are never delayed).
@@ -122,7 +127,7 @@ void CameraLinkMonitor::on_step(const CycleContext& ctx) {
   if (!stale_ && since > limit) {
     stale_ = true;
     ++stale_events_;
-    emit(Severity::Warning, event_code::kCameraPairsStale, since,
+    emit(Severity::Warning, camera_event::kCameraPairsStale, since,
          static_cast<std::int64_t>(status_->side[0].state.load(std::memory_order_relaxed)),
          static_cast<std::int64_t>(status_->side[1].state.load(std::memory_order_relaxed)));
   }

@@ -19,16 +19,16 @@
 
 namespace slipnav {
 
-namespace event_code {
-constexpr std::uint16_t kCameraLost = 0x1201;          // args: side (0 left, 1 right), losses so far
-constexpr std::uint16_t kCameraStreaming = 0x1202;     // args: side, connects so far
-constexpr std::uint16_t kCameraIncomplete = 0x1203;    // args: side, incomplete frames, packets missing, packets resent
-constexpr std::uint16_t kCameraUnpaired = 0x1204;      // args: unpaired left, unpaired right, stamp regressions
-constexpr std::uint16_t kCameraPairsDropped = 0x1205;  // args: pairs dropped (no free handoff slot)
-constexpr std::uint16_t kCameraPairsStale = 0x1206;    // args: silence_ns, left state, right state
-constexpr std::uint16_t kCameraPairsRecovered = 0x1207;  // args: outage_ns (last pair before to first after)
-constexpr std::uint16_t kCameraFormat = 0x1208;          // args: side, frames of the wrong size/format
-}  // namespace event_code
+namespace camera_event {
+constexpr std::uint8_t kCameraLost = 0x01;          // args: side (0 left, 1 right), losses so far
+constexpr std::uint8_t kCameraStreaming = 0x02;     // args: side, connects so far
+constexpr std::uint8_t kCameraIncomplete = 0x03;    // args: side, incomplete frames, packets missing, packets resent
+constexpr std::uint8_t kCameraUnpaired = 0x04;      // args: unpaired left, unpaired right, stamp regressions
+constexpr std::uint8_t kCameraPairsDropped = 0x05;  // args: pairs dropped (no free handoff slot)
+constexpr std::uint8_t kCameraPairsStale = 0x06;    // args: silence_ns, left state, right state
+constexpr std::uint8_t kCameraPairsRecovered = 0x07;  // args: outage_ns (last pair before to first after)
+constexpr std::uint8_t kCameraFormat = 0x08;          // args: side, frames of the wrong size/format
+}  // namespace camera_event
 
 class CameraLinkMonitor final : public Component {
  public:
@@ -36,6 +36,7 @@ class CameraLinkMonitor final : public Component {
   static constexpr std::int64_t kStartupGraceNs = 5000000000;
 
   CameraLinkMonitor() : Component("camera") {}
+  EventTable event_table() const override;
   // Before init: the source's status and how long without a pair is stale.
   void watch(const camera::StereoStatus* status, std::int64_t stale_after_ns) {
     status_ = status;

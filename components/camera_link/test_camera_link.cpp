@@ -46,9 +46,9 @@ struct Rig {
     while (events.pop(e)) out.push_back(e);
     return out;
   }
-  static int count(const std::vector<Event>& ev, std::uint16_t code) {
+  static int count(const std::vector<Event>& ev, std::uint8_t code) {
     int n = 0;
-    for (const Event& e : ev) n += e.code == code ? 1 : 0;
+    for (const Event& e : ev) n += event_local_id(e.code) == code ? 1 : 0;
     return n;
   }
 };
@@ -57,17 +57,17 @@ TEST(CameraLinkMonitor, OutageGoesStaleThenRecoversWithTheOutageReported) {
   Rig r;
   r.run_ms(2000, true);
   EXPECT_FALSE(r.monitor.stale());
-  EXPECT_EQ(Rig::count(r.drain(), event_code::kCameraPairsStale), 0);
+  EXPECT_EQ(Rig::count(r.drain(), camera_event::kCameraPairsStale), 0);
   // The right camera dies: the source counts the loss, no pairs for 3 s.
   r.status.side[1].losses.store(1);
   r.status.side[1].state.store(static_cast<std::uint8_t>(camera::LinkState::Lost));
   r.run_ms(3000, false);
   EXPECT_TRUE(r.monitor.stale());
   std::vector<Event> ev = r.drain();
-  EXPECT_EQ(Rig::count(ev, event_code::kCameraLost), 1);
-  ASSERT_EQ(Rig::count(ev, event_code::kCameraPairsStale), 1);
+  EXPECT_EQ(Rig::count(ev, camera_event::kCameraLost), 1);
+  ASSERT_EQ(Rig::count(ev, camera_event::kCameraPairsStale), 1);
   for (const Event& e : ev) {
-    if (e.code == event_code::kCameraPairsStale) {
+    if (event_local_id(e.code) == camera_event::kCameraPairsStale) {
       EXPECT_GT(e.args[0], 500 * kMs);
       EXPECT_EQ(e.args[2], static_cast<std::int64_t>(camera::LinkState::Lost));
     }
@@ -77,8 +77,8 @@ TEST(CameraLinkMonitor, OutageGoesStaleThenRecoversWithTheOutageReported) {
   r.run_ms(1000, true);
   EXPECT_FALSE(r.monitor.stale());
   ev = r.drain();
-  EXPECT_EQ(Rig::count(ev, event_code::kCameraStreaming), 1);
-  ASSERT_EQ(Rig::count(ev, event_code::kCameraPairsRecovered), 1);
+  EXPECT_EQ(Rig::count(ev, camera_event::kCameraStreaming), 1);
+  ASSERT_EQ(Rig::count(ev, camera_event::kCameraPairsRecovered), 1);
   EXPECT_EQ(r.monitor.recoveries(), 1u);
   EXPECT_GE(r.monitor.longest_outage_ns(), 3000 * kMs);
   EXPECT_LE(r.monitor.longest_outage_ns(), 3100 * kMs);
@@ -113,7 +113,7 @@ TEST(CameraLinkMonitor, CounterEventsAreRateLimited) {
     r.run_ms(10, true);
   }
   // 3 s of a counter rising every tick: about one event a second, not 300.
-  const int n = Rig::count(r.drain(), event_code::kCameraIncomplete);
+  const int n = Rig::count(r.drain(), camera_event::kCameraIncomplete);
   EXPECT_GE(n, 2);
   EXPECT_LE(n, 4);
 }

@@ -30,7 +30,7 @@ TEST(CanBusMonitor, TurnsBusEventsIntoFrameworkEvents) {
   Event e;
   bool saw_bus_off = false;
   while (events.pop(e)) {
-    if (e.code == event_code::kCanStateChanged) {
+    if (e.code == monitor.event_id(can_monitor_event::kStateChanged)) {
       saw_bus_off = true;
       EXPECT_EQ(e.severity, Severity::Error);
       EXPECT_EQ(e.args[0], static_cast<std::int64_t>(CanBusState::BusOff));

@@ -4,6 +4,8 @@
 
 namespace slipnav {
 
+EventTable CanRouter::event_table() const { return driver_event::events(); }
+
 namespace ev = driver_event;
 
 CanRouter::CanRouter(CanBus& bus, const CanRouterConfig& config, const char* name)
@@ -42,9 +44,8 @@ rover_can::NodeState CanRouter::node_state(std::uint8_t node) const {
   return rover_can::NodeState::Boot;
 }
 
-Status CanRouter::on_init(const InitContext& ctx) {
+Status CanRouter::on_init(const InitContext&) {
   if (config_.frames_per_cycle == 0 || config_.heartbeat_timeout_ns <= 0) return Status::InvalidArgument;
-  ev::name_codes(*ctx.events);
   ch_frames_ = add_channel("frames", "count");
   ch_unknown_ = add_channel("unknown_id", "count");
   ch_malformed_ = add_channel("malformed", "count");

@@ -66,6 +66,7 @@ class CanRouter final : public Component {
   bool node_alive(std::uint8_t node) const;
   rover_can::NodeState node_state(std::uint8_t node) const;
   std::size_t object_bytes() const override { return sizeof(*this); }
+  EventTable event_table() const override;
 
  protected:
   Status on_init(const InitContext& ctx) override;

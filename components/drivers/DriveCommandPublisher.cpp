@@ -7,18 +7,19 @@
 
 namespace slipnav {
 
+EventTable DriveCommandPublisher::event_table() const { return driver_event::events(); }
+
 namespace ev = driver_event;
 namespace L = rover_can::layout;
 
 DriveCommandPublisher::DriveCommandPublisher(CanBus& bus, const DrivePublisherConfig& config, const char* name)
     : Component(name), bus_(bus), config_(config) {}
 
-Status DriveCommandPublisher::on_init(const InitContext& ctx) {
+Status DriveCommandPublisher::on_init(const InitContext&) {
   if (config_.command_divider == 0 || config_.heartbeat_divider == 0 || config_.command_timeout_ns <= 0 ||
       config_.wheel_count < 1 || config_.wheel_count > kMaxWheels) {
     return Status::InvalidArgument;
   }
-  driver_event::name_codes(*ctx.events);
   return Status::Ok;
 }
 
@@ -57,6 +58,8 @@ void DriveCommandPublisher::send(const CanFrame& frame) {
 
 void DriveCommandPublisher::on_step(const CycleContext& ctx) {
   if (start_ns_ < 0) start_ns_ = ctx.now_ns;
+  DriveCommand requested;
+  if (requests_.update(requested)) (void)set_command(requested);  // refusals: counted, event
   CanFrame frame;
   frame.stamp_ns = ctx.now_ns;
   if (ctx.tick % config_.command_divider == 0) {

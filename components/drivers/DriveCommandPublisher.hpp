@@ -2,8 +2,9 @@
 // DriveCommandPublisher: sends the commanded body motion (DRIVE_CMD 0x100, forward m/s and yaw
 // rate: slip is normalised by it), optionally the commanded wheel speeds (0x101/0x102), and the
 // flight computer's heartbeat (0x701), each with its own rolling counter.
-// Inputs: set_command() from the planner / replay (any time before the step that sends it); the
-// cycle tick (commands every command_divider ticks, heartbeats every heartbeat_divider ticks).
+// Inputs: the DriveCommand topic it is connected to (a planner publishes the motion it wants;
+// each new value is taken as by set_command() at the start of the step), or set_command() directly
+// (any time before the step that sends it); the cycle tick (commands every command_divider ticks, heartbeats every heartbeat_divider ticks).
 // Safety: a command older than command_timeout_ns is replaced by STOP (zero motion) with an event;
 // the DriveCommand reported by state() is what was last put on the bus (valid = false while
 // stopped for lack of a command), so consumers normalise slip by what the rover was really told.
@@ -12,6 +13,7 @@
 #include <cstdint>
 
 #include "components/framework/Component.hpp"
+#include "components/framework/Topic.hpp"
 #include "components/interfaces/RoverState.hpp"
 #include "platform/can/CanBus.hpp"
 #include "platform/rover_can/RoverMessages.hpp"
@@ -44,6 +46,8 @@ class DriveCommandPublisher final : public Component {
   // InvalidArgument (counted, event) for values outside rover.dbc's ranges; the previous command stays.
   Status set_command(const DriveCommand& cmd, std::uint16_t step_id = 0);
   Status set_wheel_speeds(const double* wheel_rad_s, int count);
+  // Wiring (the topology): the requested motion. Each value published there is commanded.
+  void connect(const Topic<DriveCommand>& requests) { requests_.subscribe(requests); }
   void set_emergency_stop(bool on) { estop_ = on; }
   void set_node_state(rover_can::NodeState state) { node_state_ = state; }
 
@@ -51,6 +55,7 @@ class DriveCommandPublisher final : public Component {
   rover_can::DriveMode mode() const { return mode_; }
   const DrivePublisherStats& stats() const { return stats_; }
   std::size_t object_bytes() const override { return sizeof(*this); }
+  EventTable event_table() const override;
 
  protected:
   Status on_init(const InitContext& ctx) override;
@@ -62,6 +67,7 @@ class DriveCommandPublisher final : public Component {
   CanBus& bus_;
   DrivePublisherConfig config_;
   DriveCommand wanted_;
+  Subscription<DriveCommand> requests_;
   std::uint16_t step_id_ = 0;
   double wheel_rad_s_[kMaxWheels] = {};
   bool estop_ = false;

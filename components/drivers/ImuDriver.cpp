@@ -6,6 +6,8 @@
 
 namespace slipnav {
 
+EventTable ImuDriver::event_table() const { return driver_event::events(); }
+
 namespace ev = driver_event;
 using rover_can::ImuStatus;
 
@@ -17,11 +19,10 @@ constexpr std::uint32_t kPartId[3] = {rover_can::can_id::kImuAccel, rover_can::c
 
 ImuDriver::ImuDriver(const ImuConfig& config, const char* name) : Component(name), config_(config) {}
 
-Status ImuDriver::on_init(const InitContext& ctx) {
+Status ImuDriver::on_init(const InitContext&) {
   if (config_.timeout_ns <= 0 || !(config_.gravity_norm_tolerance > 0) || config_.gravity_norm_tolerance >= 1) {
     return Status::InvalidArgument;
   }
-  driver_event::name_codes(*ctx.events);
   ch_pitch_ = add_channel("pitch", "rad");
   ch_roll_ = add_channel("roll", "rad");
   return Status::Ok;
@@ -174,6 +175,7 @@ void ImuDriver::on_step(const CycleContext& ctx) {
   if (!ever_) sample_.valid = false;
   publish(ch_pitch_, sample_.pitch_rad);
   publish(ch_roll_, sample_.roll_rad);
+  imu_topic_.publish(sample_, ctx.now_ns);
 }
 
 }  // namespace slipnav

@@ -16,6 +16,7 @@
 
 #include "components/drivers/CanRouter.hpp"
 #include "components/framework/Component.hpp"
+#include "components/framework/Topic.hpp"
 #include "components/interfaces/RoverState.hpp"
 #include "platform/rover_can/RoverMessages.hpp"
 
@@ -45,9 +46,12 @@ class ImuDriver final : public Component, public CanFrameSink {
   Status on_frame(const CanFrame& frame) override;
 
   const ImuSample& sample() const { return sample_; }
+  // The sample after each step (complete samples of the cycle, staleness applied).
+  const Topic<ImuSample>& imu_topic() const { return imu_topic_; }
   const ImuCounters& counters() const { return counters_; }
   rover_can::ImuStatus device_status() const { return status_; }
   std::size_t object_bytes() const override { return sizeof(*this); }
+  EventTable event_table() const override;
 
  protected:
   Status on_init(const InitContext& ctx) override;
@@ -75,6 +79,7 @@ class ImuDriver final : public Component, public CanFrameSink {
   std::int64_t last_sample_ns_ = 0;
   rover_can::ImuStatus status_ = rover_can::ImuStatus::Ok;
   ImuSample sample_;
+  Topic<ImuSample> imu_topic_;
   ImuCounters counters_;
   ChannelId ch_pitch_ = kInvalidChannel;
   ChannelId ch_roll_ = kInvalidChannel;

@@ -6,6 +6,8 @@
 
 namespace slipnav {
 
+EventTable WheelEncoderDriver::event_table() const { return driver_event::events(); }
+
 namespace ev = driver_event;
 using rover_can::WheelStatus;
 
@@ -20,7 +22,7 @@ bool usable(WheelStatus s) {
 WheelEncoderDriver::WheelEncoderDriver(const WheelEncoderConfig& config, const char* name)
     : Component(name), config_(config) {}
 
-Status WheelEncoderDriver::on_init(const InitContext& ctx) {
+Status WheelEncoderDriver::on_init(const InitContext&) {
   const RoverModel& m = config_.model;
   if (m.ticks_per_rev == 0 || config_.timeout_ns <= 0 || config_.suspension_timeout_ns <= 0 ||
       config_.rate_window < 2 || config_.rate_window > kMaxRateWindow || !(config_.max_wheel_rate_rad_s > 0)) {
@@ -36,7 +38,6 @@ Status WheelEncoderDriver::on_init(const InitContext& ctx) {
     wheel_count_ = rover_can::kDdWheels;
     tick_modulus_ = std::int64_t{1} << 32;
   }
-  driver_event::name_codes(*ctx.events);
   ch_valid_ = add_channel("valid_wheels", "count");
   ch_lost_ = add_channel("lost_frames", "count");
   return Status::Ok;
@@ -242,6 +243,7 @@ void WheelEncoderDriver::on_step(const CycleContext& ctx) {
   }
   publish(ch_valid_, valid);
   publish(ch_lost_, static_cast<double>(lost));
+  wheel_topic_.publish(state_, ctx.now_ns);
 }
 
 }  // namespace slipnav

@@ -22,6 +22,7 @@
 
 #include "components/drivers/CanRouter.hpp"
 #include "components/framework/Component.hpp"
+#include "components/framework/Topic.hpp"
 #include "components/interfaces/RoverState.hpp"
 #include "platform/base/RingBuffer.hpp"
 #include "platform/rover_can/RoverMessages.hpp"
@@ -56,6 +57,8 @@ class WheelEncoderDriver final : public Component, public CanFrameSink {
   Status on_frame(const CanFrame& frame) override;
 
   const WheelState& state() const { return state_; }
+  // The wheel state after each step (frames of the cycle decoded, staleness applied).
+  const Topic<WheelState>& wheel_topic() const { return wheel_topic_; }
   const WheelCounters& counters(int wheel) const { return wheels_[clamp_wheel(wheel)].counters; }
   double reported_speed_rad_s(int wheel) const { return wheels_[clamp_wheel(wheel)].reported_speed; }
   double motor_current_a(int wheel) const { return wheels_[clamp_wheel(wheel)].current; }
@@ -63,6 +66,7 @@ class WheelEncoderDriver final : public Component, public CanFrameSink {
   std::uint64_t suspension_frames() const { return suspension_frames_; }
   int wheel_count() const { return wheel_count_; }
   std::size_t object_bytes() const override { return sizeof(*this); }
+  EventTable event_table() const override;
 
  protected:
   Status on_init(const InitContext& ctx) override;
@@ -100,6 +104,7 @@ class WheelEncoderDriver final : public Component, public CanFrameSink {
   int wheel_count_ = 0;
   std::int64_t tick_modulus_ = 0;  // 2^24 or 2^32
   Wheel wheels_[kMaxWheels];
+  Topic<WheelState> wheel_topic_;
   WheelState state_;
   bool susp_have_ = false;
   bool susp_stale_ = false;

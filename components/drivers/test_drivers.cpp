@@ -451,6 +451,30 @@ TEST(DriveCommandPublisher, SendsCommandsAndHeartbeatsAndStopsOnTimeout) {
   EXPECT_EQ(rig->count(ev::kSendFailed), 2u);
 }
 
+// Wired to a DriveCommand topic (a planner's requests), the publisher commands each new value.
+TEST(DriveCommandPublisher, CommandsWhatItsTopicRequests) {
+  auto rig = make_rig();
+  Topic<DriveCommand> requests;
+  rig->publisher.connect(requests);
+  for (int k = 0; k < 5; ++k) rig->cycle(k * kPeriod);
+  EXPECT_FALSE(rig->publisher.state().valid);  // nothing requested yet: STOP
+  DriveCommand cmd;
+  cmd.forward_mps = 0.2;
+  cmd.valid = true;
+  cmd.stamp_ns = 5 * kPeriod;
+  requests.publish(cmd, cmd.stamp_ns);
+  rig->bus.clear_sent();
+  for (int k = 5; k < 10; ++k) rig->cycle(k * kPeriod);
+  EXPECT_TRUE(rig->publisher.state().valid);
+  EXPECT_NEAR(rig->publisher.state().forward_mps, 0.2, 1e-12);
+  cmd.forward_mps = 9.0;  // out of rover.dbc's range: refused, the previous command stays
+  cmd.stamp_ns = 10 * kPeriod;
+  requests.publish(cmd, cmd.stamp_ns);
+  rig->cycle(10 * kPeriod);
+  EXPECT_EQ(rig->publisher.stats().rejected_commands, 1u);
+  EXPECT_NEAR(rig->publisher.state().forward_mps, 0.2, 1e-12);
+}
+
 TEST(CanRouter, HeartbeatMonitorAndFrameBudget) {
   CanRouterConfig rc;
   rc.frames_per_cycle = 16;

@@ -2,7 +2,8 @@
 add_library(slipnav_flight STATIC DriveCommandMonitor.cpp PoseSource.cpp PerceptionStage.cpp SlipLearning.cpp
   SlipPredictionStage.cpp FlightSystem.cpp)
 target_link_libraries(slipnav_flight PUBLIC slipnav_framework slipnav_interfaces slipnav_drivers slipnav_rover_can
-  slipnav_stereo slipnav_map slipnav_image_ring slipnav_patch_index slipnav_slip slipnav_slip_map slipnav_slip_regressor)
+  slipnav_stereo slipnav_map slipnav_image_ring slipnav_patch_index slipnav_slip slipnav_slip_map slipnav_slip_regressor
+  slipnav_can_monitor)
 
 slipnav_add_gtest(NAME test_flight_system SOURCES test_flight_system.cpp
   LIBS slipnav_flight slipnav_can slipnav_counting_alloc LABELS "unit;noheap")

@@ -40,6 +40,7 @@ void DriveCommandMonitor::on_step(const CycleContext& ctx) {
     command_.yaw_rate_rad_s = 0.0;
     ++timeouts_;
   }
+  command_topic_.publish(command_, ctx.now_ns);
 }
 
 }  // namespace slipnav

@@ -8,6 +8,7 @@
 
 #include "components/drivers/CanRouter.hpp"
 #include "components/framework/Component.hpp"
+#include "components/framework/Topic.hpp"
 #include "components/interfaces/RoverState.hpp"
 
 namespace slipnav {
@@ -18,6 +19,8 @@ class DriveCommandMonitor final : public Component, public CanFrameSink {
   Status attach(CanRouter& router);
   Status on_frame(const CanFrame& frame) override;
   const DriveCommand& command() const { return command_; }
+  // The command after each step (the cycle's frames decoded, the timeout applied).
+  const Topic<DriveCommand>& command_topic() const { return command_topic_; }
   std::uint64_t commands() const { return commands_; }
   std::uint64_t repeats() const { return repeats_; }
   std::uint64_t timeouts() const { return timeouts_; }
@@ -30,6 +33,7 @@ class DriveCommandMonitor final : public Component, public CanFrameSink {
  private:
   std::int64_t timeout_ns_;
   DriveCommand command_{};
+  Topic<DriveCommand> command_topic_;
   bool seen_ = false;
   std::uint8_t counter_ = 0;
   std::uint64_t commands_ = 0, repeats_ = 0, timeouts_ = 0;

@@ -2,11 +2,6 @@
 
 namespace slipnav {
 
-namespace event_code {
-constexpr std::uint16_t kPairWithoutPose = 0x0E21;  // args: stamp_ns
-constexpr std::uint16_t kPairRejected = 0x0E22;     // args: stamp_ns, status
-}  // namespace event_code
-
 namespace {
 PerceptionConfig perception_config(const FlightConfig& c, const StereoPipelineConfig& stereo) {
   PerceptionConfig p;
@@ -44,27 +39,79 @@ FlightSystem::FlightSystem(Clock& clock, CanBus& bus, PatchClassifier& classifie
       estimator_(config.estimator),
       regressor_(config.regressor),
       slip_model_(regressor_),
-      learning_(estimator_, associator_, wheels_, imu_, drive_, poses_, &slip_model_, config.associator),
+      learning_(associator_, &slip_model_, config.associator),
       ring_(config.ring),
       map_(config.map),
       index_(map_, ring_, classifier, config.index),
-      perception_(ring_, map_, index_, imu_, perception_config(config, stereo_config(config))),
-      prediction_(map_, index_, poses_, slip_model_, associator_, config.prediction) {
+      perception_(ring_, map_, index_, imu_.imu_topic(), perception_config(config, stereo_config(config))),
+      prediction_(map_, index_, poses_, slip_model_, associator_, config.prediction),
+      can_monitor_("can_bus", bus),
+      drive_publisher_(bus) {
   slip_model_.set_frozen(!config.learning);
 }
 
+// The flight topology: one row per member, in init order (ids, event bases, telemetry columns).
+// Within a rate group members run by `order`. health_ns: the longest silence the HealthMonitor
+// accepts (0: not watched). A row whose component is null is left out (an optional member).
+Status FlightSystem::build_topology() {
+  struct Row {
+    Component* component;
+    Group group;
+    std::uint8_t order;
+    MemberBudget budget;
+    std::int64_t health_ns;
+  };
+  const MemberBudget light{1000000, 0, 0};
+  const Row rows[] = {
+      // component          group        order  budget (ns, units, ns/unit)  health
+      {&router_,            kFast,       0,     light,                       100000000},
+      {&wheels_,            kFast,       1,     light,                       0},
+      {&imu_,               kFast,       2,     light,                       0},
+      {&drive_,             kFast,       3,     light,                       0},
+      {&poses_,             kFast,       4,     light,                       0},
+      {&estimator_,         kFast,       5,     light,                       0},
+      {&regressor_,         kSlow,       0,     light,                       0},
+      {&learning_,          kFast,       6,     light,                       100000000},
+      {&ring_,              kSlow,       1,     light,                       0},
+      {&map_,               kSlopes,     0,     config_.map_slopes,          0},
+      {&perception_,        kPerception, 0,     config_.perception,          1000000000},
+      {&index_,             kIndex,      0,     config_.index_work,          0},
+      {&prediction_,        kPredict,    0,     config_.predict,             1000000000},
+      {&health_,            kSlow,       2,     light,                       0},
+      {&can_monitor_,       kFast,       7,     light,                       100000000},
+      {config_.command_drive ? &drive_publisher_ : nullptr, kFast, 8, light, 0},
+  };
+  for (const Row& r : rows) {
+    if (r.component == nullptr) continue;
+    const Status s = topology_.add(*r.component);
+    if (s != Status::Ok) return s;
+  }
+  Status s = topology_.init_all(arena_bytes_);
+  // Rate groups from the same rows: each group's members by their order column.
+  for (int g = 0; g < kGroups && s == Status::Ok; ++g) {
+    for (std::uint8_t order = 0; order < 16 && s == Status::Ok; ++order) {
+      for (const Row& r : rows) {
+        if (r.component == nullptr || r.group != g || r.order != order) continue;
+        s = groups_[g].add(*r.component, r.budget.budget_ns, r.budget.work_units, r.budget.ns_per_unit);
+      }
+    }
+  }
+  for (int g = 0; g < kGroups && s == Status::Ok; ++g) s = scheduler_.add_group(groups_[g]);
+  for (const Row& r : rows) {
+    if (s == Status::Ok && r.component != nullptr && r.health_ns > 0) s = health_.watch(*r.component, r.health_ns);
+  }
+  return s;
+}
+
 Status FlightSystem::init(std::size_t arena_bytes) {
+  // Wiring: frames to the drivers, topics to their readers.
   Status s = wheels_.attach(router_);
   if (s == Status::Ok) s = imu_.attach(router_);
   if (s == Status::Ok) s = drive_.attach(router_);
   if (s != Status::Ok) return s;
-  // Init order matters: the map before the index and the predictor (they size from it).
-  Component* order[] = {&router_, &wheels_, &imu_,        &drive_,      &poses_,  &estimator_, &regressor_, &learning_,
-                        &ring_,   &map_,    &perception_, &index_,      &prediction_, &health_};
-  for (Component* c : order) {
-    s = topology_.add(*c);
-    if (s != Status::Ok) return s;
-  }
+  estimator_.connect(wheels_.wheel_topic(), imu_.imu_topic(), drive_.command_topic(), poses_);
+  learning_.connect(estimator_.measurements());
+  drive_publisher_.connect(drive_requests_);
   // A patch never splits across runs: the index's work budget must hold the largest one.
   const std::uint64_t largest_patch = static_cast<std::uint64_t>(config_.index.patch_max_px) *
                                           static_cast<std::uint64_t>(config_.index.patch_max_px) +
@@ -72,35 +119,9 @@ Status FlightSystem::init(std::size_t arena_bytes) {
   if (config_.index_work.work_units != 0 && largest_patch > config_.index_work.work_units) {
     return Status::InvalidArgument;
   }
-  s = topology_.init_all(arena_bytes);
-  if (s != Status::Ok) return s;
-
-  auto add = [](RateGroup& g, Component& c, const MemberBudget& b) { return g.add(c, b.budget_ns, b.work_units, b.ns_per_unit); };
-  const MemberBudget light{1000000, 0, 0};
-  Component* fast_members[] = {&router_, &wheels_, &imu_, &drive_, &poses_, &estimator_, &learning_};
-  if (s == Status::Ok) s = add(slow_, regressor_, light);
-  for (Component* c : fast_members) {
-    s = add(fast_, *c, light);
-    if (s != Status::Ok) return s;
-  }
-  if (s == Status::Ok) s = add(perception_group_, perception_, config_.perception);
-  if (s == Status::Ok) s = add(slopes_group_, map_, config_.map_slopes);
-  if (s == Status::Ok) s = add(index_group_, index_, config_.index_work);
-  if (s == Status::Ok) s = add(predict_group_, prediction_, config_.predict);
-  if (s == Status::Ok) s = add(slow_, ring_, light);
-  if (s == Status::Ok) s = add(slow_, health_, light);
-  if (s != Status::Ok) return s;
-  RateGroup* groups[] = {&fast_, &perception_group_, &slopes_group_, &index_group_, &predict_group_, &slow_};
-  for (RateGroup* g : groups) {
-    s = scheduler_.add_group(*g);
-    if (s != Status::Ok) return s;
-  }
+  arena_bytes_ = arena_bytes;
+  s = build_topology();
   scheduler_.set_event_log(&events_);
-  // Health: the 100 Hz chain must run every tick; the 5 Hz stages at least every second.
-  s = health_.watch(router_, 100000000);
-  if (s == Status::Ok) s = health_.watch(learning_, 100000000);
-  if (s == Status::Ok) s = health_.watch(perception_, 1000000000);
-  if (s == Status::Ok) s = health_.watch(prediction_, 1000000000);
   return s;
 }
 
@@ -110,7 +131,7 @@ Status FlightSystem::on_stereo_pair(std::int64_t stamp_ns, const ConstImageU8& l
   meta.stamp_ns = stamp_ns;
   if (!poses_.pose_at(stamp_ns, meta.rover_pose)) {
     ++pairs_without_pose_;
-    events_.emit(clock_.now_ns(), Severity::Warning, poses_.id(), event_code::kPairWithoutPose, stamp_ns);
+    events_.emit(clock_.now_ns(), Severity::Warning, poses_.id(), poses_.event_id(pose_event::kPairWithoutPose), stamp_ns);
     return Status::Stale;
   }
   meta.camera_pose = meta.rover_pose.compose(config_.rover_from_left);
@@ -126,11 +147,11 @@ Status FlightSystem::on_stereo_pair(std::int64_t stamp_ns, const ConstImageU8& l
   }
   if (s != Status::Ok) {
     ++pairs_rejected_;
-    events_.emit(clock_.now_ns(), Severity::Warning, ring_.id(), event_code::kPairRejected, stamp_ns,
+    events_.emit(clock_.now_ns(), Severity::Warning, ring_.id(), ring_.event_id(image_ring_event::kPairRejected), stamp_ns,
                  static_cast<std::int64_t>(s));
     return s;
   }
-  learning_.frame_boundary(stamp_ns);
+  estimator_.frame_boundary(stamp_ns);
   return Status::Ok;
 }
 

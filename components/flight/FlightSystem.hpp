@@ -1,22 +1,25 @@
 #pragma once
 // FlightSystem: the flight topology of slipnav, the same on the rover and in replay.
 //
-//   100 Hz (every tick):   CanRouter → WheelEncoderDriver, ImuDriver, DriveCommandMonitor →
-//                          PoseSource → SlipEstimator → SlipLearning (TrainingAssociator →
-//                          SlipRegressor: per-class LWPR learned online)
-//   every tick (own group): PerceptionStage (stereo sliced across ticks → ElevationMap, views)
-//   5 Hz (ticks 3, 7 mod 20): ElevationMap slopes, SlipPredictionStage (slip map and cost);
-//   10 Hz (ticks 5, 15 mod 20): MapCellIndex (projections, lazy patch classification)
-//   1 Hz (tick 50 mod 100): ImageRing telemetry, HealthMonitor
+// The topology is one table (FlightSystem.cpp, the rows in build_topology()): for every component
+// its rate group, its order in the group, its time budget, its work budget and its health watch.
+// init() adds the components to the Topology in table order (which gives them their ids, event
+// bases and init order: the map before the index and the predictor, which size from it), builds
+// the rate groups from the same rows and wires the components' topics. docs/architecture.md shows
+// the table.
+//
 // The camera side (a camera driver thread on the rover, the stream player in replay) calls
-// on_stereo_pair(); poses from VO / pose.txt go through poses().push(). Every member has a time
-// budget and a work budget; on the simulated clock a member's cost is its work units times a
-// per-unit cost calibrated from instruction counts (docs/architecture.md), so overruns are
-// deterministic.
+// on_stereo_pair(); poses from VO / pose.txt go through pose_input().push(). On the simulated clock
+// a member's cost is its work units times a per-unit cost calibrated from instruction counts
+// (docs/architecture.md), so overruns are deterministic.
+// Outputs leave through record channels (prediction_records(), measured_steps()); the other
+// accessors are for ground-side summaries and figures.
 // Memory: all components are members; init() reserves one arena, initialises in order and seals.
 #include <cstdint>
 
+#include "components/can_monitor/CanBusMonitor.hpp"
 #include "components/drivers/CanRouter.hpp"
+#include "components/drivers/DriveCommandPublisher.hpp"
 #include "components/drivers/ImuDriver.hpp"
 #include "components/drivers/WheelEncoderDriver.hpp"
 #include "components/flight/DriveCommandMonitor.hpp"
@@ -75,6 +78,10 @@ struct FlightConfig {
   MemberBudget map_slopes{3000000, 900, 1000};
   MemberBudget index_work{5000000, 2270, 2200};  // ≈ 3 average patches a run, 10 Hz
   MemberBudget predict{6000000, 300, 2000};
+  // Drive commands requested on drive_requests() are sent on the bus (DRIVE_CMD) by a
+  // DriveCommandPublisher member. Off in replay and until a planner flies (the recorded / the
+  // drive controller's own commands are on the bus then).
+  bool command_drive = false;
 };
 
 class FlightSystem {
@@ -93,26 +100,28 @@ class FlightSystem {
   Topology& topology() { return topology_; }
   EventLog& events() { return events_; }
   TelemetryTable& telemetry() { return telemetry_; }
-  PoseSource& poses() { return poses_; }
-  SlipLearning& learning() { return learning_; }
-  SlipPredictionStage& prediction() { return prediction_; }
+  // Inputs.
+  PoseSource& pose_input() { return poses_; }
+  Topic<DriveCommand>& drive_requests() { return drive_requests_; }
+  // Outputs (record channels: nothing is lost silently, overflow is counted).
+  SlipPredictionStage::RecordOut& prediction_records() { return prediction_.records(); }
+  SlipLearning::StepChannel& measured_steps() { return learning_.measured_steps(); }
+  // Ground-side views, for summaries, figures and saving the learned model.
+  const PoseHistory& poses() const { return poses_; }
+  const SlipLearning& learning() const { return learning_; }
+  const SlipPredictionStage& prediction() const { return prediction_; }
   SlipRegressor& regressor() { return regressor_; }
-  RegressorSlipModel& slip_model() { return slip_model_; }
   const PerceptionStage& perception() const { return perception_; }
   const ElevationMap& map() const { return map_; }
   const MapCellIndex& index() const { return index_; }
-  const ImageRing& ring() const { return ring_; }
   ImageRing& ring() { return ring_; }
-  const CanRouter& router() const { return router_; }
-  const WheelEncoderDriver& wheels() const { return wheels_; }
-  const ImuDriver& imu() const { return imu_; }
-  const SlipEstimator& estimator() const { return estimator_; }
-  const TrainingAssociator& associator() const { return associator_; }
+  const CanBusMonitor& can_monitor() const { return can_monitor_; }
   std::uint64_t pairs_without_pose() const { return pairs_without_pose_; }
   std::uint64_t pairs_rejected() const { return pairs_rejected_; }
 
  private:
   static StereoPipelineConfig stereo_config(const FlightConfig& c);
+  Status build_topology();
 
   FlightConfig config_;
   Clock& clock_;
@@ -136,12 +145,17 @@ class FlightSystem {
   PerceptionStage perception_;
   SlipPredictionStage prediction_;
   HealthMonitor health_;
-  RateGroup fast_{"100Hz", 1, 0};
-  RateGroup perception_group_{"perception", 1, 0};
-  RateGroup slopes_group_{"5Hz-map", 20, 3};
-  RateGroup index_group_{"10Hz-index", 10, 5};  // ticks 5 and 15 mod 20
-  RateGroup predict_group_{"5Hz-predict", 20, 7};
-  RateGroup slow_{"1Hz", 100, 50};
+  CanBusMonitor can_monitor_;
+  DriveCommandPublisher drive_publisher_;
+  Topic<DriveCommand> drive_requests_;
+  // The rate groups; the table's group column names them, the scheduler runs them in this order.
+  enum Group : std::uint8_t { kFast = 0, kPerception, kSlopes, kIndex, kPredict, kSlow, kGroups };
+  RateGroup groups_[kGroups] = {
+      {"100Hz", 1, 0},       {"perception", 1, 0}, {"5Hz-map", 20, 3},
+      {"10Hz-index", 10, 5},  // ticks 5 and 15 mod 20
+      {"5Hz-predict", 20, 7}, {"1Hz", 100, 50},
+  };
+  std::size_t arena_bytes_ = 0;
   std::uint64_t pairs_without_pose_ = 0;
   std::uint64_t pairs_rejected_ = 0;
 };

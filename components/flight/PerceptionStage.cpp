@@ -4,6 +4,16 @@
 
 namespace slipnav {
 
+namespace {
+constexpr EventSpec kEvents[] = {
+    {perception_event::kPairDropped, Severity::Warning, "perception.pair_dropped", {"stamp_ns"}},
+    {perception_event::kDegradedLevel, Severity::Warning, "perception.degraded_level", {"stamp_ns"}},
+    {perception_event::kFrameFailed, Severity::Warning, "perception.frame_failed", {"stamp_ns", "status"}},
+};
+}  // namespace
+
+EventTable PerceptionStage::event_table() const { return slipnav::event_table(kEvents); }
+
 Status PerceptionStage::on_init(const InitContext& ctx) {
   if (config_.width <= 0 || config_.height <= 0) return Status::InvalidArgument;
   const Status s = stereo_.init(*ctx.arena, config_.stereo, config_.calibration);
@@ -37,7 +47,7 @@ void PerceptionStage::collect_announcements() {
     } else if (meta.camera_id == 1 && pending_left_.valid() && meta.stamp_ns == pending_left_stamp_) {
       if (next_.ready) {
         ++dropped_;
-        emit(Severity::Warning, event_code::kPerceptionPairDropped, next_.stamp_ns);
+        emit(Severity::Warning, perception_event::kPairDropped, next_.stamp_ns);
       }
       next_.left = pending_left_;
       next_.right = h;
@@ -83,20 +93,20 @@ bool PerceptionStage::start_frame(const Pair& pair) {
 
   // Gravity in the rover frame: the IMU's when valid, else from the pose's attitude (degraded).
   double gravity[3] = {0.0, 0.0, -1.0};
-  const ImuSample& imu = imu_.sample();
+  const ImuSample& imu = imu_.get();
   if (imu.valid) {
     for (int i = 0; i < 3; ++i) gravity[i] = imu.gravity_dir[i];
   } else {
     const Eigen::Vector3d g = current_meta_.rover_pose.q.conjugate() * Eigen::Vector3d(0.0, 0.0, -1.0);
     for (int i = 0; i < 3; ++i) gravity[i] = g[i];
     ++degraded_;
-    emit(Severity::Warning, event_code::kPerceptionDegradedLevel, pair.stamp_ns);
+    emit(Severity::Warning, perception_event::kDegradedLevel, pair.stamp_ns);
   }
   const ConstImageU8 l(grey_[0], config_.width, config_.height, config_.width, 1);
   const ConstImageU8 r(grey_[1], config_.width, config_.height, config_.width, 1);
   const Status s = stereo_.begin(l, r, gravity);
   if (s != Status::Ok) {
-    emit(Severity::Warning, event_code::kPerceptionFrameFailed, pair.stamp_ns, static_cast<std::int64_t>(s));
+    emit(Severity::Warning, perception_event::kFrameFailed, pair.stamp_ns, static_cast<std::int64_t>(s));
     return false;
   }
   current_ = pair;

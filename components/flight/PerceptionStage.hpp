@@ -6,15 +6,16 @@
 //   ElevationMap (recentred on the rover, points mapped by the rover's yaw and position, fused in
 //   slices of insert_points_per_tick) →
 //   MapCellIndex.add_view(left image): the cells it sees now know where to cut their patch.
-// Inputs: ImageRing (images with rover/camera poses), ImuDriver (gravity direction for levelling).
+// Inputs: ImageRing (images with rover/camera poses), the IMU topic (gravity direction for levelling).
 // A pair arriving while a frame is in work waits (one pending pair; an older pending pair is
 // dropped and counted). Missing or stale gravity: levelled with the pose's attitude instead
 // (degraded flag + event), never with a guess of level ground.
 #include <cstdint>
 
-#include "components/drivers/ImuDriver.hpp"
 #include "components/framework/Component.hpp"
+#include "components/framework/Topic.hpp"
 #include "components/image_ring/ImageRing.hpp"
+#include "components/interfaces/RoverState.hpp"
 #include "components/map/ElevationMap.hpp"
 #include "components/patch_index/MapCellIndex.hpp"
 #include "components/stereo/StereoPipeline.hpp"
@@ -37,18 +38,19 @@ struct PerceptionConfig {
   std::int64_t insert_ns_per_point = 190;
 };
 
-namespace event_code {
-constexpr std::uint16_t kPerceptionPairDropped = 0x0E01;  // args: stamp_ns
-constexpr std::uint16_t kPerceptionDegradedLevel = 0x0E02;  // args: stamp_ns
-constexpr std::uint16_t kPerceptionFrameFailed = 0x0E03;  // args: stamp_ns, status
-}  // namespace event_code
+namespace perception_event {
+constexpr std::uint8_t kPairDropped = 0x01;    // args: stamp_ns
+constexpr std::uint8_t kDegradedLevel = 0x02;  // args: stamp_ns
+constexpr std::uint8_t kFrameFailed = 0x03;    // args: stamp_ns, status
+}  // namespace perception_event
 
 class PerceptionStage final : public Component {
  public:
-  PerceptionStage(ImageRing& ring, ElevationMap& map, MapCellIndex& index, const ImuDriver& imu,
+  PerceptionStage(ImageRing& ring, ElevationMap& map, MapCellIndex& index, const Topic<ImuSample>& imu,
                   const PerceptionConfig& config)
       : Component("perception"), ring_(ring), map_(map), index_(index), imu_(imu), config_(config) {}
   std::size_t object_bytes() const override { return sizeof(*this); }
+  EventTable event_table() const override;
 
   std::uint64_t frames_started() const { return started_; }
   std::uint64_t frames_completed() const { return completed_; }
@@ -80,7 +82,7 @@ class PerceptionStage final : public Component {
   ImageRing& ring_;
   ElevationMap& map_;
   MapCellIndex& index_;
-  const ImuDriver& imu_;
+  Subscription<ImuSample> imu_;
   PerceptionConfig config_;
   StereoPipeline stereo_;
   std::uint8_t* grey_[2] = {nullptr, nullptr};

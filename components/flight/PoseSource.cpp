@@ -4,9 +4,14 @@
 
 namespace slipnav {
 
-namespace event_code {
-constexpr std::uint16_t kPoseOutOfOrder = 0x0D01;  // args: stamp_ns, newest_ns
-}
+namespace {
+constexpr EventSpec kEvents[] = {
+    {pose_event::kOutOfOrder, Severity::Warning, "pose.out_of_order", {"stamp_ns", "newest_ns"}},
+    {pose_event::kPairWithoutPose, Severity::Warning, "pose.pair_without_pose", {"stamp_ns"}},
+};
+}  // namespace
+
+EventTable PoseSource::event_table() const { return slipnav::event_table(kEvents); }
 
 Status PoseSource::on_init(const InitContext&) {
   ch_x_ = add_channel("x_m", "m");
@@ -23,7 +28,7 @@ void PoseSource::drain() {
                         std::isfinite(p.q.w()) && p.q.norm() > 0.5;
     if (!finite || (!history_.empty() && p.stamp_ns <= history_.newest().stamp_ns)) {
       ++rejected_;
-      emit(Severity::Warning, event_code::kPoseOutOfOrder, p.stamp_ns,
+      emit(Severity::Warning, pose_event::kOutOfOrder, p.stamp_ns,
            history_.empty() ? 0 : history_.newest().stamp_ns);
       continue;
     }
@@ -37,6 +42,7 @@ void PoseSource::on_step(const CycleContext&) {
   drain();
   if (!history_.empty()) {
     const Pose3& p = history_.newest();
+    if (p.stamp_ns != pose_topic_.stamp_ns()) pose_topic_.publish(p, p.stamp_ns);
     publish(ch_x_, p.t.x());
     publish(ch_y_, p.t.y());
     publish(ch_yaw_, p.yaw_rad());

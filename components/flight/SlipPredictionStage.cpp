@@ -85,7 +85,7 @@ void SlipPredictionStage::visit(std::int32_t cell, const Pose3& rover, std::int6
       r.slip_yaw_pct = static_cast<float>(prediction.slip_pct[2]);
       r.sigma_x_pct = static_cast<float>(prediction.sigma_pct[0]);
       r.known = prediction.known;
-      if (records_.try_push(r)) logged_bands_[cell] = static_cast<std::uint8_t>(logged_bands_[cell] | bit);
+      if (records_.publish(r)) logged_bands_[cell] = static_cast<std::uint8_t>(logged_bands_[cell] | bit);
     }
   }
   if (prediction.known) {

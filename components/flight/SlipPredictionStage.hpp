@@ -6,12 +6,13 @@
 // known slope gets f(Z|A,G) = Σ_T P(T|A) f(Z|T,G) along the rover's heading (SlipPredictor), stored
 // in the SlipMap with its cost; other cells are stored unknown (never zero slip). The evidence of
 // cells seen from afar is remembered by the TrainingAssociator (learning from experience).
-// Each cell's first prediction in each range band is logged (pop_record) for scoring.
+// Each cell's first prediction in each range band goes out on the record channel records(), for
+// scoring (dropped and counted when the ground writer falls kRecordQueue records behind).
 #include <cstdint>
 
-#include "components/flight/PoseSource.hpp"
 #include "components/framework/Component.hpp"
-#include "components/framework/SpscQueue.hpp"
+#include "components/framework/Topic.hpp"
+#include "components/interfaces/PoseHistory.hpp"
 #include "components/map/ElevationMap.hpp"
 #include "components/patch_index/MapCellIndex.hpp"
 #include "components/slip/TrainingAssociator.hpp"
@@ -49,7 +50,7 @@ class SlipPredictionStage final : public Component {
  public:
   static constexpr std::size_t kRecordQueue = 4096;
 
-  SlipPredictionStage(const ElevationMap& map, MapCellIndex& index, const PoseSource& poses, const SlipModel& model,
+  SlipPredictionStage(const ElevationMap& map, MapCellIndex& index, const PoseHistory& poses, const SlipModel& model,
                       TrainingAssociator& associator, const SlipPredictionConfig& config)
       : Component("slip_prediction"),
         map_(map),
@@ -61,7 +62,8 @@ class SlipPredictionStage final : public Component {
   std::size_t object_bytes() const override { return sizeof(*this); }
 
   const SlipMap& slip_map() const { return slip_map_; }
-  bool pop_record(PredictionRecord& out) { return records_.try_pop(out); }
+  using RecordOut = RecordChannel<PredictionRecord, kRecordQueue>;
+  RecordOut& records() { return records_; }
   std::uint64_t predictions_known() const { return known_; }
   std::uint64_t predictions_unknown() const { return unknown_; }
   std::uint64_t records_dropped() const { return records_.dropped(); }
@@ -76,7 +78,7 @@ class SlipPredictionStage final : public Component {
 
   const ElevationMap& map_;
   MapCellIndex& index_;
-  const PoseSource& poses_;
+  const PoseHistory& poses_;
   const SlipModel& model_;
   TrainingAssociator& associator_;
   SlipPredictionConfig config_;
@@ -84,7 +86,7 @@ class SlipPredictionStage final : public Component {
   std::uint64_t* logged_key_ = nullptr;  // per storage cell: the world cell its band mask is for
   std::uint8_t* logged_bands_ = nullptr;
   std::int32_t cursor_ = 0;
-  SpscQueue<PredictionRecord, kRecordQueue> records_;
+  RecordOut records_;
   std::uint64_t known_ = 0, unknown_ = 0;
   ChannelId ch_known_ = kInvalidChannel;
 };

@@ -2,7 +2,9 @@
 // than its largest patch, and ticks allocation-free with no input on the simulated clock.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <memory>
+#include <vector>
 
 #include "components/flight/FlightSystem.hpp"
 #include "components/patch_index/test/MeanIntensityClassifier.hpp"
@@ -47,6 +49,38 @@ TEST(FlightSystem, DefaultBudgetsInitialiseAndTickWithoutHeap) {
   EXPECT_EQ(count.allocations(), 0u);
   EXPECT_EQ(sys->scheduler().ticks(), 200u);
   EXPECT_EQ(sys->scheduler().deadline_overruns(), 0u);
+}
+
+// Every event the flight topology can raise has one name and one 16-bit id: each component's table
+// is valid (named, no local id twice), the bases the topology gave are distinct, and no full id
+// repeats across the framework's table and all components'.
+TEST(FlightSystem, EventIdsAreUniqueAndNamed) {
+  Rig r;
+  auto sys = std::make_unique<FlightSystem>(r.clock, r.bus, r.classifier, small_config());
+  ASSERT_EQ(sys->init(64u << 20), Status::Ok);
+  const Topology& topo = sys->topology();
+  std::vector<std::uint16_t> ids;
+  auto collect = [&](std::uint16_t base, EventTable t, const char* who) {
+    std::size_t bad = 0;
+    EXPECT_TRUE(t.valid(&bad)) << who << ": entry " << bad << " is unnamed or repeats a local id";
+    for (std::size_t i = 0; i < t.count; ++i) {
+      ids.push_back(event_id(base, t.specs[i].local_id));
+      EXPECT_STREQ(sys->events().code_name(ids.back()), t.specs[i].name) << who;
+    }
+  };
+  collect(0, framework_events(), "framework");
+  std::size_t with_events = 0;
+  for (std::size_t i = 0; i < topo.component_count(); ++i) {
+    const Component& c = topo.component(i);
+    EXPECT_EQ(c.event_base(), static_cast<std::uint16_t>((i + 1) << 8)) << c.name();
+    with_events += c.event_table().count > 0 ? 1 : 0;
+    collect(c.event_base(), c.event_table(), c.name());
+  }
+  EXPECT_GE(with_events, 10u);
+  std::vector<std::uint16_t> sorted = ids;
+  std::sort(sorted.begin(), sorted.end());
+  EXPECT_EQ(std::adjacent_find(sorted.begin(), sorted.end()), sorted.end()) << "an event id is used twice";
+  EXPECT_STREQ(sys->events().code_name(0xEEEE), "unnamed");
 }
 
 TEST(FlightSystem, RefusesAnIndexBudgetSmallerThanItsLargestPatch) {

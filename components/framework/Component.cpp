@@ -30,10 +30,15 @@ void Component::step(const CycleContext& ctx) {
   ++steps_;
 }
 
-void Component::emit(Severity severity, std::uint16_t code, std::int64_t a0, std::int64_t a1, std::int64_t a2,
+void Component::emit(std::uint8_t local_id, std::int64_t a0, std::int64_t a1, std::int64_t a2, std::int64_t a3) {
+  const EventSpec* spec = event_table().find(local_id);
+  emit(spec == nullptr ? Severity::Warning : spec->severity, local_id, a0, a1, a2, a3);
+}
+
+void Component::emit(Severity severity, std::uint8_t local_id, std::int64_t a0, std::int64_t a1, std::int64_t a2,
                      std::int64_t a3) {
   if (events_ == nullptr) return;
-  events_->emit(now_ns(), severity, id_, code, a0, a1, a2, a3);
+  events_->emit(now_ns(), severity, id_, event_id(local_id), a0, a1, a2, a3);
 }
 
 ChannelId Component::add_channel(const char* suffix, const char* units) {

@@ -53,7 +53,7 @@ struct InitContext {
   EventLog* events = nullptr;
   TelemetryTable* telemetry = nullptr;
   Clock* clock = nullptr;
-  std::uint16_t component_id = 0;
+  std::uint16_t component_id = 0;  // 1..255, given by the topology; event base = id << 8
 };
 
 class Component {
@@ -75,12 +75,24 @@ class Component {
   // sizeof the concrete object (its inline fixed-capacity storage).
   virtual std::size_t object_bytes() const = 0;
   std::size_t static_memory_bytes() const { return object_bytes() + arena_bytes_; }
+  // The events this component raises (a static table; empty when it raises none). The topology
+  // registers it under event_base() = id() << 8.
+  virtual EventTable event_table() const { return EventTable{}; }
+  std::uint16_t event_base() const { return static_cast<std::uint16_t>(id_ << 8); }
+  std::uint16_t event_id(std::uint8_t local_id) const { return slipnav::event_id(event_base(), local_id); }
+  // Health input: true while the component works in a degraded mode it detected itself (its
+  // device is off the bus, its input overflows). The HealthMonitor watches it.
+  virtual bool degraded() const { return false; }
 
  protected:
   virtual Status on_init(const InitContext& ctx) = 0;
   virtual void on_step(const CycleContext& ctx) = 0;
 
-  void emit(Severity severity, std::uint16_t code, std::int64_t a0 = 0, std::int64_t a1 = 0,
+  // Raises event local_id of event_table() with the table's severity (Warning when the table does
+  // not list it: the event-table test catches that), or with an explicit severity.
+  void emit(std::uint8_t local_id, std::int64_t a0 = 0, std::int64_t a1 = 0, std::int64_t a2 = 0,
+            std::int64_t a3 = 0);
+  void emit(Severity severity, std::uint8_t local_id, std::int64_t a0 = 0, std::int64_t a1 = 0,
             std::int64_t a2 = 0, std::int64_t a3 = 0);
   ChannelId add_channel(const char* suffix, const char* units);  // "<component>.<suffix>"
   void publish(ChannelId id, double value);

@@ -36,23 +36,59 @@ std::uint64_t EventLog::count_at_least(Severity s) const {
   return n;
 }
 
-bool EventLog::name_code(std::uint16_t code, const char* name) {
-  for (std::size_t i = 0; i < name_count_; ++i) {
-    if (names_[i].code == code) {
-      names_[i].name = name;
-      return true;
+bool EventLog::register_table(std::uint16_t base, EventTable table) {
+  if (event_local_id(base) != 0) return false;
+  for (std::size_t i = 0; i < table_count_; ++i) {
+    if (tables_[i].base == base) {
+      return tables_[i].table.specs == table.specs && tables_[i].table.count == table.count;
     }
   }
-  if (name_count_ == kMaxCodeNames) return false;
-  names_[name_count_++] = CodeName{code, name};
+  if (table_count_ == kMaxTables) return false;
+  tables_[table_count_++] = Registered{base, table};
   return true;
 }
 
-const char* EventLog::code_name(std::uint16_t code) const {
-  for (std::size_t i = 0; i < name_count_; ++i) {
-    if (names_[i].code == code) return names_[i].name;
+const EventSpec* EventLog::spec(std::uint16_t code) const {
+  const std::uint16_t base = event_base(code);
+  for (std::size_t i = 0; i < table_count_; ++i) {
+    if (tables_[i].base == base) return tables_[i].table.find(event_local_id(code));
   }
-  return "unnamed";
+  return nullptr;
 }
+
+const char* EventLog::code_name(std::uint16_t code) const {
+  const EventSpec* s = spec(code);
+  return s == nullptr ? "unnamed" : s->name;
+}
+
+const EventSpec* EventTable::find(std::uint8_t local_id) const {
+  for (std::size_t i = 0; i < count; ++i) {
+    if (specs[i].local_id == local_id) return &specs[i];
+  }
+  return nullptr;
+}
+
+bool EventTable::valid(std::size_t* bad) const {
+  for (std::size_t i = 0; i < count; ++i) {
+    bool good = specs[i].local_id != 0 && specs[i].name != nullptr && specs[i].name[0] != '\0';
+    for (std::size_t j = 0; good && j < i; ++j) good = specs[j].local_id != specs[i].local_id;
+    if (!good) {
+      if (bad != nullptr) *bad = i;
+      return false;
+    }
+  }
+  return true;
+}
+
+namespace {
+constexpr EventSpec kFrameworkEvents[] = {
+    {event_code::kSchedulerOverrun, Severity::Warning, "scheduler.overrun", {"tick", "cycle_ns", "period_ns"}},
+    {event_code::kSchedulerMemberOverBudget, Severity::Warning, "scheduler.member_over_budget",
+     {"tick", "member_ns", "budget_ns", "group"}},
+    {event_code::kTopologyInitFailed, Severity::Fatal, "topology.init_failed", {"component", "status"}},
+};
+}  // namespace
+
+EventTable framework_events() { return event_table(kFrameworkEvents); }
 
 }  // namespace slipnav

@@ -1,9 +1,12 @@
 #pragma once
 // HealthMonitor: watches components' heartbeats (the time of their last step) and flags any that
-// fell silent for longer than allowed. A watched component going stale raises kHealthStale once
-// (edge-triggered) and clears with kHealthRecovered; the watchdog hook is petted only while every
+// fell silent for longer than allowed. A watched component going stale raises health.stale once
+// (edge-triggered) and clears with health.recovered; the watchdog hook is petted only while every
 // watched component is healthy, so a hung flight thread or a dead component lets the hardware
-// watchdog reset the computer. Run it in the slowest rate group.
+// watchdog reset the computer. A watched component's degraded() (its own health input: a CAN bus
+// off or overflowing, for instance) raises health.degraded / health.degraded_cleared on its edges;
+// degraded is not stale: the component is alive and says so, the watchdog keeps being petted.
+// Run it in the slowest rate group.
 #include <cstddef>
 #include <cstdint>
 
@@ -11,6 +14,13 @@
 #include "components/framework/StaticVector.hpp"
 
 namespace slipnav {
+
+namespace health_event {
+constexpr std::uint8_t kStale = 0x01;      // args: watched component, silence_ns
+constexpr std::uint8_t kRecovered = 0x02;  // args: watched component
+constexpr std::uint8_t kDegraded = 0x03;   // args: watched component (its degraded() became true)
+constexpr std::uint8_t kDegradedCleared = 0x04;  // args: watched component
+}  // namespace health_event
 
 class HealthMonitor final : public Component {
  public:
@@ -24,9 +34,11 @@ class HealthMonitor final : public Component {
     pet_user_ = user;
   }
   std::size_t stale_count() const;
+  std::size_t degraded_count() const;
   bool is_stale(std::size_t i) const { return watched_[i].stale; }
   std::uint64_t watchdog_pets() const { return pets_; }
   std::size_t object_bytes() const override { return sizeof(*this); }
+  EventTable event_table() const override;
 
  protected:
   Status on_init(const InitContext& ctx) override;
@@ -37,6 +49,7 @@ class HealthMonitor final : public Component {
     const Component* component = nullptr;
     std::int64_t max_silence_ns = 0;
     bool stale = false;
+    bool degraded = false;
   };
   StaticVector<Watched, kMaxWatched> watched_;
   WatchdogPet pet_ = nullptr;

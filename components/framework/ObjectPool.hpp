@@ -46,7 +46,7 @@ class ObjectPool {
   }
   std::size_t index_of(const T* p) const {
     const auto* base = static_cast<const T*>(static_cast<const void*>(storage_));
-    SLIPNAV_ASSERT(p >= base && p < base + N);
+    SLIPNAV_ASSERT(p >= base && p < base + N, p, base);
     return static_cast<std::size_t>(p - base);
   }
   std::size_t used() const { return used_; }

@@ -24,7 +24,7 @@ Status Scheduler::add_group(RateGroup& group) {
 }
 
 void Scheduler::start(std::int64_t start_ns) {
-  SLIPNAV_ASSERT(tick_period_ns_ > 0);
+  SLIPNAV_ASSERT(tick_period_ns_ > 0, tick_period_ns_);
   start_ns_ = start_ns;
   tick_ = 0;
   started_ = true;

@@ -45,7 +45,7 @@ class StaticVector {
   }
   // Removes element i by moving the last one into its place (order not kept; O(1)).
   void swap_remove(std::size_t i) {
-    SLIPNAV_ASSERT(i < size_);
+    SLIPNAV_ASSERT(i < size_, i, size_);
     if (i + 1 != size_) (*this)[i] = std::move((*this)[size_ - 1]);
     pop_back();
   }
@@ -53,8 +53,8 @@ class StaticVector {
     while (size_ > 0) pop_back();
   }
 
-  T& operator[](std::size_t i) { SLIPNAV_ASSERT(i < size_); return *slot(i); }
-  const T& operator[](std::size_t i) const { SLIPNAV_ASSERT(i < size_); return *slot(i); }
+  T& operator[](std::size_t i) { SLIPNAV_ASSERT(i < size_, i, size_); return *slot(i); }
+  const T& operator[](std::size_t i) const { SLIPNAV_ASSERT(i < size_, i, size_); return *slot(i); }
   T& back() { SLIPNAV_ASSERT(size_ > 0); return *slot(size_ - 1); }
   T* begin() { return slot(0); }
   T* end() { return slot(0) + size_; }

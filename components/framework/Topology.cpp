@@ -11,11 +11,7 @@ Status Topology::add(Component& component) {
 Status Topology::init_all(std::size_t arena_bytes) {
   if (initialized_) return Status::AlreadyInitialized;
   if (!arena_.reserve(arena_bytes == 0 ? 64 : arena_bytes)) return Status::CapacityExceeded;
-  (void)events_.name_code(event_code::kSchedulerOverrun, "scheduler.overrun");
-  (void)events_.name_code(event_code::kSchedulerMemberOverBudget, "scheduler.member_over_budget");
-  (void)events_.name_code(event_code::kHealthStale, "health.stale");
-  (void)events_.name_code(event_code::kHealthRecovered, "health.recovered");
-  (void)events_.name_code(event_code::kTopologyInitFailed, "topology.init_failed");
+  (void)events_.register_table(0, framework_events());
   for (std::size_t i = 0; i < components_.size(); ++i) {
     InitContext ctx;
     ctx.arena = &arena_;
@@ -23,10 +19,15 @@ Status Topology::init_all(std::size_t arena_bytes) {
     ctx.telemetry = &telemetry_;
     ctx.clock = &clock_;
     ctx.component_id = static_cast<std::uint16_t>(i + 1);  // 0 is the scheduler
-    const Status s = components_[i]->init(ctx);
+    Status s = components_[i]->init(ctx);
+    // A table with an unnamed or repeated event, or a base already taken, is a wiring fault.
+    if (s == Status::Ok && (!components_[i]->event_table().valid() ||
+                            !events_.register_table(components_[i]->event_base(), components_[i]->event_table()))) {
+      s = Status::InvalidArgument;
+    }
     if (s != Status::Ok) {
       failed_ = components_[i];
-      events_.emit(clock_.now_ns(), Severity::Fatal, ctx.component_id, event_code::kTopologyInitFailed,
+      events_.emit(clock_.now_ns(), Severity::Fatal, ctx.component_id, event_id(0, event_code::kTopologyInitFailed),
                    static_cast<std::int64_t>(i + 1), static_cast<std::int64_t>(s));
       return s;
     }
@@ -38,6 +39,7 @@ Status Topology::init_all(std::size_t arena_bytes) {
 
 const char* Topology::component_name(std::uint16_t id) const {
   if (id == 0) return "scheduler";
+  if (id >= kGroundComponentId) return "ground";
   if (id > components_.size()) return "unknown";
   return components_[id - 1u]->name();
 }

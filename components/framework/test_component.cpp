@@ -103,9 +103,89 @@ TEST(Events, RingKeepsNewestInOrderAndCountsSeverity) {
   ASSERT_TRUE(log.pop(e));
   EXPECT_EQ(e.args[0], 5);
   EXPECT_EQ(e.sequence, 5u);
-  EXPECT_TRUE(log.name_code(7, "test.code"));
-  EXPECT_STREQ(log.code_name(7), "test.code");
-  EXPECT_STREQ(log.code_name(8), "unnamed");
+}
+
+namespace {
+constexpr EventSpec kTwoEvents[] = {
+    {0x01, Severity::Warning, "test.first", {"a"}},
+    {0x02, Severity::Info, "test.second", {}},
+};
+constexpr EventSpec kRepeatedId[] = {
+    {0x01, Severity::Warning, "test.first", {}},
+    {0x01, Severity::Info, "test.again", {}},
+};
+constexpr EventSpec kUnnamed[] = {
+    {0x01, Severity::Warning, "test.first", {}},
+    {0x02, Severity::Info, nullptr, {}},
+};
+constexpr EventSpec kZeroId[] = {
+    {0x00, Severity::Warning, "test.zero", {}},
+};
+
+// A component raising the events of whatever table it is given.
+class Raiser final : public Component {
+ public:
+  explicit Raiser(EventTable table) : Component("raiser"), table_(table) {}
+  std::size_t object_bytes() const override { return sizeof(*this); }
+  EventTable event_table() const override { return table_; }
+  void raise(std::uint8_t local_id) { emit(local_id, 42); }
+
+ protected:
+  Status on_init(const InitContext&) override { return Status::Ok; }
+  void on_step(const CycleContext&) override {}
+
+ private:
+  EventTable table_;
+};
+}  // namespace
+
+TEST(Events, TablesNameCodesUnderTheirBase) {
+  EventLog log;
+  ASSERT_TRUE(log.register_table(0x0300, event_table(kTwoEvents)));
+  EXPECT_STREQ(log.code_name(0x0301), "test.first");
+  EXPECT_STREQ(log.code_name(0x0302), "test.second");
+  EXPECT_STREQ(log.code_name(0x0303), "unnamed");
+  EXPECT_STREQ(log.code_name(0x0401), "unnamed");  // no table under 0x0400
+  EXPECT_FALSE(log.register_table(0x0301, event_table(kTwoEvents)));  // not a base
+  EXPECT_FALSE(log.register_table(0x0300, event_table(kZeroId)));     // base taken by another table
+}
+
+TEST(Events, TableValidityCatchesRepeatedZeroAndUnnamedIds) {
+  std::size_t bad = 99;
+  EXPECT_TRUE(event_table(kTwoEvents).valid(&bad));
+  EXPECT_FALSE(event_table(kRepeatedId).valid(&bad));
+  EXPECT_EQ(bad, 1u);
+  EXPECT_FALSE(event_table(kUnnamed).valid(&bad));
+  EXPECT_EQ(bad, 1u);
+  EXPECT_FALSE(event_table(kZeroId).valid(&bad));
+  EXPECT_EQ(bad, 0u);
+}
+
+TEST(Events, TopologyGivesBasesAndRefusesABadTable) {
+  SimClock clock(0);
+  EventLog events;
+  TelemetryTable telemetry;
+  Topology topology(clock, events, telemetry);
+  Raiser a(event_table(kTwoEvents));
+  Raiser b(event_table(kTwoEvents));
+  ASSERT_EQ(topology.add(a), Status::Ok);
+  ASSERT_EQ(topology.add(b), Status::Ok);
+  ASSERT_EQ(topology.init_all(1024), Status::Ok);
+  EXPECT_EQ(a.event_base(), 0x0100);
+  EXPECT_EQ(b.event_base(), 0x0200);
+  b.raise(0x01);
+  Event e;
+  ASSERT_TRUE(events.pop(e));
+  EXPECT_EQ(e.code, 0x0201);
+  EXPECT_EQ(e.severity, Severity::Warning);  // the table's severity
+  EXPECT_STREQ(events.code_name(e.code), "test.first");
+
+  EventLog events2;
+  Topology bad_topology(clock, events2, telemetry);
+  Raiser c(event_table(kUnnamed));
+  ASSERT_EQ(bad_topology.add(c), Status::Ok);
+  EXPECT_EQ(bad_topology.init_all(1024), Status::InvalidArgument);
+  EXPECT_EQ(bad_topology.failed_component(), &c);
 }
 
 TEST(Health, StaleComponentRaisesEventOnceStopsWatchdogAndRecovers) {

@@ -133,3 +133,26 @@ TEST(InitArenaDeathTest, TakeAfterSealAsserts) {
 }
 
 }  // namespace slipnav
+
+namespace slipnav {
+namespace {
+
+// SLIPNAV_ASSERT prints the condition and the values it was given, then aborts.
+TEST(Assert, PrintsTheValuesItWasGiven) {
+  GTEST_FLAG_SET(death_test_style, "threadsafe");
+  const int index = 5;
+  const std::size_t size = 3;
+  EXPECT_DEATH(SLIPNAV_ASSERT(index < static_cast<int>(size), index, size),
+               "assertion failed: index < static_cast<int>\\(size\\) \\[index = 5, size = 3\\] at .*test_containers");
+  const double gain = -0.25;
+  EXPECT_DEATH(SLIPNAV_ASSERT(gain > 0.0, gain), "gain > 0.0 \\[gain = -0.25\\]");
+  const bool sealed = true;
+  EXPECT_DEATH(SLIPNAV_ASSERT(!sealed, sealed), "!sealed \\[sealed = true\\]");
+  EXPECT_DEATH(SLIPNAV_ASSERT(index == 0), "assertion failed: index == 0 at ");
+  StaticVector<int, 2> v;
+  EXPECT_DEATH((void)v[1], "i < size_ \\[i = 1, size_ = 0\\]");
+  SLIPNAV_ASSERT(index == 5, index);  // true: nothing happens
+}
+
+}  // namespace
+}  // namespace slipnav

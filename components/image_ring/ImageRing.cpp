@@ -4,6 +4,17 @@
 
 namespace slipnav {
 
+namespace {
+constexpr EventSpec kEvents[] = {
+    {image_ring_event::kStaleLookup, Severity::Debug, "image_ring.stale_lookup", {"slot", "generation_asked", "generation_held"}},
+    {image_ring_event::kRingBusy, Severity::Warning, "image_ring.busy", {"acquire_failures"}},
+    {image_ring_event::kBadImage, Severity::Warning, "image_ring.bad_image", {"width", "height", "channels"}},
+    {image_ring_event::kPairRejected, Severity::Warning, "image_ring.pair_rejected", {"stamp_ns", "status"}},
+};
+}  // namespace
+
+EventTable ImageRing::event_table() const { return slipnav::event_table(kEvents); }
+
 Status ImageRing::on_init(const InitContext& ctx) {
   if (config_.slots < 2 || config_.slots > kMaxSlots) return Status::InvalidArgument;
   if (config_.max_width <= 0 || config_.max_height <= 0 || config_.max_width > 8192 || config_.max_height > 8192) {
@@ -217,7 +228,7 @@ void ImageRing::unpin(const ImageHandle& handle) {
   if (slots_ == nullptr || handle.slot >= slot_count_) return;
   Slot& s = slots_[handle.slot];
   const std::uint32_t cur = s.state.load(std::memory_order_acquire);
-  SLIPNAV_ASSERT((cur & ~kWriting) > 0);  // unpin without pin is a fault
+  SLIPNAV_ASSERT((cur & ~kWriting) > 0, cur);  // unpin without pin is a fault
   s.state.fetch_sub(1, std::memory_order_acq_rel);
 }
 

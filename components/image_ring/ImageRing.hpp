@@ -71,9 +71,10 @@ struct ImageView {
 };
 
 namespace image_ring_event {
-constexpr std::uint16_t kStaleLookup = 0x0601;   // args: slot, generation asked, generation held
-constexpr std::uint16_t kRingBusy = 0x0602;      // args: acquire failures so far
-constexpr std::uint16_t kBadImage = 0x0603;      // args: width, height, channels
+constexpr std::uint8_t kStaleLookup = 0x01;   // args: slot, generation asked, generation held
+constexpr std::uint8_t kRingBusy = 0x02;      // args: acquire failures so far
+constexpr std::uint8_t kBadImage = 0x03;      // args: width, height, channels
+constexpr std::uint8_t kPairRejected = 0x04;  // args: stamp_ns, status (a stereo pair the ring refused)
 }  // namespace image_ring_event
 
 class ImageRing final : public Component {
@@ -83,6 +84,7 @@ class ImageRing final : public Component {
 
   explicit ImageRing(const ImageRingConfig& config = ImageRingConfig{}) : Component("image_ring"), config_(config) {}
   std::size_t object_bytes() const override { return sizeof(*this); }
+  EventTable event_table() const override;
   const ImageRingConfig& config() const { return config_; }
 
   // ---- I/O (producer) side: one thread ----

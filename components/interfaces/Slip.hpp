@@ -2,6 +2,8 @@
 // Slip quantities shared by the estimator, the associator, the regressors and the predictor.
 #include <cstdint>
 
+#include "components/interfaces/Terrain.hpp"
+
 namespace slipnav {
 
 enum class SlipAxis : std::uint8_t { X = 0, Y = 1, Yaw = 2 };
@@ -16,6 +18,18 @@ struct SlipMeasurement {
   double x_world_m = 0, y_world_m = 0;  // where the step happened (end of step)
   double pitch_rad = 0, roll_rad = 0;   // rover attitude during the step (IMU)
   bool valid = false;
+};
+
+// One example of learning from experience: the evidence the map held for a cell when it was seen
+// from afar (class distribution, slopes) paired with the slip measured when the rover drove over it.
+struct TrainingExample {
+  std::int64_t seen_ns = 0;    // when the cell's evidence was stored
+  std::int64_t driven_ns = 0;  // end of the measured step
+  std::int32_t cell_x = 0, cell_y = 0;
+  float seen_range_m = 0.0f;
+  ClassDistribution classes{};
+  double pitch_rad = 0.0, roll_rad = 0.0;  // slopes the map held for the cell when it was seen
+  double slip_pct[kSlipAxes] = {0, 0, 0};
 };
 
 // A prediction for one map cell along a query heading.

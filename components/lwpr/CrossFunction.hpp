@@ -1,5 +1,5 @@
 #pragma once
-// The LWPR paper's benchmark ("cross", Vijayakumar et al. 2005; ALGORITHMS.md §5):
+// The LWPR paper's benchmark ("cross", Vijayakumar et al. 2005; docs/science.md §5):
 //   z = max(exp(-10 x1^2), exp(-50 x2^2), 1.25 exp(-5 (x1^2 + x2^2))) on [-1, 1]^2.
 // Training data: uniform inputs, Gaussian noise sigma on z; test data: the noiseless 41 x 41 grid.
 // A small, portable PRNG (SplitMix64 + Box-Muller) makes the data identical on every platform and

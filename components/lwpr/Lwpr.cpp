@@ -7,15 +7,6 @@
 
 namespace slipnav {
 
-std::uint32_t crc32_ieee(const std::uint8_t* data, std::size_t n, std::uint32_t crc) {
-  crc = ~crc;
-  for (std::size_t i = 0; i < n; ++i) {
-    crc ^= data[i];
-    for (int k = 0; k < 8; ++k) crc = (crc >> 1) ^ (0xEDB88320u & (0u - (crc & 1u)));
-  }
-  return ~crc;
-}
-
 namespace {
 
 bool finite_positive(double v) { return std::isfinite(v) && v > 0.0; }
@@ -93,52 +84,13 @@ void Lwpr::init_field(LwprField& f, const double* xn, double yn, const LwprField
 
 // One field, one sample with activation w (> update_cutoff): means, PLS regression, distance metric
 // (leave-one-out gradient step), forgetting statistics. Bounded: O(n_in * n_reg).
-void Lwpr::update_field(LwprField& f, const double* xn, double yn, double w) {
+// The PLS statistics of every projection and the regression they give (update_field's middle
+// stage): projection directions u, loadings p, coefficients beta.
+void Lwpr::update_regression(LwprField& f, const double (*xres)[kLwprMaxInputs], const double* s, const double* ytarget,
+                             double w) {
   const int n = config_.n_in;
   const int R = n_reg_;
   const int last = R - 1;
-
-  // Weighted means of input and output with forgetting; mean-zero variables.
-  const double swl = f.sum_w[0] * f.lambda[0];
-  const double inv_sw = 1.0 / (swl + w);
-  double xmz[kLwprMaxInputs];
-  for (int j = 0; j < n; ++j) {
-    f.mean_x[j] = (swl * f.mean_x[j] + w * xn[j]) * inv_sw;
-    const double dm = xn[j] - f.mean_x[j];
-    f.var_x[j] = (swl * f.var_x[j] + w * dm * dm) * inv_sw;
-    xmz[j] = dm;
-  }
-  f.beta0 = (swl * f.beta0 + w * yn) * inv_sw;
-  const double ymz = yn - f.beta0;
-
-  // Projections with the current U, P: residual inputs xres_k and scores s_k.
-  double xres[kLwprMaxProjections][kLwprMaxInputs];
-  double s[kLwprMaxProjections];
-  {
-    double xr[kLwprMaxInputs];
-    for (int j = 0; j < n; ++j) xr[j] = xmz[j];
-    for (int k = 0; k < R; ++k) {
-      double sk = 0.0;
-      for (int j = 0; j < n; ++j) {
-        xres[k][j] = xr[j];
-        sk += f.u[k][j] * xr[j];
-      }
-      s[k] = sk;
-      for (int j = 0; j < n; ++j) xr[j] -= f.p[k][j] * sk;
-    }
-  }
-  // Residual errors at every projection stage before the update (leave-one-out errors).
-  double e_cv[kLwprMaxProjections];
-  double ytarget[kLwprMaxProjections];
-  {
-    double acc = 0.0;
-    for (int k = 0; k < R; ++k) {
-      ytarget[k] = ymz - acc;
-      acc += f.beta[k] * s[k];
-      e_cv[k] = ymz - acc;
-    }
-  }
-  // PLS statistics and regression.
   bool unorm_ok = true;
   double unorm[kLwprMaxProjections];
   for (int k = 0; k < R; ++k) {
@@ -171,6 +123,113 @@ void Lwpr::update_field(LwprField& f, const double* xn, double yn, double w) {
     ssp_add += s[k] * s[k] * inv_s2;
   }
   f.ssp = f.lambda[last] * f.ssp + w * w * ssp_add;
+}
+
+// One gradient step of the distance metric on the leave-one-out cost with the smoothness penalty
+// (diagonal D = M^2), and the h / r statistics of that cost (update_field's last stage).
+void Lwpr::update_metric(LwprField& f, const double* xn, double w, double e, double e_cv_last) {
+  const int n = config_.n_in;
+  const int R = n_reg_;
+  const int last = R - 1;
+  bool deriv_ok[kLwprMaxProjections];
+  double ps[kLwprMaxProjections];
+  double h = 0.0;
+  for (int k = 0; k < R; ++k) {
+    deriv_ok[k] = f.n_data[k] > 0.1 / (1.0 - f.lambda[k]);
+    ps[k] = deriv_ok[k] ? f.s[k] / f.sss2[k] : 0.0;
+    h += ps[k] * f.s[k];
+  }
+  h *= w;
+  const double e_cv2 = e_cv_last * e_cv_last;
+  const double W = f.sum_w[0] * f.lambda[0] + w;
+  const double E = f.sum_e_cv2[last];
+  double ratio = f.sum_e2 / (E + 1e-10);
+  ratio = ratio * ratio;
+  ratio = ratio * ratio;
+  const double tm = ratio < 1.0 ? ratio : 1.0;  // transient multiplier (numerical safety)
+  double acc = 0.0;
+  for (int k = 0; k < R; ++k) acc += 2.0 * ps[k] * e * f.h[k] + 2.0 * ps[k] * ps[k] * f.r[k];
+  const double invW = 1.0 / W;
+  const double dj1dw = -E * invW * invW + invW * (e_cv2 - acc);
+  const double penalty = config_.penalty / n;
+  const double dwdq = -0.5 * w;
+  double max_m = 0.0;
+  for (int j = 0; j < n; ++j) {
+    const double a = std::fabs(f.m[j]);
+    if (a > max_m) max_m = a;
+  }
+  for (int j = 0; j < n; ++j) {
+    const double dx = xn[j] - f.c[j];
+    const double two_m = 2.0 * f.m[j];
+    const double dwdm = dx * dx * two_m * dwdq;
+    const double dj2dm = 2.0 * penalty * f.d[j] * two_m;
+    const double djdm = dwdm * dj1dw + w * invW * dj2dm;
+    const double delta = f.alpha[j] * djdm * tm;
+    if (delta > 0.1 * max_m) {
+      f.alpha[j] *= 0.5;  // too large a step: slow down, skip it
+    } else {
+      f.m[j] -= delta;
+      f.d[j] = f.m[j] * f.m[j];
+    }
+  }
+  const double one_minus_h = 1.0 - h;
+  if (one_minus_h != 0.0) {
+    const double a_h = w / one_minus_h * e_cv_last * tm;
+    const double a_r = w * w * e_cv2 / one_minus_h * tm;
+    for (int k = 0; k < R; ++k) {
+      if (!deriv_ok[k]) continue;
+      f.h[k] = f.lambda[k] * f.h[k] + a_h * f.s[k];
+      f.r[k] = f.lambda[k] * f.r[k] + a_r * f.s[k] * f.s[k];
+    }
+  }
+}
+
+void Lwpr::update_field(LwprField& f, const double* xn, double yn, double w) {
+  const int n = config_.n_in;
+  const int R = n_reg_;
+  const int last = R - 1;
+
+  // Weighted means of input and output with forgetting; mean-zero variables.
+  const double swl = f.sum_w[0] * f.lambda[0];
+  const double inv_sw = 1.0 / (swl + w);
+  double xmz[kLwprMaxInputs];
+  for (int j = 0; j < n; ++j) {
+    f.mean_x[j] = (swl * f.mean_x[j] + w * xn[j]) * inv_sw;
+    const double dm = xn[j] - f.mean_x[j];
+    f.var_x[j] = (swl * f.var_x[j] + w * dm * dm) * inv_sw;
+    xmz[j] = dm;
+  }
+  f.beta0 = (swl * f.beta0 + w * yn) * inv_sw;
+  const double ymz = yn - f.beta0;
+
+  // Projections with the current U, P: residual inputs xres_k and scores s_k.
+  double xres[kLwprMaxProjections][kLwprMaxInputs] = {};
+  double s[kLwprMaxProjections] = {};
+  {
+    double xr[kLwprMaxInputs];
+    for (int j = 0; j < n; ++j) xr[j] = xmz[j];
+    for (int k = 0; k < R; ++k) {
+      double sk = 0.0;
+      for (int j = 0; j < n; ++j) {
+        xres[k][j] = xr[j];
+        sk += f.u[k][j] * xr[j];
+      }
+      s[k] = sk;
+      for (int j = 0; j < n; ++j) xr[j] -= f.p[k][j] * sk;
+    }
+  }
+  // Residual errors at every projection stage before the update (leave-one-out errors).
+  double e_cv[kLwprMaxProjections] = {};
+  double ytarget[kLwprMaxProjections] = {};
+  {
+    double acc = 0.0;
+    for (int k = 0; k < R; ++k) {
+      ytarget[k] = ymz - acc;
+      acc += f.beta[k] * s[k];
+      e_cv[k] = ymz - acc;
+    }
+  }
+  update_regression(f, xres, s, ytarget, w);
 
   // Projections with the updated model, prediction error after the update.
   {
@@ -197,59 +256,7 @@ void Lwpr::update_field(LwprField& f, const double* xn, double yn, double w) {
   if (trust) f.trustworthy = 1;
 
   // Distance metric: gradient step on the leave-one-out cost with penalty (diagonal D = M^2).
-  if (config_.update_d && f.n_data[0] > 0.1 / (1.0 - f.lambda[0])) {
-    bool deriv_ok[kLwprMaxProjections];
-    double ps[kLwprMaxProjections];
-    double h = 0.0;
-    for (int k = 0; k < R; ++k) {
-      deriv_ok[k] = f.n_data[k] > 0.1 / (1.0 - f.lambda[k]);
-      ps[k] = deriv_ok[k] ? f.s[k] / f.sss2[k] : 0.0;
-      h += ps[k] * f.s[k];
-    }
-    h *= w;
-    const double e_cv2 = e_cv_last * e_cv_last;
-    const double W = f.sum_w[0] * f.lambda[0] + w;
-    const double E = f.sum_e_cv2[last];
-    double ratio = f.sum_e2 / (E + 1e-10);
-    ratio = ratio * ratio;
-    ratio = ratio * ratio;
-    const double tm = ratio < 1.0 ? ratio : 1.0;  // transient multiplier (numerical safety)
-    double acc = 0.0;
-    for (int k = 0; k < R; ++k) acc += 2.0 * ps[k] * e * f.h[k] + 2.0 * ps[k] * ps[k] * f.r[k];
-    const double invW = 1.0 / W;
-    const double dj1dw = -E * invW * invW + invW * (e_cv2 - acc);
-    const double penalty = config_.penalty / n;
-    const double dwdq = -0.5 * w;
-    double max_m = 0.0;
-    for (int j = 0; j < n; ++j) {
-      const double a = std::fabs(f.m[j]);
-      if (a > max_m) max_m = a;
-    }
-    for (int j = 0; j < n; ++j) {
-      const double dx = xn[j] - f.c[j];
-      const double two_m = 2.0 * f.m[j];
-      const double dwdm = dx * dx * two_m * dwdq;
-      const double dj2dm = 2.0 * penalty * f.d[j] * two_m;
-      const double djdm = dwdm * dj1dw + w * invW * dj2dm;
-      const double delta = f.alpha[j] * djdm * tm;
-      if (delta > 0.1 * max_m) {
-        f.alpha[j] *= 0.5;  // too large a step: slow down, skip it
-      } else {
-        f.m[j] -= delta;
-        f.d[j] = f.m[j] * f.m[j];
-      }
-    }
-    const double one_minus_h = 1.0 - h;
-    if (one_minus_h != 0.0) {
-      const double a_h = w / one_minus_h * e_cv_last * tm;
-      const double a_r = w * w * e_cv2 / one_minus_h * tm;
-      for (int k = 0; k < R; ++k) {
-        if (!deriv_ok[k]) continue;
-        f.h[k] = f.lambda[k] * f.h[k] + a_h * f.s[k];
-        f.r[k] = f.lambda[k] * f.r[k] + a_r * f.s[k] * f.s[k];
-      }
-    }
-  }
+  if (config_.update_d && f.n_data[0] > 0.1 / (1.0 - f.lambda[0])) update_metric(f, xn, w, e, e_cv_last);
 
   // Forgetting statistics and the lambda schedule.
   for (int k = 0; k < R; ++k) {
@@ -323,7 +330,7 @@ Status Lwpr::update(const double* x, double y, double sample_weight) {
       tr2 += fields_[i2].d[j];
     }
     const std::size_t victim = tr2 > tr1 ? i2 : i1;
-    SLIPNAV_ASSERT(victim < count_);
+    SLIPNAV_ASSERT(victim < count_, victim, count_);
     if (victim != count_ - 1) fields_[victim] = fields_[count_ - 1];
     --count_;
     ++pruned_;

@@ -1,6 +1,6 @@
 #pragma once
 // Lwpr: Locally Weighted Projection Regression (Vijayakumar, D'Souza, Schaal, Neural Computation
-// 2005; ALGORITHMS.md §5), one output, written for flight: fixed capacity, no heap after init.
+// 2005; docs/science.md §5), one output, written for flight: fixed capacity, no heap after init.
 //
 // Model: receptive fields k with centre c_k, diagonal distance metric D_k = M_k^2 (Gaussian
 // activation w_k = exp(-1/2 sum_j D_kj (x_j - c_kj)^2)) and a local linear model fitted by
@@ -27,8 +27,8 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "components/lwpr/LeBytes.hpp"
 #include "platform/base/InitArena.hpp"
+#include "platform/base/LeBytes.hpp"
 #include "platform/base/Status.hpp"
 
 namespace slipnav {
@@ -142,6 +142,9 @@ class Lwpr {
  private:
   void init_field(LwprField& f, const double* xn, double yn, const LwprField* tmpl) const;
   void update_field(LwprField& f, const double* xn, double yn, double w);
+  void update_regression(LwprField& f, const double (*xres)[kLwprMaxInputs], const double* s, const double* ytarget,
+                         double w);
+  void update_metric(LwprField& f, const double* xn, double w, double e, double e_cv_last);
   template <bool kWithConfidence>
   LwprPrediction predict_impl(const double* x) const;
 

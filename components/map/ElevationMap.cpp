@@ -7,6 +7,15 @@
 
 namespace slipnav {
 
+namespace {
+constexpr EventSpec kEvents[] = {
+    {map_event::kBadPoint, Severity::Warning, "map.bad_points", {"frame", "bad_points"}},
+    {map_event::kOutOfWindow, Severity::Debug, "map.out_of_window", {"frame", "points"}},
+};
+}  // namespace
+
+EventTable ElevationMap::event_table() const { return slipnav::event_table(kEvents); }
+
 Status ElevationMap::on_init(const InitContext& ctx) {
   if (!(config_.cell_m > 0.01f) || !(config_.size_m >= config_.cell_m)) return Status::InvalidArgument;
   const double cells = std::round(static_cast<double>(config_.size_m) / config_.cell_m);

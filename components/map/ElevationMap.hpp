@@ -1,5 +1,5 @@
 #pragma once
-// ElevationMap: the gravity-levelled, vehicle-centred 2-D cell map (thesis 2.6.2, ALGORITHMS.md 2).
+// ElevationMap: the gravity-levelled, vehicle-centred 2-D cell map (thesis 2.6.2, docs/science.md §2).
 //
 // Purpose: fuse 3-D points from successive stereo frames into a square grid of cells around the
 //   rover and give, per cell, the terrain slope (pitch along any query heading, roll across it)
@@ -85,8 +85,8 @@ struct CellSlope {
 };
 
 namespace map_event {
-constexpr std::uint16_t kBadPoint = 0x0501;      // args: frame, bad points in the frame
-constexpr std::uint16_t kOutOfWindow = 0x0502;   // args: frame, points outside the window
+constexpr std::uint8_t kBadPoint = 0x01;      // args: frame, bad points in the frame
+constexpr std::uint8_t kOutOfWindow = 0x02;   // args: frame, points outside the window
 }  // namespace map_event
 
 class ElevationMap final : public Component {
@@ -97,6 +97,7 @@ class ElevationMap final : public Component {
   explicit ElevationMap(const ElevationMapConfig& config = ElevationMapConfig{})
       : Component("map"), config_(config) {}
   std::size_t object_bytes() const override { return sizeof(*this); }
+  EventTable event_table() const override;
   const ElevationMapConfig& config() const { return config_; }
 
   // Moves the window so that world (x, y) is in its centre cell. Cells scrolling out are cleared

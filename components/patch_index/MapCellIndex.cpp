@@ -5,6 +5,16 @@
 
 namespace slipnav {
 
+namespace {
+constexpr EventSpec kEvents[] = {
+    {patch_index_event::kPendingFull, Severity::Warning, "index.pending_full", {"slot", "generation"}},
+    {patch_index_event::kClassifierFailed, Severity::Warning, "index.classifier_failed", {"cell", "status"}},
+    {patch_index_event::kStaleView, Severity::Debug, "index.stale_view", {"slot", "generation"}},
+};
+}  // namespace
+
+EventTable MapCellIndex::event_table() const { return slipnav::event_table(kEvents); }
+
 Status MapCellIndex::on_init(const InitContext& ctx) {
   if (!map_.initialized() || !ring_.initialized()) return Status::NotInitialized;  // add them first
   if (config_.max_views_per_cell < 1 || config_.max_views_per_cell > kMaxViewsPerCell) return Status::InvalidArgument;
@@ -206,7 +216,7 @@ void MapCellIndex::cut_patch(const ConstImageU8& image, const float quad[8], std
   const std::int64_t dy = image.height > 1 ? image.stride : 0;
   const float inv = 1.0f / static_cast<float>(side);
   const std::int32_t ic = image.channels;
-  SLIPNAV_ASSERT(ic == 1 || ic == 3);  // the ImageRing holds grey or BGR images only
+  SLIPNAV_ASSERT(ic == 1 || ic == 3, ic);  // the ImageRing holds grey or BGR images only
   for (std::int32_t r = 0; r < side; ++r) {
     const float t = (static_cast<float>(r) + 0.5f) * inv;
     const float lu = quad[0] + (quad[6] - quad[0]) * t, lv = quad[1] + (quad[7] - quad[1]) * t;

@@ -1,5 +1,5 @@
 #pragma once
-// MapCellIndex: the patch-centred architecture of thesis 2.7 (ALGORITHMS.md 3). The map, not the
+// MapCellIndex: the patch-centred architecture of thesis 2.7 (docs/science.md §3). The map, not the
 // image, decides which pixels are ever processed.
 //
 // Each map cell keeps up to K observations (image handle = ring slot + generation, range from the
@@ -25,7 +25,9 @@
 // (distinct images any of whose pixels were classified), patches_classified, cells_classified
 // (cells that got their first result), pixels_classified, plus stale views and skips.
 //
-// Per-frame call sequence (flight thread, 5 Hz perception group), after the map got the frame:
+// Call sequence (flight thread): the perception stage (every tick, as a frame completes) updates
+// the map and queues the views; process() runs in the index's own 10 Hz group (ticks 5 and 15
+// mod 20, FlightSystem's table):
 //   map.recentre(pose); map.insert(points...); map.update_slopes(budget);   // ElevationMap
 //   while (ring.poll(h)) index.add_view(h);      // queue; projection happens in process()
 //   index.process(budget);                       // also run by step(): projections, then the
@@ -33,12 +35,8 @@
 //   index.query_region(x0, y0, x1, y1);          // planner / predictor: classify a region lazily
 //   index.query(x, y, budget, terrain)           // one cell now (Ok = terrain.classes valid)
 //   index.cached(index_of_cell)                  // what is known, no work
-// Measured (synthetic 9-image 320x240 panorama, mast 1.5 m, 12 x 12 m map; test_map_cell_index,
-// bench_patch_index): 878 cells classified from 264,626 patch pixels = 38% of the 691,200 pixels
-// of classifying the 9 images whole (3.4 images' worth; every image contributed some patch).
-// Time, patch-centred / whole-image, CPU: 0.29 with the onboard texton classifier, 0.42 with a
-// 3x3/16-texton stand-in, but 3.4 with the trivial mean-intensity stand-in (the bilinear cut,
-// ~60 instructions a pixel, then dominates): the saving needs a classifier costlier than the cut.
+// What the patch-centred index saves against classifying whole images: docs/science.md §3 and
+// the measured figures in docs/terrain.md ("patch-centred index").
 // Limits: K <= kMaxViewsPerCell, pending views <= kMaxPendingViews, map cells as the map's.
 // Memory from the InitArena at init; no allocation afterwards.
 #include <cstddef>
@@ -94,9 +92,9 @@ struct CellTerrain {
 };
 
 namespace patch_index_event {
-constexpr std::uint16_t kPendingFull = 0x0701;      // args: slot, generation
-constexpr std::uint16_t kClassifierFailed = 0x0702;  // args: cell, status
-constexpr std::uint16_t kStaleView = 0x0703;         // args: slot, generation
+constexpr std::uint8_t kPendingFull = 0x01;      // args: slot, generation
+constexpr std::uint8_t kClassifierFailed = 0x02;  // args: cell, status
+constexpr std::uint8_t kStaleView = 0x03;         // args: slot, generation
 }  // namespace patch_index_event
 
 class MapCellIndex final : public Component {
@@ -108,6 +106,7 @@ class MapCellIndex final : public Component {
                const MapCellIndexConfig& config = MapCellIndexConfig{})
       : Component("patch_index"), map_(map), ring_(ring), classifier_(classifier), config_(config) {}
   std::size_t object_bytes() const override { return sizeof(*this); }
+  EventTable event_table() const override;
   const MapCellIndexConfig& config() const { return config_; }
 
   // Queues a newly arrived image for projection. CapacityExceeded (counted, event) when the queue

@@ -4,7 +4,17 @@
 
 namespace slipnav {
 
-Status SlipEstimator::on_init(const InitContext& ctx) {
+namespace {
+constexpr EventSpec kEvents[] = {
+    {slip_event::kStepDropped, Severity::Warning, "slip.step_dropped", {"reason", "start_ns", "end_ns"}},
+    {slip_event::kBadInput, Severity::Warning, "slip.bad_input", {"input", "stamp_ns"}},
+    {slip_event::kBoundaryDropped, Severity::Warning, "slip.boundary_dropped", {"stamp_ns"}},
+};
+}  // namespace
+
+EventTable SlipEstimator::event_table() const { return slipnav::event_table(kEvents); }
+
+Status SlipEstimator::on_init(const InitContext&) {
   const RoverModel& r = config_.rover;
   if (r.wheel_count < 2 || r.wheel_count > kMaxWheels || (r.wheel_count % 2) != 0 || !(r.wheel_radius_m > 0.0) ||
       !(r.track_width_m > 0.0) || !(config_.min_forward_m > 0.0) || !(config_.min_yaw_command_rad > 0.0) ||
@@ -16,25 +26,78 @@ Status SlipEstimator::on_init(const InitContext& ctx) {
   ch_measured_ = add_channel("steps_measured", "count");
   ch_dropped_ = add_channel("steps_dropped", "count");
   ch_bad_ = add_channel("bad_inputs", "count");
-  if (ctx.events != nullptr) {
-    (void)ctx.events->name_code(event_code::kSlipStepDropped, "slip.step_dropped");
-    (void)ctx.events->name_code(event_code::kSlipBadInput, "slip.bad_input");
-  }
   return Status::Ok;
 }
 
-void SlipEstimator::on_step(const CycleContext&) {
+void SlipEstimator::connect(const Topic<WheelState>& wheels, const Topic<ImuSample>& imu,
+                            const Topic<DriveCommand>& command, const PoseHistory& poses) {
+  wheels_in_.subscribe(wheels);
+  imu_in_.subscribe(imu);
+  command_in_.subscribe(command);
+  poses_ = &poses;
+}
+
+void SlipEstimator::frame_boundary(std::int64_t stamp_ns) {
+  if (boundaries_.full()) {
+    ++boundaries_dropped_;
+    emit(Severity::Warning, slip_event::kBoundaryDropped, boundaries_[0]);
+  }
+  boundaries_.push(stamp_ns);
+}
+
+void SlipEstimator::on_step(const CycleContext& ctx) {
+  // Telemetry first: it reports the estimator as the cycle found it (the previous cycles' steps).
   if (last_.valid) {
     for (int a = 0; a < kSlipAxes; ++a) publish(ch_slip_[a], last_.slip_pct[a]);
   }
   publish(ch_measured_, static_cast<double>(measured_));
   publish(ch_dropped_, static_cast<double>(dropped_no_motion_ + dropped_wheels_));
   publish(ch_bad_, static_cast<double>(bad_inputs_));
+  if (poses_ == nullptr) return;  // not wired: fed through on_* by its owner (tests, tools)
+  take_inputs();
+  end_due_steps(ctx.now_ns);
+}
+
+// Every new wheel state, IMU sample and drive command, in that order (refusals are counted).
+void SlipEstimator::take_inputs() {
+  const WheelState& w = wheels_in_.get();
+  if (w.stamp_ns != last_wheel_ns_ && w.stamp_ns > 0) {
+    last_wheel_ns_ = w.stamp_ns;
+    (void)on_wheels(w);
+  }
+  const ImuSample& imu = imu_in_.get();
+  if (imu.valid && imu.stamp_ns != last_imu_ns_) {
+    last_imu_ns_ = imu.stamp_ns;
+    (void)on_imu(imu);
+  }
+  const DriveCommand& cmd = command_in_.get();
+  if (cmd.stamp_ns != last_cmd_ns_ && cmd.stamp_ns > 0) {
+    last_cmd_ns_ = cmd.stamp_ns;
+    (void)on_command(cmd);
+  }
+}
+
+// Ends the steps whose boundary the wheel data already bracket (bounded by the ring's size); a
+// boundary without a pose for it is dropped (event).
+void SlipEstimator::end_due_steps(std::int64_t now_ns) {
+  for (std::size_t i = 0; i < kBoundaries && !boundaries_.empty(); ++i) {
+    const std::int64_t stamp = boundaries_[0];
+    if (stamp > last_wheel_ns_ && now_ns - stamp < 1000000000LL) break;  // wait for wheel data
+    std::int64_t popped = 0;
+    (void)boundaries_.pop(popped);
+    Pose3 pose;
+    if (!poses_->pose_at(stamp, pose)) {
+      ++boundaries_dropped_;
+      emit(Severity::Warning, slip_event::kBoundaryDropped, stamp);
+      continue;
+    }
+    (void)on_step_boundary(pose);  // Empty/dropped steps are counted
+  }
 }
 
 void SlipEstimator::bad_input(std::int64_t what, std::int64_t stamp_ns) {
   ++bad_inputs_;
-  emit(Severity::Warning, event_code::kSlipBadInput, what, stamp_ns);
+  emit(Severity::Warning, slip_event::kBadInput, what, stamp_ns);
 }
 
 Status SlipEstimator::on_wheels(const WheelState& w) {
@@ -151,14 +214,14 @@ Status SlipEstimator::on_step_boundary(const Pose3& pose) {
     PlanarMotion predicted;
     if (std::fabs(cmd_forward_m_) < config_.min_forward_m) {
       ++dropped_no_motion_;
-      emit(Severity::Debug, event_code::kSlipStepDropped, 1, m.start_ns, m.end_ns);
+      emit(Severity::Debug, slip_event::kStepDropped, 1, m.start_ns, m.end_ns);
     } else if (!start_wheels_ok_ || !wheels_ok) {
       ++dropped_wheels_;
-      emit(Severity::Warning, event_code::kSlipStepDropped, 3, m.start_ns, m.end_ns);
+      emit(Severity::Warning, slip_event::kStepDropped, 3, m.start_ns, m.end_ns);
       result = Status::Stale;
     } else if (!ok(predict_wheel_motion(config_.rover, start_wheels_, wheels_end, config_.use_suspension, predicted))) {
       ++dropped_wheels_;
-      emit(Severity::Warning, event_code::kSlipStepDropped, 2, m.start_ns, m.end_ns);
+      emit(Severity::Warning, slip_event::kStepDropped, 2, m.start_ns, m.end_ns);
       result = Status::BadData;
     } else {
       const PlanarMotion actual = pose_motion(start_pose_, pose);
@@ -185,7 +248,7 @@ Status SlipEstimator::on_step_boundary(const Pose3& pose) {
         }
       }
       last_ = m;
-      queue_.push(m);
+      (void)queue_.publish(m);  // a full channel counts the drop (measurements_dropped)
       ++measured_;
       result = Status::Ok;
     }

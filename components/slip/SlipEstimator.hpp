@@ -1,5 +1,5 @@
 #pragma once
-// SlipEstimator: measured slip per step (thesis §2.2, ALGORITHMS.md §1).
+// SlipEstimator: measured slip per step (thesis §2.2, docs/science.md §1).
 // Inputs (events, in stamp order): wheel states (on_wheels), IMU samples (on_imu), drive
 // commands (on_command), and step boundaries (on_step_boundary: the pose of the rover at each
 // stereo frame's stamp, from VO or the stream's pose.txt).
@@ -17,13 +17,18 @@
 // Positive slip: the rover made less motion than its wheels turned for (sign of the command).
 // Steps with |cmd forward| < min_forward_m are dropped (counted), as are steps without valid
 // wheel data at both ends or with stale wheel data. Optional moving average over the last
-// average_steps valid steps. Outputs: a queue of SlipMeasurement (pop_measurement), telemetry.
-// Limits: queue of kQueue measurements (oldest overwritten, counted); no allocation at all.
+// average_steps valid steps. Outputs: the record channel measurements() (pop_measurement),
+// telemetry. Limits: kQueue measurements in the channel (further ones dropped, counted); no
+// allocation at all.
+// Wired into a topology (connect()), the estimator takes its inputs from the drivers' topics and
+// its step boundaries from frame_boundary() + the pose history, in its own step.
 #include <cstddef>
 #include <cstdint>
 
 #include "components/framework/Component.hpp"
+#include "components/framework/Topic.hpp"
 #include "components/interfaces/Pose.hpp"
+#include "components/interfaces/PoseHistory.hpp"
 #include "components/interfaces/RoverState.hpp"
 #include "components/interfaces/Slip.hpp"
 #include "components/slip/Kinematics.hpp"
@@ -31,10 +36,11 @@
 
 namespace slipnav {
 
-namespace event_code {
-constexpr std::uint16_t kSlipStepDropped = 0x5A01;  // args: reason (1 no motion, 2 wheels, 3 stale), start_ns, end_ns
-constexpr std::uint16_t kSlipBadInput = 0x5A02;     // args: input (1 wheels, 2 imu, 3 command, 4 pose), stamp_ns
-}  // namespace event_code
+namespace slip_event {
+constexpr std::uint8_t kStepDropped = 0x01;  // args: reason (1 no motion, 2 wheels, 3 stale), start_ns, end_ns
+constexpr std::uint8_t kBadInput = 0x02;     // args: input (1 wheels, 2 imu, 3 command, 4 pose), stamp_ns
+constexpr std::uint8_t kBoundaryDropped = 0x03;  // args: stamp_ns (no pose / wheels for it in time)
+}  // namespace slip_event
 
 struct SlipEstimatorConfig {
   RoverModel rover{};
@@ -54,6 +60,7 @@ class SlipEstimator final : public Component {
 
   explicit SlipEstimator(const SlipEstimatorConfig& config) : Component("slip_estimator"), config_(config) {}
   std::size_t object_bytes() const override { return sizeof(*this); }
+  EventTable event_table() const override;
 
   Status on_wheels(const WheelState& w);
   Status on_imu(const ImuSample& imu);
@@ -62,13 +69,23 @@ class SlipEstimator final : public Component {
   // Empty: first boundary or the step was dropped; BadData / Stale: bad input (counted, event).
   Status on_step_boundary(const Pose3& pose_world_rover);
 
+  // Wiring (the topology): the drivers' topics and the pose history. A connected estimator does its
+  // work in its own step: it feeds itself every new wheel state, IMU sample and command, and ends
+  // a step at each frame boundary whose stamp the wheel data already bracket (or that is 1 s old).
+  void connect(const Topic<WheelState>& wheels, const Topic<ImuSample>& imu, const Topic<DriveCommand>& command,
+               const PoseHistory& poses);
+  // A stereo frame was taken at stamp_ns: a step boundary (same thread as step()).
+  void frame_boundary(std::int64_t stamp_ns);
+  std::uint64_t boundaries_dropped() const { return boundaries_dropped_; }
+
+  RecordChannel<SlipMeasurement, kQueue>& measurements() { return queue_; }
   bool pop_measurement(SlipMeasurement& out) { return queue_.pop(out); }
   const SlipMeasurement& last_measurement() const { return last_; }
   std::uint64_t steps_measured() const { return measured_; }
   std::uint64_t steps_dropped_no_motion() const { return dropped_no_motion_; }
   std::uint64_t steps_dropped_wheels() const { return dropped_wheels_; }
   std::uint64_t bad_inputs() const { return bad_inputs_; }
-  std::uint64_t queue_overwritten() const { return queue_.overwritten(); }
+  std::uint64_t measurements_dropped() const { return queue_.dropped(); }
 
  protected:
   Status on_init(const InitContext& ctx) override;
@@ -78,6 +95,8 @@ class SlipEstimator final : public Component {
   bool wheels_at(std::int64_t stamp_ns, WheelState& out) const;
   void integrate_command_to(std::int64_t stamp_ns);
   void bad_input(std::int64_t what, std::int64_t stamp_ns);
+  void take_inputs();
+  void end_due_steps(std::int64_t now_ns);
 
   SlipEstimatorConfig config_;
   // The last wheel samples, for interpolation at a boundary: on the rover a boundary (a pose from
@@ -98,7 +117,16 @@ class SlipEstimator final : public Component {
   std::uint32_t imu_count_ = 0;
   // Outputs.
   RingBuffer<SlipMeasurement, kMaxAverage> recent_;
-  RingBuffer<SlipMeasurement, kQueue> queue_;
+  RecordChannel<SlipMeasurement, kQueue> queue_;
+  // Inputs (connect()).
+  static constexpr std::size_t kBoundaries = 16;
+  Subscription<WheelState> wheels_in_;
+  Subscription<ImuSample> imu_in_;
+  Subscription<DriveCommand> command_in_;
+  const PoseHistory* poses_ = nullptr;
+  RingBuffer<std::int64_t, kBoundaries> boundaries_;
+  std::int64_t last_wheel_ns_ = -1, last_imu_ns_ = -1, last_cmd_ns_ = -1;
+  std::uint64_t boundaries_dropped_ = 0;
   SlipMeasurement last_{};
   std::uint64_t measured_ = 0, dropped_no_motion_ = 0, dropped_wheels_ = 0, bad_inputs_ = 0;
   ChannelId ch_slip_[kSlipAxes] = {kInvalidChannel, kInvalidChannel, kInvalidChannel};

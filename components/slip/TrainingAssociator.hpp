@@ -1,6 +1,6 @@
 #pragma once
 // TrainingAssociator: learning from the rover's own experience, without human labels (thesis
-// §2.6, ALGORITHMS.md §6). When the map sees a cell from a distance it stores, keyed by the world
+// §2.6, docs/science.md §6). When the map sees a cell from a distance it stores, keyed by the world
 // cell, what the map held there at that time: the terrain class distribution and the slopes
 // (pitch along the rover's heading, roll across it). When the rover later drives over the cell
 // (its position at the end of a measured step), the stored evidence is paired with the slip
@@ -20,16 +20,6 @@
 #include "platform/base/Status.hpp"
 
 namespace slipnav {
-
-struct TrainingExample {
-  std::int64_t seen_ns = 0;    // when the cell's evidence was stored
-  std::int64_t driven_ns = 0;  // end of the measured step
-  std::int32_t cell_x = 0, cell_y = 0;
-  float seen_range_m = 0.0f;
-  ClassDistribution classes{};
-  double pitch_rad = 0.0, roll_rad = 0.0;  // slopes the map held for the cell when it was seen
-  double slip_pct[kSlipAxes] = {0, 0, 0};
-};
 
 struct TrainingAssociatorConfig {
   double cell_size_m = 0.4;

@@ -10,6 +10,16 @@
 namespace slipnav {
 
 namespace {
+constexpr EventSpec kEvents[] = {
+    {slip_model_event::kModelFull, Severity::Warning, "slip_regressor.model_full", {"class", "axis", "fields"}},
+    {slip_model_event::kModelRejected, Severity::Error, "slip_regressor.model_rejected", {"status"}},
+    {slip_model_event::kExampleRejected, Severity::Warning, "slip_regressor.example_rejected", {"reason"}},
+};
+}  // namespace
+
+EventTable SlipRegressor::event_table() const { return slipnav::event_table(kEvents); }
+
+namespace {
 constexpr double kRadToDeg = 57.29577951308232;
 constexpr std::size_t kHeaderBytes = 4 * 4;   // magic, version, payload bytes, reserved
 constexpr std::size_t kConfigBytes = 4 * 4 + 8;  // class_count, axis mask, assignment, max_fields, min P
@@ -52,17 +62,12 @@ Status SlipRegressor::on_init(const InitContext& ctx) {
   ch_learned_ = add_channel("examples_learned", "count");
   ch_fields_ = add_channel("receptive_fields", "count");
   ch_full_ = add_channel("full_models", "count");
-  if (ctx.events != nullptr) {
-    (void)ctx.events->name_code(event_code::kSlipModelFull, "slip_regressor.model_full");
-    (void)ctx.events->name_code(event_code::kSlipModelRejected, "slip_regressor.model_rejected");
-    (void)ctx.events->name_code(event_code::kSlipExampleRejected, "slip_regressor.example_rejected");
-  }
   if (config_.model_path != nullptr) {
     const Status s = load(config_.model_path);
     if (s == Status::IoError && config_.missing_model_ok) return Status::Ok;  // start empty
     if (!ok(s)) {
       std::fprintf(stderr, "slipnav: %s\n", error_);
-      emit(Severity::Error, event_code::kSlipModelRejected, static_cast<std::int64_t>(s));
+      emit(Severity::Error, slip_model_event::kModelRejected, static_cast<std::int64_t>(s));
       return s;
     }
   }
@@ -76,7 +81,7 @@ void SlipRegressor::on_step(const CycleContext&) {
 }
 
 const Lwpr& SlipRegressor::model(std::int32_t c, SlipAxis axis) const {
-  SLIPNAV_ASSERT(c >= 0 && c < config_.class_count);
+  SLIPNAV_ASSERT(c >= 0 && c < config_.class_count, c, config_.class_count);
   return at(c, static_cast<int>(axis));
 }
 
@@ -100,7 +105,7 @@ void SlipRegressor::note_full(std::int32_t c, int a) {
   const int i = c * kSlipAxes + a;
   if (at(c, a).full() && !full_reported_[i]) {
     full_reported_[i] = true;
-    emit(Severity::Warning, event_code::kSlipModelFull, c, a, static_cast<std::int64_t>(at(c, a).field_count()));
+    emit(Severity::Warning, slip_model_event::kModelFull, c, a, static_cast<std::int64_t>(at(c, a).field_count()));
   }
 }
 
@@ -128,7 +133,7 @@ Status SlipRegressor::learn(const TrainingExample& ex) {
   for (int a = 0; a < kSlipAxes; ++a) finite = finite && (!config_.axis_enabled[a] || std::isfinite(ex.slip_pct[a]));
   if (!finite) {
     ++rejected_;
-    emit(Severity::Warning, event_code::kSlipExampleRejected, 1);
+    emit(Severity::Warning, slip_model_event::kExampleRejected, 1);
     return Status::BadData;
   }
   const double x[2] = {ex.pitch_rad * kRadToDeg, ex.roll_rad * kRadToDeg};

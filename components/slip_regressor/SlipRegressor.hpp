@@ -1,6 +1,6 @@
 #pragma once
 // SlipRegressor: slip as a function of terrain geometry, learned per terrain class (thesis §2.9,
-// ALGORITHMS.md §5): one Lwpr per (terrain class, slip axis), inputs (pitch, roll) in DEGREES
+// docs/science.md §5): one Lwpr per (terrain class, slip axis), inputs (pitch, roll) in DEGREES
 // (the slopes of the map cell along / across the rover's heading), output slip in percent.
 // Learning: online from TrainingAssociator examples, either winner-take-all (the example's most
 // probable class, if its probability >= min_class_probability) or weighted (every class with
@@ -24,11 +24,11 @@
 
 namespace slipnav {
 
-namespace event_code {
-constexpr std::uint16_t kSlipModelFull = 0x5B01;      // args: class, axis, fields
-constexpr std::uint16_t kSlipModelRejected = 0x5B02;  // args: status
-constexpr std::uint16_t kSlipExampleRejected = 0x5B03;  // args: reason (1 bad values, 2 class)
-}  // namespace event_code
+namespace slip_model_event {
+constexpr std::uint8_t kModelFull = 0x01;       // args: class, axis, fields
+constexpr std::uint8_t kModelRejected = 0x02;   // args: status
+constexpr std::uint8_t kExampleRejected = 0x03;  // args: reason (1 bad values, 2 class)
+}  // namespace slip_model_event
 
 constexpr std::uint32_t kSlipModelMagic = 0x52534E53u;  // "SNSR" as little-endian bytes
 constexpr std::uint32_t kSlipModelVersion = 1;
@@ -73,6 +73,7 @@ class SlipRegressor final : public Component {
  public:
   explicit SlipRegressor(const SlipRegressorConfig& config) : Component("slip_regressor"), config_(config) {}
   std::size_t object_bytes() const override { return sizeof(*this); }
+  EventTable event_table() const override;
 
   // One training example. Ok (learned), Empty (no class confident enough), BadData.
   Status learn(const TrainingExample& example);

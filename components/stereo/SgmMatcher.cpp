@@ -347,7 +347,7 @@ SLIPNAV_STEREO_INLINE void SgmMatcher::census_row(const ConstImageU8& img, std::
       ++bit;
     }
   }
-  SLIPNAV_ASSERT(bit == kCensusBits);
+  SLIPNAV_ASSERT(bit == kCensusBits, bit, kCensusBits);
   for (std::int32_t x = 0; x < w; ++x) {
     std::uint64_t v = 0;
     for (int j = 0; j < 8; ++j) v |= static_cast<std::uint64_t>(planes_[j * w + x]) << (8 * j);
@@ -422,13 +422,10 @@ SLIPNAV_STEREO_INLINE void SgmMatcher::cost_row(std::int32_t y) {
   }
 }
 
-template <typename V>
-SLIPNAV_STEREO_INLINE void SgmMatcher::process_row_body(std::int32_t y) {
-  constexpr int kLanes = lanes<V>();
-  const std::int32_t w = w_, dp = dp_, ls = ls_;
-  cost_row(y);
-
-  // Edge flags for the adaptive P2 (left image).
+// Edge flags for the adaptive P2 (left image): |grey step| >= edge_threshold to the pixels above
+// (three directions) and to the left.
+void SgmMatcher::edge_flags(std::int32_t y) {
+  const std::int32_t w = w_;
   const std::uint8_t* il = left_.row(y);
   const std::uint8_t* iu = left_.row(y > 0 ? y - 1 : 0);
   const int thr = config_.edge_threshold;
@@ -441,6 +438,114 @@ SLIPNAV_STEREO_INLINE void SgmMatcher::process_row_body(std::int32_t y) {
     edge_up_[2][x] = static_cast<std::uint8_t>((a2 < 0 ? -a2 : a2) >= thr);
     edge_h_[x] = static_cast<std::uint8_t>((ah < 0 ? -ah : ah) >= thr);
   }
+}
+
+// Left-right consistency (as OpenCV: both roundings of the disparity must disagree), the output
+// row, then the 3x3 median of the row above once its neighbours exist.
+void SgmMatcher::finish_row(std::int32_t y) {
+  const std::int32_t w = w_;
+  float* out = out_.row(y);
+  const int maxdiff = config_.lr_max_diff;
+  for (std::int32_t x = 0; x < w; ++x) {
+    float d1 = disp_row_[x];
+    if (maxdiff >= 0 && d1 >= 0.0f) {
+      const std::int32_t lo = static_cast<std::int32_t>(d1);
+      const std::int32_t hi = static_cast<float>(lo) < d1 ? lo + 1 : lo;
+      const std::int32_t xa = x - lo, xb = x - hi;
+      const bool bad_a = xa >= 0 && xa < w && right_disp_[xa] >= 0 &&
+                         (right_disp_[xa] - lo > maxdiff || lo - right_disp_[xa] > maxdiff);
+      const bool bad_b = xb >= 0 && xb < w && right_disp_[xb] >= 0 &&
+                         (right_disp_[xb] - hi > maxdiff || hi - right_disp_[xb] > maxdiff);
+      if (bad_a && bad_b) d1 = kInvalid;
+    }
+    out[x] = d1;
+  }
+  cur_ ^= 1;
+  if (config_.median3) {
+    std::memcpy(orig_[y % 3], out, static_cast<std::size_t>(w) * sizeof(float));
+    if (y >= 1) median_row(y - 1);
+    if (y == h_ - 1) median_row(y);
+  }
+}
+
+// The winner of one pixel's aggregated costs s over d in [0, dmax] (the smallest d holding the
+// smallest cost), its neighbours for the sub-pixel fit, and the uniqueness test against the best
+// cost outside the winner's +-1 (masking s in place when every lane is a real disparity).
+template <typename V>
+SLIPNAV_STEREO_INLINE SgmMatcher::Winner SgmMatcher::pick_winner(std::int16_t* s, std::int32_t x, std::int16_t smin) const {
+  constexpr int kLanes = lanes<V>();
+  const std::int32_t dp = dp_;
+  const int uniq = config_.uniqueness_pct;
+  const V lane = lane_index<V>();
+  Winner out;
+  const std::int32_t dmax = x < nd_ - 1 ? x : nd_ - 1;
+  const std::int32_t dend = (dmax / kLanes + 1) * kLanes;
+  const V dmaxv = splat<V>(dmax);
+  V dv = lane;
+  const bool all_lanes = dmax == dp - 1;  // every lane is a real disparity: no masking
+  std::int16_t min_s, bd;
+  if (all_lanes) {
+    // The minimum came with the last path; the winner is the smallest d holding it.
+    min_s = smin;
+    const V target = splat<V>(min_s);
+    V first = splat<V>(kSumMax);
+    for (std::int32_t d = 0; d < dend; d += kLanes) {
+      first = vmin<V>(first, ld<V>(s + d) == target ? dv : splat<V>(kSumMax));
+      dv += static_cast<std::int16_t>(kLanes);
+    }
+    bd = hmin<V>(first);
+  } else {
+    V best = splat<V>(kSumMax), bidx = splat<V>(0);
+    for (std::int32_t d = 0; d < dend; d += kLanes) {
+      V v = ld<V>(s + d);
+      v = dv > dmaxv ? splat<V>(kSumMax) : v;
+      const V lt = v < best;
+      best = lt ? v : best;
+      bidx = lt ? dv : bidx;
+      dv += static_cast<std::int16_t>(kLanes);
+    }
+    // Smallest cost, then the smallest disparity holding it.
+    min_s = hmin<V>(best);
+    bd = hmin<V>(best == splat<V>(min_s) ? bidx : splat<V>(kSumMax));
+  }
+  out.valid = true;
+  // Neighbours of the winner for the sub-pixel fit (read before the uniqueness pass masks them).
+  out.s_lo = bd > 0 ? s[bd - 1] : 0;
+  out.s_hi = bd + 1 < dp ? s[bd + 1] : 0;
+  out.s_0 = s[bd];
+  if (uniq > 0 && dmax >= 2) {
+    V second = splat<V>(kSumMax);
+    if (all_lanes) {
+      // Mask the winner and its two neighbours in place (the row is not read again after this).
+      s[bd] = kSumMax;
+      if (bd > 0) s[bd - 1] = kSumMax;
+      if (bd + 1 < dp) s[bd + 1] = kSumMax;
+      for (std::int32_t d = 0; d < dend; d += kLanes) second = vmin<V>(second, ld<V>(s + d));
+    } else {
+      dv = lane;
+      const V lo1 = splat<V>(bd - 1), hi1 = splat<V>(bd + 1);
+      for (std::int32_t d = 0; d < dend; d += kLanes) {
+        V v = ld<V>(s + d);
+        v = ((dv >= lo1) & (dv <= hi1)) | (dv > dmaxv) ? splat<V>(kSumMax) : v;
+        second = vmin<V>(second, v);
+        dv += static_cast<std::int16_t>(kLanes);
+      }
+    }
+    const std::int32_t sec = hmin<V>(second);
+    out.valid = sec * (100 - uniq) >= static_cast<std::int32_t>(min_s) * 100;
+  }
+  out.dmax = dmax;
+  out.min_s = min_s;
+  out.bd = bd;
+  return out;
+}
+
+template <typename V>
+SLIPNAV_STEREO_INLINE void SgmMatcher::process_row_body(std::int32_t y) {
+  const std::int32_t w = w_, dp = dp_, ls = ls_;
+  cost_row(y);
+
+  edge_flags(y);
 
   const int prev = cur_ ^ 1;  // the row above was written into [cur_ ^ 1]; cur_ flips at the end
   const int cur = cur_;
@@ -477,8 +582,6 @@ SLIPNAV_STEREO_INLINE void SgmMatcher::process_row_body(std::int32_t y) {
     right_cost_[x] = kSumMax;
     right_disp_[x] = -1;
   }
-  const int uniq = config_.uniqueness_pct;
-  const V lane = lane_index<V>();
   hmin_prev = 0;
   for (std::int32_t x = w - 1; x >= 0; --x) {
     const std::int16_t* c = cost_ + static_cast<std::ptrdiff_t>(x) * dp;
@@ -489,61 +592,11 @@ SLIPNAV_STEREO_INLINE void SgmMatcher::process_row_body(std::int32_t y) {
     std::int16_t smin = kSumMax;
     hmin_prev = path_step_last<V>(c, lpb, lob, s, dp, hmin_prev, config_.p1, p2b, &smin);
 
-    // Winner over d in [0, dmax].
-    const std::int32_t dmax = x < nd_ - 1 ? x : nd_ - 1;
-    const std::int32_t dend = (dmax / kLanes + 1) * kLanes;
-    const V dmaxv = splat<V>(dmax);
-    V dv = lane;
-    const bool all_lanes = dmax == dp - 1;  // every lane is a real disparity: no masking
-    std::int16_t min_s, bd;
-    if (all_lanes) {
-      // The minimum came with the last path; the winner is the smallest d holding it.
-      min_s = smin;
-      const V target = splat<V>(min_s);
-      V first = splat<V>(kSumMax);
-      for (std::int32_t d = 0; d < dend; d += kLanes) {
-        first = vmin<V>(first, ld<V>(s + d) == target ? dv : splat<V>(kSumMax));
-        dv += static_cast<std::int16_t>(kLanes);
-      }
-      bd = hmin<V>(first);
-    } else {
-      V best = splat<V>(kSumMax), bidx = splat<V>(0);
-      for (std::int32_t d = 0; d < dend; d += kLanes) {
-        V v = ld<V>(s + d);
-        v = dv > dmaxv ? splat<V>(kSumMax) : v;
-        const V lt = v < best;
-        best = lt ? v : best;
-        bidx = lt ? dv : bidx;
-        dv += static_cast<std::int16_t>(kLanes);
-      }
-      // Smallest cost, then the smallest disparity holding it.
-      min_s = hmin<V>(best);
-      bd = hmin<V>(best == splat<V>(min_s) ? bidx : splat<V>(kSumMax));
-    }
-    bool valid = true;
-    // Neighbours of the winner for the sub-pixel fit (read before the uniqueness pass masks them).
-    const std::int32_t s_lo = bd > 0 ? s[bd - 1] : 0, s_hi = bd + 1 < dp ? s[bd + 1] : 0, s_0 = s[bd];
-    if (uniq > 0 && dmax >= 2) {
-      V second = splat<V>(kSumMax);
-      if (all_lanes) {
-        // Mask the winner and its two neighbours in place (the row is not read again after this).
-        s[bd] = kSumMax;
-        if (bd > 0) s[bd - 1] = kSumMax;
-        if (bd + 1 < dp) s[bd + 1] = kSumMax;
-        for (std::int32_t d = 0; d < dend; d += kLanes) second = vmin<V>(second, ld<V>(s + d));
-      } else {
-        dv = lane;
-        const V lo1 = splat<V>(bd - 1), hi1 = splat<V>(bd + 1);
-        for (std::int32_t d = 0; d < dend; d += kLanes) {
-          V v = ld<V>(s + d);
-          v = ((dv >= lo1) & (dv <= hi1)) | (dv > dmaxv) ? splat<V>(kSumMax) : v;
-          second = vmin<V>(second, v);
-          dv += static_cast<std::int16_t>(kLanes);
-        }
-      }
-      const std::int32_t sec = hmin<V>(second);
-      valid = sec * (100 - uniq) >= static_cast<std::int32_t>(min_s) * 100;
-    }
+    const Winner win = pick_winner<V>(s, x, smin);
+    const std::int32_t dmax = win.dmax;
+    const std::int16_t min_s = win.min_s, bd = win.bd;
+    const std::int32_t s_lo = win.s_lo, s_hi = win.s_hi, s_0 = win.s_0;
+    const bool valid = win.valid;
     if (!valid) {
       disp_row_[x] = kInvalid;
       best_d_[x] = -1;
@@ -565,29 +618,7 @@ SLIPNAV_STEREO_INLINE void SgmMatcher::process_row_body(std::int32_t y) {
     }
   }
 
-  // Left-right consistency (as OpenCV: both roundings of the disparity must disagree).
-  float* out = out_.row(y);
-  const int maxdiff = config_.lr_max_diff;
-  for (std::int32_t x = 0; x < w; ++x) {
-    float d1 = disp_row_[x];
-    if (maxdiff >= 0 && d1 >= 0.0f) {
-      const std::int32_t lo = static_cast<std::int32_t>(d1);
-      const std::int32_t hi = static_cast<float>(lo) < d1 ? lo + 1 : lo;
-      const std::int32_t xa = x - lo, xb = x - hi;
-      const bool bad_a = xa >= 0 && xa < w && right_disp_[xa] >= 0 &&
-                         (right_disp_[xa] - lo > maxdiff || lo - right_disp_[xa] > maxdiff);
-      const bool bad_b = xb >= 0 && xb < w && right_disp_[xb] >= 0 &&
-                         (right_disp_[xb] - hi > maxdiff || hi - right_disp_[xb] > maxdiff);
-      if (bad_a && bad_b) d1 = kInvalid;
-    }
-    out[x] = d1;
-  }
-  cur_ ^= 1;
-  if (config_.median3) {
-    std::memcpy(orig_[y % 3], out, static_cast<std::size_t>(w) * sizeof(float));
-    if (y >= 1) median_row(y - 1);
-    if (y == h_ - 1) median_row(y);
-  }
+  finish_row(y);
 }
 
 namespace {

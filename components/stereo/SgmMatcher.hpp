@@ -89,6 +89,16 @@ class SgmMatcher {
   void raw_cost_row(std::int32_t y);  // census of row y, Hamming costs, horizontal box -> ring
   void cost_row(std::int32_t y);      // vertical box of the ring rows -> cost_
   void median_row(std::int32_t y);    // 3x3 median of output row y from the unfiltered ring
+  struct Winner {
+    std::int32_t dmax = 0;  // the largest disparity this pixel can have
+    std::int16_t min_s = 0, bd = 0;  // the winning cost and disparity
+    std::int32_t s_lo = 0, s_hi = 0, s_0 = 0;  // costs at bd - 1, bd + 1, bd (sub-pixel fit)
+    bool valid = true;  // passed the uniqueness test
+  };
+  template <typename V>
+  Winner pick_winner(std::int16_t* s, std::int32_t x, std::int16_t smin) const;
+  void edge_flags(std::int32_t y);    // edge flags of row y for the adaptive P2
+  void finish_row(std::int32_t y);    // left-right check into the output row, then the median
 
   SgmConfig config_{};
   bool initialized_ = false;

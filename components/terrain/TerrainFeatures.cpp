@@ -260,6 +260,77 @@ std::int32_t extract_texton_vectors(const ConstImageU8& patch, const FeatureConf
   return n;
 }
 
+namespace {
+
+// The LBP block (riu2 codes at radii 1, 2 and optionally 4) of the grey patch g (w x h), into next.
+void lbp_block(const std::uint8_t* g, std::int32_t w, std::int32_t h, const FeatureConfig& cfg, float* next) {
+  // Ring order (counter-clockwise from east); radius r samples the square ring at r (corners at
+  // r, r). Radius 4 reads are clamped to the patch (edge replication).
+  static constexpr std::int32_t kDx[8] = {1, 1, 0, -1, -1, -1, 0, 1};
+  static constexpr std::int32_t kDy[8] = {0, -1, -1, -1, 0, 1, 1, 1};
+  const bool r4 = cfg.lbp >= 2;
+  float total = 0.0f;
+  for (std::int32_t y = kNbhdHalf; y < h - kNbhdHalf; ++y) {
+    for (std::int32_t x = kNbhdHalf; x < w - kNbhdHalf; ++x) {
+      const std::int32_t c = g[y * w + x];
+      unsigned b1 = 0;
+      unsigned b2 = 0;
+      unsigned b4 = 0;
+      for (int i = 0; i < 8; ++i) {
+        if (g[(y + kDy[i]) * w + x + kDx[i]] >= c) b1 |= 1u << i;
+        if (g[(y + 2 * kDy[i]) * w + x + 2 * kDx[i]] >= c) b2 |= 1u << i;
+        if (r4) {
+          std::int32_t yy = y + 4 * kDy[i];
+          std::int32_t xx = x + 4 * kDx[i];
+          yy = yy < 0 ? 0 : (yy >= h ? h - 1 : yy);
+          xx = xx < 0 ? 0 : (xx >= w ? w - 1 : xx);
+          if (g[yy * w + xx] >= c) b4 |= 1u << i;
+        }
+      }
+      next[riu2(b1)] += 1.0f;
+      next[kLbpBinsPerRadius + riu2(b2)] += 1.0f;
+      if (r4) next[2 * kLbpBinsPerRadius + riu2(b4)] += 1.0f;
+      total += 1.0f;
+    }
+  }
+  normalise_block(next, lbp_bins(cfg.lbp), total * static_cast<float>(lbp_bins(cfg.lbp) / kLbpBinsPerRadius), cfg.w_lbp);
+}
+
+// The gradient block (magnitude relative to the mean grey level, steps 1 and optionally 2), into next.
+void grad_block(const std::uint8_t* g, std::int32_t w, std::int32_t h, const FeatureConfig& cfg, float* next) {
+  double sum = 0.0;
+  for (std::int64_t i = 0; i < static_cast<std::int64_t>(w) * h; ++i) sum += g[i];
+  const float mean = static_cast<float>(sum / (static_cast<double>(w) * h)) + 1.0f;
+  static constexpr float kEdges[kGradBinsPerScale - 1] = {0.02f, 0.04f, 0.08f, 0.16f, 0.32f, 0.64f, 1.28f};
+  float total = 0.0f;
+  for (std::int32_t y = 1; y < h - 1; ++y) {
+    for (std::int32_t x = 1; x < w - 1; ++x) {
+      const std::int32_t gx = g[y * w + x + 1] - g[y * w + x - 1];
+      const std::int32_t gy = g[(y + 1) * w + x] - g[(y - 1) * w + x];
+      const float r = static_cast<float>((gx < 0 ? -gx : gx) + (gy < 0 ? -gy : gy)) / mean;
+      int bin = 0;
+      while (bin < kGradBinsPerScale - 1 && r >= kEdges[bin]) ++bin;
+      next[bin] += 1.0f;
+      if (cfg.grad >= 2) {  // step 2, clamped; edges doubled (twice the baseline)
+        const std::int32_t xl = x >= 2 ? x - 2 : 0;
+        const std::int32_t xr = x + 2 < w ? x + 2 : w - 1;
+        const std::int32_t yu = y >= 2 ? y - 2 : 0;
+        const std::int32_t yd = y + 2 < h ? y + 2 : h - 1;
+        const std::int32_t gx2 = g[y * w + xr] - g[y * w + xl];
+        const std::int32_t gy2 = g[yd * w + x] - g[yu * w + x];
+        const float r2 = 0.5f * static_cast<float>((gx2 < 0 ? -gx2 : gx2) + (gy2 < 0 ? -gy2 : gy2)) / mean;
+        int bin2 = 0;
+        while (bin2 < kGradBinsPerScale - 1 && r2 >= kEdges[bin2]) ++bin2;
+        next[kGradBinsPerScale + bin2] += 1.0f;
+      }
+      total += 1.0f;
+    }
+  }
+  normalise_block(next, grad_bins(cfg.grad), total * static_cast<float>(cfg.grad), cfg.w_grad);
+}
+
+}  // namespace
+
 Status compute_features(const ConstImageU8& patch, const FeatureConfig& cfg, const TextonIndex& index,
                         FeatureScratch& scratch, float* features, SearchMode mode, std::uint64_t* distance_evals) {
   if (!cfg.valid() || index.count != static_cast<std::int32_t>(cfg.texton_count) || index.dim != cfg.dim() ||
@@ -298,68 +369,11 @@ Status compute_features(const ConstImageU8& patch, const FeatureConfig& cfg, con
 
   const std::uint8_t* g = scratch.gray;
   if (cfg.lbp != 0) {
-    // Ring order (counter-clockwise from east); radius r samples the square ring at r (corners at
-    // r, r). Radius 4 reads are clamped to the patch (edge replication).
-    static constexpr std::int32_t kDx[8] = {1, 1, 0, -1, -1, -1, 0, 1};
-    static constexpr std::int32_t kDy[8] = {0, -1, -1, -1, 0, 1, 1, 1};
-    const bool r4 = cfg.lbp >= 2;
-    float total = 0.0f;
-    for (std::int32_t y = kNbhdHalf; y < h - kNbhdHalf; ++y) {
-      for (std::int32_t x = kNbhdHalf; x < w - kNbhdHalf; ++x) {
-        const std::int32_t c = g[y * w + x];
-        unsigned b1 = 0;
-        unsigned b2 = 0;
-        unsigned b4 = 0;
-        for (int i = 0; i < 8; ++i) {
-          if (g[(y + kDy[i]) * w + x + kDx[i]] >= c) b1 |= 1u << i;
-          if (g[(y + 2 * kDy[i]) * w + x + 2 * kDx[i]] >= c) b2 |= 1u << i;
-          if (r4) {
-            std::int32_t yy = y + 4 * kDy[i];
-            std::int32_t xx = x + 4 * kDx[i];
-            yy = yy < 0 ? 0 : (yy >= h ? h - 1 : yy);
-            xx = xx < 0 ? 0 : (xx >= w ? w - 1 : xx);
-            if (g[yy * w + xx] >= c) b4 |= 1u << i;
-          }
-        }
-        next[riu2(b1)] += 1.0f;
-        next[kLbpBinsPerRadius + riu2(b2)] += 1.0f;
-        if (r4) next[2 * kLbpBinsPerRadius + riu2(b4)] += 1.0f;
-        total += 1.0f;
-      }
-    }
-    normalise_block(next, lbp_bins(cfg.lbp), total * static_cast<float>(lbp_bins(cfg.lbp) / kLbpBinsPerRadius), cfg.w_lbp);
+    lbp_block(g, w, h, cfg, next);
     next += lbp_bins(cfg.lbp);
   }
   if (cfg.grad != 0) {
-    double sum = 0.0;
-    for (std::int64_t i = 0; i < static_cast<std::int64_t>(w) * h; ++i) sum += g[i];
-    const float mean = static_cast<float>(sum / (static_cast<double>(w) * h)) + 1.0f;
-    static constexpr float kEdges[kGradBinsPerScale - 1] = {0.02f, 0.04f, 0.08f, 0.16f, 0.32f, 0.64f, 1.28f};
-    float total = 0.0f;
-    for (std::int32_t y = 1; y < h - 1; ++y) {
-      for (std::int32_t x = 1; x < w - 1; ++x) {
-        const std::int32_t gx = g[y * w + x + 1] - g[y * w + x - 1];
-        const std::int32_t gy = g[(y + 1) * w + x] - g[(y - 1) * w + x];
-        const float r = static_cast<float>((gx < 0 ? -gx : gx) + (gy < 0 ? -gy : gy)) / mean;
-        int bin = 0;
-        while (bin < kGradBinsPerScale - 1 && r >= kEdges[bin]) ++bin;
-        next[bin] += 1.0f;
-        if (cfg.grad >= 2) {  // step 2, clamped; edges doubled (twice the baseline)
-          const std::int32_t xl = x >= 2 ? x - 2 : 0;
-          const std::int32_t xr = x + 2 < w ? x + 2 : w - 1;
-          const std::int32_t yu = y >= 2 ? y - 2 : 0;
-          const std::int32_t yd = y + 2 < h ? y + 2 : h - 1;
-          const std::int32_t gx2 = g[y * w + xr] - g[y * w + xl];
-          const std::int32_t gy2 = g[yd * w + x] - g[yu * w + x];
-          const float r2 = 0.5f * static_cast<float>((gx2 < 0 ? -gx2 : gx2) + (gy2 < 0 ? -gy2 : gy2)) / mean;
-          int bin2 = 0;
-          while (bin2 < kGradBinsPerScale - 1 && r2 >= kEdges[bin2]) ++bin2;
-          next[kGradBinsPerScale + bin2] += 1.0f;
-        }
-        total += 1.0f;
-      }
-    }
-    normalise_block(next, grad_bins(cfg.grad), total * static_cast<float>(cfg.grad), cfg.w_grad);
+    grad_block(g, w, h, cfg, next);
     next += grad_bins(cfg.grad);
   }
   if (cfg.colour != 0) {

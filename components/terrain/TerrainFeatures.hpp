@@ -1,5 +1,5 @@
 #pragma once
-// Terrain appearance features (thesis 2.8, ALGORITHMS.md 4), shared by the onboard classifier and the
+// Terrain appearance features (thesis 2.8, docs/science.md §4), shared by the onboard classifier and the
 // ground training tool so both compute bit-identical histograms.
 //
 // A patch (8-bit, 1 or 3 channels) becomes one feature vector made of weighted blocks, each block a

@@ -4,97 +4,13 @@
 #include <cstdio>
 #include <cstring>
 
+#include "platform/base/LeBytes.hpp"
+
 namespace slipnav::terrain {
 namespace {
 
-inline std::uint32_t f32_bits(float f) {
-  std::uint32_t u;
-  std::memcpy(&u, &f, sizeof u);
-  return u;
-}
-inline float bits_f32(std::uint32_t u) {
-  float f;
-  std::memcpy(&f, &u, sizeof f);
-  return f;
-}
-
-class Writer {
- public:
-  Writer(std::uint8_t* out, std::size_t cap) : out_(out), cap_(cap) {}
-  void u32(std::uint32_t v) {
-    if (pos_ + 4 > cap_) {
-      fail_ = true;
-      return;
-    }
-    out_[pos_] = static_cast<std::uint8_t>(v);
-    out_[pos_ + 1] = static_cast<std::uint8_t>(v >> 8);
-    out_[pos_ + 2] = static_cast<std::uint8_t>(v >> 16);
-    out_[pos_ + 3] = static_cast<std::uint8_t>(v >> 24);
-    pos_ += 4;
-  }
-  void f32(float v) { u32(f32_bits(v)); }
-  void u16(std::uint16_t v) {
-    if (pos_ + 2 > cap_) {
-      fail_ = true;
-      return;
-    }
-    out_[pos_] = static_cast<std::uint8_t>(v);
-    out_[pos_ + 1] = static_cast<std::uint8_t>(v >> 8);
-    pos_ += 2;
-  }
-  void bytes(const void* p, std::size_t n) {
-    if (pos_ + n > cap_) {
-      fail_ = true;
-      return;
-    }
-    std::memcpy(out_ + pos_, p, n);
-    pos_ += n;
-  }
-  std::size_t pos() const { return pos_; }
-  bool failed() const { return fail_; }
-
- private:
-  std::uint8_t* out_;
-  std::size_t cap_;
-  std::size_t pos_ = 0;
-  bool fail_ = false;
-};
-
-class Reader {
- public:
-  Reader(const std::uint8_t* p, std::size_t n) : p_(p), n_(n) {}
-  bool u32(std::uint32_t& v) {
-    if (n_ - pos_ < 4) return false;
-    v = static_cast<std::uint32_t>(p_[pos_]) | (static_cast<std::uint32_t>(p_[pos_ + 1]) << 8) |
-        (static_cast<std::uint32_t>(p_[pos_ + 2]) << 16) | (static_cast<std::uint32_t>(p_[pos_ + 3]) << 24);
-    pos_ += 4;
-    return true;
-  }
-  bool f32(float& v) {
-    std::uint32_t u = 0;
-    if (!u32(u)) return false;
-    v = bits_f32(u);
-    return true;
-  }
-  bool u16(std::uint16_t& v) {
-    if (n_ - pos_ < 2) return false;
-    v = static_cast<std::uint16_t>(p_[pos_] | (p_[pos_ + 1] << 8));
-    pos_ += 2;
-    return true;
-  }
-  bool skip(std::size_t n) {
-    if (n_ - pos_ < n) return false;
-    pos_ += n;
-    return true;
-  }
-  const std::uint8_t* here() const { return p_ + pos_; }
-  std::size_t remaining() const { return n_ - pos_; }
-
- private:
-  const std::uint8_t* p_;
-  std::size_t n_;
-  std::size_t pos_ = 0;
-};
+using Writer = ByteWriter;  // the one little-endian codec of model files (platform/base/LeBytes.hpp)
+using Reader = ByteReader;
 
 void say(char* why, std::size_t len, const char* msg) {
   if (why != nullptr && len > 0) std::snprintf(why, len, "terrain model: %s", msg);
@@ -107,15 +23,6 @@ std::size_t texton_bytes_padded(std::int64_t count, std::int64_t dim) {
 bool finite_nonneg(float v) { return std::isfinite(v) && v >= 0.0f; }
 
 }  // namespace
-
-std::uint32_t crc32(const std::uint8_t* data, std::size_t n, std::uint32_t crc) {
-  crc = ~crc;
-  for (std::size_t i = 0; i < n; ++i) {
-    crc ^= data[i];
-    for (int b = 0; b < 8; ++b) crc = (crc >> 1) ^ (0xEDB88320u & (0u - (crc & 1u)));
-  }
-  return ~crc;
-}
 
 std::size_t model_file_bytes(const ModelMeta& meta) {
   std::size_t n = kModelHeaderBytes;
@@ -183,15 +90,18 @@ std::size_t serialise_model(const ModelMeta& meta, const std::int16_t* textons, 
       for (std::int32_t j = 0; j < meta.feature_length; ++j) w.f32(h[j]);
     }
   }
-  if (w.failed() || w.pos() != total) return 0;
-  const std::uint32_t crc = crc32(out + kModelHeaderBytes, total - kModelHeaderBytes);
+  if (w.overflow() || w.size() != total) return 0;
+  const std::uint32_t crc = crc32_ieee(out + kModelHeaderBytes, total - kModelHeaderBytes);
   Writer patch(out + 12, 4);
   patch.u32(crc);
   return total;
 }
 
-Status parse_model(const std::uint8_t* bytes, std::size_t n, ModelMeta& meta, std::int16_t* textons,
-                   float* histograms, std::int32_t* labels, char* why, std::size_t why_len) {
+namespace {
+
+// Magic, version, payload size and CRC of the 16-byte header; body/payload: what follows it.
+Status check_header(const std::uint8_t* bytes, std::size_t n, const std::uint8_t*& body, std::uint32_t& payload,
+                    char* why, std::size_t why_len) {
   if (bytes == nullptr || n < kModelHeaderBytes) {
     say(why, why_len, "file too short for the header (truncated or empty)");
     return Status::BadData;
@@ -202,7 +112,6 @@ Status parse_model(const std::uint8_t* bytes, std::size_t n, ModelMeta& meta, st
   }
   Reader h(bytes + 4, 12);
   std::uint32_t version = 0;
-  std::uint32_t payload = 0;
   std::uint32_t crc = 0;
   (void)h.u32(version);
   (void)h.u32(payload);
@@ -220,16 +129,20 @@ Status parse_model(const std::uint8_t* bytes, std::size_t n, ModelMeta& meta, st
     say(why, why_len, msg);
     return Status::BadData;
   }
-  const std::uint8_t* body = bytes + kModelHeaderBytes;
-  if (crc32(body, payload) != crc) {
+  body = bytes + kModelHeaderBytes;
+  if (crc32_ieee(body, payload) != crc) {
     say(why, why_len, "checksum mismatch (file damaged)");
     return Status::ChecksumMismatch;
   }
-  Reader r(body, payload);
-  ModelMeta m;
+  return Status::Ok;
+}
+
+// Feature configuration, k-NN and range-band parameters, class names, dictionary header; every
+// value range-checked against this build's limits.
+Status read_metadata(Reader& r, ModelMeta& m, char* why, std::size_t why_len) {
+  FeatureConfig& f = m.features;
   std::uint32_t u = 0;
   bool okr = true;
-  FeatureConfig& f = m.features;
   okr = okr && r.u32(f.channels);
   okr = okr && r.u32(u);
   f.normalise = static_cast<Normalise>(u);
@@ -285,13 +198,13 @@ Status parse_model(const std::uint8_t* bytes, std::size_t n, ModelMeta& meta, st
   }
   m.texton_count = static_cast<std::int32_t>(tc);
   m.dim = static_cast<std::int32_t>(dim);
-  const std::size_t tbytes = texton_bytes_padded(m.texton_count, m.dim);
-  if (r.remaining() < tbytes) {
-    say(why, why_len, "truncated dictionary");
-    return Status::BadData;
-  }
-  const std::uint8_t* tp = r.here();
-  (void)r.skip(tbytes);
+  return Status::Ok;
+}
+
+// The k-NN database: per range band, its row count then (label, feature vector) rows; decoded
+// into labels / histograms when given, every value checked. Nothing may follow it.
+Status read_database(Reader& r, ModelMeta& m, std::int32_t* labels, float* histograms, char* why, std::size_t why_len) {
+  const FeatureConfig& f = m.features;
   std::uint32_t flen = 0;
   std::uint32_t bands = 0;
   if (!r.u32(flen) || !r.u32(bands)) {
@@ -347,21 +260,51 @@ Status parse_model(const std::uint8_t* bytes, std::size_t n, ModelMeta& meta, st
     say(why, why_len, "trailing bytes after the database");
     return Status::BadData;
   }
-  // Texton values are checked on the metadata pass too (found by fuzz_terrain_model): a file the
-  // first pass accepts must decode, or the caller sizes its arrays for a model it cannot load.
-  {
-    Reader tr(tp, tbytes);
-    for (std::int64_t i = 0; i < static_cast<std::int64_t>(m.texton_count) * m.dim; ++i) {
-      std::uint16_t v = 0;
-      (void)tr.u16(v);
-      const std::int16_t s = static_cast<std::int16_t>(v);
-      if (s > kQuantClamp || s < -kQuantClamp) {
-        say(why, why_len, "texton value out of range");
-        return Status::BadData;
-      }
-      if (textons != nullptr) textons[i] = s;
+  return Status::Ok;
+}
+
+// The dictionary (int16, little-endian) into textons (when given), each value within the quantiser's
+// clamp. Checked on the metadata pass too (found by fuzz_terrain_model): a file the first pass
+// accepts must decode, or the caller sizes its arrays for a model it cannot load.
+Status decode_textons(const std::uint8_t* tp, std::size_t tbytes, const ModelMeta& m, std::int16_t* textons, char* why,
+                      std::size_t why_len) {
+  Reader tr(tp, tbytes);
+  for (std::int64_t i = 0; i < static_cast<std::int64_t>(m.texton_count) * m.dim; ++i) {
+    std::uint16_t v = 0;
+    (void)tr.u16(v);
+    const std::int16_t s = static_cast<std::int16_t>(v);
+    if (s > kQuantClamp || s < -kQuantClamp) {
+      say(why, why_len, "texton value out of range");
+      return Status::BadData;
     }
+    if (textons != nullptr) textons[i] = s;
   }
+  return Status::Ok;
+}
+
+}  // namespace
+
+Status parse_model(const std::uint8_t* bytes, std::size_t n, ModelMeta& meta, std::int16_t* textons,
+                   float* histograms, std::int32_t* labels, char* why, std::size_t why_len) {
+  const std::uint8_t* body = nullptr;
+  std::uint32_t payload = 0;
+  Status st = check_header(bytes, n, body, payload, why, why_len);
+  if (st != Status::Ok) return st;
+  Reader r(body, payload);
+  ModelMeta m;
+  st = read_metadata(r, m, why, why_len);
+  if (st != Status::Ok) return st;
+  const std::size_t tbytes = texton_bytes_padded(m.texton_count, m.dim);
+  if (r.remaining() < tbytes) {
+    say(why, why_len, "truncated dictionary");
+    return Status::BadData;
+  }
+  const std::uint8_t* tp = r.here();
+  (void)r.skip(tbytes);
+  st = read_database(r, m, labels, histograms, why, why_len);
+  if (st != Status::Ok) return st;
+  st = decode_textons(tp, tbytes, m, textons, why, why_len);
+  if (st != Status::Ok) return st;
   meta = m;
   if (why != nullptr && why_len > 0) why[0] = '\0';
   return Status::Ok;

@@ -24,6 +24,7 @@
 
 #include "components/interfaces/Terrain.hpp"
 #include "components/terrain/TerrainFeatures.hpp"
+#include "platform/base/LeBytes.hpp"
 #include "platform/base/Status.hpp"
 
 namespace slipnav::terrain {
@@ -34,7 +35,7 @@ constexpr std::size_t kModelHeaderBytes = 16;
 constexpr int kClassNameBytes = 32;
 constexpr std::int32_t kMaxModelTextons = kMaxTextons;
 
-std::uint32_t crc32(const std::uint8_t* data, std::size_t n, std::uint32_t crc = 0);
+// The file is protected by crc32_ieee (platform/base/LeBytes.hpp), the LWPR model file's CRC too.
 
 struct ModelMeta {
   FeatureConfig features;

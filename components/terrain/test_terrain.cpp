@@ -109,10 +109,14 @@ struct SyntheticModel {
 };
 
 void put_u32(std::vector<std::uint8_t>& b, std::size_t at, std::uint32_t v) {
-  for (int i = 0; i < 4; ++i) b[at + i] = static_cast<std::uint8_t>(v >> (8 * i));
+  if (b.size() < 4 || at > b.size() - 4) {  // (also tells GCC's overflow analysis the bound)
+    ADD_FAILURE() << "put_u32 at " << at << " in a " << b.size() << "-byte file";
+    return;
+  }
+  for (std::size_t i = 0; i < 4; ++i) b[at + i] = static_cast<std::uint8_t>(v >> (8 * i));
 }
 void refresh_crc(std::vector<std::uint8_t>& b) {
-  put_u32(b, 12, crc32(b.data() + kModelHeaderBytes, b.size() - kModelHeaderBytes));
+  put_u32(b, 12, crc32_ieee(b.data() + kModelHeaderBytes, b.size() - kModelHeaderBytes));
 }
 
 TEST(TerrainRangeBand, ThesisBandsAndEdges) {
@@ -364,7 +368,7 @@ TEST(TerrainModelFile, RoundTripAndLittleEndianLayout) {
   EXPECT_EQ(meta.features.lbp, 1u);
   // CRC-32 check value of "123456789".
   const std::uint8_t digits[9] = {'1', '2', '3', '4', '5', '6', '7', '8', '9'};
-  EXPECT_EQ(crc32(digits, 9), 0xCBF43926u);
+  EXPECT_EQ(crc32_ieee(digits, 9), 0xCBF43926u);
 }
 
 TEST(TerrainModelFile, RejectsDamagedAndMismatchedFiles) {

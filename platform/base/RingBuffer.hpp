@@ -32,7 +32,7 @@ class RingBuffer {
   }
   // i = 0 is the oldest kept value.
   const T& operator[](std::size_t i) const {
-    SLIPNAV_ASSERT(i < size_);
+    SLIPNAV_ASSERT(i < size_, i, size_);
     return items_[(tail() + i) % N];
   }
   const T& newest() const { SLIPNAV_ASSERT(size_ > 0); return items_[(head_ + N - 1) % N]; }

@@ -2,8 +2,8 @@
 // CanBusEvent: what a backend observed about the bus itself (not frames): state changes, controller
 // error frames, overflows, transmit drops, interface down/up, malformed log lines. Backends queue
 // them in a fixed ring (oldest overwritten and counted); a component drains them with
-// CanBus::poll_event() and turns them into framework events (CanBusMonitor does exactly that,
-// with the codes below). Nothing here allocates.
+// CanBus::poll_event() and turns them into framework events (components/can_monitor/CanBusMonitor
+// does exactly that). Nothing here allocates.
 #include <cstdint>
 
 #include "platform/base/RingBuffer.hpp"
@@ -66,21 +66,5 @@ class CanBusEventQueue {
  private:
   RingBuffer<CanBusEvent, kCapacity> ring_;
 };
-
-// Framework event codes (subsystem 0x10 = CAN backends) used by CanBusMonitor. Arguments: the
-// CanBusEvent's a0, a1, then the bus index given to the monitor.
-namespace event_code {
-constexpr std::uint16_t kCanStateChanged = 0x1001;
-constexpr std::uint16_t kCanErrorFrame = 0x1002;
-constexpr std::uint16_t kCanRxOverflow = 0x1003;
-constexpr std::uint16_t kCanTxDropped = 0x1004;
-constexpr std::uint16_t kCanInterfaceDown = 0x1005;
-constexpr std::uint16_t kCanInterfaceUp = 0x1006;
-constexpr std::uint16_t kCanRestarted = 0x1007;
-constexpr std::uint16_t kCanLogMalformedLine = 0x1008;
-constexpr std::uint16_t kCanLogTimeBackwards = 0x1009;
-constexpr std::uint16_t kCanLogUnsupported = 0x100A;
-constexpr std::uint16_t kCanEventsLost = 0x100B;  // a0: bus events overwritten before being drained
-}  // namespace event_code
 
 }  // namespace slipnav

@@ -44,6 +44,82 @@ const char* to_string(CandumpError e) {
   return "unknown";
 }
 
+namespace {
+
+// "(seconds.fraction)" from line[i] on (i just after the '('): at most 10 digits of seconds (at
+// most kMaxSeconds), 1 to 9 of fraction. True with i just after the ')' and stamp_ns set.
+bool parse_stamp(const char* line, std::size_t len, std::size_t& i, std::int64_t& stamp_ns) {
+  std::uint64_t sec = 0;
+  std::size_t digits = 0;
+  while (i < len && line[i] >= '0' && line[i] <= '9') {
+    if (++digits > 10) return false;
+    sec = sec * 10 + static_cast<std::uint64_t>(line[i] - '0');
+    ++i;
+  }
+  if (digits == 0 || sec > kMaxSeconds || i >= len || line[i] != '.') return false;
+  ++i;
+  std::int64_t frac_ns = 0;
+  std::int64_t scale = 100000000;
+  digits = 0;
+  while (i < len && line[i] >= '0' && line[i] <= '9') {
+    if (++digits > 9) return false;
+    frac_ns += static_cast<std::int64_t>(line[i] - '0') * scale;
+    scale /= 10;
+    ++i;
+  }
+  if (digits == 0 || i >= len || line[i] != ')') return false;
+  ++i;
+  stamp_ns = static_cast<std::int64_t>(sec) * 1000000000LL + frac_ns;
+  return true;
+}
+
+// The frame's payload from line[i] on (just after the identifier's '#'): "R[dlc]" for a remote
+// frame, else hex bytes (optionally '.'-separated) and a raw "_X" DLC. Frame (f filled, i at the
+// end of what was read), Unsupported, or Malformed with *error set.
+LineKind parse_payload(const char* line, std::size_t len, std::size_t& i, CanFrame& f, CandumpError* error) {
+  if (i < len && (line[i] == 'R' || line[i] == 'r')) {
+    if (f.error) return malformed(CandumpError::BadRemote, error);
+    f.remote = true;
+    ++i;
+    if (i < len) {
+      const int v = hex_value(line[i]);
+      if (v < 0 || v > 8 || i + 1 != len) return malformed(CandumpError::BadRemote, error);
+      f.dlc = static_cast<std::uint8_t>(v);
+      i = len;
+    }
+  } else {
+    std::uint8_t n = 0;
+    while (i < len) {
+      if (line[i] == '.') {
+        ++i;
+        continue;
+      }
+      if (line[i] == '_') break;  // raw DLC of an 8-byte frame
+      const int hi = hex_value(line[i]);
+      if (hi < 0) return malformed(CandumpError::BadData, error);
+      if (i + 1 >= len) return malformed(CandumpError::OddDataDigits, error);
+      const int lo = hex_value(line[i + 1]);
+      if (lo < 0) {
+        return malformed(line[i + 1] == '.' || line[i + 1] == '_' ? CandumpError::OddDataDigits
+                                                                   : CandumpError::BadData,
+                         error);
+      }
+      if (n == 8) return malformed(CandumpError::TooManyBytes, error);
+      f.data[n++] = static_cast<std::uint8_t>((hi << 4) | lo);
+      i += 2;
+    }
+    f.dlc = n;
+    if (i < len && line[i] == '_') {
+      // "_X": classic frame of 8 bytes with a raw DLC 9..F. Valid candump, unsupported here.
+      if (n == 8 && i + 2 == len && hex_value(line[i + 1]) > 8) return LineKind::Unsupported;
+      return malformed(CandumpError::TrailingGarbage, error);
+    }
+  }
+  return LineKind::Frame;
+}
+
+}  // namespace
+
 LineKind parse_line(const char* line, std::size_t len, Record& out, CandumpError* error) {
   if (error != nullptr) *error = CandumpError::None;
   if (line == nullptr) len = 0;
@@ -56,28 +132,8 @@ LineKind parse_line(const char* line, std::size_t len, Record& out, CandumpError
   i = 1;
 
   // (seconds.fraction)
-  std::uint64_t sec = 0;
-  std::size_t digits = 0;
-  while (i < len && line[i] >= '0' && line[i] <= '9') {
-    if (++digits > 10) return malformed(CandumpError::BadTimestamp, error);
-    sec = sec * 10 + static_cast<std::uint64_t>(line[i] - '0');
-    ++i;
-  }
-  if (digits == 0 || sec > kMaxSeconds || i >= len || line[i] != '.') {
-    return malformed(CandumpError::BadTimestamp, error);
-  }
-  ++i;
-  std::int64_t frac_ns = 0;
-  std::int64_t scale = 100000000;
-  digits = 0;
-  while (i < len && line[i] >= '0' && line[i] <= '9') {
-    if (++digits > 9) return malformed(CandumpError::BadTimestamp, error);
-    frac_ns += static_cast<std::int64_t>(line[i] - '0') * scale;
-    scale /= 10;
-    ++i;
-  }
-  if (digits == 0 || i >= len || line[i] != ')') return malformed(CandumpError::BadTimestamp, error);
-  ++i;
+  std::int64_t stamp_ns = 0;
+  if (!parse_stamp(line, len, i, stamp_ns)) return malformed(CandumpError::BadTimestamp, error);
   if (i >= len || line[i] != ' ') return malformed(CandumpError::BadInterface, error);
   ++i;
 
@@ -124,47 +180,11 @@ LineKind parse_line(const char* line, std::size_t len, Record& out, CandumpError
     // CAN FD: "##<flags><data>"; recognised, not supported by a classic-CAN bus.
     return LineKind::Unsupported;
   }
-  if (i < len && (line[i] == 'R' || line[i] == 'r')) {
-    if (f.error) return malformed(CandumpError::BadRemote, error);
-    f.remote = true;
-    ++i;
-    if (i < len) {
-      const int v = hex_value(line[i]);
-      if (v < 0 || v > 8 || i + 1 != len) return malformed(CandumpError::BadRemote, error);
-      f.dlc = static_cast<std::uint8_t>(v);
-      i = len;
-    }
-  } else {
-    std::uint8_t n = 0;
-    while (i < len) {
-      if (line[i] == '.') {
-        ++i;
-        continue;
-      }
-      if (line[i] == '_') break;  // raw DLC of an 8-byte frame
-      const int hi = hex_value(line[i]);
-      if (hi < 0) return malformed(CandumpError::BadData, error);
-      if (i + 1 >= len) return malformed(CandumpError::OddDataDigits, error);
-      const int lo = hex_value(line[i + 1]);
-      if (lo < 0) {
-        return malformed(line[i + 1] == '.' || line[i + 1] == '_' ? CandumpError::OddDataDigits
-                                                                   : CandumpError::BadData,
-                         error);
-      }
-      if (n == 8) return malformed(CandumpError::TooManyBytes, error);
-      f.data[n++] = static_cast<std::uint8_t>((hi << 4) | lo);
-      i += 2;
-    }
-    f.dlc = n;
-    if (i < len && line[i] == '_') {
-      // "_X": classic frame of 8 bytes with a raw DLC 9..F. Valid candump, unsupported here.
-      if (n == 8 && i + 2 == len && hex_value(line[i + 1]) > 8) return LineKind::Unsupported;
-      return malformed(CandumpError::TrailingGarbage, error);
-    }
-  }
+  const LineKind payload = parse_payload(line, len, i, f, error);
+  if (payload != LineKind::Frame) return payload;
   if (i != len) return malformed(CandumpError::TrailingGarbage, error);
 
-  f.stamp_ns = static_cast<std::int64_t>(sec) * 1000000000LL + frac_ns;
+  f.stamp_ns = stamp_ns;
   out.frame = f;
   std::memcpy(out.iface, line + iface_start, iface_len);
   out.iface[iface_len] = '\0';

@@ -267,7 +267,7 @@ TEST_F(TypedRoundTrip, WheelEncoders) {
   }
 }
 
-TEST_F(TypedRoundTrip, SuspensionImuDriveHeartbeat) {
+TEST_F(TypedRoundTrip, SuspensionImu) {
   for (int iter = 0; iter < 300; ++iter) {
     const std::uint8_t counter = static_cast<std::uint8_t>(rng() & 15);
     {
@@ -335,6 +335,12 @@ TEST_F(TypedRoundTrip, SuspensionImuDriveHeartbeat) {
       EXPECT_EQ(v.counter, counter);
       EXPECT_EQ(v.status, m.status);
     }
+  }
+}
+
+TEST_F(TypedRoundTrip, DriveHeartbeat) {
+  for (int iter = 0; iter < 300; ++iter) {
+    const std::uint8_t counter = static_cast<std::uint8_t>(rng() & 15);
     {
       namespace D = layout::drive_cmd;
       DriveCommandMsg m;

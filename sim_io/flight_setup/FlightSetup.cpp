@@ -108,4 +108,22 @@ void append_measured_step(std::string& out, const MeasuredStep& m, const terrain
   out += buf;
 }
 
+OutputDrain::OutputDrain(std::size_t max_records, std::size_t max_steps) {
+  records_.reserve(max_records);
+  steps_.reserve(max_steps);
+}
+
+bool OutputDrain::drain(FlightSystem& system) {
+  PredictionRecord r;
+  while (records_.size() < records_.capacity() && system.prediction_records().pop(r)) records_.push_back(r);
+  MeasuredStep m;
+  while (steps_.size() < steps_.capacity() && system.measured_steps().pop(m)) steps_.push_back(m);
+  return records_.size() < records_.capacity() && steps_.size() < steps_.capacity();
+}
+
+void OutputDrain::clear() {
+  records_.clear();
+  steps_.clear();
+}
+
 }  // namespace slipnav::setup

@@ -4,6 +4,7 @@
 // calibration, a rover model and the image channel count. Init-time only (may allocate).
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "components/flight/FlightSystem.hpp"
 #include "components/terrain/TerrainClassifier.hpp"
@@ -41,5 +42,22 @@ void append_prediction_fields(std::string& out, const PredictionFields& f, const
 // measured_steps.csv: the header line and one line per step (with newlines).
 const char* measured_steps_csv_header();
 void append_measured_step(std::string& out, const MeasuredStep& m, const terrain::TerrainClassifier& classifier);
+
+// The ground side's drain of the flight topology's record channels, the same for replay and run:
+// drain() moves the pending prediction records and measured steps into buffers reserved at
+// construction (no allocation while draining); the caller writes them and calls clear(). A full
+// buffer leaves the rest in the channel for the next drain (and drain() returns false).
+class OutputDrain {
+ public:
+  OutputDrain(std::size_t max_records, std::size_t max_steps);
+  bool drain(FlightSystem& system);
+  const std::vector<PredictionRecord>& records() const { return records_; }
+  const std::vector<MeasuredStep>& steps() const { return steps_; }
+  void clear();
+
+ private:
+  std::vector<PredictionRecord> records_;
+  std::vector<MeasuredStep> steps_;
+};
 
 }  // namespace slipnav::setup

@@ -197,13 +197,14 @@ int run_replay(const ReplayOptions& opt, ReplaySummary* out_summary, std::string
   heap::reset_counts_for_tests();
   const std::uint64_t heap_before = heap::armed_allocations_total();
 
+  setup::OutputDrain drain(SlipPredictionStage::kRecordQueue, SlipLearning::kOutput);
   // ---- the flight loop ----
   while (sys->scheduler().next_tick_ns() <= t_end) {
     const std::int64_t t = sys->scheduler().next_tick_ns();
     // I/O side (disarmed): decode due images, hand over due poses.
     (void)player.prefetch(t, slots, kSlots);
     while (pose_cursor < data.poses.size() && data.poses[pose_cursor].stamp_ns <= t) {
-      if (!sys->poses().push(data.poses[pose_cursor])) break;  // queue full: the rest next tick
+      if (!sys->pose_input().push(data.poses[pose_cursor])) break;  // queue full: the rest next tick
       ++pose_cursor;
     }
     pacer.pace(t);
@@ -213,8 +214,8 @@ int run_replay(const ReplayOptions& opt, ReplaySummary* out_summary, std::string
     sys->scheduler().run_next_tick();
     heap::disarm_this_thread();
     // Ground side: outputs.
-    slipnav::PredictionRecord r;
-    while (sys->prediction().pop_record(r)) {
+    (void)drain.drain(*sys);  // every tick: the buffers hold a full channel
+    for (const slipnav::PredictionRecord& r : drain.records()) {
       PredictionRecord e;
       e.stamp_ns = r.stamp_ns;
       e.cell_x_m = r.cell_x_m;
@@ -230,8 +231,8 @@ int run_replay(const ReplayOptions& opt, ReplaySummary* out_summary, std::string
       e.known = r.known;
       records_raw.push_back(e);
     }
-    MeasuredStep m;
-    while (sys->learning().pop_measured(m)) measured.push_back(m);
+    measured.insert(measured.end(), drain.steps().begin(), drain.steps().end());
+    drain.clear();
     if (sys->scheduler().ticks() % 10 == 0 && sys->poses().has_pose()) path.push_back(sys->poses().latest());
     const std::uint64_t frames = sys->perception().frames_completed();
     if (truth_grid.z != nullptr && frames != scored_frame && frames % 4 == 0 && sys->poses().has_pose() &&

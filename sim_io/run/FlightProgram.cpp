@@ -89,8 +89,7 @@ class FlightSystemProgram final : public FlightProgram {
   std::string startup_note_;
   std::FILE* predictions_csv_ = nullptr;
   std::FILE* steps_csv_ = nullptr;
-  std::vector<PredictionRecord> records_;
-  std::vector<MeasuredStep> steps_;
+  setup::OutputDrain outputs_{kBufferedRecords, kBufferedSteps};
   std::string text_;  // output lines being written (ground side)
   std::int64_t start_ns_ = 0;
   std::uint64_t pairs_delivered_ = 0, pairs_unusable_ = 0;
@@ -216,7 +215,7 @@ bool FlightSystemProgram::init(const OnboardContext& ctx, std::string& why) {
     return false;
   }
   if (cfg.camera.source == "image_dir") {
-    camera_ = std::make_unique<ImageDirCamera>(clock_, handoff_, system_->poses(), anchor_);
+    camera_ = std::make_unique<ImageDirCamera>(clock_, handoff_, system_->pose_input(), anchor_);
     const auto sync = cfg.camera.sync == "none" ? ImageDirCamera::Sync::None : ImageDirCamera::Sync::FirstCanFrame;
     if (!camera_->open(cfg.camera.image_dir, sync, reason)) {
       why = "key 'camera.image_dir': " + reason;
@@ -228,8 +227,6 @@ bool FlightSystemProgram::init(const OnboardContext& ctx, std::string& why) {
     if (!aravis_->open(cfg.camera, why, note)) return false;
     if (!note.empty()) startup_note_ += (startup_note_.empty() ? "" : "; ") + note;
   }
-  records_.reserve(kBufferedRecords);
-  steps_.reserve(kBufferedSteps);
   return !recording_ || open_outputs(ctx, why);
 }
 
@@ -293,17 +290,13 @@ void FlightSystemProgram::before_tick(const OnboardContext& ctx) {
     cc.budget = &camera_link_budget_;
     camera_link_.step(cc);
   }
-  PredictionRecord r;
-  while (records_.size() < records_.capacity() && system_->prediction().pop_record(r)) records_.push_back(r);
-  MeasuredStep m;
-  while (steps_.size() < steps_.capacity() && system_->learning().pop_measured(m)) steps_.push_back(m);
-  if (records_.size() == records_.capacity() || steps_.size() == steps_.capacity()) ++output_overflows_;
+  if (!outputs_.drain(*system_)) ++output_overflows_;
 }
 
 void FlightSystemProgram::write_outputs() {
   // Ground side (disarmed): the text is built in a reused string and written in one go.
   text_.clear();
-  for (const PredictionRecord& e : records_) {
+  for (const PredictionRecord& e : outputs_.records()) {
     setup::PredictionFields f;
     f.stamp_ns = e.stamp_ns;
     f.cell_x_m = e.cell_x_m;
@@ -323,17 +316,16 @@ void FlightSystemProgram::write_outputs() {
   if (predictions_csv_ != nullptr) {
     std::fwrite(text_.data(), 1, text_.size(), predictions_csv_);
     std::fflush(predictions_csv_);
-    predictions_written_ += records_.size();
+    predictions_written_ += outputs_.records().size();
   }
   text_.clear();
-  for (const MeasuredStep& m : steps_) setup::append_measured_step(text_, m, classifier_);
+  for (const MeasuredStep& m : outputs_.steps()) setup::append_measured_step(text_, m, classifier_);
   if (steps_csv_ != nullptr) {
     std::fwrite(text_.data(), 1, text_.size(), steps_csv_);
     std::fflush(steps_csv_);
-    steps_written_ += steps_.size();
+    steps_written_ += outputs_.steps().size();
   }
-  records_.clear();
-  steps_.clear();
+  outputs_.clear();
 }
 
 void FlightSystemProgram::on_period(const OnboardContext& ctx) {
@@ -364,7 +356,7 @@ void FlightSystemProgram::on_stop(const OnboardContext& ctx) {
       last_progress = sched.ticks();
     }
     if (sched.ticks() - last_progress >= hz) break;
-    if (records_.size() > records_.capacity() / 2) {
+    if (outputs_.records().size() > kBufferedRecords / 2) {
       heap::disarm_this_thread();
       write_outputs();
       heap::arm_this_thread();

@@ -1,13 +1,13 @@
 #pragma once
 // Per-class slip ground truth for the simulator: slip-versus-slope curves derived from the
-// Wong-Reece / Mohr-Coulomb soil parameters (ALGORITHMS.md §9; derivation in docs/formats.md).
+// Wong-Reece / Mohr-Coulomb soil parameters (docs/science.md §8; derivation in docs/formats.md).
 //   slip_x(pitch)  uphill: sigmoid in pitch, anchored so that dry sand gives 20% at 10° and 91% at
 //                  20° (tilt-table figures quoted by the thesis); the 50% pitch of other classes
 //                  scales with the traction angle atan(tan φ + c·A/W); the width with sqrt(K).
 //                  downhill: flat + down_k·pitch (skid, negative slip).
 //   slip_y(roll)   lateral: lat_k · roll_deg · (1 + max(slip_x,0)/100)   (rover slides downhill)
 //   slip_yaw(roll) yaw_k · roll_deg (percent of rad per m of commanded forward motion)
-// All values are percent of commanded forward motion (ALGORITHMS.md §1).
+// All values are percent of commanded forward motion (docs/science.md §1).
 #include <string>
 
 namespace slipnav::sim {

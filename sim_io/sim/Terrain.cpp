@@ -56,7 +56,7 @@ SoilParams soil(const char* name, double phi, double c, double K, double n = 1.0
 constexpr double kWheelLoadN = 30.0 * 9.81 / 6.0;
 constexpr double kContactM2 = 0.10 * 0.05;
 
-// The class table. Granular classes take ALGORITHMS.md §9's published parameters; the others are
+// The class table. Granular classes take docs/science.md §8's published parameters; the others are
 // documented stand-ins (see docs/formats.md).
 TerrainClass make_class(const std::string& name) {
   TerrainClass c;

@@ -3,11 +3,17 @@
 #include <algorithm>
 #include <climits>
 
+#include "platform/can/CandumpLog.hpp"
 #include "platform/os/Clock.hpp"
 
 namespace slipnav::stream {
 
 namespace {
+constexpr EventSpec kEvents[] = {
+    {event_code::kStreamFault, Severity::Warning, "stream.fault", {"file", "line", "status"}},
+    {event_code::kStreamImageDropped, Severity::Warning, "stream.image_dropped", {"image", "stamp_ns", "reason"}},
+};
+
 int file_kind(const std::string& file) {
   if (file == "stream.yaml") return 1;
   if (file == "can.log") return 2;
@@ -18,10 +24,12 @@ int file_kind(const std::string& file) {
 }
 }  // namespace
 
+EventTable player_events() { return event_table(kEvents); }
+
 void StreamPlayer::record_fault(int kind, const StreamFault& f, Status s) {
   if (options_.events != nullptr) {
     options_.events->emit(0, f.fatal ? Severity::Error : Severity::Warning, options_.component_id,
-                          event_code::kStreamFault, kind, f.line, static_cast<std::int64_t>(s));
+                          event_id(base(), event_code::kStreamFault), kind, f.line, static_cast<std::int64_t>(s));
   }
 }
 
@@ -35,8 +43,7 @@ bool StreamPlayer::open(StreamData&& data, const PlayerOptions& options) {
   data_ = std::move(data);
   options_ = options;
   if (options_.events != nullptr) {
-    (void)options_.events->name_code(event_code::kStreamFault, "stream.fault");
-    (void)options_.events->name_code(event_code::kStreamImageDropped, "stream.image_dropped");
+    (void)options_.events->register_table(base(), player_events());
   }
   for (const StreamFault& f : data_.faults) record_fault(file_kind(f.file), f, Status::BadData);
   image_failed_.assign(data_.images.size(), 0);
@@ -92,7 +99,7 @@ std::size_t StreamPlayer::prefetch(std::int64_t until_ns, StereoSlot* slots, std
       image_failed_[index] = 1;
       ++stats_.images_dropped;
       if (options_.events != nullptr) {
-        options_.events->emit(e.stamp_ns, Severity::Warning, options_.component_id, event_code::kStreamImageDropped,
+        options_.events->emit(e.stamp_ns, Severity::Warning, options_.component_id, event_id(base(), event_code::kStreamImageDropped),
                               index, e.stamp_ns, 0);
       }
       continue;
@@ -111,7 +118,7 @@ std::size_t StreamPlayer::prefetch(std::int64_t until_ns, StereoSlot* slots, std
       data_.faults.push_back(f);
       record_fault(6, f, s);
       if (options_.events != nullptr) {
-        options_.events->emit(e.stamp_ns, Severity::Warning, options_.component_id, event_code::kStreamImageDropped,
+        options_.events->emit(e.stamp_ns, Severity::Warning, options_.component_id, event_id(base(), event_code::kStreamImageDropped),
                               index, e.stamp_ns, 1);
       }
       continue;
@@ -167,35 +174,11 @@ std::size_t StreamPlayer::deliver(std::int64_t until_ns, ReplaySink& sink, Stere
 
 // ---------------------------------------------------------------- StreamCanBus
 
-Status StreamCanBus::send(const CanFrame& frame) {
-  (void)frame;
-  ++stats_.tx_frames;
-  return Status::Ok;
-}
-
-Status StreamCanBus::receive(CanFrame& out, std::int64_t deadline_ns) {
-  while (cursor_ < count_ && frames_[cursor_].stamp_ns <= deadline_ns) {
-    const CanFrame& f = frames_[cursor_++];
-    bool pass = filter_count_ == 0;
-    for (std::size_t i = 0; i < filter_count_ && !pass; ++i) {
-      pass = f.extended == filters_[i].extended && (f.id & filters_[i].mask) == (filters_[i].id & filters_[i].mask);
-    }
-    if (!pass) {
-      ++stats_.filtered;
-      continue;
-    }
-    ++stats_.rx_frames;
-    out = f;
-    return Status::Ok;
-  }
-  return Status::Empty;
-}
-
-Status StreamCanBus::set_filters(const CanFilter* filters, std::size_t count) {
-  if (count > kMaxFilters || (count > 0 && filters == nullptr)) return Status::InvalidArgument;
-  for (std::size_t i = 0; i < count; ++i) filters_[i] = filters[i];
-  filter_count_ = count;
-  return Status::Ok;
+StreamCanBus::StreamCanBus(const std::vector<CanFrame>& frames) {
+  char line[candump::kMaxLineChars];
+  text_.reserve(frames.size() * 40);
+  for (const CanFrame& f : frames) text_.append(line, candump::format_line(f, "can0", line, sizeof(line)));
+  (void)log_.open_memory(text_.data(), text_.size());  // an empty log is an empty bus
 }
 
 // ---------------------------------------------------------------- ReplayPacer

@@ -21,14 +21,16 @@
 #include "components/framework/Events.hpp"
 #include "components/interfaces/Image.hpp"
 #include "platform/can/CanBus.hpp"
+#include "platform/can/CanLogReplayBus.hpp"
 #include "sim_io/stream/StreamIo.hpp"
 
 namespace slipnav::stream {
 
 namespace event_code {
-constexpr std::uint16_t kStreamFault = 0x0C01;       // args: file (1 stream.yaml 2 can.log 3 images.csv 4 pose.txt 5 calibration 6 png), line, status
-constexpr std::uint16_t kStreamImageDropped = 0x0C02;  // args: image index, stamp_ns, 0 = no free slot / 1 = decode failed
+constexpr std::uint8_t kStreamFault = 0x01;       // args: file (1 stream.yaml 2 can.log 3 images.csv 4 pose.txt 5 calibration 6 png), line, status
+constexpr std::uint8_t kStreamImageDropped = 0x02;  // args: image index, stamp_ns, 0 = no free slot / 1 = decode failed
 }  // namespace event_code
+EventTable player_events();
 
 struct StereoSlot {
   enum class State : std::uint8_t { Free = 0, Decoded, Delivered };
@@ -51,7 +53,7 @@ struct PlayerOptions {
   bool deliver_can = true;       // false when CAN goes through StreamCanBus / a CanLogReplayBus
   bool deliver_images = true;
   EventLog* events = nullptr;    // faults become events (kStreamFault, kStreamImageDropped)
-  std::uint16_t component_id = 0;
+  std::uint16_t component_id = kGroundComponentId;  // event base = component_id << 8
 };
 
 struct PlayerStats {
@@ -85,6 +87,7 @@ class StreamPlayer {
 
  private:
   void record_fault(int file_kind, const StreamFault& f, Status s);
+  std::uint16_t base() const { return static_cast<std::uint16_t>(options_.component_id << 8); }
   StreamData data_;
   PlayerOptions options_;
   PlayerStats stats_;
@@ -94,27 +97,26 @@ class StreamPlayer {
   std::size_t deliver_cursor_ = 0;
 };
 
-// CanBus over a player's preloaded frames (replay backend). receive() returns the next frame whose
-// stamp <= deadline_ns (filters apply), Empty otherwise. send() is accepted and counted (tx_frames)
-// but not looped back. No heap.
+// CanBus over a stream's frames (replay backend): the platform's CanLogReplayBus over the frames
+// as a candump -L log (written once, at construction, on the ground side), so replay has the
+// flight backends' filtering, error-frame handling (bus state), statistics and bus events.
+// receive() returns the next frame whose stamp <= deadline_ns (filters apply), Empty otherwise;
+// send() is accepted and counted (tx_frames) but not looped back. Stamps keep candump's
+// microsecond resolution (a stream's can.log has no finer). No heap after construction.
 class StreamCanBus final : public CanBus {
  public:
-  explicit StreamCanBus(const std::vector<CanFrame>& frames) : frames_(frames.data()), count_(frames.size()) {}
-  Status send(const CanFrame& frame) override;
-  Status receive(CanFrame& out, std::int64_t deadline_ns) override;
-  Status set_filters(const CanFilter* filters, std::size_t count) override;
-  CanBusState state() const override { return CanBusState::ErrorActive; }
-  const CanBusStats& stats() const override { return stats_; }
-  void rewind() { cursor_ = 0; }
-  bool finished() const { return cursor_ >= count_; }
+  explicit StreamCanBus(const std::vector<CanFrame>& frames);
+  Status send(const CanFrame& frame) override { return log_.send(frame); }
+  Status receive(CanFrame& out, std::int64_t deadline_ns) override { return log_.receive(out, deadline_ns); }
+  Status set_filters(const CanFilter* filters, std::size_t count) override { return log_.set_filters(filters, count); }
+  CanBusState state() const override { return log_.state(); }
+  const CanBusStats& stats() const override { return log_.stats(); }
+  bool poll_event(CanBusEvent& out) override { return log_.poll_event(out); }
+  bool finished() const { return log_.finished(); }
 
  private:
-  const CanFrame* frames_;
-  std::size_t count_;
-  std::size_t cursor_ = 0;
-  CanFilter filters_[kMaxFilters] = {};
-  std::size_t filter_count_ = 0;
-  CanBusStats stats_;
+  std::string text_;  // the frames as candump -L lines
+  CanLogReplayBus log_;
 };
 
 // Real-time pacing for the ground replay loop: pace(t) sleeps (monotonic clock) until the wall time

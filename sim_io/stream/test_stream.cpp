@@ -328,7 +328,7 @@ TEST(StreamPlayer, CorruptPngIsSkippedWithEventAndReplayContinues) {
   EXPECT_TRUE(has_fault(player.faults(), "images.csv", 3, "images/left/000001.png")) << dump(player.faults());
   bool saw = false;
   Event e;
-  while (events.pop(e)) saw = saw || (e.code == stream::event_code::kStreamImageDropped && e.args[0] == 1 && e.component == 7);
+  while (events.pop(e)) saw = saw || (e.code == event_id(7 << 8, stream::event_code::kStreamImageDropped) && e.args[0] == 1 && e.component == 7);
   EXPECT_TRUE(saw);
 }
 
@@ -376,19 +376,40 @@ TEST(StreamPlayer, NoFreeSlotDropsAndCounts) {
 }
 
 TEST(StreamCanBus, ReturnsOnlyDueFramesThroughFilters) {
-  std::vector<CanFrame> frames{frame(0x100, 10, 1, 0), frame(0x200, 20, 1, 0), frame(0x201, 30, 1, 0)};
+  constexpr std::int64_t kUs = 1000;  // candump stamps are microseconds
+  std::vector<CanFrame> frames{frame(0x100, 10 * kUs, 1, 0), frame(0x200, 20 * kUs, 1, 0),
+                               frame(0x201, 30 * kUs, 1, 0)};
   StreamCanBus bus(frames);
   CanFrame f;
-  EXPECT_EQ(bus.receive(f, 5), Status::Empty);
-  EXPECT_EQ(bus.receive(f, 10), Status::Ok);
+  EXPECT_EQ(bus.receive(f, 5 * kUs), Status::Empty);
+  EXPECT_EQ(bus.receive(f, 10 * kUs), Status::Ok);
   EXPECT_EQ(f.id, 0x100u);
-  EXPECT_EQ(bus.receive(f, 15), Status::Empty);
+  EXPECT_EQ(f.stamp_ns, 10 * kUs);
+  EXPECT_EQ(bus.receive(f, 15 * kUs), Status::Empty);
   const CanFilter filt{0x201, 0x7FF, false};
   ASSERT_EQ(bus.set_filters(&filt, 1), Status::Ok);
-  EXPECT_EQ(bus.receive(f, 100), Status::Ok);
+  EXPECT_EQ(bus.receive(f, 100 * kUs), Status::Ok);
   EXPECT_EQ(f.id, 0x201u);
   EXPECT_EQ(bus.stats().filtered, 1u);
   EXPECT_TRUE(bus.finished());
+}
+
+// An error frame in the stream drives the bus state as on SocketCAN (it is not a data frame).
+TEST(StreamCanBus, ErrorFramesDriveTheBusState) {
+  std::vector<CanFrame> frames{frame(0x100, 1000, 1, 0)};
+  CanFrame err;
+  err.error = true;
+  err.id = 0x040;  // CAN_ERR_BUSOFF
+  err.dlc = 8;
+  err.stamp_ns = 2000;
+  frames.push_back(err);
+  StreamCanBus bus(frames);
+  CanFrame f;
+  EXPECT_EQ(bus.receive(f, 10000), Status::Ok);
+  EXPECT_EQ(bus.receive(f, 10000), Status::Empty);  // the error frame is not delivered
+  EXPECT_EQ(bus.state(), CanBusState::BusOff);
+  CanBusEvent e;
+  EXPECT_TRUE(bus.poll_event(e));
 }
 
 TEST(ReplayPacer, RateOnePacesToWallTimeAndZeroDoesNot) {

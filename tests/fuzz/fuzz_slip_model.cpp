@@ -12,7 +12,7 @@
 #include <cstring>
 #include <vector>
 
-#include "components/lwpr/LeBytes.hpp"
+#include "platform/base/LeBytes.hpp"
 #include "components/slip_regressor/SlipRegressor.hpp"
 #include "platform/os/Clock.hpp"
 #include "tests/fuzz/FuzzSupport.hpp"

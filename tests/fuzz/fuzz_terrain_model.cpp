@@ -57,7 +57,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   if (fix && file.size() >= kModelHeaderBytes) {
     const std::size_t payload = file.size() - kModelHeaderBytes;
     put_u32(file.data() + 8, static_cast<std::uint32_t>(payload));
-    put_u32(file.data() + 12, crc32(file.data() + kModelHeaderBytes, payload));
+    put_u32(file.data() + 12, crc32_ieee(file.data() + kModelHeaderBytes, payload));
   }
   Decoded d;
   if (!decode(file.data(), file.size(), d)) return 0;

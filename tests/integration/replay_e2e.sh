@@ -23,6 +23,10 @@ cmp "$out/a/slip_predictions.csv" "$out/b/slip_predictions.csv" || { echo "FAIL:
 for f in slip_map.png terrain_overlay.png slip_vs_truth.png error_by_range.png events.log telemetry.csv; do
   [[ -s "$out/a/$f" ]] || { echo "FAIL: $f missing"; exit 1; }
 done
+# Every event has a name from its component's event table (docs/architecture.md, "Events").
+for run in learn a; do
+  if grep -m3 ' unnamed ' "$out/$run/events.log"; then echo "FAIL: unnamed events in $run/events.log"; exit 1; fi
+done
 python3 - "$out/a/summary.json" "$out/b/summary.json" "$out/learn/summary.json" "$out/insample/summary.json" <<'PY'
 import json, sys
 a, b, learn, insample = (json.load(open(p)) for p in sys.argv[1:5])

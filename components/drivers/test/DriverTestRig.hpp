@@ -112,23 +112,30 @@ struct Rig {
     publisher.step(ctx);
     drain();
   }
-  // Events are drained into a fixed log after every cycle; count() looks a code up there.
+  // Events are drained into a fixed log after every cycle; count() looks a driver event (local id
+  // of driver_event, raised by any of the four drivers) up there.
   void drain() {
     Event e;
     while (events.pop(e)) {
       if (log_count < kLogCapacity) log[log_count++] = e;
     }
   }
-  std::uint64_t count(std::uint16_t code) const {
+  std::uint64_t count(std::uint8_t local_id) const {
     std::uint64_t n = 0;
-    for (std::size_t i = 0; i < log_count; ++i) n += log[i].code == code ? 1 : 0;
+    for (std::size_t i = 0; i < log_count; ++i) n += is_driver_event(log[i], local_id) ? 1 : 0;
     return n;
   }
-  const Event* last(std::uint16_t code) const {
+  const Event* last(std::uint8_t local_id) const {
     for (std::size_t i = log_count; i > 0; --i) {
-      if (log[i - 1].code == code) return &log[i - 1];
+      if (is_driver_event(log[i - 1], local_id)) return &log[i - 1];
     }
     return nullptr;
+  }
+
+  bool is_driver_event(const Event& e, std::uint8_t local_id) const {
+    const bool from_driver = e.component == router.id() || e.component == wheels.id() || e.component == imu.id() ||
+                             e.component == publisher.id();
+    return from_driver && e.code == event_id(static_cast<std::uint16_t>(e.component << 8), local_id);
   }
 
   SimClock clock{0};

@@ -1,5 +1,6 @@
 #pragma once
-// Explicit little-endian byte encoding for files the rover loads (model files): every multi-byte
+// Explicit little-endian byte encoding for files the rover loads (both model formats: the LWPR
+// slip model and the terrain model): every multi-byte
 // value is written and read byte by byte, so the format is independent of the host byte order
 // (tested on big-endian s390x). Doubles travel as their IEEE-754 bit pattern (std::memcpy to a
 // uint64, then little-endian). CRC-32 (IEEE 802.3, reflected, polynomial 0xEDB88320, init and final
@@ -11,7 +12,15 @@
 
 namespace slipnav {
 
-std::uint32_t crc32_ieee(const std::uint8_t* data, std::size_t n, std::uint32_t crc = 0);
+// Bitwise (no table: nothing to initialise, a few ns a byte, files are read at init only).
+inline std::uint32_t crc32_ieee(const std::uint8_t* data, std::size_t n, std::uint32_t crc = 0) {
+  crc = ~crc;
+  for (std::size_t i = 0; i < n; ++i) {
+    crc ^= data[i];
+    for (int k = 0; k < 8; ++k) crc = (crc >> 1) ^ (0xEDB88320u & (0u - (crc & 1u)));
+  }
+  return ~crc;
+}
 
 class ByteWriter {
  public:
@@ -23,6 +32,9 @@ class ByteWriter {
     }
     buf_[size_++] = v;
   }
+  void u16(std::uint16_t v) {
+    for (int i = 0; i < 2; ++i) u8(static_cast<std::uint8_t>(v >> (8 * i)));
+  }
   void u32(std::uint32_t v) {
     for (int i = 0; i < 4; ++i) u8(static_cast<std::uint8_t>(v >> (8 * i)));
   }
@@ -30,6 +42,12 @@ class ByteWriter {
     for (int i = 0; i < 8; ++i) u8(static_cast<std::uint8_t>(v >> (8 * i)));
   }
   void i32(std::int32_t v) { u32(static_cast<std::uint32_t>(v)); }
+  void f32(float v) {
+    std::uint32_t bits = 0;
+    static_assert(sizeof(bits) == sizeof(v), "IEEE-754 float expected");
+    std::memcpy(&bits, &v, sizeof(bits));
+    u32(bits);
+  }
   void f64(double v) {
     std::uint64_t bits = 0;
     static_assert(sizeof(bits) == sizeof(v), "IEEE-754 double expected");
@@ -37,8 +55,12 @@ class ByteWriter {
     u64(bits);
   }
   void bytes(const void* p, std::size_t n) {
-    const auto* b = static_cast<const std::uint8_t*>(p);
-    for (std::size_t i = 0; i < n; ++i) u8(b[i]);
+    if (n > cap_ - size_) {
+      overflow_ = true;
+      return;
+    }
+    std::memcpy(buf_ + size_, p, n);
+    size_ += n;
   }
   // Overwrites 4 bytes at an earlier position (e.g. a length field written after the payload).
   void patch_u32(std::size_t at, std::uint32_t v) {
@@ -86,6 +108,29 @@ class ByteReader {
     std::memcpy(&v, &bits, sizeof(v));
     return v;
   }
+  // Checked forms: false (nothing consumed) when fewer bytes remain than the value needs.
+  bool u16(std::uint16_t& v) {
+    if (remaining() < 2) return false;
+    v = static_cast<std::uint16_t>(u8() | (u8() << 8));
+    return true;
+  }
+  bool u32(std::uint32_t& v) {
+    if (remaining() < 4) return false;
+    v = u32();
+    return true;
+  }
+  bool f32(float& v) {
+    std::uint32_t bits = 0;
+    if (!u32(bits)) return false;
+    std::memcpy(&v, &bits, sizeof(v));
+    return true;
+  }
+  bool skip(std::size_t n) {
+    if (remaining() < n) return false;
+    pos_ += n;
+    return true;
+  }
+  const std::uint8_t* here() const { return buf_ + pos_; }
   std::size_t position() const { return pos_; }
   std::size_t remaining() const { return n_ - pos_; }
   bool underflow() const { return underflow_; }

@@ -1,0 +1,21 @@
+#pragma once
+// PoseHistory: what a reader may ask of the rover's pose history (the PoseSource implements it):
+// the newest pose and the pose interpolated at a past stamp. Readers hold this interface, the
+// topology connects it, so no component depends on the concrete PoseSource.
+#include <cstdint>
+
+#include "components/interfaces/Pose.hpp"
+
+namespace slipnav {
+
+class PoseHistory {
+ public:
+  virtual ~PoseHistory() = default;
+  virtual bool has_pose() const = 0;
+  virtual const Pose3& latest() const = 0;  // only when has_pose()
+  // The pose at stamp_ns, interpolated between the bracketing poses; false outside the history
+  // or across a gap.
+  virtual bool pose_at(std::int64_t stamp_ns, Pose3& out) const = 0;
+};
+
+}  // namespace slipnav
