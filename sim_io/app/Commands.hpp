@@ -18,5 +18,6 @@ Job declare_calibrate_stereo(CLI::App& cmd);   // sim_io/stereo_tools
 Job declare_train_terrain(CLI::App& cmd);      // sim_io/terrain_tools
 Job declare_eval_terrain(CLI::App& cmd);       // sim_io/terrain_tools
 Job declare_run(CLI::App& cmd);                // sim_io/run: onboard run mode
+Job declare_vo_eval(CLI::App& cmd);            // sim_io/vo_tools
 
 }  // namespace slipnav::app

@@ -27,6 +27,8 @@ constexpr CommandSpec kCommands[] = {
      "chessboard stereo calibration (OpenCV) to calibration.yaml, with the reprojection error"},
     {"train-terrain", declare_train_terrain,
      "train the texton terrain classifier (folders|masks layout); writes a model file"},
+    {"vo-eval", declare_vo_eval,
+     "our stereo visual odometry vs a stock-OpenCV reference (--kitti DIR | --stream DIR); metrics.json"},
     {"eval-terrain", declare_eval_terrain,
      "score a terrain model on a data set; writes DIR/metrics.json and DIR/confusion.png"},
 };
