@@ -9,7 +9,7 @@
 // cell. Buffers from the InitArena; nothing allocates after init.
 #include <cstdint>
 
-#include "components/framework/InitArena.hpp"
+#include "platform/base/InitArena.hpp"
 #include "components/interfaces/Image.hpp"
 
 namespace slipnav::vo {
@@ -20,7 +20,7 @@ struct CornerConfig {
   std::int32_t min_distance_px = 8;  // between features
   float quality_level = 0.01f;       // score >= quality_level x the image's best score
   // Absolute floor: the smaller eigenvalue must show a gradient of at least this many grey levels a
-  // pixel in both directions (the simulator's sensor noise alone gives ~1.5).
+  // pixel in both directions (~6 sigma of the simulator's sensor noise, sigma 2, through Sobel).
   float min_gradient = 3.0f;
   std::int32_t border_px = 8;        // no corners this close to the image edge
 };

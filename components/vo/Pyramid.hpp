@@ -10,7 +10,7 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "components/framework/InitArena.hpp"
+#include "platform/base/InitArena.hpp"
 #include "components/interfaces/Image.hpp"
 
 namespace slipnav::vo {

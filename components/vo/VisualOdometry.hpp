@@ -23,7 +23,7 @@
 #include <cstdint>
 
 #include "components/framework/Component.hpp"
-#include "components/framework/InitArena.hpp"
+#include "platform/base/InitArena.hpp"
 #include "components/framework/Scheduler.hpp"
 #include "components/interfaces/Image.hpp"
 #include "components/vo/CornerDetector.hpp"

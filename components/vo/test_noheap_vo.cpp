@@ -5,7 +5,7 @@
 #include <vector>
 
 #include "components/vo/VisualOdometry.hpp"
-#include "components/vo/VoTestScene.hpp"
+#include "components/vo/test/VoTestScene.hpp"
 #include "platform/alloc/CountingAllocator.hpp"
 
 namespace slipnav::vo {

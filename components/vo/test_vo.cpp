@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "components/vo/VisualOdometry.hpp"
-#include "components/vo/VoTestScene.hpp"
+#include "components/vo/test/VoTestScene.hpp"
 
 namespace slipnav::vo {
 namespace {

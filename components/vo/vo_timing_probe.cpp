@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "components/vo/VisualOdometry.hpp"
-#include "components/vo/VoTestScene.hpp"
+#include "components/vo/test/VoTestScene.hpp"
 
 int main() {
   using namespace slipnav;

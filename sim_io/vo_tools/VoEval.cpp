@@ -37,6 +37,18 @@ std::string score_json(const voeval::TrajectoryScore& s, double ms, int failures
   return o.str(0);
 }
 
+std::string verdicts_json(const vo::VoCounters& c) {
+  ground::JsonObject o;
+  for (int v = 1; v < 5; ++v) o.add(vo::to_string(static_cast<vo::MotionVerdict>(v)), c.fail_by_verdict[v]);
+  return o.str(0);
+}
+
+std::string rejects_json(const vo::VoCounters& c) {
+  ground::JsonObject o;
+  for (int v = 1; v < 9; ++v) o.add(vo::to_string(static_cast<vo::Reject>(v)), c.reject_by_kind[v]);
+  return o.str(0);
+}
+
 // Estimates (first camera frame) into the truth's world frame.
 std::vector<PoseSample> to_world(const PoseSample& first, const std::vector<PoseSample>& est) {
   std::vector<PoseSample> out(est.size());
@@ -128,6 +140,8 @@ int vo_eval(const VoEvalOptions& o) {
       .add_raw("opencv_reference", score_json(s_ref, ref.ms_per_frame, ref.failures))
       .add("slipnav_rejected_frames", static_cast<std::uint64_t>(ours.rejected))
       .add("slipnav_keyframes", static_cast<std::uint64_t>(ours.keyframes))
+      .add_raw("slipnav_failures_by_verdict", verdicts_json(ours.counters))
+      .add_raw("slipnav_rejects_by_kind", rejects_json(ours.counters))
       .add("slipnav_mean_inliers", ours.mean_inliers)
       .add("slipnav_work_units_per_frame", ours.units_per_frame)
       .add("time_ratio_slipnav_over_reference", ref.ms_per_frame > 0 ? ours.ms_per_frame / ref.ms_per_frame : 0.0);

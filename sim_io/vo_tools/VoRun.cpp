@@ -76,6 +76,7 @@ bool run_both(VoDataset& ds, VoRunResult* ours, VoRunResult* ref, std::string* e
   ours->ms_per_frame = t_ours / static_cast<double>(n);
   ref->ms_per_frame = t_ref / static_cast<double>(n);
   ref->failures = reference.failures();
+  ours->counters = vo.counters();
   ours->rejected = vo.counters().rejected;
   ours->keyframes = vo.counters().keyframes;
   ours->mean_inliers = inliers / static_cast<double>(n > 1 ? n - 1 : 1);

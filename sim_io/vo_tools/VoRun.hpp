@@ -16,6 +16,7 @@ struct VoRunResult {
   std::size_t rejected = 0, keyframes = 0;
   double mean_inliers = 0;
   double units_per_frame = 0;     // VoCost units (~1000 instructions each)
+  vo::VoCounters counters;
 };
 
 // Our VO's configuration for a camera: the defaults of VoConfig, nothing per data set.
