@@ -1,6 +1,8 @@
 // calibration.yaml reading and writing with OpenCV FileStorage (init-time / ground only).
 #include "components/stereo/StereoCalibration.hpp"
 
+#include <exception>
+
 #include <opencv2/core.hpp>
 
 namespace slipnav {
@@ -44,6 +46,9 @@ Status load_stereo_calibration(const char* path, StereoCalibration* out) {
     return Status::Ok;
   } catch (const cv::Exception&) {
     return Status::BadData;
+  } catch (const std::exception&) {
+    // OpenCV's parser lets std::length_error escape on some malformed files (found by fuzz_calibration).
+    return Status::BadData;
   }
 }
 
@@ -68,6 +73,8 @@ Status save_stereo_calibration(const char* path, const StereoCalibration& c) {
     fs << "rms_px" << c.rms_px;
     return Status::Ok;
   } catch (const cv::Exception&) {
+    return Status::IoError;
+  } catch (const std::exception&) {
     return Status::IoError;
   }
 }

@@ -109,6 +109,8 @@ bool parse_seconds_ns(const std::string& s, std::int64_t& ns) {
   }
   if (digits == 0 && fd == 0) return false;
   if (i != s.size()) return false;
+  // Beyond ~292 years the nanosecond count overflows int64 (found by fuzz_stream).
+  if (sec > 9000000000) return false;
   for (int k = fd; k < 9; ++k) frac *= 10;
   ns = sec * 1000000000 + frac;
   if (neg) ns = -ns;
@@ -390,7 +392,7 @@ bool read_calibration(const std::string& path, StereoCalibration& c, std::vector
     pose("T_rover_left", c.rover_from_left);
     pose("T_rover_right", c.rover_from_right);
     return good;
-  } catch (const cv::Exception& e) {
+  } catch (const std::exception& e) {
     fault(faults, path, 0, std::string("parse error: ") + e.what());
     return false;
   }
@@ -556,7 +558,7 @@ Status decode_png_into(const std::string& path, const ImageU8& dst, std::string*
     const std::size_t row_bytes = static_cast<std::size_t>(dst.width) * static_cast<std::size_t>(dst.channels);
     for (int y = 0; y < dst.height; ++y) std::memcpy(dst.row(y), img.ptr(y), row_bytes);
     return Status::Ok;
-  } catch (const cv::Exception& e) {
+  } catch (const std::exception& e) {
     if (error != nullptr) *error = std::string("OpenCV: ") + e.what();
     return Status::BadData;
   }
