@@ -15,18 +15,6 @@
 
 namespace slipnav::camera {
 
-const char* to_string(LinkState s) {
-  switch (s) {
-    case LinkState::Searching:
-      return "searching";
-    case LinkState::Streaming:
-      return "streaming";
-    case LinkState::Lost:
-      return "lost";
-  }
-  return "?";
-}
-
 namespace {
 
 constexpr const char* kSideName[2] = {"left", "right"};

@@ -1,7 +1,7 @@
 # Camera HAL: pixel conversion, stereo pairing by timestamp, camera-clock mapping (slipnav_camera,
 # pure, every build) and the GigE Vision stereo source through Aravis (slipnav_camera_aravis,
 # host builds: libaravis-dev; cross builds without Aravis in the sysroot leave it out).
-add_library(slipnav_camera STATIC PixelConvert.cpp StereoPairer.cpp CameraClockMap.cpp)
+add_library(slipnav_camera STATIC PixelConvert.cpp StereoPairer.cpp CameraClockMap.cpp StereoCameraStatus.cpp)
 target_link_libraries(slipnav_camera PUBLIC slipnav_warnings)
 slipnav_add_gtest(NAME test_camera SOURCES test_camera.cpp LIBS slipnav_camera slipnav_counting_alloc LABELS "unit;camera")
 
