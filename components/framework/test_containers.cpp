@@ -139,7 +139,6 @@ namespace {
 
 // SLIPNAV_ASSERT prints the condition and the values it was given, then aborts.
 TEST(Assert, PrintsTheValuesItWasGiven) {
-  GTEST_FLAG_SET(death_test_style, "threadsafe");
   const int index = 5;
   const std::size_t size = 3;
   EXPECT_DEATH(SLIPNAV_ASSERT(index < static_cast<int>(size), index, size),
