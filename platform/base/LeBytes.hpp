@@ -111,7 +111,11 @@ class ByteReader {
   // Checked forms: false (nothing consumed) when fewer bytes remain than the value needs.
   bool u16(std::uint16_t& v) {
     if (remaining() < 2) return false;
-    v = static_cast<std::uint16_t>(u8() | (u8() << 8));
+    // Two statements: the operands of | are unsequenced, and GCC at -O1 (the ASan build) read the
+    // high byte first, so every int16 came back byte-swapped.
+    const std::uint16_t lo = u8();
+    const std::uint16_t hi = u8();
+    v = static_cast<std::uint16_t>(lo | (hi << 8));
     return true;
   }
   bool u32(std::uint32_t& v) {
