@@ -44,6 +44,14 @@ arena_bytes: 1048576
 YAML
 "$slipnav" run --config "$out/good.yaml" --program reference >"$out/run.log" 2>&1 &
 pid=$!
+# Readiness, not a fixed delay: on a loaded machine start-up alone can take over a second. Wait (up
+# to 30 s) for the "running:" line, then let it run 1.5 s of wall time (>= 50 cycles at 100 Hz).
+for ((i = 0; i < 300; ++i)); do
+  grep -q 'slipnav run: running:' "$out/run.log" 2>/dev/null && break
+  kill -0 "$pid" 2>/dev/null || break
+  sleep 0.1
+done
+grep -q 'slipnav run: running:' "$out/run.log" || { cat "$out/run.log"; kill -KILL "$pid" 2>/dev/null; fail "not running after 30 s"; }
 sleep 1.5
 kill -TERM "$pid"
 set +e
@@ -58,7 +66,7 @@ grep -q '"stop_reason": "SIGTERM"' "$summary" || fail "stop_reason: $(cat "$summ
 grep -q '"heap_allocations_after_init": 0,' "$summary" || fail "heap after init: $(cat "$summary")"
 grep -q '"heap_counting_active": true' "$summary" || fail "counting inactive: $(cat "$summary")"
 cycles=$(sed -n 's/.*"cycles": \([0-9]*\).*/\1/p' "$summary")
-((cycles >= 50)) || fail "only $cycles cycles in 1.5 s"
+((cycles >= 50)) || fail "only $cycles cycles in 1.5 s after start-up"
 lines=$(wc -l <"$out/rec/sigterm/telemetry.csv")
 ((lines >= 4)) || fail "telemetry.csv has $lines lines"
 [[ -f $out/rec/sigterm/events.log ]] || fail "no events.log"
