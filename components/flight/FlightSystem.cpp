@@ -46,7 +46,9 @@ FlightSystem::FlightSystem(Clock& clock, CanBus& bus, PatchClassifier& classifie
       perception_(ring_, map_, index_, imu_.imu_topic(), perception_config(config, stereo_config(config))),
       prediction_(map_, index_, poses_, slip_model_, associator_, config.prediction),
       can_monitor_("can_bus", bus),
-      drive_publisher_(bus) {
+      drive_publisher_(bus),
+      planner_(map_, prediction_, poses_, slip_model_, config.navigation.planner),
+      follower_(poses_, config.navigation.follower) {
   slip_model_.set_frozen(!config.learning);
 }
 
@@ -62,6 +64,7 @@ Status FlightSystem::build_topology() {
     std::int64_t health_ns;
   };
   const MemberBudget light{1000000, 0, 0};
+  const bool nav = config_.navigation.enabled;
   const Row rows[] = {
       // component          group        order  budget (ns, units, ns/unit)  health
       {&router_,            kFast,       0,     light,                       100000000},
@@ -80,6 +83,8 @@ Status FlightSystem::build_topology() {
       {&health_,            kSlow,       2,     light,                       0},
       {&can_monitor_,       kFast,       7,     light,                       100000000},
       {config_.command_drive ? &drive_publisher_ : nullptr, kFast, 8, light, 0},
+      {nav ? &planner_ : nullptr, kPlan,   0,     config_.navigation.plan,     0},
+      {nav ? &follower_ : nullptr, kFast,  9,     light,                       0},
   };
   for (const Row& r : rows) {
     if (r.component == nullptr) continue;
@@ -96,7 +101,10 @@ Status FlightSystem::build_topology() {
       }
     }
   }
-  for (int g = 0; g < kGroups && s == Status::Ok; ++g) s = scheduler_.add_group(groups_[g]);
+  for (int g = 0; g < kGroups && s == Status::Ok; ++g) {
+    if (g == kPlan && !nav) continue;  // the planner's group exists only when it flies
+    s = scheduler_.add_group(groups_[g]);
+  }
   for (const Row& r : rows) {
     if (s == Status::Ok && r.component != nullptr && r.health_ns > 0) s = health_.watch(*r.component, r.health_ns);
   }
@@ -111,7 +119,10 @@ Status FlightSystem::init(std::size_t arena_bytes) {
   if (s != Status::Ok) return s;
   estimator_.connect(wheels_.wheel_topic(), imu_.imu_topic(), drive_.command_topic(), poses_);
   learning_.connect(estimator_.measurements());
-  drive_publisher_.connect(drive_requests_);
+  // Navigation commands the drive: without the publisher its commands would go nowhere.
+  if (config_.navigation.enabled && !config_.command_drive) return Status::InvalidArgument;
+  follower_.connect(planner_.path());
+  drive_publisher_.connect(config_.navigation.enabled ? follower_.commands() : drive_requests_);
   // A patch never splits across runs: the index's work budget must hold the largest one.
   const std::uint64_t largest_patch = static_cast<std::uint64_t>(config_.index.patch_max_px) *
                                           static_cast<std::uint64_t>(config_.index.patch_max_px) +

@@ -24,7 +24,9 @@
 #include "components/drivers/WheelEncoderDriver.hpp"
 #include "components/flight/DriveCommandMonitor.hpp"
 #include "components/flight/OnlineSlipModel.hpp"
+#include "components/flight/PathFollower.hpp"
 #include "components/flight/PerceptionStage.hpp"
+#include "components/flight/PlannerStage.hpp"
 #include "components/flight/PoseSource.hpp"
 #include "components/flight/RegressorSlipModel.hpp"
 #include "components/flight/SlipLearning.hpp"
@@ -44,6 +46,17 @@ struct MemberBudget {
   std::int64_t budget_ns;
   std::uint32_t work_units;  // per run (0 = unlimited)
   std::int64_t ns_per_unit;  // simulated cost of one unit
+};
+
+// Onboard navigation (issue 16): the planner and the path follower fly when enabled; their
+// commands go to the DriveCommandPublisher, so command_drive must be on too (else init refuses).
+struct NavigationConfig {
+  bool enabled = false;
+  PlannerConfig planner{};
+  PathFollowerConfig follower{};
+  // 10 Hz group (ticks 9 and 19 mod 20, clear of the 5/10 Hz stages): a unit is one cell for
+  // geometry, one move heading's slip prediction (3 axes over the classes) or one A* expansion.
+  MemberBudget plan{4000000, 3000, 1000};
 };
 
 struct FlightConfig {
@@ -82,6 +95,7 @@ struct FlightConfig {
   // DriveCommandPublisher member. Off in replay and until a planner flies (the recorded / the
   // drive controller's own commands are on the bus then).
   bool command_drive = false;
+  NavigationConfig navigation{};
 };
 
 class FlightSystem {
@@ -110,6 +124,9 @@ class FlightSystem {
   const PoseHistory& poses() const { return poses_; }
   const SlipLearning& learning() const { return learning_; }
   const SlipPredictionStage& prediction() const { return prediction_; }
+  const PlannerStage& planner() const { return planner_; }
+  const PathFollower& follower() const { return follower_; }
+  const DriveCommandPublisher& drive_publisher() const { return drive_publisher_; }
   SlipRegressor& regressor() { return regressor_; }
   const PerceptionStage& perception() const { return perception_; }
   const ElevationMap& map() const { return map_; }
@@ -148,12 +165,15 @@ class FlightSystem {
   CanBusMonitor can_monitor_;
   DriveCommandPublisher drive_publisher_;
   Topic<DriveCommand> drive_requests_;
+  PlannerStage planner_;
+  PathFollower follower_;
   // The rate groups; the table's group column names them, the scheduler runs them in this order.
-  enum Group : std::uint8_t { kFast = 0, kPerception, kSlopes, kIndex, kPredict, kSlow, kGroups };
+  enum Group : std::uint8_t { kFast = 0, kPerception, kSlopes, kIndex, kPredict, kSlow, kPlan, kGroups };
   RateGroup groups_[kGroups] = {
       {"100Hz", 1, 0},       {"perception", 1, 0}, {"5Hz-map", 20, 3},
       {"10Hz-index", 10, 5},  // ticks 5 and 15 mod 20
       {"5Hz-predict", 20, 7}, {"1Hz", 100, 50},
+      {"10Hz-plan", 10, 9},  // ticks 9 and 19 mod 20 (navigation only)
   };
   std::size_t arena_bytes_ = 0;
   std::uint64_t pairs_without_pose_ = 0;

@@ -39,6 +39,14 @@ ClassDistribution SlipPredictionStage::smoothed_classes(std::int32_t cell, const
   return vote_with_neighbours(own, neighbours, 8, config_.neighbourhood_weight);
 }
 
+bool SlipPredictionStage::evidence(std::int32_t map_cell, ClassDistribution& out) const {
+  if (map_cell < 0 || map_cell >= map_.cell_count()) return false;
+  const CellTerrain terrain = index_.cached(map_cell);
+  if (terrain.state != CellTerrainState::Classified || !terrain.classes.valid()) return false;
+  out = smoothed_classes(map_cell, terrain.classes);
+  return out.valid();
+}
+
 void SlipPredictionStage::visit(std::int32_t cell, const Pose3& rover, std::int64_t stamp_ns) {
   const double heading = rover.yaw_rad();
   double cx = 0, cy = 0;

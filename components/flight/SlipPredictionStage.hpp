@@ -12,6 +12,7 @@
 
 #include "components/framework/Component.hpp"
 #include "components/framework/Topic.hpp"
+#include "components/interfaces/Navigation.hpp"
 #include "components/interfaces/PoseHistory.hpp"
 #include "components/map/ElevationMap.hpp"
 #include "components/patch_index/MapCellIndex.hpp"
@@ -46,7 +47,7 @@ struct SlipPredictionConfig {
   float neighbourhood_weight = 2.0f;
 };
 
-class SlipPredictionStage final : public Component {
+class SlipPredictionStage final : public Component, public CellEvidence {
  public:
   static constexpr std::size_t kRecordQueue = 4096;
 
@@ -67,6 +68,8 @@ class SlipPredictionStage final : public Component {
   std::uint64_t predictions_known() const { return known_; }
   std::uint64_t predictions_unknown() const { return unknown_; }
   std::uint64_t records_dropped() const { return records_.dropped(); }
+  // CellEvidence (the planner): the cell's classes voted with its classified neighbours, as predicted.
+  bool evidence(std::int32_t map_cell, ClassDistribution& out) const override;
 
  protected:
   Status on_init(const InitContext& ctx) override;

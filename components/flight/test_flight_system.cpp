@@ -29,6 +29,16 @@ FlightConfig small_config() {
   return c;
 }
 
+// Navigation flying: the planner and path follower rows, commands through the publisher.
+FlightConfig nav_config() {
+  FlightConfig c = small_config();
+  c.command_drive = true;
+  c.navigation.enabled = true;
+  c.navigation.planner.has_goal = true;
+  c.navigation.planner.goal_x_m = 10.0;
+  return c;
+}
+
 struct Rig {
   SimClock clock{0};
   LoopbackCanBus bus{&clock};
@@ -56,7 +66,7 @@ TEST(FlightSystem, DefaultBudgetsInitialiseAndTickWithoutHeap) {
 // repeats across the framework's table and all components'.
 TEST(FlightSystem, EventIdsAreUniqueAndNamed) {
   Rig r;
-  auto sys = std::make_unique<FlightSystem>(r.clock, r.bus, r.classifier, small_config());
+  auto sys = std::make_unique<FlightSystem>(r.clock, r.bus, r.classifier, nav_config());
   ASSERT_EQ(sys->init(64u << 20), Status::Ok);
   const Topology& topo = sys->topology();
   std::vector<std::uint16_t> ids;
@@ -76,7 +86,7 @@ TEST(FlightSystem, EventIdsAreUniqueAndNamed) {
     with_events += c.event_table().count > 0 ? 1 : 0;
     collect(c.event_base(), c.event_table(), c.name());
   }
-  EXPECT_GE(with_events, 10u);
+  EXPECT_GE(with_events, 12u);
   std::vector<std::uint16_t> sorted = ids;
   std::sort(sorted.begin(), sorted.end());
   EXPECT_EQ(std::adjacent_find(sorted.begin(), sorted.end()), sorted.end()) << "an event id is used twice";
@@ -93,6 +103,27 @@ TEST(FlightSystem, RefusesAnIndexBudgetSmallerThanItsLargestPatch) {
   c.index_work.work_units += 1;  // exactly the largest patch: accepted
   auto ok_sys = std::make_unique<FlightSystem>(r.clock, r.bus, r.classifier, c);
   EXPECT_EQ(ok_sys->init(64u << 20), Status::Ok);
+}
+
+// The navigation rows fly (planner in its own group, follower -> publisher): init, tick without
+// heap, STOP on the bus while there is no pose; navigation without command_drive is refused.
+TEST(FlightSystem, NavigationFliesAndRefusesToRunWithoutTheDrivePublisher) {
+  Rig r;
+  auto sys = std::make_unique<FlightSystem>(r.clock, r.bus, r.classifier, nav_config());
+  ASSERT_EQ(sys->init(64u << 20), Status::Ok);
+  sys->scheduler().start(0);
+  heap::ScopedCount count;
+  for (int i = 0; i < 200; ++i) sys->scheduler().run_next_tick();
+  EXPECT_EQ(count.allocations(), 0u);
+  EXPECT_EQ(sys->scheduler().deadline_overruns(), 0u);
+  EXPECT_GT(sys->planner().steps(), 15u);
+  EXPECT_EQ(sys->follower().stop_reason(), StopReason::NoPlanYet);
+  EXPECT_GE(sys->drive_publisher().stats().commands_sent, 39u);
+  EXPECT_EQ(sys->drive_publisher().mode(), rover_can::DriveMode::Stop);
+  FlightConfig c = nav_config();
+  c.command_drive = false;
+  auto refused = std::make_unique<FlightSystem>(r.clock, r.bus, r.classifier, c);
+  EXPECT_EQ(refused->init(64u << 20), Status::InvalidArgument);
 }
 
 }  // namespace

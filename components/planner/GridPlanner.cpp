@@ -100,11 +100,18 @@ Status GridPlanner::plan(const PlanQuery& q, PlanResult& result) {
   if (n64 > max_cells_) return Status::CapacityExceeded;
   const auto n = static_cast<std::int32_t>(n64);
   auto inside = [&](GridCell c) { return c.x >= 0 && c.y >= 0 && c.x < q.width && c.y < q.height; };
-  if (!inside(q.start) || !inside(q.goal)) return Status::InvalidArgument;
+  const bool exits = q.exit_cost != nullptr;
+  if (!inside(q.start) || (!exits && !inside(q.goal))) return Status::InvalidArgument;
   auto blocked = [&](std::int32_t idx) { return !(q.cell_cost[idx] < q.lethal_cost) || !(q.cell_cost[idx] >= 0.0f); };
+  auto exit_of = [&](std::int32_t idx) {
+    const float e = q.exit_cost[idx];
+    return e >= 0.0f && e < q.lethal_cost ? static_cast<double>(e) : kInf;
+  };
+  // Heuristic: octile distance to the goal; 0 with exit costs (Dijkstra).
+  auto heuristic = [&](std::int32_t x, std::int32_t y) { return exits ? 0.0 : octile(x, y, q.goal.x, q.goal.y); };
   const std::int32_t start = q.start.y * q.width + q.start.x;
-  const std::int32_t goal = q.goal.y * q.width + q.goal.x;
-  if (blocked(start) || blocked(goal)) return Status::Empty;
+  std::int32_t goal = exits ? -1 : q.goal.y * q.width + q.goal.x;
+  if (blocked(start) || (!exits && blocked(goal))) return Status::Empty;
 
   for (std::int32_t i = 0; i < n; ++i) {
     g_[i] = kInf;
@@ -115,16 +122,26 @@ Status GridPlanner::plan(const PlanQuery& q, PlanResult& result) {
   }
   heap_size_ = 0;
   g_[start] = 0.0;
-  f_[start] = octile(q.start.x, q.start.y, q.goal.x, q.goal.y);
+  f_[start] = heuristic(q.start.x, q.start.y);
   heap_push_or_decrease(start);
 
   bool found = false;
+  double best_exit = kInf;  // with exit costs: the cheapest g + exit_cost seen so far
   // Each cell is closed at most once: at most n expansions.
   for (std::int32_t iter = 0; iter < n && heap_size_ > 0; ++iter) {
     const std::int32_t cur = heap_pop();
     closed_[cur] = 1;
     ++result.expansions;
-    if (cur == goal) {
+    if (exits) {
+      // Popped g never decreases (no heuristic): nothing cheaper can follow the best exit.
+      if (g_[cur] >= best_exit) break;
+      const double total = g_[cur] + exit_of(cur);
+      if (total < best_exit) {
+        best_exit = total;
+        goal = cur;
+        found = true;
+      }
+    } else if (cur == goal) {
       found = true;
       break;
     }
@@ -148,7 +165,7 @@ Status GridPlanner::plan(const PlanQuery& q, PlanResult& result) {
       const double g = g_[cur] + c;
       if (g < g_[nb]) {
         g_[nb] = g;
-        f_[nb] = g + octile(nx, ny, q.goal.x, q.goal.y);
+        f_[nb] = g + heuristic(nx, ny);
         parent_[nb] = cur;
         heap_push_or_decrease(nb);
       }
@@ -175,7 +192,8 @@ Status GridPlanner::plan(const PlanQuery& q, PlanResult& result) {
   }
   result.cells = path_;
   result.length = len;
-  result.cost = g_[goal] * q.cell_m;
+  result.cost = (exits ? best_exit : g_[goal]) * q.cell_m;
+  result.goal = path_[len - 1];
   result.length_m = length * q.cell_m;
   return Status::Ok;
 }

@@ -34,6 +34,11 @@ struct PlanQuery {
   // height, layer k for the move (dx, dy) = kMoveDx[k], kMoveDy[k]. Added to the step cost as
   // step length × cost; >= lethal_cost forbids the move.
   const float* directional_cost = nullptr;
+  // Optional exit costs (width × height): every cell with exit_cost < lethal_cost is a goal, the
+  // path ends at the one minimising g + exit_cost (e.g. the window edge, priced by the distance
+  // still to go to a goal outside the window). With exit costs the search is Dijkstra (no
+  // heuristic) and `goal` is ignored.
+  const float* exit_cost = nullptr;
 };
 
 constexpr std::int32_t kMoveDx[8] = {1, -1, 0, 0, 1, 1, -1, -1};
@@ -45,6 +50,7 @@ struct PlanResult {
   double cost = 0.0;          // accumulated cost
   double length_m = 0.0;      // geometric length
   std::uint32_t expansions = 0;
+  GridCell goal;              // the cell the path ends in (the chosen exit with exit costs)
 };
 
 class GridPlanner {

@@ -136,3 +136,33 @@ TEST_F(PlannerTest, DeterministicAndAllocationFree) {
 }
 
 }  // namespace slipnav
+
+namespace slipnav {
+
+// Exit costs: a goal beyond the window is reached through the edge cell minimising
+// g + exit_cost; a wall across the direct line sends the path through its gap.
+TEST_F(PlannerTest, ExitCostsPickTheCheapestEdgeCell) {
+  Grid grid(20, 20);
+  std::vector<float> exits(grid.cost.size(), 1.0e30f);
+  for (int y = 0; y < 20; ++y) exits[static_cast<std::size_t>(y * 20 + 19)] = static_cast<float>(std::abs(y - 10));
+  PlanQuery q = grid.query({0, 10}, {0, 0});  // goal ignored with exit costs
+  q.exit_cost = exits.data();
+  PlanResult r;
+  ASSERT_EQ(planner.plan(q, r), Status::Ok);
+  EXPECT_EQ(r.goal.x, 19);
+  EXPECT_EQ(r.goal.y, 10);
+  EXPECT_NEAR(r.length_m, 0.4 * 19, 1e-9);
+  for (int y = 0; y < 18; ++y) grid.at(10, y) = 1.0e30f;  // wall, gap at y = 18, 19
+  ASSERT_EQ(planner.plan(q, r), Status::Ok);
+  bool through_gap = false;
+  for (int i = 0; i < r.length; ++i) through_gap = through_gap || (r.cells[i].x == 10 && r.cells[i].y >= 18);
+  EXPECT_TRUE(through_gap);
+  // The cheapest total, not the nearest exit: the edge cell at the gap's height costs 8 to exit,
+  // going back down to y = 10 along the edge costs more than 8 · 0.4 m... both are valid; the
+  // result must be no worse than the straight exit at y = 18 with its cost.
+  EXPECT_LE(r.cost, 0.4 * (std::hypot(10.0, 8.0) * 1.5 + 9 + 8) + 1e-9);
+  for (int y = 0; y < 20; ++y) grid.at(10, y) = 1.0e30f;  // closed wall: no exit reachable
+  EXPECT_EQ(planner.plan(q, r), Status::Empty);
+}
+
+}  // namespace slipnav

@@ -23,13 +23,15 @@ void SlipMap::clear() {
   for (std::int32_t i = 0; i < cells_x_ * cells_y_; ++i) cells_[i] = SlipCell{};
 }
 
-float SlipMap::cost_of(const SlipPrediction& p) const {
-  if (!p.known) return static_cast<float>(config_.unknown_cost);
-  const double pessimistic = p.slip_pct[0] + config_.sigma_weight * p.sigma_pct[0];
-  if (pessimistic > config_.lethal_slip_pct) return kLethalCost;
+float slip_cost(const SlipCostConfig& config, const SlipPrediction& p) {
+  if (!p.known) return static_cast<float>(config.unknown_cost);
+  const double pessimistic = p.slip_pct[0] + config.sigma_weight * p.sigma_pct[0];
+  if (!(pessimistic <= config.lethal_slip_pct)) return kLethalCost;  // NaN is lethal too
   const double positive = pessimistic > 0.0 ? pessimistic : 0.0;
-  return static_cast<float>(config_.weight_per_pct * positive);
+  return static_cast<float>(config.weight_per_pct * positive);
 }
+
+float SlipMap::cost_of(const SlipPrediction& p) const { return slip_cost(config_, p); }
 
 void SlipMap::store(std::int32_t ix, std::int32_t iy, const SlipPrediction& p, double heading_rad,
                     std::int64_t stamp_ns) {

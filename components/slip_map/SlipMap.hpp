@@ -24,6 +24,9 @@ struct SlipCostConfig {
 
 constexpr float kLethalCost = 1.0e30f;
 
+// The slip cost rule above for one prediction (known or not) under `config`.
+float slip_cost(const SlipCostConfig& config, const SlipPrediction& p);
+
 struct SlipCell {
   SlipPrediction prediction;
   double heading_rad = 0.0;

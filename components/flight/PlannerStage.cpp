@@ -1,0 +1,187 @@
+#include "components/flight/PlannerStage.hpp"
+
+#include <cmath>
+
+namespace slipnav {
+
+namespace {
+constexpr EventSpec kEvents[] = {
+    {planner_event::kGoalRefused, Severity::Error, "planner.goal_refused", {"goal_x_mm", "goal_y_mm"}},
+    {planner_event::kNoPath, Severity::Warning, "planner.no_path", {"x_mm", "y_mm", "known_cells"}},
+    {planner_event::kGoalReached, Severity::Info, "planner.goal_reached", {"x_mm", "y_mm", "distance_mm"}},
+    {planner_event::kPathFound, Severity::Info, "planner.path_found", {"plan_id", "points", "length_mm"}},
+};
+std::int64_t mm(double m) { return std::isfinite(m) ? static_cast<std::int64_t>(std::llround(m * 1000.0)) : 0; }
+}  // namespace
+
+EventTable PlannerStage::event_table() const { return slipnav::event_table(kEvents); }
+
+Status PlannerStage::on_init(const InitContext& ctx) {
+  n_ = map_.cells_per_side();
+  if (n_ <= 0) return Status::NotInitialized;  // the map is initialised first (table order)
+  if (config_.replan_period_ns <= 0 || !(config_.goal_tolerance_m > 0.0)) return Status::InvalidArgument;
+  const auto cells = static_cast<std::size_t>(n_) * static_cast<std::size_t>(n_);
+  Status s = planner_.init(*ctx.arena, n_ * n_);
+  if (s != Status::Ok) return s;
+  cell_cost_ = ctx.arena->take<float>(cells);
+  directional_ = ctx.arena->take<float>(8 * cells);
+  exit_cost_ = ctx.arena->take<float>(cells);
+  if (cell_cost_ == nullptr || directional_ == nullptr || exit_cost_ == nullptr) return Status::CapacityExceeded;
+  ch_state_ = add_channel("state", "enum");
+  ch_cost_ = add_channel("path_cost", "m");
+  goal_ok_ = config_.has_goal && std::isfinite(config_.goal_x_m) && std::isfinite(config_.goal_y_m) &&
+             std::hypot(config_.goal_x_m, config_.goal_y_m) <= config_.max_goal_range_m;
+  return Status::Ok;
+}
+
+void PlannerStage::publish_state(PlanState state, std::int64_t now_ns) {
+  path_.state = state;
+  path_.stamp_ns = now_ns;
+  path_topic_.publish(path_, now_ns);
+  publish(ch_state_, static_cast<double>(state));
+}
+
+void PlannerStage::start_replan(const Pose3& rover, std::int64_t now_ns) {
+  snap_gx_ = map_.origin_gx();
+  snap_gy_ = map_.origin_gy();
+  snap_x_ = rover.t.x();
+  snap_y_ = rover.t.y();
+  const double cell = map_.cell_m();
+  const double gx = std::floor(config_.goal_x_m / cell) - static_cast<double>(snap_gx_);
+  const double gy = std::floor(config_.goal_y_m / cell) - static_cast<double>(snap_gy_);
+  goal_inside_ = gx >= 0 && gy >= 0 && gx < n_ && gy < n_;
+  cursor_ = 0;
+  known_cells_ = 0;
+  last_start_ns_ = now_ns;
+  phase_ = Phase::Costing;
+}
+
+// Prices one cell of the snapshot window (window-relative index) as TraversalCost.hpp says.
+void PlannerStage::cost_cell(std::int32_t cell) {
+  const std::int32_t ix = cell % n_;
+  const std::int32_t iy = cell / n_;
+  const double h = map_.cell_m();
+  const double cx = (static_cast<double>(snap_gx_ + ix) + 0.5) * h;
+  const double cy = (static_cast<double>(snap_gy_ + iy) + 0.5) * h;
+  const auto cells = static_cast<std::size_t>(n_) * static_cast<std::size_t>(n_);
+  const std::int32_t storage = map_.index_of(cx, cy);  // -1: scrolled out since the snapshot
+  CellSlope slope;
+  if (storage >= 0) slope = map_.slope(storage);
+  const float geo = geometric_cost(config_.cost, slope.known, slope.obstacle, slope.gx, slope.gy);
+  cell_cost_[cell] = geo;
+  if (slope.known) ++known_cells_;
+  if (config_.use_slip) {
+    ClassDistribution classes;
+    const bool priced = slope.known && geo < kLethalCost;
+    const bool classified = priced && evidence_.evidence(storage, classes);
+    for (int k = 0; k < 8; ++k) {
+      float c = 0.0f;
+      if (classified) {
+        double pitch = 0.0, roll = 0.0;
+        slope_along(slope.gx, slope.gy, move_heading_rad(k), pitch, roll);
+        SlipPrediction p;
+        c = predict_cell_slip(classes, pitch, roll, model_, config_.predictor, p)
+                ? slip_cost(config_.cost.slip, p)
+                : static_cast<float>(config_.cost.no_answer_cost);
+      } else if (priced) {
+        c = static_cast<float>(config_.cost.unclassified_cost);
+      }
+      directional_[static_cast<std::size_t>(k) * cells + static_cast<std::size_t>(cell)] = c;
+    }
+  }
+  // Exits: the goal cell when the goal is in the window, else every edge cell, priced by the
+  // distance still to go at the unknown-cell rate (in cell lengths, as GridPlanner's costs).
+  float exit = kLethalCost;
+  if (goal_inside_) {
+    const bool is_goal = std::floor(config_.goal_x_m / h) == static_cast<double>(snap_gx_ + ix) &&
+                         std::floor(config_.goal_y_m / h) == static_cast<double>(snap_gy_ + iy);
+    if (is_goal) exit = 0.0f;
+  } else if (ix == 0 || iy == 0 || ix == n_ - 1 || iy == n_ - 1) {
+    const double d = std::hypot(config_.goal_x_m - cx, config_.goal_y_m - cy);
+    exit = static_cast<float>(d / h * (1.0 + config_.cost.unknown_cost));
+  }
+  exit_cost_[cell] = exit;
+}
+
+void PlannerStage::search(const CycleContext& ctx) {
+  const double h = map_.cell_m();
+  const auto sx = static_cast<std::int32_t>(std::floor(snap_x_ / h) - static_cast<double>(snap_gx_));
+  const auto sy = static_cast<std::int32_t>(std::floor(snap_y_ / h) - static_cast<double>(snap_gy_));
+  PlanResult r;
+  Status s = Status::Empty;
+  if (sx >= 0 && sy >= 0 && sx < n_ && sy < n_) {
+    cell_cost_[sy * n_ + sx] = 0.0f;  // the rover is there already: never blocked by its own cell
+    PlanQuery q;
+    q.cell_cost = cell_cost_;
+    q.width = n_;
+    q.height = n_;
+    q.cell_m = h;
+    q.start = GridCell{sx, sy};
+    q.lethal_cost = kLethalCost;
+    q.directional_cost = config_.use_slip ? directional_ : nullptr;
+    q.exit_cost = exit_cost_;
+    s = planner_.plan(q, r);
+  }
+  (void)ctx.budget->take(r.expansions);  // the work done (the run was admitted with n units free)
+  ++replans_;
+  ++path_.plan_id;
+  if (s != Status::Ok || r.length <= 0) {
+    ++no_path_;
+    path_.count = 0;
+    path_.reaches_goal = false;
+    if (path_.state != PlanState::NoPath) emit(planner_event::kNoPath, mm(snap_x_), mm(snap_y_), known_cells_);
+    publish_state(PlanState::NoPath, ctx.now_ns);
+    return;
+  }
+  const bool was_blocked = path_.state == PlanState::NoPath;
+  const std::int32_t count = r.length < PlannedPath::kMaxPoints ? r.length : PlannedPath::kMaxPoints;
+  for (std::int32_t i = 0; i < count; ++i) {
+    path_.x_m[i] = static_cast<float>((static_cast<double>(snap_gx_ + r.cells[i].x) + 0.5) * h);
+    path_.y_m[i] = static_cast<float>((static_cast<double>(snap_gy_ + r.cells[i].y) + 0.5) * h);
+  }
+  path_.count = count;
+  path_.cost = static_cast<float>(r.cost);
+  path_.length_m = static_cast<float>(r.length_m);
+  path_.reaches_goal = goal_inside_;
+  if (was_blocked) emit(planner_event::kPathFound, path_.plan_id, count, mm(r.length_m));
+  publish(ch_cost_, r.cost);
+  publish_state(PlanState::Following, ctx.now_ns);
+}
+
+void PlannerStage::on_step(const CycleContext& ctx) {
+  if (!goal_ok_) {
+    if (path_.state != PlanState::NoGoal || path_topic_.sequence() == 0) {
+      if (config_.has_goal) emit(planner_event::kGoalRefused, mm(config_.goal_x_m), mm(config_.goal_y_m));
+      publish_state(PlanState::NoGoal, ctx.now_ns);
+    }
+    return;
+  }
+  if (!poses_.has_pose() || path_.state == PlanState::GoalReached) return;
+  const Pose3& rover = poses_.latest();
+  const double to_goal = std::hypot(config_.goal_x_m - rover.t.x(), config_.goal_y_m - rover.t.y());
+  if (to_goal <= config_.goal_tolerance_m) {
+    path_.count = 0;
+    emit(planner_event::kGoalReached, mm(rover.t.x()), mm(rover.t.y()), mm(to_goal));
+    publish_state(PlanState::GoalReached, ctx.now_ns);
+    phase_ = Phase::Idle;
+    return;
+  }
+  if (phase_ == Phase::Idle) {
+    if (last_start_ns_ >= 0 && ctx.now_ns - last_start_ns_ < config_.replan_period_ns) return;
+    start_replan(rover, ctx.now_ns);
+  }
+  const std::int32_t total = n_ * n_;
+  const std::uint32_t per_cell = config_.use_slip ? 9u : 1u;
+  while (phase_ == Phase::Costing && cursor_ < total && ctx.budget->take(per_cell)) {
+    cost_cell(cursor_);
+    ++cursor_;
+  }
+  if (phase_ == Phase::Costing && cursor_ >= total) phase_ = Phase::Search;
+  // The search runs whole: only in a run whose remaining budget holds its worst case.
+  if (phase_ == Phase::Search && ctx.budget->remaining() >= static_cast<std::uint32_t>(total)) {
+    search(ctx);
+    phase_ = Phase::Idle;
+  }
+}
+
+}  // namespace slipnav

@@ -1,0 +1,255 @@
+// The onboard planner and the path follower over a synthetic map: a sand slope across the
+// straight line to the goal (the slip-aware planner goes around it, the geometric one over it),
+// goal reached / in an obstacle / refused -> STOP with an event, a stale path -> STOP, the work
+// charged to the budget (a replan spans several runs), and no heap after init.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "components/flight/PathFollower.hpp"
+#include "components/flight/PlannerStage.hpp"
+#include "components/map/test/TestHarness.hpp"
+#include "platform/alloc/CountingAllocator.hpp"
+
+namespace slipnav {
+namespace {
+
+constexpr double kDeg = 57.29577951308232;
+
+// A 25-degree ridge rising along +x between x = 2 and 4.5 (then falling), |y| < 3.5 sand.
+double ridge_height(double x, double y) {
+  const double t = std::tan(25.0 / kDeg);
+  double h = 0.0;
+  if (x > 2.0 && x < 4.5) h = (x - 2.0) * t;
+  else if (x >= 4.5 && x < 7.0) h = (7.0 - x) * t;
+  (void)y;
+  return h;
+}
+bool sand(double x, double y) { return std::fabs(y) < 3.5 && x > 1.0 && x < 8.0; }
+
+class FakeEvidence final : public CellEvidence {
+ public:
+  explicit FakeEvidence(const ElevationMap& map) : map_(map) {}
+  bool evidence(std::int32_t cell, ClassDistribution& out) const override {
+    if (cell < 0) return false;
+    double x = 0, y = 0;
+    map_.cell_centre(cell, x, y);
+    out = ClassDistribution{};
+    out.class_count = 2;
+    out.best = sand(x, y) ? 1 : 0;
+    out.p[out.best] = 1.0f;
+    out.confidence = 1.0f;
+    return true;
+  }
+
+ private:
+  const ElevationMap& map_;
+};
+
+// Sand: 4 % per degree uphill (25 deg -> 100 %), soil 1 % per degree.
+class FakeSlip final : public SlipModel {
+ public:
+  bool predict(std::int32_t c, SlipAxis axis, double pitch, double, double& slip, double& sigma) const override {
+    const double deg = pitch * kDeg;
+    slip = axis == SlipAxis::X ? (deg > 0 ? deg : 0.0) * (c == 1 ? 4.0 : 1.0) : 0.0;
+    sigma = 1.0;
+    return true;
+  }
+};
+
+class FixedPose final : public PoseHistory {
+ public:
+  bool has_pose() const override { return true; }
+  const Pose3& latest() const override { return pose; }
+  bool pose_at(std::int64_t, Pose3& out) const override {
+    out = pose;
+    return true;
+  }
+  Pose3 pose;
+};
+
+struct Rig {
+  explicit Rig(bool use_slip, double goal_x = 20.0, double goal_y = 0.0) : map(map_config()), evidence(map) {
+    EXPECT_TRUE(h.ok);
+    PlannerConfig pc;
+    pc.has_goal = true;
+    pc.goal_x_m = goal_x;
+    pc.goal_y_m = goal_y;
+    pc.use_slip = use_slip;
+    planner = std::make_unique<PlannerStage>(map, evidence, pose, slip, pc);
+    follower = std::make_unique<PathFollower>(pose);
+    follower->connect(planner->path());
+    EXPECT_EQ(h.init(map), Status::Ok);
+    EXPECT_EQ(h.init(*planner), Status::Ok);
+    EXPECT_EQ(h.init(*follower), Status::Ok);
+    h.seal();
+    map.recentre(0.0, 0.0);
+    std::vector<MapPoint> pts;
+    for (double y = -6.0; y < 6.0; y += 0.1) {
+      for (double x = -6.0; x < 6.0; x += 0.1) {
+        pts.push_back({static_cast<float>(x + 0.05), static_cast<float>(y + 0.05),
+                       static_cast<float>(ridge_height(x + 0.05, y + 0.05))});
+      }
+    }
+    EXPECT_EQ(map.insert(pts.data(), pts.size(), Eigen::Vector3d(0, 0, 1.5)), Status::Ok);
+    WorkBudget unlimited;
+    EXPECT_TRUE(map.update_slopes(unlimited));
+  }
+  static ElevationMapConfig map_config() {
+    ElevationMapConfig c;
+    c.size_m = 12.0f;
+    c.cell_m = 0.4f;
+    return c;
+  }
+  // Runs the planner (budget units a run) and the follower for `ticks` 100 Hz ticks; the planner
+  // every 10th tick as its rate group does.
+  void run(int ticks, std::uint32_t units = 3000) {
+    for (int k = 0; k < ticks; ++k, ++tick) {
+      const std::int64_t now = static_cast<std::int64_t>(tick) * 10000000;
+      pose.pose.stamp_ns = now;
+      if (tick % 10 == 9) {
+        WorkBudget b(units);
+        planner->step(CycleContext{tick, now, &b});
+        max_used = b.used() > max_used ? b.used() : max_used;
+      }
+      WorkBudget light;
+      follower->step(CycleContext{tick, now, &light});
+    }
+  }
+  std::size_t count_events(const Component& c, std::uint8_t local) {
+    std::size_t n = 0;
+    Event e;
+    while (h.events.pop(e)) {
+      if (e.code == c.event_id(local)) ++n;
+      seen.push_back(e);
+    }
+    return n;
+  }
+  bool path_enters_slope() const {
+    const PlannedPath& p = planner->latest_path();
+    for (int i = 0; i < p.count; ++i) {
+      if (sand(p.x_m[i], p.y_m[i]) && p.x_m[i] > 2.0f && p.x_m[i] < 4.5f) return true;
+    }
+    return false;
+  }
+  testing_support::InitHarness h{8u << 20};
+  ElevationMap map;
+  FakeEvidence evidence;
+  FakeSlip slip;
+  FixedPose pose;
+  std::unique_ptr<PlannerStage> planner;
+  std::unique_ptr<PathFollower> follower;
+  std::uint64_t tick = 0;
+  std::uint32_t max_used = 0;
+  std::vector<Event> seen;
+};
+
+}  // namespace
+
+TEST(Navigation, SlipAwarePlannerGoesAroundTheSandSlopeGeometricGoesOver) {
+  Rig slip(true);
+  slip.run(100);
+  ASSERT_EQ(slip.planner->state(), PlanState::Following);
+  ASSERT_GT(slip.planner->latest_path().count, 5);
+  EXPECT_FALSE(slip.path_enters_slope());
+  EXPECT_FALSE(slip.planner->latest_path().reaches_goal);  // goal beyond the window: through the edge
+  Rig geo(false);
+  geo.run(100);
+  ASSERT_EQ(geo.planner->state(), PlanState::Following);
+  EXPECT_TRUE(geo.path_enters_slope());
+  // Both drive: a fresh path ahead gives a forward command.
+  EXPECT_TRUE(slip.follower->commands().latest().valid);
+  EXPECT_GT(geo.follower->commands().latest().forward_mps, 0.1);
+  EXPECT_EQ(geo.follower->stop_reason(), StopReason::None);
+}
+
+TEST(Navigation, ReplanIsChargedAndSpansRuns) {
+  Rig r(true);
+  r.run(10);  // one planner run: 3000 units cost 333 of 900 cells, no plan yet
+  EXPECT_EQ(r.planner->replans(), 0u);
+  EXPECT_EQ(r.max_used, 2997u);
+  r.run(30);
+  EXPECT_EQ(r.planner->replans(), 1u);
+  // Fixed rate: at most one replan a second.
+  r.run(300);
+  EXPECT_GE(r.planner->replans(), 3u);
+  EXPECT_LE(r.planner->replans(), 4u);
+  EXPECT_LE(r.max_used, 3000u);
+}
+
+TEST(Navigation, GoalReachedStopsWithAnEvent) {
+  Rig r(true, 0.3, 0.2);
+  r.run(20);
+  EXPECT_EQ(r.planner->state(), PlanState::GoalReached);
+  EXPECT_EQ(r.count_events(*r.planner, planner_event::kGoalReached), 1u);
+  EXPECT_FALSE(r.follower->commands().latest().valid);  // STOP
+  EXPECT_EQ(r.follower->stop_reason(), StopReason::GoalReached);
+}
+
+TEST(Navigation, GoalInsideAnObstacleStopsWithAnEvent) {
+  Rig walled(true, 2.0, 0.0);
+  // A 1 m block around the goal: the map flags it as a step (obstacle).
+  std::vector<MapPoint> pts;
+  for (double y = -1.0; y < 1.0; y += 0.05) {
+    for (double x = 1.8; x < 2.2; x += 0.05) pts.push_back({static_cast<float>(x), static_cast<float>(y), 1.0f});
+  }
+  ASSERT_EQ(walled.map.insert(pts.data(), pts.size(), Eigen::Vector3d(0, 0, 1.5)), Status::Ok);
+  WorkBudget unlimited;
+  walled.map.update_slopes(unlimited);
+  walled.run(250);
+  EXPECT_EQ(walled.planner->state(), PlanState::NoPath);
+  EXPECT_EQ(walled.count_events(*walled.planner, planner_event::kNoPath), 1u);  // once, not every replan
+  EXPECT_GE(walled.planner->no_path_plans(), 2u);
+  EXPECT_FALSE(walled.follower->commands().latest().valid);
+  EXPECT_EQ(walled.follower->stop_reason(), StopReason::NoPath);
+}
+
+TEST(Navigation, NonFiniteOrFarGoalIsRefused) {
+  Rig nan_goal(true, std::nan(""), 0.0);
+  nan_goal.run(20);
+  EXPECT_EQ(nan_goal.planner->state(), PlanState::NoGoal);
+  EXPECT_EQ(nan_goal.count_events(*nan_goal.planner, planner_event::kGoalRefused), 1u);
+  EXPECT_FALSE(nan_goal.follower->commands().latest().valid);
+  Rig far(true, 5000.0, 0.0);
+  far.run(20);
+  EXPECT_EQ(far.planner->state(), PlanState::NoGoal);
+}
+
+TEST(Navigation, FollowerStopsOnAStalePathAndTurnsTowardsAPathBehind) {
+  Rig r(false);
+  r.run(40);
+  ASSERT_EQ(r.planner->state(), PlanState::Following);
+  // The rover faces away from the path: turn in place first.
+  r.pose.pose.q = Eigen::Quaterniond(Eigen::AngleAxisd(3.0, Eigen::Vector3d::UnitZ()));
+  r.run(5);
+  EXPECT_EQ(r.follower->commands().latest().forward_mps, 0.0);
+  EXPECT_NE(r.follower->commands().latest().yaw_rate_rad_s, 0.0);
+  // The planner stops publishing (its path ages past the follower's timeout): STOP.
+  PathFollower lone(r.pose);
+  Topic<PlannedPath> frozen;
+  PlannedPath p = r.planner->latest_path();
+  frozen.publish(p, p.stamp_ns);
+  lone.connect(frozen);
+  testing_support::InitHarness h(1u << 20);
+  ASSERT_EQ(h.init(lone), Status::Ok);
+  WorkBudget b;
+  lone.step(CycleContext{0, p.stamp_ns, &b});
+  EXPECT_TRUE(lone.commands().latest().valid);
+  lone.step(CycleContext{500, p.stamp_ns + 5000000000, &b});
+  EXPECT_FALSE(lone.commands().latest().valid);
+  EXPECT_EQ(lone.stop_reason(), StopReason::StalePath);
+}
+
+TEST(Navigation, NoHeapAfterInit) {
+  ASSERT_TRUE(heap::counting_works());
+  Rig slip(true);
+  Rig geo(false);
+  heap::ScopedCount count;
+  slip.run(250);
+  geo.run(250);
+  EXPECT_EQ(count.allocations(), 0u);
+  EXPECT_GE(slip.planner->replans(), 2u);
+}
+
+}  // namespace slipnav

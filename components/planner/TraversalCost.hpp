@@ -1,0 +1,41 @@
+#pragma once
+// TraversalCost: the pricing rule of the onboard planner (docs/planning.md "pricing"), one place
+// for the flight planner and the ground planning tool.
+//
+// A cell's cost c (added to 1 per cell length moved, GridPlanner) is
+//   geometric:  slope known, no obstacle:  slope_deg · slope_cost_per_deg  (lethal above
+//               max_slope_deg: the rover's geometric limit); obstacle flag: lethal;
+//               slope unknown (never seen, too little stereo support): unknown_cost
+//   slip (slip-aware planner only, per move heading k of the 8; GridPlanner's directional cost):
+//               slope known and terrain classified, a model answers: the slip cost of
+//               SlipMap (weight_per_pct · max(0, slip + k σ), lethal above lethal_slip_pct);
+//               classified but no model answers ("no valid answer"): no_answer_cost;
+//               slope known, terrain not classified yet: unclassified_cost;
+//               slope unknown: nothing more (unknown_cost already paid).
+// A lethal move is never made: the planner does not enter a cell along a heading whose
+// pessimistic predicted slip exceeds lethal_slip_pct.
+#include <cstdint>
+
+#include "components/slip_map/SlipMap.hpp"
+
+namespace slipnav {
+
+struct TraversalCostConfig {
+  double max_slope_deg = 30.0;
+  double slope_cost_per_deg = 1.0 / 30.0;  // one extra cell length per 30 degrees
+  double unknown_cost = 0.5;               // unseen: neither free nor forbidden
+  double unclassified_cost = 0.5;
+  double no_answer_cost = 2.0;             // seen, but the learned models cannot say: like ~40 % slip
+  SlipCostConfig slip{};
+};
+
+// Geometric cost of a cell from its plane gradient (dz/dx, dz/dy). kLethalCost when not traversable.
+float geometric_cost(const TraversalCostConfig& config, bool slope_known, bool obstacle, double gx, double gy);
+
+// Pitch (along) and roll (across) of the plane gradient for a heading (radians).
+void slope_along(double gx, double gy, double heading_rad, double& pitch_rad, double& roll_rad);
+
+// Heading (radians) of GridPlanner move k (kMoveDx/kMoveDy).
+double move_heading_rad(int k);
+
+}  // namespace slipnav
