@@ -53,3 +53,6 @@ models:
   slip: ""                   # slip regressor model file; empty = not used
   stereo_calibration: ""     # stereo calibration file; empty = not used
   learn_online: true         # learn slip online from measured slip; false = frozen regressors
+
+pose:
+  source: vo                 # vo (stereo VO; wheels + IMU where it fails) | wheel (wheels + IMU) | stream (image_dir's pose.txt)

@@ -1,5 +1,7 @@
 #include "components/flight/FlightSystem.hpp"
 
+#include "components/flight/VoStage.hpp"
+
 namespace slipnav {
 
 namespace {
@@ -26,6 +28,23 @@ StereoPipelineConfig FlightSystem::stereo_config(const FlightConfig& c) {
   return s;
 }
 
+VoStageConfig FlightSystem::vo_config(const FlightConfig& c) {
+  VoStageConfig v;
+  v.mode = c.pose_source;
+  v.vo.camera.fx = c.camera.fx;
+  v.vo.camera.fy = c.camera.fy;
+  v.vo.camera.cx = c.camera.cx;
+  v.vo.camera.cy = c.camera.cy;
+  v.vo.camera.baseline_m = c.baseline_m;
+  v.rover = c.rover;
+  v.rover_from_left = c.rover_from_left;
+  v.calibration = c.calibration;
+  v.width = c.image_width;
+  v.height = c.image_height;
+  v.channels = c.image_channels;
+  return v;
+}
+
 FlightSystem::FlightSystem(Clock& clock, CanBus& bus, PatchClassifier& classifier, const FlightConfig& config)
     : config_(config),
       clock_(clock),
@@ -45,6 +64,7 @@ FlightSystem::FlightSystem(Clock& clock, CanBus& bus, PatchClassifier& classifie
       index_(map_, ring_, classifier, config.index),
       perception_(ring_, map_, index_, imu_.imu_topic(), perception_config(config, stereo_config(config))),
       prediction_(map_, index_, poses_, slip_model_, associator_, config.prediction),
+      vo_(wheels_.wheel_topic(), imu_.imu_topic(), vo_config(config)),
       can_monitor_("can_bus", bus),
       drive_publisher_(bus),
       planner_(map_, prediction_, poses_, slip_model_, config.navigation.planner),
@@ -85,6 +105,7 @@ Status FlightSystem::build_topology() {
       {config_.command_drive ? &drive_publisher_ : nullptr, kFast, 8, light, 0},
       {nav ? &planner_ : nullptr, kPlan,   0,     config_.navigation.plan,     0},
       {nav ? &follower_ : nullptr, kFast,  9,     light,                       0},
+      {config_.pose_source != PoseSourceMode::Stream ? &vo_ : nullptr, kVo, 0, config_.vo, 1000000000},
   };
   for (const Row& r : rows) {
     if (r.component == nullptr) continue;
@@ -103,6 +124,7 @@ Status FlightSystem::build_topology() {
   }
   for (int g = 0; g < kGroups && s == Status::Ok; ++g) {
     if (g == kPlan && !nav) continue;  // the planner's group exists only when it flies
+    if (g == kVo && config_.pose_source == PoseSourceMode::Stream) continue;  // no member
     s = scheduler_.add_group(groups_[g]);
   }
   for (const Row& r : rows) {
@@ -123,6 +145,10 @@ Status FlightSystem::init(std::size_t arena_bytes) {
   if (config_.navigation.enabled && !config_.command_drive) return Status::InvalidArgument;
   follower_.connect(planner_.path());
   drive_publisher_.connect(config_.navigation.enabled ? follower_.commands() : drive_requests_);
+  if (config_.pose_source != PoseSourceMode::Stream) {
+    vo_.connect(poses_, *this);
+    learning_.set_backing(&vo_);
+  }
   // A patch never splits across runs: the index's work budget must hold the largest one.
   const std::uint64_t largest_patch = static_cast<std::uint64_t>(config_.index.patch_max_px) *
                                           static_cast<std::uint64_t>(config_.index.patch_max_px) +
@@ -137,13 +163,31 @@ Status FlightSystem::init(std::size_t arena_bytes) {
 }
 
 Status FlightSystem::on_stereo_pair(std::int64_t stamp_ns, const ConstImageU8& left, const ConstImageU8& right) {
+  if (config_.pose_source != PoseSourceMode::Stream) {
+    vo_.offer(stamp_ns, left, right);  // posed by the VoStage, then on_posed_pair()
+    return Status::Ok;
+  }
   poses_.drain();
-  ImageMeta meta;
-  meta.stamp_ns = stamp_ns;
-  if (!poses_.pose_at(stamp_ns, meta.rover_pose)) {
+  Pose3 pose;
+  if (!poses_.pose_at(stamp_ns, pose)) {
     ++pairs_without_pose_;
     events_.emit(clock_.now_ns(), Severity::Warning, poses_.id(), poses_.event_id(pose_event::kPairWithoutPose), stamp_ns);
     return Status::Stale;
+  }
+  return on_posed_pair(pose, left, right);
+}
+
+Status FlightSystem::on_posed_pair(const Pose3& rover_pose, const ConstImageU8& left, const ConstImageU8& right) {
+  const std::int64_t stamp_ns = rover_pose.stamp_ns;
+  ImageMeta meta;
+  meta.stamp_ns = stamp_ns;
+  meta.rover_pose = rover_pose;
+  if (right.data == nullptr) {  // a dropped right image: no stereo, nothing for the map
+    ++pairs_rejected_;
+    events_.emit(clock_.now_ns(), Severity::Warning, ring_.id(), ring_.event_id(image_ring_event::kPairRejected), stamp_ns,
+                 static_cast<std::int64_t>(Status::BadData));
+    estimator_.frame_boundary(stamp_ns);
+    return Status::BadData;
   }
   meta.camera_pose = meta.rover_pose.compose(config_.rover_from_left);
   meta.camera = config_.camera;

@@ -31,6 +31,7 @@
 #include "components/flight/RegressorSlipModel.hpp"
 #include "components/flight/SlipLearning.hpp"
 #include "components/flight/SlipPredictionStage.hpp"
+#include "components/flight/VoStage.hpp"
 #include "components/framework/Health.hpp"
 #include "components/framework/Scheduler.hpp"
 #include "components/framework/Topology.hpp"
@@ -91,6 +92,12 @@ struct FlightConfig {
   MemberBudget map_slopes{3000000, 900, 1000};
   MemberBudget index_work{5000000, 2270, 2200};  // ≈ 3 average patches a run, 10 Hz
   MemberBudget predict{6000000, 300, 2000};
+  // Where the rover's pose comes from: its stereo VO (wheel odometry + IMU when VO fails), wheel
+  // odometry + IMU alone, or the stream (pose.txt pushed through pose_input()).
+  PoseSourceMode pose_source = PoseSourceMode::Stream;
+  // VO: ~13 k units (1 unit ≈ 1.4 k instructions, timing.vo_frame_instructions) a 320x240 frame,
+  // in its own group on the even ticks (the index runs on odd ones): ≈ 10 runs = 0.2 s a frame.
+  MemberBudget vo{2500000, 1400, 1400};
   // Drive commands requested on drive_requests() are sent on the bus (DRIVE_CMD) by a
   // DriveCommandPublisher member. Off in replay and until a planner flies (the recorded / the
   // drive controller's own commands are on the bus then).
@@ -98,7 +105,7 @@ struct FlightConfig {
   NavigationConfig navigation{};
 };
 
-class FlightSystem {
+class FlightSystem final : private PosedPairSink {
  public:
   FlightSystem(Clock& clock, CanBus& bus, PatchClassifier& classifier, const FlightConfig& config);
   FlightSystem(const FlightSystem&) = delete;
@@ -108,7 +115,10 @@ class FlightSystem {
   Status init(std::size_t arena_bytes);
   // Camera side: one stereo pair at stamp_ns. Writes both images into the ring with the pose at
   // that stamp; a pair without a pose yet is dropped (counted).
+  // pose.source vo / wheel: the pair waits in the VoStage until its pose is known.
   Status on_stereo_pair(std::int64_t stamp_ns, const ConstImageU8& left, const ConstImageU8& right);
+  // pose.source vo / wheel: the rover's pose at the start (else the site frame's origin).
+  void set_start_pose(const Pose3& pose) { vo_.set_start_pose(pose); }
 
   Scheduler& scheduler() { return scheduler_; }
   Topology& topology() { return topology_; }
@@ -129,6 +139,8 @@ class FlightSystem {
   const DriveCommandPublisher& drive_publisher() const { return drive_publisher_; }
   SlipRegressor& regressor() { return regressor_; }
   const PerceptionStage& perception() const { return perception_; }
+  const VoStage& vo() const { return vo_; }
+  PoseSourceMode pose_source() const { return config_.pose_source; }
   const ElevationMap& map() const { return map_; }
   const MapCellIndex& index() const { return index_; }
   ImageRing& ring() { return ring_; }
@@ -138,6 +150,8 @@ class FlightSystem {
 
  private:
   static StereoPipelineConfig stereo_config(const FlightConfig& c);
+  static VoStageConfig vo_config(const FlightConfig& c);
+  Status on_posed_pair(const Pose3& rover_pose, const ConstImageU8& left, const ConstImageU8& right) override;
   Status build_topology();
 
   FlightConfig config_;
@@ -161,6 +175,7 @@ class FlightSystem {
   MapCellIndex index_;
   PerceptionStage perception_;
   SlipPredictionStage prediction_;
+  VoStage vo_;
   HealthMonitor health_;
   CanBusMonitor can_monitor_;
   DriveCommandPublisher drive_publisher_;
@@ -168,9 +183,10 @@ class FlightSystem {
   PlannerStage planner_;
   PathFollower follower_;
   // The rate groups; the table's group column names them, the scheduler runs them in this order.
-  enum Group : std::uint8_t { kFast = 0, kPerception, kSlopes, kIndex, kPredict, kSlow, kPlan, kGroups };
+  enum Group : std::uint8_t { kFast = 0, kVo, kPerception, kSlopes, kIndex, kPredict, kSlow, kPlan, kGroups };
   RateGroup groups_[kGroups] = {
-      {"100Hz", 1, 0},       {"perception", 1, 0}, {"5Hz-map", 20, 3},
+      {"100Hz", 1, 0},       {"50Hz-vo", 2, 0},  // even ticks
+      {"perception", 1, 0}, {"5Hz-map", 20, 3},
       {"10Hz-index", 10, 5},  // ticks 5 and 15 mod 20
       {"5Hz-predict", 20, 7}, {"1Hz", 100, 50},
       {"10Hz-plan", 10, 9},  // ticks 9 and 19 mod 20 (navigation only)

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "components/interfaces/GreyCopy.hpp"
+
 namespace slipnav {
 
 namespace {
@@ -60,21 +62,8 @@ void PerceptionStage::collect_announcements() {
 
 bool PerceptionStage::to_grey(const ImageView& view, std::uint8_t* dst) {
   const ConstImageU8& im = view.image;
-  if (im.width != config_.width || im.height != config_.height || (im.channels != 1 && im.channels != 3)) return false;
-  for (std::int32_t y = 0; y < im.height; ++y) {
-    const std::uint8_t* src = im.row(y);
-    std::uint8_t* out = dst + static_cast<std::size_t>(y) * static_cast<std::size_t>(im.width);
-    if (im.channels == 1) {
-      for (std::int32_t x = 0; x < im.width; ++x) out[x] = src[x];
-    } else {
-      // BGR → grey, ITU-R BT.601 weights in 8.8 fixed point (exact and platform independent).
-      for (std::int32_t x = 0; x < im.width; ++x) {
-        const std::uint32_t b = src[3 * x], g = src[3 * x + 1], r = src[3 * x + 2];
-        out[x] = static_cast<std::uint8_t>((29u * b + 150u * g + 77u * r + 128u) >> 8);
-      }
-    }
-  }
-  return true;
+  if (im.width != config_.width || im.height != config_.height) return false;
+  return grey_copy(im, dst);
 }
 
 bool PerceptionStage::start_frame(const Pair& pair) {

@@ -2,6 +2,14 @@
 
 namespace slipnav {
 
+namespace {
+constexpr EventSpec kEvents[] = {
+    {learning_event::kStepWithoutVo, Severity::Info, "learning.step_without_vo", {"start_ns", "end_ns"}},
+};
+}  // namespace
+
+EventTable SlipLearning::event_table() const { return slipnav::event_table(kEvents); }
+
 Status SlipLearning::on_init(const InitContext& ctx) {
   if (measurements_ == nullptr) return Status::NotInitialized;  // connect() was not called
   const Status s = associator_.init(associator_config_, *ctx.arena);
@@ -16,7 +24,11 @@ void SlipLearning::on_step(const CycleContext&) {
     ++measured_;
     MeasuredStep out;
     out.measurement = m;
-    if (associator_.associate(m, out.example) == Status::Ok) {
+    out.vo_backed = backing_ == nullptr || backing_->backed(m.start_ns, m.end_ns);
+    if (!out.vo_backed) {
+      ++without_vo_;
+      emit(Severity::Info, learning_event::kStepWithoutVo, m.start_ns, m.end_ns);
+    } else if (associator_.associate(m, out.example) == Status::Ok) {
       out.paired = true;
       ++paired_;
       if (learning_ && model_ != nullptr && model_->learn(out.example) == Status::Ok) {

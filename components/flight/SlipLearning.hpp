@@ -11,6 +11,7 @@
 #include "components/flight/OnlineSlipModel.hpp"
 #include "components/framework/Component.hpp"
 #include "components/framework/Topic.hpp"
+#include "components/interfaces/PoseHistory.hpp"
 #include "components/interfaces/Slip.hpp"
 #include "components/slip/TrainingAssociator.hpp"
 
@@ -20,8 +21,13 @@ struct MeasuredStep {
   SlipMeasurement measurement;
   bool paired = false;       // an example was made from it
   bool learned = false;      // and the model learned it
+  bool vo_backed = true;     // the step's motion was measured (VO or the stream), not dead reckoned
   TrainingExample example;   // valid when paired
 };
+
+namespace learning_event {
+constexpr std::uint8_t kStepWithoutVo = 0x01;  // args: start_ns, end_ns (not learned from)
+}  // namespace learning_event
 
 class SlipLearning final : public Component {
  public:
@@ -36,6 +42,11 @@ class SlipLearning final : public Component {
   std::size_t object_bytes() const override { return sizeof(*this); }
 
   void connect(MeasurementChannel& measurements) { measurements_ = &measurements; }
+  // Steps the backing does not vouch for (dead-reckoned poses: wheels against wheels) are passed
+  // on but never paired nor learned (counted, event). nullptr: every step is measured (stream).
+  void set_backing(const PoseBacking* backing) { backing_ = backing; }
+  std::uint64_t steps_without_vo() const { return without_vo_; }
+  EventTable event_table() const override;
   void set_learning(bool on) { learning_ = on; }
   StepChannel& measured_steps() { return output_; }
 
@@ -52,6 +63,8 @@ class SlipLearning final : public Component {
   TrainingAssociator& associator_;
   OnlineSlipModel* model_;
   MeasurementChannel* measurements_ = nullptr;
+  const PoseBacking* backing_ = nullptr;
+  std::uint64_t without_vo_ = 0;
   bool learning_ = true;
   StepChannel output_;
   std::uint64_t measured_ = 0, paired_ = 0, learned_ = 0;

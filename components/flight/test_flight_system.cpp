@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "components/flight/FlightSystem.hpp"
@@ -59,6 +60,32 @@ TEST(FlightSystem, DefaultBudgetsInitialiseAndTickWithoutHeap) {
   EXPECT_EQ(count.allocations(), 0u);
   EXPECT_EQ(sys->scheduler().ticks(), 200u);
   EXPECT_EQ(sys->scheduler().deadline_overruns(), 0u);
+}
+
+// pose.source vo: the VoStage is a member (its own group on the even ticks) and the system still
+// ticks allocation-free with no overrun; stream mode has no such member.
+TEST(FlightSystem, VoPoseSourceAddsTheVoMember) {
+  Rig r;
+  FlightConfig c = small_config();
+  c.baseline_m = 0.25;
+  c.pose_source = PoseSourceMode::Vo;
+  auto sys = std::make_unique<FlightSystem>(r.clock, r.bus, r.classifier, c);
+  ASSERT_EQ(sys->init(64u << 20), Status::Ok);
+  bool found = false;
+  for (std::size_t i = 0; i < sys->topology().component_count(); ++i) {
+    found = found || std::string(sys->topology().component(i).name()) == "vo";
+  }
+  EXPECT_TRUE(found);
+  sys->scheduler().start(0);
+  heap::ScopedCount count;
+  for (int i = 0; i < 200; ++i) sys->scheduler().run_next_tick();
+  EXPECT_EQ(count.allocations(), 0u);
+  EXPECT_EQ(sys->scheduler().deadline_overruns(), 0u);
+  auto stream_sys = std::make_unique<FlightSystem>(r.clock, r.bus, r.classifier, small_config());
+  ASSERT_EQ(stream_sys->init(64u << 20), Status::Ok);
+  for (std::size_t i = 0; i < stream_sys->topology().component_count(); ++i) {
+    EXPECT_STRNE(stream_sys->topology().component(i).name(), "vo");
+  }
 }
 
 // Every event the flight topology can raise has one name and one 16-bit id: each component's table

@@ -18,4 +18,12 @@ class PoseHistory {
   virtual bool pose_at(std::int64_t stamp_ns, Pose3& out) const = 0;
 };
 
+// PoseBacking: whether the motion between two pose stamps was measured (visual odometry) rather
+// than dead reckoned from the wheels, so that slip measured over it may be learned from.
+class PoseBacking {
+ public:
+  virtual ~PoseBacking() = default;
+  virtual bool backed(std::int64_t start_ns, std::int64_t end_ns) const = 0;
+};
+
 }  // namespace slipnav

@@ -79,4 +79,21 @@ void pose_attitude(const Pose3& pose, double& pitch_rad, double& roll_rad) {
   roll_rad = std::asin(clamp1(y.z()));
 }
 
+WheelState interpolate_wheels(const WheelState& a, const WheelState& b, std::int64_t stamp_ns) {
+  const double f = b.stamp_ns == a.stamp_ns
+                       ? 0.0
+                       : static_cast<double>(stamp_ns - a.stamp_ns) / static_cast<double>(b.stamp_ns - a.stamp_ns);
+  WheelState out = b;
+  out.stamp_ns = stamp_ns;
+  for (int w = 0; w < kMaxWheels; ++w) {
+    out.valid[w] = a.valid[w] && b.valid[w];
+    out.angle_rad[w] = a.angle_rad[w] + f * (b.angle_rad[w] - a.angle_rad[w]);
+  }
+  out.suspension_valid = a.suspension_valid && b.suspension_valid;
+  out.rocker_rad = a.rocker_rad + f * (b.rocker_rad - a.rocker_rad);
+  out.bogie_left_rad = a.bogie_left_rad + f * (b.bogie_left_rad - a.bogie_left_rad);
+  out.bogie_right_rad = a.bogie_right_rad + f * (b.bogie_right_rad - a.bogie_right_rad);
+  return out;
+}
+
 }  // namespace slipnav

@@ -36,6 +36,10 @@ Status predict_wheel_motion(const RoverModel& model, const WheelState& start, co
 // relative rotation's x axis.
 PlanarMotion pose_motion(const Pose3& start, const Pose3& end);
 
+// The wheel state at stamp_ns between samples a and b (a.stamp_ns <= stamp_ns <= b.stamp_ns):
+// angles and suspension linear in time, a wheel valid when it is valid in both; b's other fields.
+WheelState interpolate_wheels(const WheelState& a, const WheelState& b, std::int64_t stamp_ns);
+
 // Attitude of a world <- rover pose: pitch > 0 nose up, roll > 0 left side up (radians).
 void pose_attitude(const Pose3& pose, double& pitch_rad, double& roll_rad);
 

@@ -174,17 +174,7 @@ bool SlipEstimator::wheels_at(std::int64_t stamp_ns, WheelState& out) const {
   const WheelState& a = wheel_history_[i - 1];
   const WheelState& b = wheel_history_[i];
   if (b.stamp_ns - a.stamp_ns > config_.max_wheel_age_ns) return false;
-  const double f = static_cast<double>(stamp_ns - a.stamp_ns) / static_cast<double>(b.stamp_ns - a.stamp_ns);
-  out = b;
-  out.stamp_ns = stamp_ns;
-  for (int w = 0; w < kMaxWheels; ++w) {
-    out.valid[w] = a.valid[w] && b.valid[w];
-    out.angle_rad[w] = a.angle_rad[w] + f * (b.angle_rad[w] - a.angle_rad[w]);
-  }
-  out.suspension_valid = a.suspension_valid && b.suspension_valid;
-  out.rocker_rad = a.rocker_rad + f * (b.rocker_rad - a.rocker_rad);
-  out.bogie_left_rad = a.bogie_left_rad + f * (b.bogie_left_rad - a.bogie_left_rad);
-  out.bogie_right_rad = a.bogie_right_rad + f * (b.bogie_right_rad - a.bogie_right_rad);
+  out = interpolate_wheels(a, b, stamp_ns);
   return true;
 }
 

@@ -243,6 +243,7 @@ void read_all(Reader& r, RoverConfig& c) {
   r.read_string("models.slip", c.models.slip);
   r.read_string("models.stereo_calibration", c.models.stereo_calibration);
   r.read_bool("models.learn_online", c.models.learn_online);
+  r.read_choice("pose.source", c.pose.source, {"vo", "wheel", "stream"});
   r.check_unknown();
 }
 
@@ -294,6 +295,9 @@ bool validate_rover_config(const RoverConfig& c, ConfigError& error) {
   }
   if (c.camera.source == "v4l2" && c.camera.device.empty()) {
     return fail("camera.device", "required when camera.source is v4l2");
+  }
+  if (c.pose.source == "stream" && c.camera.source != "image_dir") {
+    return fail("pose.source", "stream needs camera.source image_dir (its pose.txt); use vo or wheel");
   }
   if (c.record.enabled && c.record.out_dir.empty()) return fail("record.out_dir", "required when record.enabled");
   if (c.record.run_name.find('/') != std::string::npos) return fail("record.run_name", "must not contain '/'");

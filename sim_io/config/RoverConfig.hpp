@@ -69,6 +69,10 @@ struct ModelsConfig {
   bool learn_online = true;        // false: the slip regressors are frozen (no online learning)
 };
 
+struct PoseConfig {
+  std::string source = "vo";  // vo (stereo VO, wheels + IMU when it fails) | wheel | stream (image_dir pose.txt)
+};
+
 struct RoverConfig {
   int config_version = 1;           // must be 1
   std::string source_path;          // the file this was read from (empty for defaults)
@@ -82,6 +86,7 @@ struct RoverConfig {
   RealtimeConfig realtime;
   RecordConfig record;
   ModelsConfig models;
+  PoseConfig pose;
 
   // A model file's full path: name as is when absolute, else models.dir/name; "" when name is "".
   std::string model_path(const std::string& name) const;

@@ -134,6 +134,7 @@ TEST(RoverConfig, TheShippedDefaultFileIsValidAndEqualsTheBuiltInDefaults) {
   EXPECT_EQ(c.models.dir, d.models.dir);
   EXPECT_EQ(c.models.terrain, d.models.terrain);
   EXPECT_EQ(c.models.learn_online, d.models.learn_online);
+  EXPECT_EQ(c.pose.source, d.pose.source);
   EXPECT_EQ(c.rover.kind, d.rover.kind);
   EXPECT_EQ(c.rover.wheel_count, d.rover.wheel_count);
   EXPECT_EQ(c.rover.wheel_radius_m, d.rover.wheel_radius_m);
@@ -189,6 +190,8 @@ TEST(RoverConfig, RefusesBadValuesNamingTheKey) {
   expect_refused("camera:\n  channels: 2\n", "camera.channels", "1 or 3");
   expect_refused("camera:\n  sync: gps\n", "camera.sync", "one of first_can_frame, none");
   expect_refused("models:\n  learn_online: sometimes\n", "models.learn_online", "true/false");
+  expect_refused("pose:\n  source: gps\n", "pose.source", "vo");
+  expect_refused("pose:\n  source: stream\n", "pose.source", "image_dir");
 }
 
 TEST(RoverConfig, RefusesUnknownAndDuplicatedKeys) {

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <algorithm>
 #include <map>
 #include <memory>
 #include <vector>
@@ -70,6 +71,30 @@ void progress(double done_s, double total_s, bool final_line) {
   std::fflush(stdout);
 }
 
+// The truth step ending at stamp (the simulator's steps end at the stereo frames), or nullptr.
+const TruthStep* truth_step_at(const std::vector<TruthStep>& steps, std::int64_t end_ns) {
+  auto it = std::lower_bound(steps.begin(), steps.end(), end_ns,
+                             [](const TruthStep& s, std::int64_t t) { return s.end_ns < t; });
+  if (it == steps.end() || it->end_ns != end_ns) return nullptr;
+  return &*it;
+}
+
+// Linear position between the bracketing poses (for scoring the estimate's end point).
+bool interpolate_truth(const std::vector<Pose3>& poses, std::int64_t stamp_ns, Pose3& out) {
+  auto it = std::lower_bound(poses.begin(), poses.end(), stamp_ns,
+                             [](const Pose3& p, std::int64_t t) { return p.stamp_ns < t; });
+  if (it == poses.end()) return false;
+  if (it == poses.begin() || it->stamp_ns == stamp_ns) {
+    out = *it;
+    return it->stamp_ns == stamp_ns;
+  }
+  const Pose3& a = *(it - 1);
+  const double f = static_cast<double>(stamp_ns - a.stamp_ns) / static_cast<double>(it->stamp_ns - a.stamp_ns);
+  out = a;
+  out.t = a.t + f * (it->t - a.t);
+  return true;
+}
+
 }  // namespace
 
 int run_replay(const ReplayOptions& opt, ReplaySummary* out_summary, std::string* err) {
@@ -120,6 +145,7 @@ int run_replay(const ReplayOptions& opt, ReplaySummary* out_summary, std::string
   const std::string slip_model_in = opt.models_dir + "/slip.model";
   if (file_exists(slip_model_in)) fc.regressor.model_path = slip_model_in.c_str();
   fc.learning = opt.learn;
+  fc.pose_source = opt.pose_source;
   fc.regressor.min_class_probability = opt.learn_min_class_p;
 
   SimClock clock(0);
@@ -173,13 +199,15 @@ int run_replay(const ReplayOptions& opt, ReplaySummary* out_summary, std::string
   if (opt.max_duration_s > 0) t_end = std::min<std::int64_t>(t_end, t0 + static_cast<std::int64_t>(opt.max_duration_s * 1e9));
   clock.set_ns(t0);
   sys->scheduler().start(t0);
+  // VO / wheel: the rover is told where it starts (pose.txt's first pose), nothing after that.
+  if (opt.pose_source != PoseSourceMode::Stream && !data.poses.empty()) sys->set_start_pose(data.poses[0]);
   const bool show_progress = opt.progress && isatty(STDOUT_FILENO) != 0;
   const double total_s = static_cast<double>(t_end - t0) * 1e-9;
 
   std::vector<PredictionRecord> records_raw;
   std::vector<MeasuredStep> measured;
   std::vector<Pose3> path;
-  std::size_t pose_cursor = 0;
+  std::size_t pose_cursor = opt.pose_source == PoseSourceMode::Stream ? 0 : data.poses.size();
   int last_pct = -1;
   // Geometry scoring against the truth height map (every 4th stereo frame, ground side).
   TruthHeightGrid truth_grid;
@@ -194,6 +222,8 @@ int run_replay(const ReplayOptions& opt, ReplaySummary* out_summary, std::string
   double slope_abs_sum[kRangeBands] = {}, height_abs_sum[kRangeBands] = {};
   std::uint64_t slope_n[kRangeBands] = {}, height_n[kRangeBands] = {};
   std::uint64_t scored_frame = 0;
+  double measured_err2 = 0;
+  std::uint64_t measured_n = 0;
   heap::reset_counts_for_tests();
   const std::uint64_t heap_before = heap::armed_allocations_total();
 
@@ -325,7 +355,25 @@ int run_replay(const ReplayOptions& opt, ReplaySummary* out_summary, std::string
   }
   {
     std::string steps = setup::measured_steps_csv_header();
-    for (const MeasuredStep& m : measured) setup::append_measured_step(steps, m, classifier);
+    steps.pop_back();
+    steps += ",pose_source,true_slip_x_pct\n";
+    for (const MeasuredStep& m : measured) {
+      setup::append_measured_step(steps, m, classifier);
+      // Beside the rover's measurement: the pose source and the truth for the same step.
+      steps.pop_back();
+      const TruthStep* ts = truth_step_at(truth.steps, m.measurement.end_ns);
+      char col[96];
+      if (has_truth && ts != nullptr) {
+        std::snprintf(col, sizeof(col), ",%s,%.3f\n", to_string(opt.pose_source), ts->slip_x_pct);
+        if (m.vo_backed && m.measurement.valid) {
+          measured_err2 += (m.measurement.slip_pct[0] - ts->slip_x_pct) * (m.measurement.slip_pct[0] - ts->slip_x_pct);
+          ++measured_n;
+        }
+      } else {
+        std::snprintf(col, sizeof(col), ",%s,\n", to_string(opt.pose_source));
+      }
+      steps += col;
+    }
     std::FILE* f = std::fopen((opt.out_dir + "/measured_steps.csv").c_str(), "w");
     if (f == nullptr) return fail("cannot write measured_steps.csv");
     std::fwrite(steps.data(), 1, steps.size(), f);
@@ -376,7 +424,36 @@ int run_replay(const ReplayOptions& opt, ReplaySummary* out_summary, std::string
       .add("program", "flight (replay)")
       .add("terrain_classifier_bytes", static_cast<std::uint64_t>(classifier_arena.used_bytes()))
       .add("events", sys->events().emitted())
-      .add("warnings_or_worse", sys->events().count_at_least(Severity::Warning));
+      .add("warnings_or_worse", sys->events().count_at_least(Severity::Warning))
+      .add("pose_source", to_string(opt.pose_source))
+      .add("steps_without_vo", sys->learning().steps_without_vo());
+  sum.steps_without_vo = sys->learning().steps_without_vo();
+  if (opt.pose_source != PoseSourceMode::Stream) {
+    const vo::VoCounters& vc = sys->vo().engine().counters();
+    ground::JsonObject v;
+    v.add("pairs_offered", sys->vo().pairs_offered())
+        .add("pairs_dropped", sys->vo().pairs_dropped())
+        .add("poses_vo", sys->vo().poses_vo())
+        .add("poses_dead_reckoned", sys->vo().poses_dead_reckoned())
+        .add("vo_failures", vc.failures)
+        .add("vo_rejected", vc.rejected)
+        .add("final_sigma_m", sys->vo().sigma_m());
+    if (!data.poses.empty() && sys->poses().has_pose()) {
+      Pose3 truth_end;
+      const Pose3& est = sys->poses().latest();
+      if (interpolate_truth(data.poses, est.stamp_ns, truth_end)) {
+        v.add("final_position_error_m", (est.t - truth_end.t).head<2>().norm());
+      }
+    }
+    j.add_raw("vo", v.str(0));
+  }
+  if (measured_n > 0) {
+    sum.measured_slip_x_rmse_pct = std::sqrt(measured_err2 / static_cast<double>(measured_n));
+    j.add("measured_slip_x_rmse_pct", sum.measured_slip_x_rmse_pct);
+    j.add("measured_steps_scored", measured_n);
+  } else {
+    j.add_null("measured_slip_x_rmse_pct");
+  }
   if (has_truth && scores.class_cells > 0) {
     sum.terrain_accuracy = scores.terrain_accuracy;
     j.add("terrain_accuracy", scores.terrain_accuracy);

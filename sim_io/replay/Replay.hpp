@@ -8,6 +8,8 @@
 #include <cstdint>
 #include <string>
 
+#include "components/flight/VoStage.hpp"
+
 namespace slipnav::replay {
 
 struct ReplayOptions {
@@ -23,6 +25,9 @@ struct ReplayOptions {
   // A measured step teaches the regressor of the class the map held for the cell only when that
   // class had at least this probability (the model file records it: keep it the same).
   float learn_min_class_p = 0.5f;
+  // stream: pose.txt; vo: the rover's stereo VO (wheels + IMU when it fails), starting from
+  // pose.txt's first pose; wheel: wheel odometry + IMU from there.
+  PoseSourceMode pose_source = PoseSourceMode::Stream;
 };
 
 struct ReplaySummary {
@@ -30,6 +35,8 @@ struct ReplaySummary {
   std::uint64_t images_received = 0, images_processed = 0, cells_classified = 0, patches_classified = 0;
   std::uint64_t steps_measured = 0, examples_learned = 0, predictions_logged = 0;
   double terrain_accuracy = -1, slip_x_rmse_pct = -1;
+  double measured_slip_x_rmse_pct = -1;  // measured steps (learned-from) against the truth steps
+  std::uint64_t steps_without_vo = 0;
   std::string output_digest;
 };
 

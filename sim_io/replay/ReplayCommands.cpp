@@ -51,6 +51,7 @@ void print_summary(const replay::ReplaySummary& s, const std::string& out) {
               static_cast<unsigned long long>(s.examples_learned));
   if (s.terrain_accuracy >= 0) std::printf("; terrain accuracy %.1f%%", 100.0 * s.terrain_accuracy);
   if (s.slip_x_rmse_pct >= 0) std::printf("; slip X RMSE %.1f%%", s.slip_x_rmse_pct);
+  if (s.measured_slip_x_rmse_pct >= 0) std::printf("; measured slip X vs truth %.1f%%", s.measured_slip_x_rmse_pct);
   std::printf("\n  -> %s/summary.json\n", out.c_str());
 }
 
@@ -60,6 +61,7 @@ Job declare_replay(CLI::App& cmd) {
   struct Options {
     replay::ReplayOptions replay;
     bool freeze = false, no_figures = false, no_progress = false;
+    std::string pose_source = "stream";
   };
   auto o = std::make_shared<Options>();
   replay::ReplayOptions& r = o->replay;
@@ -79,8 +81,12 @@ Job declare_replay(CLI::App& cmd) {
   cmd.add_option("--learn-min-class-p", r.learn_min_class_p,
                  "a measured step teaches its cell's class only at this class probability or above")
       ->check(CLI::Range(0.0, 1.0));
+  cmd.add_option("--pose-source", o->pose_source,
+                 "stream: pose.txt; vo: the rover's stereo VO (wheels + IMU when it fails); wheel: wheels + IMU")
+      ->check(CLI::IsMember({"vo", "stream", "wheel"}));
   return [o] {
     replay::ReplayOptions opt = o->replay;
+    (void)parse_pose_source(o->pose_source.c_str(), &opt.pose_source);
     opt.learn = !o->freeze;
     opt.figures = !o->no_figures;
     opt.progress = !o->no_progress;
@@ -121,13 +127,16 @@ Job declare_train_sim_terrain(CLI::App& cmd) {
 // The main job on its built-in default: simulate two training traverses and one held-out traverse
 // of the mars-yard scenario, train the terrain classifier from the training streams' images and
 // truth, learn slip online by replaying the training streams, then replay the held-out traverse
-// with the models frozen and write its figures and summary into out/demo/.
+// with the models frozen and write its figures and summary into out/demo/. The rover's poses come
+// from its own stereo VO (pose source vo); the same chain with the stream's true poses runs
+// beside it (models-stream/, held-out-stream/) as the bound.
 int run_demo(const std::string& out, double duration, const std::string& scenario) {
   // A second run into the same folder must give the same answer as the first: nothing the last run
   // left (above all its learned models, which the learning replays would start from) survives. The
   // demo owns these sub-folders; the held-out replay clears its own files in OUT itself.
   const char* const kOwned[] = {"streams", "models", "models-after-slope", "train-replay-1", "train-replay-2",
-                                "slope-replay", "plan", "plan-after-slope", "plan-oracle"};
+                                "slope-replay", "plan", "plan-after-slope", "plan-oracle", "models-stream",
+                                "train-replay-1-stream", "train-replay-2-stream", "held-out-stream"};
   for (const char* sub : kOwned) {
     std::error_code ec;
     std::filesystem::remove_all(out + "/" + sub, ec);
@@ -187,42 +196,67 @@ int run_demo(const std::string& out, double duration, const std::string& scenari
   std::fflush(stdout);
   std::string report, err;
   replay::SimPatchOptions po;
-  if (!replay::train_sim_terrain(train, out + "/models/terrain.model", po, &report, &err)) {
+  if (!replay::train_sim_terrain(train, out + "/models/terrain.model", po, &report, &err) ||
+      !make_dirs(out + "/models-stream") ||
+      !copy_file(out + "/models/terrain.model", out + "/models-stream/terrain.model")) {
     std::fprintf(stderr, "slipnav: demo: terrain training failed: %s\n", err.c_str());
     return 1;
   }
   std::printf("  %s\n", report.c_str());
-  for (std::size_t i = 0; i < train.size(); ++i) {
+  // Two chains over the same streams: the rover's own poses (stereo VO, wheels + IMU where it
+  // fails) for everything it learns and for the held-out figures, and the stream's true poses
+  // (pose.txt) beside it as the bound a perfect pose source would reach.
+  struct Chain {
+    PoseSourceMode pose_source;
+    std::string models, held_out_dir, suffix;
+  };
+  const Chain chains[2] = {{PoseSourceMode::Vo, out + "/models", out, ""},
+                           {PoseSourceMode::Stream, out + "/models-stream", out + "/held-out-stream", "-stream"}};
+  replay::ReplaySummary held_out[2];
+  for (int c = 0; c < 2; ++c) {
+    const Chain& ch = chains[c];
+    for (std::size_t i = 0; i < train.size(); ++i) {
+      replay::ReplayOptions o;
+      o.stream_dir = train[i];
+      o.out_dir = out + "/train-replay-" + std::to_string(i + 1) + ch.suffix;
+      o.models_dir = ch.models;
+      o.save_models_dir = ch.models;
+      o.learn = true;
+      o.figures = false;
+      o.pose_source = ch.pose_source;
+      std::printf("slipnav demo: [%.0f s] learning slip from experience (pose source %s): replay of %s\n", elapsed(),
+                  to_string(ch.pose_source), train[i].c_str());
+      std::fflush(stdout);
+      replay::ReplaySummary s;
+      if (replay::run_replay(o, &s, &err) != 0) {
+        std::fprintf(stderr, "slipnav: demo: replay failed: %s\n", err.c_str());
+        return 1;
+      }
+      print_summary(s, o.out_dir);
+    }
     replay::ReplayOptions o;
-    o.stream_dir = train[i];
-    o.out_dir = out + "/train-replay-" + std::to_string(i + 1);
-    o.models_dir = out + "/models";
-    o.save_models_dir = out + "/models";
-    o.learn = true;
-    o.figures = false;
-    std::printf("slipnav demo: [%.0f s] learning slip from experience: replay of %s\n", elapsed(), train[i].c_str());
+    o.stream_dir = streams[2];
+    o.out_dir = ch.held_out_dir;
+    o.models_dir = ch.models;
+    o.learn = false;
+    o.figures = c == 0;
+    o.pose_source = ch.pose_source;
+    std::printf("slipnav demo: [%.0f s] held-out traverse %s with the learned models frozen (pose source %s)\n",
+                elapsed(), streams[2].c_str(), to_string(ch.pose_source));
     std::fflush(stdout);
-    replay::ReplaySummary s;
-    if (replay::run_replay(o, &s, &err) != 0) {
+    if (replay::run_replay(o, &held_out[c], &err) != 0) {
       std::fprintf(stderr, "slipnav: demo: replay failed: %s\n", err.c_str());
       return 1;
     }
-    print_summary(s, o.out_dir);
+    print_summary(held_out[c], o.out_dir);
   }
-  replay::ReplayOptions o;
-  o.stream_dir = streams[2];
-  o.out_dir = out;
-  o.models_dir = out + "/models";
-  o.learn = false;
-  std::printf("slipnav demo: [%.0f s] held-out traverse %s with the learned models frozen\n", elapsed(),
-              streams[2].c_str());
-  std::fflush(stdout);
-  replay::ReplaySummary s;
-  if (replay::run_replay(o, &s, &err) != 0) {
-    std::fprintf(stderr, "slipnav: demo: replay failed: %s\n", err.c_str());
-    return 1;
-  }
-  print_summary(s, out);
+  const replay::ReplaySummary& s = held_out[0];
+  std::printf("slipnav demo: held-out slip X RMSE %.1f%% with pose source vo (the rover's own stereo VO; %llu of %llu "
+              "steps without a VO-backed pose, not learned from), bound %.1f%% with the stream's true poses; measured "
+              "slip X against the truth: %.1f%% (vo), %.1f%% (stream)\n",
+              held_out[0].slip_x_rmse_pct, static_cast<unsigned long long>(held_out[0].steps_without_vo),
+              static_cast<unsigned long long>(held_out[0].steps_measured), held_out[1].slip_x_rmse_pct,
+              held_out[0].measured_slip_x_rmse_pct, held_out[1].measured_slip_x_rmse_pct);
   // The rover's first minute on the sandy slope: it drives the direct route, measures its slip and
   // learns it (starting from the models above), then the planner is asked again.
   replay::ReplayOptions slope;
@@ -232,6 +266,7 @@ int run_demo(const std::string& out, double duration, const std::string& scenari
   slope.save_models_dir = out + "/models-after-slope";
   slope.learn = true;
   slope.figures = false;
+  slope.pose_source = PoseSourceMode::Vo;
   std::printf("slipnav demo: [%.0f s] learning on the sandy slope: replay of %s\n", elapsed(), streams[3].c_str());
   std::fflush(stdout);
   replay::ReplaySummary slope_summary;

@@ -151,6 +151,7 @@ bool FlightSystemProgram::init(const OnboardContext& ctx, std::string& why) {
     fc.regressor.model_path = slip_model_path_.c_str();
   }
   learning_ = cfg.models.learn_online;
+  (void)parse_pose_source(cfg.pose.source.c_str(), &fc.pose_source);  // validated: vo | wheel | stream
   fc.learning = learning_;
 
   // CAN: SocketCAN, then (recording) every received frame to can.log, then the playback anchor.
@@ -220,6 +221,11 @@ bool FlightSystemProgram::init(const OnboardContext& ctx, std::string& why) {
     if (!camera_->open(cfg.camera.image_dir, sync, reason)) {
       why = "key 'camera.image_dir': " + reason;
       return false;
+    }
+    if (fc.pose_source != PoseSourceMode::Stream) {
+      camera_->set_publish_poses(false);
+      // The rover is told where it starts (the stream's first pose), then makes its own poses.
+      if (camera_->first_pose() != nullptr) system_->set_start_pose(*camera_->first_pose());
     }
   }
   if (aravis_) {

@@ -122,6 +122,7 @@ void ImageDirCamera::run() {
   std::string error;
   while (next_image < images_.size() || next_pose < poses_.size()) {
     // The next event in stream time; a pose goes before an image of the same stamp.
+    if (!publish_poses_) next_pose = poses_.size();
     const bool pose_next = next_pose < poses_.size() &&
                            (next_image >= images_.size() || poses_[next_pose].stamp_ns <= images_[next_image].stamp_ns);
     const std::int64_t stream_t = pose_next ? poses_[next_pose].stamp_ns : images_[next_image].stamp_ns;

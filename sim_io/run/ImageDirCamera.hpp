@@ -67,6 +67,9 @@ class ImageDirCamera final : public CameraSource {
   bool open(const std::string& stream_dir, Sync sync, std::string& why);
   // Optional: pairs and poses published are also written to this recorder (camera thread only).
   void set_recorder(stream::StreamRecorder* recorder) { recorder_ = recorder; }
+  // false (pose.source vo / wheel): pose.txt is not played; the flight side makes its own poses.
+  void set_publish_poses(bool on) { publish_poses_ = on; }
+  const Pose3* first_pose() const { return poses_.empty() ? nullptr : &poses_.front(); }
 
   const char* name() const override { return "image_dir"; }
   bool start(std::string& why) override;
@@ -86,6 +89,7 @@ class ImageDirCamera final : public CameraSource {
   Clock& clock_;
   StereoHandoff& handoff_;
   PoseSource& pose_sink_;
+  bool publish_poses_ = true;
   const CanAnchor& anchor_;
   stream::StreamRecorder* recorder_ = nullptr;
   std::string dir_;

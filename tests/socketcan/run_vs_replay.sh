@@ -25,6 +25,8 @@ step "$slipnav" replay "$out/stream" --out "$out/replay" --models "$out/models" 
 cat >"$out/rover.yaml" <<YAML
 can:
   interface: vcan0
+pose:
+  source: stream             # the replay above takes pose.txt too (VO on both sides: not yet)
 camera:
   source: image_dir
   image_dir: $out/stream
