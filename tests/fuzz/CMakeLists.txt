@@ -15,6 +15,7 @@ slipnav_add_fuzzer(NAME fuzz_slip_model SOURCES ${_d}/fuzz_slip_model.cpp
 slipnav_add_fuzzer(NAME fuzz_calibration SOURCES ${_d}/fuzz_calibration.cpp
   ${PROJECT_SOURCE_DIR}/components/stereo/StereoCalibration.cpp LIBS slipnav_stream)
 slipnav_add_fuzzer(NAME fuzz_dbc SOURCES ${_d}/fuzz_dbc.cpp LIBS slipnav_dbc)
+slipnav_add_fuzzer(NAME fuzz_vo SOURCES ${_d}/fuzz_vo.cpp LIBS slipnav_vo)
 
 if(SLIPNAV_FUZZ)
   # tests/ is processed after platform/, components/ and sim_io/: every fuzzer is known by now.
