@@ -95,9 +95,12 @@ struct FlightConfig {
   // Where the rover's pose comes from: its stereo VO (wheel odometry + IMU when VO fails), wheel
   // odometry + IMU alone, or the stream (pose.txt pushed through pose_input()).
   PoseSourceMode pose_source = PoseSourceMode::Stream;
-  // VO: ~13 k units (1 unit ≈ 1.4 k instructions, timing.vo_frame_instructions) a 320x240 frame,
-  // in its own group on the even ticks (the index runs on odd ones): ≈ 10 runs = 0.2 s a frame.
-  MemberBudget vo{2500000, 1400, 1400};
+  // VO: ~13.4 k units a 320x240 frame (1 unit ≈ 1.4 k instructions on average, up to 1.65 k in
+  // a run: timing.vo_member_cycle_instructions), charged at the worst 1.7 k, in its own group on
+  // the even ticks (the index, slopes, prediction and planner run on odd ones): 6 runs = 0.12 s a
+  // frame. 2400 units hold the largest single item (the Gauss-Newton refinement), so no run is
+  // charged less than it did.
+  MemberBudget vo{4500000, 2400, 1700};
   // Drive commands requested on drive_requests() are sent on the bus (DRIVE_CMD) by a
   // DriveCommandPublisher member. Off in replay and until a planner flies (the recorded / the
   // drive controller's own commands are on the bus then).
