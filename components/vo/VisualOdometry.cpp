@@ -193,6 +193,13 @@ void VisualOdometry::predict_guess(const Correspondence& c, float* gx, float* gy
   }
 }
 
+bool VisualOdometry::track_checked(const Pyramid& prev, const Pyramid& cur, float u, float v, float gx, float gy,
+                                   float* x, float* y) const {
+  float bx = 0, by = 0;
+  return track_lk(prev, cur, u, v, gx, gy, config_.lk, x, y) && track_lk(cur, prev, *x, *y, u, v, config_.lk, &bx, &by) &&
+         (bx - u) * (bx - u) + (by - v) * (by - v) <= config_.forward_backward_px * config_.forward_backward_px;
+}
+
 bool VisualOdometry::slice_track(WorkBudget& budget) {
   const Pyramid& prev = pyr_[cur_ ^ 1];
   const Pyramid& cur = pyr_[cur_];
@@ -201,13 +208,17 @@ bool VisualOdometry::slice_track(WorkBudget& budget) {
     if (!spend(budget, units)) return false;
     Correspondence& c = corr_[next_];
     Prev& p = prev_[next_];
-    float gx = p.u, gy = p.v, x = 0, y = 0, bx = 0, by = 0;
+    float gx = p.u, gy = p.v, x = 0, y = 0;
     predict_guess(c, &gx, &gy);
     c.cur_stereo = false;
-    c.inlier = track_lk(prev, cur, p.u, p.v, gx, gy, config_.lk, &x, &y) &&
-               track_lk(cur, prev, x, y, p.u, p.v, config_.lk, &bx, &by) &&
-               (bx - p.u) * (bx - p.u) + (by - p.v) * (by - p.v) <=
-                   config_.forward_backward_px * config_.forward_backward_px;
+    c.inlier = track_checked(prev, cur, p.u, p.v, gx, gy, &x, &y);
+    // The motion changed (a turn reversing): the constant-velocity guess can be further off than
+    // the pyramid reaches, so a lost track is tried once more from where the point was.
+    if (!c.inlier && std::fabs(gx - p.u) + std::fabs(gy - p.v) > 2.0f) {
+      counters_.units += units;
+      (void)budget.take(units);
+      c.inlier = track_checked(prev, cur, p.u, p.v, p.u, p.v, &x, &y);
+    }
     c.u = x;
     c.v = y;
   }

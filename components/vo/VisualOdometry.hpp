@@ -104,6 +104,8 @@ class VisualOdometry final : public SlicedJob {
   bool spend(WorkBudget& budget, std::uint32_t units);
   bool slice_pyramid(WorkBudget& budget);
   bool slice_track(WorkBudget& budget);
+  bool track_checked(const Pyramid& prev, const Pyramid& cur, float u, float v, float gx, float gy, float* x,
+                     float* y) const;
   bool slice_stereo(WorkBudget& budget);
   bool slice_detect(WorkBudget& budget);
   bool slice_detect_stereo(WorkBudget& budget);
