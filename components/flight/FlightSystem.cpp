@@ -13,6 +13,11 @@ PerceptionConfig perception_config(const FlightConfig& c, const StereoPipelineCo
   p.height = c.image_height;
   return p;
 }
+// The model prediction and the planner read: the configured replacement (auto_terrain) or the
+// system's own regressor.
+const SlipModel& active_slip_model(const FlightConfig& c, const SlipModel& own) {
+  return c.slip_model != nullptr ? static_cast<const SlipModel&>(*c.slip_model) : own;
+}
 }  // namespace
 
 StereoPipelineConfig FlightSystem::stereo_config(const FlightConfig& c) {
@@ -58,16 +63,16 @@ FlightSystem::FlightSystem(Clock& clock, CanBus& bus, PatchClassifier& classifie
       estimator_(config.estimator),
       regressor_(config.regressor),
       slip_model_(regressor_),
-      learning_(associator_, &slip_model_, config.associator),
+      learning_(associator_, config.slip_model != nullptr ? config.slip_model : &slip_model_, config.associator),
       ring_(config.ring),
       map_(config.map),
       index_(map_, ring_, classifier, config.index),
       perception_(ring_, map_, index_, imu_.imu_topic(), perception_config(config, stereo_config(config))),
-      prediction_(map_, index_, poses_, slip_model_, associator_, config.prediction),
+      prediction_(map_, index_, poses_, active_slip_model(config, slip_model_), associator_, config.prediction),
       vo_(wheels_.wheel_topic(), imu_.imu_topic(), vo_config(config)),
       can_monitor_("can_bus", bus),
       drive_publisher_(bus),
-      planner_(map_, prediction_, poses_, slip_model_, config.navigation.planner),
+      planner_(map_, prediction_, poses_, active_slip_model(config, slip_model_), config.navigation.planner),
       follower_(poses_, config.navigation.follower) {
   slip_model_.set_frozen(!config.learning);
 }

@@ -79,6 +79,9 @@ struct FlightConfig {
   SlipPredictionConfig prediction{};
   SlipRegressorConfig regressor{};  // model_path: loaded at init when set
   bool learning = true;             // false: the regressors are frozen (held-out evaluation)
+  // Another slip model in place of the LWPR regressor (e.g. terrain learned from automatic
+  // supervision, components/auto_terrain); it must outlive the system. nullptr: the regressor.
+  OnlineSlipModel* slip_model = nullptr;
   std::int64_t tick_ns = 10000000;  // 100 Hz master tick
   // Simulated costs per work unit at 1 instruction per ns (a ~1 GIPS ARM core), calibrated from
   // callgrind over a replay (toolchain/resource-figures.sh, docs/resources.md "cost model check":

@@ -19,5 +19,6 @@ Job declare_train_terrain(CLI::App& cmd);      // sim_io/terrain_tools
 Job declare_eval_terrain(CLI::App& cmd);       // sim_io/terrain_tools
 Job declare_run(CLI::App& cmd);                // sim_io/run: onboard run mode
 Job declare_vo_eval(CLI::App& cmd);            // sim_io/vo_tools
+Job declare_learn_auto(CLI::App& cmd);         // sim_io/auto_learn: terrain from automatic supervision
 
 }  // namespace slipnav::app

@@ -14,6 +14,8 @@ constexpr CommandSpec kCommands[] = {
      "slip-aware vs geometric planning on a sandy-slope scenario, scored in the simulator's truth"},
     {"train-sim-terrain", declare_train_sim_terrain,
      "train the terrain classifier from simulated streams (images + truth)"},
+    {"learn-auto", declare_learn_auto,
+     "learn terrain from the rover's own slip (thesis ch. 3): MODELDIR for replay --models + metrics.json"},
     {"simulate", declare_simulate, "simulate a terrain traverse and write a recorded stream"},
     {"replay-reference", declare_replay_reference,
      "run the reference topology on the simulated clock (framework check)"},

@@ -4,6 +4,7 @@
 // prediction, that the rover drove while inside that cell (thesis 2.10: slip predicted ahead vs
 // slip measured on arrival). Results overall and per range band at the time of prediction.
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -32,6 +33,10 @@ struct TruthStep {
   std::int64_t end_ns = 0;
   double x_m = 0, y_m = 0;  // rover position at the end of the step (world)
   double slip_x_pct = 0, slip_y_pct = 0, slip_yaw_pct = 0;
+  // Optional columns (NaN / -1 when the stream lacks them): the step's start, attitude, class.
+  std::int64_t start_ns = -1;
+  double pitch_rad = NAN, roll_rad = NAN;
+  std::int32_t cls = -1;
 };
 
 struct BandScore {

@@ -13,6 +13,7 @@
 #include <memory>
 #include <vector>
 
+#include "components/auto_terrain/AutoTerrain.hpp"
 #include "components/flight/FlightSystem.hpp"
 #include "components/map/SlopeScoring.hpp"
 #include "components/terrain/TerrainClassifier.hpp"
@@ -147,10 +148,32 @@ int run_replay(const ReplayOptions& opt, ReplaySummary* out_summary, std::string
   fc.learning = opt.learn;
   fc.pose_source = opt.pose_source;
   fc.regressor.min_class_probability = opt.learn_min_class_p;
+  // Terrain learned from automatic supervision (`slipnav learn-auto`): its vision-only posterior
+  // over the texton features answers P(T|A) and its per-component curves answer the slip.
+  const std::string auto_path = opt.models_dir + "/auto_terrain.model";
+  auto auto_model = std::make_unique<auto_terrain::AutoTerrainModel>();
+  std::unique_ptr<auto_terrain::AutoTerrainClassifier> auto_classifier;
+  std::unique_ptr<auto_terrain::AutoSlipModel> auto_slip;
+  PatchClassifier* patch_classifier = &classifier;
+  if (file_exists(auto_path)) {
+    std::vector<std::uint8_t> auto_buf(auto_terrain::kMaxAutoModelBytes);
+    char auto_why[200] = {};
+    if (auto_terrain::load_auto_model(auto_path.c_str(), auto_buf.data(), auto_buf.size(), *auto_model, auto_why,
+                                      sizeof auto_why) != Status::Ok) {
+      return fail(auto_path + ": " + auto_why);
+    }
+    auto_classifier = std::make_unique<auto_terrain::AutoTerrainClassifier>(classifier, *auto_model);
+    if (auto_classifier->check() != Status::Ok || auto_model->components != classifier.class_count()) {
+      return fail(auto_path + ": does not match " + terrain_path + " (feature length or class count)");
+    }
+    auto_slip = std::make_unique<auto_terrain::AutoSlipModel>(*auto_model);
+    patch_classifier = auto_classifier.get();
+    fc.slip_model = auto_slip.get();
+  }
 
   SimClock clock(0);
   stream::StreamCanBus bus(data.can);
-  auto sys = std::make_unique<FlightSystem>(clock, bus, classifier, fc);
+  auto sys = std::make_unique<FlightSystem>(clock, bus, *patch_classifier, fc);
   const Status init = sys->init(96u << 20);
   if (init != Status::Ok) {
     const Component* f = sys->topology().failed_component();
@@ -462,6 +485,7 @@ int run_replay(const ReplayOptions& opt, ReplaySummary* out_summary, std::string
   }
   if (has_truth && scores.slip_pairs > 0) {
     sum.slip_x_rmse_pct = scores.slip_x_rmse_pct;
+    sum.slip_pairs = scores.slip_pairs;
     j.add("slip_x_rmse_pct", scores.slip_x_rmse_pct);
     j.add("slip_x_rmse_within_6m_pct", scores.slip_x_rmse_within_6m_pct);
   } else {

@@ -37,6 +37,7 @@ struct ReplaySummary {
   double terrain_accuracy = -1, slip_x_rmse_pct = -1;
   double measured_slip_x_rmse_pct = -1;  // measured steps (learned-from) against the truth steps
   std::uint64_t steps_without_vo = 0;
+  std::uint64_t slip_pairs = 0;  // predictions scored against the slip measured on arrival
   std::string output_digest;
 };
 

@@ -11,9 +11,7 @@
 
 namespace slipnav::replay {
 
-namespace {
-
-bool pose_at(const std::vector<Pose3>& poses, std::int64_t stamp, Pose3& out) {
+bool interpolate_pose(const std::vector<Pose3>& poses, std::int64_t stamp, Pose3& out) {
   auto it = std::lower_bound(poses.begin(), poses.end(), stamp,
                              [](const Pose3& p, std::int64_t s) { return p.stamp_ns < s; });
   if (it == poses.end()) return false;
@@ -31,7 +29,33 @@ bool pose_at(const std::vector<Pose3>& poses, std::int64_t stamp, Pose3& out) {
   return true;
 }
 
-}  // namespace
+bool cut_cell_patch(const cv::Mat& img, const stream::StereoCalibration& cal, const Pose3& cam_from_world,
+                    const TruthCell& c, double cell, cv::Mat& out) {
+  const double fx = cal.K1[0], fy = cal.K1[4], cx = cal.K1[2], cy = cal.K1[5];
+  const double x0 = c.x_m - 0.5 * cell, y0 = c.y_m - 0.5 * cell;
+  cv::Point2f quad[4];
+  const double xs[4] = {x0, x0 + cell, x0 + cell, x0}, ys[4] = {y0, y0, y0 + cell, y0 + cell};
+  for (int k = 0; k < 4; ++k) {
+    const double z = c.height_m + c.dzdx * (xs[k] - c.x_m) + c.dzdy * (ys[k] - c.y_m);
+    const Eigen::Vector3d pc = cam_from_world.apply(Eigen::Vector3d(xs[k], ys[k], z));
+    if (pc.z() < 0.3) return false;
+    quad[k] = cv::Point2f(static_cast<float>(fx * pc.x() / pc.z() + cx), static_cast<float>(fy * pc.y() / pc.z() + cy));
+    if (!(quad[k].x >= 0 && quad[k].y >= 0 && quad[k].x < img.cols - 1 && quad[k].y < img.rows - 1)) return false;
+  }
+  double area = 0;
+  for (int k = 0; k < 4; ++k) area += quad[k].x * quad[(k + 1) % 4].y - quad[(k + 1) % 4].x * quad[k].y;
+  area = std::fabs(area) * 0.5;
+  if (area < 16.0) return false;
+  // Cut as the onboard index cuts (side = sqrt(footprint), capped at its patch_max_px).
+  const int side = std::clamp(static_cast<int>(std::lround(std::sqrt(area))), 8, MapCellIndexConfig{}.patch_max_px);
+  const cv::Point2f dst[4] = {{0, static_cast<float>(side)}, {static_cast<float>(side), static_cast<float>(side)},
+                              {static_cast<float>(side), 0}, {0, 0}};
+  // Quad corners are (x0,y0) (x1,y0) (x1,y1) (x0,y1): near-left, near-right, far-right, far-left
+  // for a rover looking along +x; the orientation only needs to be consistent with the index.
+  cv::warpPerspective(img, out, cv::getPerspectiveTransform(quad, dst), cv::Size(side, side), cv::INTER_LINEAR,
+                      cv::BORDER_REPLICATE);
+  return true;
+}
 
 bool collect_sim_patches(const std::string& dir, const SimPatchOptions& opt, std::vector<std::string>& names,
                          std::vector<terrain_tools::TrainPatch>& out, std::string* err) {
@@ -55,13 +79,12 @@ bool collect_sim_patches(const std::string& dir, const SimPatchOptions& opt, std
     }
   }
   const stream::StereoCalibration& cal = data.calibration;
-  const double fx = cal.K1[0], fy = cal.K1[4], cx = cal.K1[2], cy = cal.K1[5];
   const double cell = truth.slope_cell_m;
   std::vector<std::vector<terrain_tools::TrainPatch>> per_class(names.size());
   for (std::size_t i = 0; i < data.images.size(); i += static_cast<std::size_t>(std::max(1, opt.image_stride))) {
     const stream::ImageEntry& e = data.images[i];
     Pose3 rover;
-    if (!pose_at(data.poses, e.stamp_ns, rover)) continue;
+    if (!interpolate_pose(data.poses, e.stamp_ns, rover)) continue;
     cv::Mat img;
     try {
       img = cv::imread(dir + "/" + e.left, opt.channels == 3 ? cv::IMREAD_COLOR : cv::IMREAD_GRAYSCALE);
@@ -77,33 +100,8 @@ bool collect_sim_patches(const std::string& dir, const SimPatchOptions& opt, std
       if (c.cls < 0 || static_cast<std::size_t>(c.cls) >= to_vocab.size() || to_vocab[static_cast<std::size_t>(c.cls)] < 0) continue;
       const double x0 = c.x_m - 0.5 * cell, y0 = c.y_m - 0.5 * cell;
       if (truth.purity(x0, y0, cell, c.cls) < 0.9) continue;
-      cv::Point2f quad[4];
-      bool visible = true;
-      const double xs[4] = {x0, x0 + cell, x0 + cell, x0}, ys[4] = {y0, y0, y0 + cell, y0 + cell};
-      for (int k = 0; k < 4 && visible; ++k) {
-        const double z = c.height_m + c.dzdx * (xs[k] - c.x_m) + c.dzdy * (ys[k] - c.y_m);
-        const Eigen::Vector3d pc = cam_from_world.apply(Eigen::Vector3d(xs[k], ys[k], z));
-        if (pc.z() < 0.3) {
-          visible = false;
-          break;
-        }
-        quad[k] = cv::Point2f(static_cast<float>(fx * pc.x() / pc.z() + cx), static_cast<float>(fy * pc.y() / pc.z() + cy));
-        visible = quad[k].x >= 0 && quad[k].y >= 0 && quad[k].x < img.cols - 1 && quad[k].y < img.rows - 1;
-      }
-      if (!visible) continue;
-      double area = 0;
-      for (int k = 0; k < 4; ++k) area += quad[k].x * quad[(k + 1) % 4].y - quad[(k + 1) % 4].x * quad[k].y;
-      area = std::fabs(area) * 0.5;
-      if (area < 16.0) continue;
-      // Cut as the onboard index cuts (side = sqrt(footprint), capped at its patch_max_px).
-      const int side = std::clamp(static_cast<int>(std::lround(std::sqrt(area))), 8, MapCellIndexConfig{}.patch_max_px);
-      const cv::Point2f dst[4] = {{0, static_cast<float>(side)}, {static_cast<float>(side), static_cast<float>(side)},
-                                  {static_cast<float>(side), 0}, {0, 0}};
-      // Quad corners are (x0,y0) (x1,y0) (x1,y1) (x0,y1): near-left, near-right, far-right, far-left
-      // for a rover looking along +x; the orientation only needs to be consistent with the index.
       terrain_tools::TrainPatch p;
-      cv::warpPerspective(img, p.image, cv::getPerspectiveTransform(quad, dst), cv::Size(side, side), cv::INTER_LINEAR,
-                          cv::BORDER_REPLICATE);
+      if (!cut_cell_patch(img, cal, cam_from_world, c, cell, p.image)) continue;
       p.class_id = to_vocab[static_cast<std::size_t>(c.cls)];
       p.range_m = static_cast<float>(range);
       per_class[static_cast<std::size_t>(p.class_id)].push_back(std::move(p));

@@ -7,9 +7,19 @@
 #include <string>
 #include <vector>
 
+#include "components/interfaces/Pose.hpp"
+#include "sim_io/replay/Truth.hpp"
+#include "sim_io/stream/StreamFormat.hpp"
 #include "sim_io/terrain_tools/TerrainTraining.hpp"
 
 namespace slipnav::replay {
+
+// The pose at stamp from a time-ordered list (interpolated; false outside it).
+bool interpolate_pose(const std::vector<Pose3>& poses, std::int64_t stamp, Pose3& out);
+// A truth cell (its plane from the truth slopes) cut from a left image as the onboard index cuts
+// it. False when a corner is behind the camera or outside the image, or the footprint is tiny.
+bool cut_cell_patch(const cv::Mat& img, const stream::StereoCalibration& cal, const Pose3& cam_from_world,
+                    const TruthCell& c, double cell_m, cv::Mat& out);
 
 struct SimPatchOptions {
   int image_stride = 2;          // every n-th stereo frame

@@ -160,6 +160,7 @@ bool load_truth(const std::string& dir, StreamTruth& t, std::string* err) {
   };
   const int c_end = col("end_ns"), c_valid = col("valid"), c_x = col("x_m"), c_y = col("y_m"),
             c_sx = col("slip_x_pct"), c_sy = col("slip_y_pct"), c_syaw = col("slip_yaw_pct");
+  const int c_start = col("start_ns"), c_pitch = col("pitch_rad"), c_roll = col("roll_rad"), c_cls = col("class");
   if (c_end < 0 || c_x < 0 || c_y < 0 || c_sx < 0) {
     if (err) *err = td + "/steps.csv: missing columns";
     return false;
@@ -177,6 +178,11 @@ bool load_truth(const std::string& dir, StreamTruth& t, std::string* err) {
     s.slip_x_pct = std::atof(f[static_cast<std::size_t>(c_sx)].c_str());
     if (c_sy >= 0) s.slip_y_pct = std::atof(f[static_cast<std::size_t>(c_sy)].c_str());
     if (c_syaw >= 0) s.slip_yaw_pct = std::atof(f[static_cast<std::size_t>(c_syaw)].c_str());
+    const auto has = [&](int c) { return c >= 0 && static_cast<std::size_t>(c) < f.size(); };
+    if (has(c_start)) s.start_ns = std::strtoll(f[static_cast<std::size_t>(c_start)].c_str(), nullptr, 10);
+    if (has(c_pitch)) s.pitch_rad = std::atof(f[static_cast<std::size_t>(c_pitch)].c_str());
+    if (has(c_roll)) s.roll_rad = std::atof(f[static_cast<std::size_t>(c_roll)].c_str());
+    if (has(c_cls)) s.cls = std::atoi(f[static_cast<std::size_t>(c_cls)].c_str());
     if (!t.steps.empty() && s.end_ns <= t.steps.back().end_ns) continue;
     t.steps.push_back(s);
   }

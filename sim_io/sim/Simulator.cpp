@@ -135,6 +135,22 @@ bool write_truth_terrain(const std::string& dir, const Scenario& sc, const std::
 
 }  // namespace
 
+namespace {
+
+// Shifts every texel of the full-resolution level and rebuilds the mips.
+void apply_tint(ClassTexture& t, const double tint_bgr[3]) {
+  if (t.levels.empty()) return;
+  std::vector<std::uint8_t>& px = t.levels[0].bgr;
+  for (std::size_t i = 0; i < px.size(); ++i) {
+    const double v = px[i] + tint_bgr[i % 3];
+    px[i] = static_cast<std::uint8_t>(v < 0 ? 0 : (v > 255 ? 255 : v));
+  }
+  t.levels.resize(1);
+  build_mips(t);
+}
+
+}  // namespace
+
 std::vector<ClassTexture> make_textures(const Scenario& sc, const std::string& textures_dir, std::uint64_t seed,
                                         std::string* log) {
   std::vector<ClassTexture> out;
@@ -148,6 +164,7 @@ std::vector<ClassTexture> make_textures(const Scenario& sc, const std::string& t
     }
     if (!textures_dir.empty() && log != nullptr) *log += "textures: " + why + "; using procedural\n";
     out.push_back(make_procedural_texture(k.style, seed + c * 101));
+    if (k.tint_bgr[0] != 0 || k.tint_bgr[1] != 0 || k.tint_bgr[2] != 0) apply_tint(out.back(), k.tint_bgr);
   }
   return out;
 }

@@ -97,6 +97,19 @@ TerrainClass make_class(const std::string& name) {
     c.soil = soil("woodchip (stand-in)", 26, 0.5, 25);
     flat = 8;
     noise = 3;
+  } else if (name == "loose-sand") {  // auto-supervision: dry sand, deep and loose
+    c.style = TextureStyle::Sand;
+    c.soil = soil("dry sand", 28, 1.04, 17.5, 1.1, 0.99, 1528.43);
+    flat = 9;
+    noise = 3;
+  } else if (name == "crusted-sand") {  // auto-supervision: the same sand under a cemented crust
+    c.style = TextureStyle::Sand;
+    c.soil = soil("crusted sand (duricrust stand-in)", 34, 4.0, 7);
+    c.tint_bgr[0] = -6;
+    c.tint_bgr[1] = -8;
+    c.tint_bgr[2] = 4;
+    flat = 1.5;
+    noise = 1.5;
   } else if (name == "grass") {
     c.style = TextureStyle::Grass;
     c.soil = soil("grass on clay (stand-in)", 20, 3.0, 10);
@@ -275,7 +288,7 @@ void Terrain::gradient(double x, double y, double half_m, double& gx, double& gy
   gy = (height_at(x, y + half_m) - height_at(x, y - half_m)) / (2 * half_m);
 }
 
-const char* scenario_names() { return "mars-yard, lagr-offroad, sandy-slope"; }
+const char* scenario_names() { return "mars-yard, lagr-offroad, sandy-slope, auto-supervision"; }
 
 std::vector<std::string> scenario_list() {
   std::vector<std::string> names;
@@ -308,6 +321,26 @@ bool make_scenario(const std::string& name, std::uint64_t seed, Scenario& s) {
     natural_terrain(s, rng, seed, 1.3, true, {0.2, 0.15, 0.15, 0.15, 0.15, 0.2}, -1);
     s.speed_mps = 0.3;
     s.earth = true;
+    return true;
+  }
+  if (name == "auto-supervision") {
+    // Gravel gets soil's slip curve (slips alike). Classes lie in eight warped 45° sectors around
+    // the loop's centre (each class twice), so every traverse crosses all four.
+    for (const char* c : {"soil", "loose-sand", "crusted-sand", "gravel"}) t.classes.push_back(make_class(c));
+    t.classes[3].slip = t.classes[0].slip;
+    loop_waypoints(s, rng, 0, 0, 5.5, 8);
+    natural_terrain(s, rng, seed, 1.2, true, {0.25, 0.25, 0.25, 0.25}, -1);  // gentler than mars-yard
+    const double turn = rng.uniform(0, 2 * kPi);
+    for (int j = 0; j < t.ny; ++j) {
+      for (int i = 0; i < t.nx; ++i) {
+        const double x = t.origin_x + (i + 0.5) * t.res_m, y = t.origin_y + (j + 0.5) * t.res_m;
+        double a = std::atan2(y, x) + turn + 0.35 * fbm(x, y, 3.0, 3, seed * 31 + 5);
+        a = std::fmod(std::fmod(a, 2 * kPi) + 2 * kPi, 2 * kPi);
+        const int sector = std::min(7, static_cast<int>(a / (kPi / 4)));
+        t.cls[static_cast<std::size_t>(j) * t.nx + i] = static_cast<std::uint8_t>(sector % 4);
+      }
+    }
+    s.speed_mps = 0.2;
     return true;
   }
   if (name == "sandy-slope") {

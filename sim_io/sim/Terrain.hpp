@@ -17,6 +17,9 @@ struct TerrainClass {
   TextureStyle style = TextureStyle::Soil;
   SoilParams soil;
   ClassSlip slip;
+  // Added to the texture's B, G, R (grey levels) after it is made: a class that looks like another
+  // of the same style with a slight colour cast (the auto-supervision scenario's "look alike").
+  double tint_bgr[3] = {0, 0, 0};
 };
 
 struct Terrain {
@@ -61,7 +64,12 @@ struct Scenario {
 double value_noise(double x, double y, double cell_m, std::uint64_t salt);
 double fbm(double x, double y, double cell_m, int octaves, std::uint64_t salt);
 
-// Known: "mars-yard", "lagr-offroad", "sandy-slope". False for an unknown name.
+// Known: "mars-yard", "lagr-offroad", "sandy-slope", "auto-supervision". False for an unknown name.
+// auto-supervision (thesis Fig. 3.7, issue 18): loose-sand and crusted-sand look alike (the same
+// sand texture, crusted-sand with a faint red cast) but slip very differently; soil and gravel
+// look nothing alike but slip alike (gravel carries soil's slip curve). Vision alone groups the
+// two sands and splits soil from gravel; the rover's slip says the opposite. The classes lie in
+// eight sectors around the route's centre, so every traverse crosses all four.
 bool make_scenario(const std::string& name, std::uint64_t seed, Scenario& out);
 const char* scenario_names();              // for usage text
 std::vector<std::string> scenario_list();  // the same names, for the command line's choices

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -300,3 +301,53 @@ TEST(Simulator, SlipEncodersAndPosesAgreeWithTruthDifferentialDrive) {
   check_against_truth("lagr-offroad", 3, 30.0, true);
 }
 
+
+namespace {
+
+void mean_bgr(const sim::ClassTexture& t, double out[3]) {
+  const sim::MipLevel& m = t.levels.front();
+  double s[3] = {0, 0, 0};
+  for (std::size_t i = 0; i < m.bgr.size(); ++i) s[i % 3] += m.bgr[i];
+  for (int c = 0; c < 3; ++c) out[c] = s[c] / (m.bgr.size() / 3.0);
+}
+
+}  // namespace
+
+// Thesis Fig. 3.7: loose-sand and crusted-sand look alike but slip differently; gravel looks
+// nothing like soil but slips exactly alike; all four classes lie on the route.
+TEST(Scenario, AutoSupervisionLookAlikesSlipDifferently) {
+  sim::Scenario sc;
+  ASSERT_TRUE(sim::make_scenario("auto-supervision", 3, sc));
+  ASSERT_EQ(sc.terrain.classes.size(), 4u);
+  const auto& k = sc.terrain.classes;
+  EXPECT_EQ(k[1].name, "loose-sand");
+  EXPECT_EQ(k[2].name, "crusted-sand");
+  constexpr double kRad = 3.14159265358979323846 / 180.0;
+  const double loose = sim::model_slip(k[1].slip, 10 * kRad, 0).x, crusted = sim::model_slip(k[2].slip, 10 * kRad, 0).x;
+  EXPECT_GT(loose - crusted, 10.0) << loose << " vs " << crusted;
+  for (double p : {-8.0, 0.0, 8.0, 16.0}) {
+    EXPECT_EQ(sim::model_slip(k[0].slip, p * kRad, 0).x, sim::model_slip(k[3].slip, p * kRad, 0).x) << p;
+  }
+  const std::vector<sim::ClassTexture> tex = sim::make_textures(sc, "", 3, nullptr);
+  double c[4][3];
+  for (int i = 0; i < 4; ++i) mean_bgr(tex[static_cast<std::size_t>(i)], c[i]);
+  double sand_gap = 0, soil_gravel_gap = 0;
+  for (int ch = 0; ch < 3; ++ch) {
+    sand_gap = std::max(sand_gap, std::fabs(c[1][ch] - c[2][ch]));
+    soil_gravel_gap = std::max(soil_gravel_gap, std::fabs(c[0][ch] - c[3][ch]));
+  }
+  EXPECT_GT(sand_gap, 2.0);  // a cast is there ...
+  EXPECT_LT(sand_gap, 10.0);  // ... but faint
+  EXPECT_GT(soil_gravel_gap, 25.0) << soil_gravel_gap;
+  // Every class lies on the route: sample the waypoint loop.
+  std::vector<int> seen(4, 0);
+  const std::size_t n = sc.waypoints_x.size();
+  for (std::size_t w = 0; w < n; ++w) {
+    for (int s = 0; s < 20; ++s) {
+      const double t = s / 20.0, x = sc.waypoints_x[w] + t * (sc.waypoints_x[(w + 1) % n] - sc.waypoints_x[w]);
+      const double y = sc.waypoints_y[w] + t * (sc.waypoints_y[(w + 1) % n] - sc.waypoints_y[w]);
+      ++seen[static_cast<std::size_t>(sc.terrain.class_at(x, y))];
+    }
+  }
+  for (int i = 0; i < 4; ++i) EXPECT_GT(seen[static_cast<std::size_t>(i)], 5) << sc.terrain.classes[static_cast<std::size_t>(i)].name;
+}

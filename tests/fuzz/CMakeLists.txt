@@ -16,6 +16,8 @@ slipnav_add_fuzzer(NAME fuzz_calibration SOURCES ${_d}/fuzz_calibration.cpp
   ${PROJECT_SOURCE_DIR}/components/stereo/StereoCalibration.cpp LIBS slipnav_stream)
 slipnav_add_fuzzer(NAME fuzz_dbc SOURCES ${_d}/fuzz_dbc.cpp LIBS slipnav_dbc)
 slipnav_add_fuzzer(NAME fuzz_vo SOURCES ${_d}/fuzz_vo.cpp LIBS slipnav_vo)
+slipnav_add_fuzzer(NAME fuzz_auto_terrain_model SOURCES ${_d}/fuzz_auto_terrain_model.cpp
+  ${PROJECT_SOURCE_DIR}/components/auto_terrain/AutoTerrainModel.cpp LIBS slipnav_terrain)
 
 if(SLIPNAV_FUZZ)
   # tests/ is processed after platform/, components/ and sim_io/: every fuzzer is known by now.
@@ -34,7 +36,7 @@ endif()
 # The binary seeds (small valid model files) come from this program (tests/fuzz/seeds/README.md).
 if(SLIPNAV_BUILD_TESTS AND NOT SLIPNAV_UNIT_TESTS_ONLY)
   add_executable(fuzz_seed_writer write_seeds.cpp)
-  target_link_libraries(fuzz_seed_writer PRIVATE slipnav_terrain slipnav_slip_regressor slipnav_os slipnav_warnings)
+  target_link_libraries(fuzz_seed_writer PRIVATE slipnav_auto_terrain slipnav_terrain slipnav_slip_regressor slipnav_os slipnav_warnings)
 endif()
 
 # Host build: configure + build the fuzzers with clang in a separate folder, run each one for

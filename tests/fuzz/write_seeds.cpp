@@ -1,11 +1,13 @@
-// Writes the binary seed inputs of fuzz_terrain_model and fuzz_slip_model (flags byte + a small,
+// Writes the binary seed inputs of fuzz_terrain_model, fuzz_slip_model and fuzz_auto_terrain_model (flags byte + a small,
 // valid model file) into tests/fuzz/seeds/: `build/host/bin/fuzz_seed_writer tests/fuzz/seeds`.
 // The text seeds there are copies of real files (README.md in seeds/ says which).
 #include <cmath>
+#include <memory>
 #include <cstdio>
 #include <string>
 #include <vector>
 
+#include "components/auto_terrain/AutoTerrainModel.hpp"
 #include "components/slip_regressor/SlipRegressor.hpp"
 #include "components/terrain/TerrainModel.hpp"
 #include "platform/os/Clock.hpp"
@@ -72,6 +74,35 @@ bool slip_seed(const std::string& dir, std::uint8_t flags) {
   return write(dir + "/fuzz_slip_model/" + name + ".snsr", flags, bytes.data(), n) &&
          write(dir + "/fuzz_slip_model/" + name + "-fixcrc.snsr", static_cast<std::uint8_t>(flags | 1), bytes.data(), n);
 }
+// Two components over a 4-value feature vector: 2 projection rows + mean colour (d = 5).
+bool auto_seed(const std::string& dir) {
+  auto m = std::make_unique<auto_terrain::AutoTerrainModel>();
+  m->components = 2;
+  m->feature_length = 4;
+  m->histogram_dims = 2;
+  m->colour_dims = 3;
+  m->dims = 5;
+  m->projection[0] = 1.0;
+  m->projection[4 + 1] = 1.0;
+  for (int r = 0; r < m->dims; ++r) m->scale[r] = 1.0 + 0.5 * r;
+  for (int j = 0; j < 2; ++j) {
+    auto_terrain::AutoComponent& c = m->c[j];
+    c.log_weight = std::log(0.5);
+    for (int r = 0; r < m->dims; ++r) {
+      c.mean[r] = j == 0 ? -1.0 : 1.0;
+      c.chol[r * m->dims + r] = 1.0 + 0.1 * j;
+    }
+    c.theta[0] = 5.0;
+    c.theta[3] = 30.0 * j;
+    c.sigma_pct = 2.0;
+    c.pitch_lo_deg = -8.0;
+    c.pitch_hi_deg = 18.0;
+  }
+  std::vector<std::uint8_t> bytes(auto_terrain::auto_model_bytes(*m));
+  if (auto_terrain::encode_auto_model(*m, bytes.data(), bytes.size()) != bytes.size()) return false;
+  return write(dir + "/fuzz_auto_terrain_model/two-components.snat", 0, bytes.data(), bytes.size()) &&
+         write(dir + "/fuzz_auto_terrain_model/two-components-fixcrc.snat", 1, bytes.data(), bytes.size());
+}
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -80,8 +111,8 @@ int main(int argc, char** argv) {
     return 2;
   }
   const std::string dir = argv[1];
-  if (!terrain_seed(dir) || !slip_seed(dir, 0) || !slip_seed(dir, 2)) {
-    std::fprintf(stderr, "fuzz_seed_writer: failed (do %s/fuzz_terrain_model and fuzz_slip_model exist?)\n", argv[1]);
+  if (!terrain_seed(dir) || !slip_seed(dir, 0) || !slip_seed(dir, 2) || !auto_seed(dir)) {
+    std::fprintf(stderr, "fuzz_seed_writer: failed (do %s/fuzz_terrain_model, fuzz_slip_model and fuzz_auto_terrain_model exist?)\n", argv[1]);
     return 1;
   }
   std::printf("fuzz_seed_writer: seeds written under %s\n", argv[1]);

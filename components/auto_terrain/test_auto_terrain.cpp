@@ -1,0 +1,163 @@
+// AutoTerrainModel / AutoSlipModel: file round trip and refusals, vision posterior, slip curves,
+// no allocation.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <memory>
+#include <vector>
+
+#include "components/auto_terrain/AutoTerrain.hpp"
+#include "platform/alloc/CountingAllocator.hpp"
+
+namespace slipnav::auto_terrain {
+namespace {
+
+// Two components in 2-D (identity projection of a 4-bin histogram's first two bins), unit
+// covariances at (-2, 0) and (2, 0); slip 5 % flat vs 5 + 3·pitch/10 + 40·s((pitch-10)/3).
+std::unique_ptr<AutoTerrainModel> two_components() {
+  auto m = std::make_unique<AutoTerrainModel>();
+  m->components = 2;
+  m->dims = 2;
+  m->feature_length = 4;
+  m->histogram_dims = 2;
+  m->colour_dims = 0;
+  m->projection[0 * 4 + 0] = 1.0;
+  m->projection[1 * 4 + 1] = 1.0;
+  for (int r = 0; r < 2; ++r) m->scale[r] = 1.0;
+  for (int j = 0; j < 2; ++j) {
+    AutoComponent& c = m->c[j];
+    c.log_weight = std::log(0.5);
+    c.mean[0] = j == 0 ? -2.0 : 2.0;
+    c.chol[0] = c.chol[3] = 1.0;
+    c.sigma_pct = 1.0 + j;
+    c.theta[0] = 5.0;
+    if (j == 1) {
+      c.theta[1] = 3.0;
+      c.theta[3] = 40.0;
+    }
+    c.pitch_lo_deg = -10.0;
+    c.pitch_hi_deg = 20.0;
+  }
+  return m;
+}
+
+std::vector<std::uint8_t> encode(const AutoTerrainModel& m) {
+  std::vector<std::uint8_t> bytes(auto_model_bytes(m));
+  EXPECT_EQ(encode_auto_model(m, bytes.data(), bytes.size()), bytes.size());
+  return bytes;
+}
+
+TEST(AutoTerrainModel, RoundTripIsExactAndPosteriorFollowsTheGaussians) {
+  const auto m = two_components();
+  const std::vector<std::uint8_t> bytes = encode(*m);
+  auto back = std::make_unique<AutoTerrainModel>();
+  char why[160] = {};
+  ASSERT_EQ(decode_auto_model(bytes.data(), bytes.size(), *back, why, sizeof why), Status::Ok) << why;
+  EXPECT_EQ(encode(*back), bytes);
+  const float h_left[4] = {-1.5f, 0.2f, 0, 0}, h_mid[4] = {0, 0, 0, 0};
+  const double colour[3] = {0, 0, 0};
+  double x[kMaxAutoDims];
+  ClassDistribution d;
+  project_features(*back, h_left, colour, x);
+  ASSERT_TRUE(vision_posterior(*back, x, d));
+  EXPECT_EQ(d.best, 0);
+  // Equal weights, equal covariances: the posterior is the logistic of the discriminant 4·x.
+  EXPECT_NEAR(d.p[0], 1.0 / (1.0 + std::exp(4.0 * -1.5)), 1e-6) << d.p[0];
+  project_features(*back, h_mid, colour, x);
+  ASSERT_TRUE(vision_posterior(*back, x, d));
+  EXPECT_NEAR(d.p[0], 0.5, 1e-6);
+  x[1] = NAN;
+  EXPECT_FALSE(vision_posterior(*back, x, d));
+}
+
+TEST(AutoTerrainModel, RefusesDamagedFiles) {
+  const auto m = two_components();
+  std::vector<std::uint8_t> bytes = encode(*m);
+  auto back = std::make_unique<AutoTerrainModel>();
+  char why[160] = {};
+  std::vector<std::uint8_t> bad = bytes;
+  bad[bad.size() / 2] ^= 0x10;
+  EXPECT_EQ(decode_auto_model(bad.data(), bad.size(), *back, why, sizeof why), Status::ChecksumMismatch);
+  EXPECT_NE(std::string(why).find("checksum mismatch"), std::string::npos) << why;
+  EXPECT_EQ(decode_auto_model(bytes.data(), bytes.size() - 1, *back, why, sizeof why), Status::BadData);
+  EXPECT_NE(std::string(why).find("truncated"), std::string::npos) << why;
+  bad = bytes;
+  bad[4] = 2;
+  EXPECT_EQ(decode_auto_model(bad.data(), bad.size(), *back, why, sizeof why), Status::VersionMismatch);
+  bad = bytes;
+  bad[0] = 'X';
+  EXPECT_EQ(decode_auto_model(bad.data(), bad.size(), *back, why, sizeof why), Status::BadData);
+  // A NaN slip coefficient or a zero covariance factor written by a broken trainer is refused.
+  auto nan_model = two_components();
+  nan_model->c[1].theta[2] = NAN;
+  bad = encode(*nan_model);
+  EXPECT_EQ(decode_auto_model(bad.data(), bad.size(), *back, why, sizeof why), Status::BadData);
+  EXPECT_EQ(back->components, 0);
+  auto singular = two_components();
+  singular->c[0].chol[3] = 0.0;
+  bad = encode(*singular);
+  EXPECT_EQ(decode_auto_model(bad.data(), bad.size(), *back, why, sizeof why), Status::BadData);
+  // Sizes the flight side cannot hold are not encoded at all.
+  auto big = two_components();
+  big->components = kMaxAutoComponents + 1;
+  std::vector<std::uint8_t> out(1 << 20);
+  EXPECT_EQ(encode_auto_model(*big, out.data(), out.size()), 0u);
+}
+
+TEST(AutoSlipModel, CurvesAreClampedToTheLearnedSlopesAndOnlyXIsAnswered) {
+  const auto m = two_components();
+  AutoSlipModel model(*m);
+  constexpr double kRad = 3.14159265358979323846 / 180.0;
+  double s = 0, sigma = 0;
+  ASSERT_TRUE(model.predict(0, SlipAxis::X, 12.0 * kRad, 0.0, s, sigma));
+  EXPECT_NEAR(s, 5.0, 1e-9);
+  EXPECT_EQ(sigma, 1.0);
+  ASSERT_TRUE(model.predict(1, SlipAxis::X, 10.0 * kRad, 0.0, s, sigma));
+  double b[kSlipBasis];
+  slip_basis(10.0, b);
+  EXPECT_NEAR(s, 5.0 + 3.0 * 1.0 + 40.0 * 0.5, 1e-9);
+  double at_edge = 0, beyond = 0;
+  ASSERT_TRUE(model.predict(1, SlipAxis::X, 20.0 * kRad, 0.0, at_edge, sigma));
+  ASSERT_TRUE(model.predict(1, SlipAxis::X, 22.5 * kRad, 0.0, beyond, sigma));
+  EXPECT_EQ(at_edge, beyond);  // held at the edge of the learned range within the margin ...
+  EXPECT_FALSE(model.predict(1, SlipAxis::X, 23.5 * kRad, 0.0, beyond, sigma));  // ... no answer beyond it
+  EXPECT_FALSE(model.predict(1, SlipAxis::X, -13.5 * kRad, 0.0, beyond, sigma));
+  EXPECT_FALSE(model.predict(1, SlipAxis::Yaw, 0.0, 0.0, s, sigma));
+  EXPECT_FALSE(model.predict(2, SlipAxis::X, 0.0, 0.0, s, sigma));
+  EXPECT_FALSE(model.predict(0, SlipAxis::X, NAN, 0.0, s, sigma));
+  TrainingExample e;
+  EXPECT_EQ(model.learn(e), Status::Unsupported);
+}
+
+TEST(AutoTerrainNoHeap, DecodeProjectPosteriorAndSlipAllocateNothing) {
+  ASSERT_TRUE(heap::counting_works());
+  const auto m = two_components();
+  const std::vector<std::uint8_t> bytes = encode(*m);
+  auto back = std::make_unique<AutoTerrainModel>();
+  AutoSlipModel model(*back);
+  std::uint8_t pixels[8 * 8 * 3];
+  for (std::size_t i = 0; i < sizeof pixels; ++i) pixels[i] = static_cast<std::uint8_t>(i * 7);
+  const ConstImageU8 patch(pixels, 8, 8, 24, 3);
+  std::uint64_t allocations = 0;
+  double sum = 0;
+  {
+    heap::ScopedCount count;
+    if (decode_auto_model(bytes.data(), bytes.size(), *back, nullptr, 0) != Status::Ok) sum += 1e9;
+    for (int i = 0; i < 100; ++i) {
+      const float h[4] = {static_cast<float>(i % 7) - 3.0f, 0.5f, 0, 0};
+      double colour[3], x[kMaxAutoDims], s = 0, sigma = 0;
+      patch_mean_colour(patch, colour);
+      project_features(*back, h, colour, x);
+      ClassDistribution d;
+      if (!vision_posterior(*back, x, d)) sum += 1e9;
+      if (model.predict(d.best, SlipAxis::X, 0.1, 0.0, s, sigma)) sum += s + colour[0];
+    }
+    allocations = count.allocations();
+  }
+  EXPECT_EQ(allocations, 0u);
+  EXPECT_GT(sum, 0.0);
+  EXPECT_LT(sum, 1e9);
+}
+
+}  // namespace
+}  // namespace slipnav::auto_terrain

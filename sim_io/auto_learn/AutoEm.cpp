@@ -1,0 +1,604 @@
+#include "sim_io/auto_learn/AutoEm.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "sim_io/sim/Prng.hpp"
+
+namespace slipnav::auto_learn {
+
+namespace {
+
+constexpr double kLog2Pi = 1.8378770664093453;
+constexpr int kB = auto_terrain::kSlipBasis;
+
+struct Gaussian {
+  Eigen::MatrixXd chol;  // lower factor of Σ
+  double log_det = 0;
+  bool ok = false;
+};
+
+// Cholesky factor of cov + floor·I; when that fails the floor grows tenfold (bounded tries).
+Gaussian factor(const Eigen::MatrixXd& cov, double floor) {
+  Gaussian g;
+  for (int tries = 0; tries < 8; ++tries) {
+    Eigen::MatrixXd c = cov;
+    c.diagonal().array() += floor;
+    Eigen::LLT<Eigen::MatrixXd> llt(c);
+    if (llt.info() == Eigen::Success && llt.matrixL().toDenseMatrix().diagonal().minCoeff() > 0) {
+      g.chol = llt.matrixL();
+      g.log_det = 2.0 * g.chol.diagonal().array().log().sum();
+      g.ok = std::isfinite(g.log_det);
+      if (g.ok) return g;
+    }
+    floor = floor > 0 ? floor * 10.0 : 1e-9;
+  }
+  return g;
+}
+
+double log_normal(const Gaussian& g, const Eigen::VectorXd& mean, const Eigen::VectorXd& x) {
+  const Eigen::VectorXd u = g.chol.triangularView<Eigen::Lower>().solve(x - mean);
+  return -0.5 * (static_cast<double>(x.size()) * kLog2Pi + u.squaredNorm() + g.log_det);
+}
+
+double slip_at(const EmComponent& c, double y) {
+  double b[kB];
+  auto_terrain::slip_basis(std::clamp(y, c.pitch_lo_deg, c.pitch_hi_deg), b);
+  double f = 0;
+  for (int k = 0; k < kB; ++k) f += c.theta[k] * b[k];
+  return f;
+}
+
+double log_slip(const EmComponent& c, double y, double z) {
+  const double e = (z - slip_at(c, y)) / c.sigma_pct;
+  return -0.5 * (kLog2Pi + e * e) - std::log(c.sigma_pct);
+}
+
+// Weighted ridge least squares of the slip curve, residual variance and the learned pitch range.
+void fit_slip(const EmData& d, const Eigen::VectorXd& r, const EmConfig& cfg, EmComponent& c) {
+  const Eigen::Index n = d.x.rows();
+  Eigen::Matrix<double, kB, kB> a = Eigen::Matrix<double, kB, kB>::Zero();
+  Eigen::Matrix<double, kB, 1> rhs = Eigen::Matrix<double, kB, 1>::Zero();
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo, wsum = 0;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    if (!(r[i] > 1e-12)) continue;
+    double b[kB];
+    auto_terrain::slip_basis(d.pitch_deg[static_cast<std::size_t>(i)], b);
+    const Eigen::Map<const Eigen::Matrix<double, kB, 1>> bv(b);
+    a.noalias() += r[i] * bv * bv.transpose();
+    rhs.noalias() += r[i] * d.slip_pct[static_cast<std::size_t>(i)] * bv;
+    wsum += r[i];
+    if (r[i] > 0.5) {
+      lo = std::min(lo, d.pitch_deg[static_cast<std::size_t>(i)]);
+      hi = std::max(hi, d.pitch_deg[static_cast<std::size_t>(i)]);
+    }
+  }
+  for (int k = 1; k < kB; ++k) a(k, k) += cfg.ridge;
+  a(0, 0) += 1e-9;
+  const Eigen::Matrix<double, kB, 1> theta = a.ldlt().solve(rhs);
+  for (int k = 0; k < kB; ++k) c.theta[k] = std::isfinite(theta[k]) ? theta[k] : 0.0;
+  if (!(lo <= hi)) {  // no example belongs to it for sure: the range of every example
+    lo = *std::min_element(d.pitch_deg.begin(), d.pitch_deg.end());
+    hi = *std::max_element(d.pitch_deg.begin(), d.pitch_deg.end());
+  }
+  c.pitch_lo_deg = lo;
+  c.pitch_hi_deg = hi;
+  double sse = 0;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    if (!(r[i] > 1e-12)) continue;
+    const double e = d.slip_pct[static_cast<std::size_t>(i)] - slip_at(c, d.pitch_deg[static_cast<std::size_t>(i)]);
+    sse += r[i] * e * e;
+  }
+  c.sigma_pct = std::max(cfg.min_sigma_pct, wsum > 0 ? std::sqrt(sse / wsum) : cfg.min_sigma_pct);
+}
+
+// Weighted mean and covariance, the covariance shrunk toward the training set's own (a conjugate
+// prior worth `prior` examples): a component of a few examples in d dimensions otherwise gets a
+// near-singular Σ whose density vanishes a little off its examples, so vision never picks it.
+void fit_vision(const EmData& d, const Eigen::VectorXd& r, const Eigen::MatrixXd& pooled, double prior,
+                EmComponent& c) {
+  const double w = r.sum();
+  c.mean = (d.x.transpose() * r) / w;
+  const Eigen::MatrixXd centred = d.x.rowwise() - c.mean.transpose();
+  c.cov = (centred.transpose() * r.asDiagonal() * centred + prior * pooled) / (w + prior);
+}
+
+Eigen::MatrixXd pooled_covariance(const Eigen::MatrixXd& x) {
+  const Eigen::MatrixXd centred = x.rowwise() - x.colwise().mean();
+  return centred.transpose() * centred / static_cast<double>(std::max<Eigen::Index>(1, x.rows()));
+}
+
+struct Fit {
+  std::vector<EmComponent> comps;
+  std::vector<Gaussian> gauss;
+  Eigen::MatrixXd resp;
+  double ll = -std::numeric_limits<double>::infinity();
+  double vision_ll = 0;
+  double predictive_ll = -std::numeric_limits<double>::infinity();
+  int iterations = 0;
+  bool converged = false;
+  int reseeded = 0;
+  bool ok = false;
+  const char* why = "not run";
+};
+
+// E-step: responsibilities, the objective's and the vision-only log-likelihoods; per example the
+// best component's log density goes into worst (for re-seeding).
+void e_step(const EmData& d, double slip_weight, Fit& f, Eigen::VectorXd& best_logp) {
+  const Eigen::Index n = d.x.rows();
+  const int k = static_cast<int>(f.comps.size());
+  f.resp.resize(n, k);
+  best_logp.resize(n);
+  double ll = 0, vll = 0;
+  std::vector<double> lv(static_cast<std::size_t>(k)), lj(static_cast<std::size_t>(k));
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const Eigen::VectorXd xi = d.x.row(i).transpose();
+    double top = -std::numeric_limits<double>::infinity(), vtop = top;
+    for (int j = 0; j < k; ++j) {
+      const EmComponent& c = f.comps[static_cast<std::size_t>(j)];
+      lv[static_cast<std::size_t>(j)] = std::log(c.weight) + log_normal(f.gauss[static_cast<std::size_t>(j)], c.mean, xi);
+      lj[static_cast<std::size_t>(j)] =
+          lv[static_cast<std::size_t>(j)] +
+          (slip_weight > 0 ? slip_weight * log_slip(c, d.pitch_deg[static_cast<std::size_t>(i)],
+                                                    d.slip_pct[static_cast<std::size_t>(i)])
+                           : 0.0);
+      top = std::max(top, lj[static_cast<std::size_t>(j)]);
+      vtop = std::max(vtop, lv[static_cast<std::size_t>(j)]);
+    }
+    double s = 0, vs = 0;
+    for (int j = 0; j < k; ++j) {
+      s += std::exp(lj[static_cast<std::size_t>(j)] - top);
+      vs += std::exp(lv[static_cast<std::size_t>(j)] - vtop);
+    }
+    for (int j = 0; j < k; ++j) f.resp(i, j) = std::exp(lj[static_cast<std::size_t>(j)] - top) / s;
+    ll += top + std::log(s);
+    vll += vtop + std::log(vs);
+    best_logp[i] = top;
+  }
+  f.ll = ll;
+  f.vision_ll = vll;
+}
+
+// Σ_i log Σ_j P(j | x_i) N(z_i; f_j(y_i), σ_j²): how well the model predicts the measured slip
+// when it knows only what the rover sees, as it must in flight.
+double predictive_ll(const EmData& d, const Fit& f) {
+  const Eigen::Index n = d.x.rows();
+  const std::size_t k = f.comps.size();
+  std::vector<double> lv(k);
+  double total = 0;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const Eigen::VectorXd xi = d.x.row(i).transpose();
+    double top = -std::numeric_limits<double>::infinity();
+    for (std::size_t j = 0; j < k; ++j) {
+      lv[j] = std::log(f.comps[j].weight) + log_normal(f.gauss[j], f.comps[j].mean, xi);
+      top = std::max(top, lv[j]);
+    }
+    double norm = 0;
+    for (std::size_t j = 0; j < k; ++j) norm += std::exp(lv[j] - top);
+    double p = 0;
+    for (std::size_t j = 0; j < k; ++j) {
+      p += std::exp(lv[j] - top) / norm *
+           std::exp(log_slip(f.comps[j], d.pitch_deg[static_cast<std::size_t>(i)], d.slip_pct[static_cast<std::size_t>(i)]));
+    }
+    total += std::log(std::max(p, 1e-300));
+  }
+  return total;
+}
+
+// M-step from responsibilities; false when a Gaussian cannot be factored even with the floor.
+bool m_step(const EmData& d, const EmConfig& cfg, bool fit_slip_now, Fit& f) {
+  const Eigen::Index n = d.x.rows();
+  const Eigen::MatrixXd pooled = pooled_covariance(d.x);
+  for (std::size_t j = 0; j < f.comps.size(); ++j) {
+    EmComponent& c = f.comps[j];
+    const Eigen::VectorXd r = f.resp.col(static_cast<Eigen::Index>(j));
+    c.weight = std::max(r.sum() / static_cast<double>(n), 1e-12);
+    fit_vision(d, r, pooled, cfg.cov_prior_examples, c);
+    if (fit_slip_now) fit_slip(d, r, cfg, c);
+    f.gauss[j] = factor(c.cov, cfg.cov_floor);
+    if (!f.gauss[j].ok) return false;
+    c.cov = f.gauss[j].chol * f.gauss[j].chol.transpose();  // the regularised covariance is the model's
+  }
+  return true;
+}
+
+// Components whose weight fell below the minimum get the worst-explained examples (hard).
+int reseed_empty(const EmData& d, const EmConfig& cfg, const Eigen::VectorXd& best_logp, Fit& f) {
+  const Eigen::Index n = d.x.rows();
+  int count = 0;
+  for (std::size_t j = 0; j < f.comps.size(); ++j) {
+    if (f.resp.col(static_cast<Eigen::Index>(j)).sum() >= cfg.min_examples_per_component) continue;
+    std::vector<Eigen::Index> order(static_cast<std::size_t>(n));
+    for (Eigen::Index i = 0; i < n; ++i) order[static_cast<std::size_t>(i)] = i;
+    std::stable_sort(order.begin(), order.end(), [&](Eigen::Index a, Eigen::Index b) { return best_logp[a] < best_logp[b]; });
+    const int take = std::min<int>(static_cast<int>(n), 2 * cfg.min_examples_per_component);
+    for (int t = 0; t < take; ++t) {
+      const Eigen::Index i = order[static_cast<std::size_t>(t)];
+      f.resp.row(i).setZero();
+      f.resp(i, static_cast<Eigen::Index>(j)) = 1.0;
+    }
+    ++count;
+  }
+  return count;
+}
+
+// k-means++ seeds (on x, or on x with the standardised slip appended) and Lloyd iterations: a hard
+// initial assignment.
+Eigen::MatrixXd kmeans_init(const Eigen::MatrixXd& pts, int k, sim::Rng& rng) {
+  const Eigen::Index n = pts.rows();
+  std::vector<Eigen::Index> centres;
+  centres.push_back(static_cast<Eigen::Index>(rng.uniform() * static_cast<double>(n)) % n);
+  Eigen::VectorXd dist(n);
+  for (int c = 1; c < k; ++c) {
+    double total = 0;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      double best = std::numeric_limits<double>::infinity();
+      for (Eigen::Index ci : centres) best = std::min(best, (pts.row(i) - pts.row(ci)).squaredNorm());
+      dist[i] = best;
+      total += best;
+    }
+    double u = rng.uniform() * total;
+    Eigen::Index pick = n - 1;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      u -= dist[i];
+      if (u <= 0) {
+        pick = i;
+        break;
+      }
+    }
+    centres.push_back(pick);
+  }
+  Eigen::MatrixXd mu(k, pts.cols());
+  for (int c = 0; c < k; ++c) mu.row(c) = pts.row(centres[static_cast<std::size_t>(c)]);
+  std::vector<int> assign(static_cast<std::size_t>(n), 0);
+  for (int it = 0; it < 30; ++it) {
+    for (Eigen::Index i = 0; i < n; ++i) {
+      Eigen::Index best = 0;
+      (mu.rowwise() - pts.row(i)).rowwise().squaredNorm().minCoeff(&best);
+      assign[static_cast<std::size_t>(i)] = static_cast<int>(best);
+    }
+    Eigen::MatrixXd sum = Eigen::MatrixXd::Zero(k, pts.cols());
+    Eigen::VectorXd cnt = Eigen::VectorXd::Zero(k);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      sum.row(assign[static_cast<std::size_t>(i)]) += pts.row(i);
+      cnt[assign[static_cast<std::size_t>(i)]] += 1;
+    }
+    for (int c = 0; c < k; ++c) {
+      if (cnt[c] > 0) mu.row(c) = sum.row(c) / cnt[c];
+    }
+  }
+  Eigen::MatrixXd resp = Eigen::MatrixXd::Zero(n, k);
+  for (Eigen::Index i = 0; i < n; ++i) resp(i, assign[static_cast<std::size_t>(i)]) = 1.0;
+  return resp;
+}
+
+Fit run_restart(const EmData& d, const EmConfig& cfg, int restart, sim::Rng& rng) {
+  const bool slip = cfg.supervision == Supervision::Slip;
+  const Eigen::Index n = d.x.rows();
+  Fit f;
+  f.comps.resize(static_cast<std::size_t>(cfg.components));
+  f.gauss.resize(f.comps.size());
+  Eigen::MatrixXd seed_pts = d.x;
+  if (slip && restart % 2 == 1) {  // half the restarts seed on vision + slip jointly
+    Eigen::VectorXd z = Eigen::Map<const Eigen::VectorXd>(d.slip_pct.data(), n);
+    const double sd = std::sqrt((z.array() - z.mean()).square().mean()) + 1e-9;
+    seed_pts.conservativeResize(n, d.x.cols() + 1);
+    seed_pts.col(d.x.cols()) = (z.array() - z.mean()) / sd;
+  }
+  f.resp = kmeans_init(seed_pts, cfg.components, rng);
+  Eigen::VectorXd best_logp = Eigen::VectorXd::Zero(n);
+  double prev = -std::numeric_limits<double>::infinity();
+  // Slip supervision is brought in gradually (weight it / anneal_iterations up to 1, then the
+  // thesis's model exactly): the partition starts from what vision sees and the slip moves its
+  // boundaries, rather than the slip alone carving components by slope range.
+  const auto weight_at = [&](int it) {
+    return slip ? std::min(1.0, static_cast<double>(it + 1) / std::max(1, cfg.anneal_iterations)) : 0.0;
+  };
+  for (int it = 0; it < cfg.max_iterations; ++it) {
+    const int r = reseed_empty(d, cfg, best_logp, f);
+    f.reseeded += r;
+    f.why = "components kept emptying";
+    if (f.reseeded > cfg.max_reseeds) return f;
+    f.why = "a covariance stayed singular";
+    if (!m_step(d, cfg, true, f)) return f;
+    e_step(d, weight_at(it), f, best_logp);
+    f.iterations = it + 1;
+    f.why = "the log-likelihood is not finite";
+    if (!std::isfinite(f.ll)) return f;
+    if (r == 0 && weight_at(it) == (slip ? 1.0 : 0.0) && std::fabs(f.ll - prev) <= cfg.tolerance * std::fabs(f.ll)) {
+      f.converged = true;
+      break;
+    }
+    prev = f.ll;
+  }
+  // Vision-only clustering: the slip curves come from the final vision responsibilities.
+  f.why = "a covariance stayed singular";
+  if (!m_step(d, cfg, true, f)) return f;
+  e_step(d, slip ? 1.0 : 0.0, f, best_logp);
+  f.why = "the log-likelihood is not finite";
+  f.predictive_ll = predictive_ll(d, f);
+  f.ok = std::isfinite(f.ll) && std::isfinite(f.predictive_ll);
+  return f;
+}
+
+bool validate(const EmData& d, const EmConfig& cfg, std::string& err) {
+  const Eigen::Index n = d.x.rows();
+  if (cfg.components < 1 || cfg.components > auto_terrain::kMaxAutoComponents) {
+    err = "components must be 1.." + std::to_string(auto_terrain::kMaxAutoComponents);
+    return false;
+  }
+  if (d.x.cols() < 1 || d.x.cols() > auto_terrain::kMaxAutoDims) {
+    err = "feature dimension must be 1.." + std::to_string(auto_terrain::kMaxAutoDims);
+    return false;
+  }
+  if (static_cast<std::size_t>(n) != d.pitch_deg.size() || static_cast<std::size_t>(n) != d.slip_pct.size()) {
+    err = "features, slopes and slips differ in count";
+    return false;
+  }
+  if (!d.x.allFinite()) {
+    err = "non-finite visual features";
+    return false;
+  }
+  for (std::size_t i = 0; i < d.slip_pct.size(); ++i) {
+    if (!std::isfinite(d.slip_pct[i]) || !std::isfinite(d.pitch_deg[i])) {
+      err = "example " + std::to_string(i) + " has a non-finite slip or slope (drop it before learning)";
+      return false;
+    }
+  }
+  const Eigen::Index need = static_cast<Eigen::Index>(cfg.min_examples_per_component) * cfg.components;
+  if (n < need || n < d.x.cols() + 2) {
+    err = std::to_string(n) + " examples are too few for " + std::to_string(cfg.components) + " components (need " +
+          std::to_string(std::max<Eigen::Index>(need, d.x.cols() + 2)) + ")";
+    return false;
+  }
+  return true;
+}
+
+void take_fit(const Fit& f, EmResult& out) {
+  out.components = f.comps;
+  out.resp = f.resp;
+  out.log_likelihood = f.ll;
+  out.vision_log_likelihood = f.vision_ll;
+  out.predictive_log_likelihood = f.predictive_ll;
+  out.iterations = f.iterations;
+  out.converged = f.converged;
+  out.reseeded = f.reseeded;
+}
+
+bool fit_labels(const EmData& d, const EmConfig& cfg, EmResult& out) {
+  std::vector<int> classes;
+  for (int l : d.label) {
+    if (l >= 0 && std::find(classes.begin(), classes.end(), l) == classes.end()) classes.push_back(l);
+  }
+  std::sort(classes.begin(), classes.end());
+  if (classes.empty() || static_cast<int>(classes.size()) > auto_terrain::kMaxAutoComponents ||
+      d.label.size() != d.slip_pct.size()) {
+    out.error = "labels supervision needs 1.." + std::to_string(auto_terrain::kMaxAutoComponents) + " labelled classes";
+    return false;
+  }
+  const Eigen::Index n = d.x.rows();
+  Fit f;
+  f.comps.resize(classes.size());
+  f.gauss.resize(classes.size());
+  f.resp = Eigen::MatrixXd::Zero(n, static_cast<Eigen::Index>(classes.size()));
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const auto it = std::find(classes.begin(), classes.end(), d.label[static_cast<std::size_t>(i)]);
+    if (it == classes.end()) continue;
+    f.resp(i, it - classes.begin()) = 1.0;
+  }
+  for (Eigen::Index j = 0; j < f.resp.cols(); ++j) {
+    if (f.resp.col(j).sum() < 2) {
+      out.error = "true class " + std::to_string(classes[static_cast<std::size_t>(j)]) + " has fewer than 2 examples";
+      return false;
+    }
+  }
+  if (!m_step(d, cfg, true, f)) {
+    out.error = "a labelled class has a singular covariance";
+    return false;
+  }
+  Eigen::VectorXd best;
+  const Eigen::MatrixXd hard = f.resp;
+  e_step(d, 1.0, f, best);
+  f.predictive_ll = predictive_ll(d, f);
+  f.resp = hard;
+  f.iterations = 1;
+  f.converged = true;
+  take_fit(f, out);
+  out.restarts_run = 1;
+  out.label_classes = classes;
+  return true;
+}
+
+}  // namespace
+
+const char* supervision_name(Supervision s) {
+  switch (s) {
+    case Supervision::None: return "none";
+    case Supervision::Slip: return "slip";
+    case Supervision::Labels: return "labels";
+  }
+  return "?";
+}
+
+bool parse_supervision(const std::string& name, Supervision& out) {
+  if (name == "none") out = Supervision::None;
+  else if (name == "slip") out = Supervision::Slip;
+  else if (name == "labels") out = Supervision::Labels;
+  else return false;
+  return true;
+}
+
+bool fit_em(const EmData& d, const EmConfig& cfg, EmResult& out) {
+  out = EmResult{};
+  EmConfig c = cfg;
+  if (cfg.supervision == Supervision::Labels) c.components = 1;  // validated per class below
+  if (!validate(d, c, out.error)) return false;
+  if (cfg.supervision == Supervision::Labels) return fit_labels(d, cfg, out);
+  sim::Rng rng(cfg.seed * 0x9E3779B97F4A7C15ull + 7);
+  // The winning restart: the highest log-likelihood of the fitted model (None: vision), or with
+  // Slip the highest predictive log-likelihood (ties in the joint likelihood are common: a split
+  // by slope range explains the slip as well as a split by terrain, but vision cannot tell it).
+  Fit best;
+  std::string why;
+  const auto score = [&](const Fit& f) { return cfg.supervision == Supervision::Slip ? f.predictive_ll : f.ll; };
+  for (int r = 0; r < std::max(1, cfg.restarts); ++r) {
+    Fit f = run_restart(d, cfg, r, rng);
+    ++out.restarts_run;
+    out.restart_log_likelihoods.push_back(f.ok ? f.ll : -std::numeric_limits<double>::infinity());
+    out.restart_predictive_log_likelihoods.push_back(f.ok ? f.predictive_ll : -std::numeric_limits<double>::infinity());
+    if (!f.ok && why.find(f.why) == std::string::npos) why += std::string(why.empty() ? "" : "; ") + f.why;
+    if (f.ok && (!best.ok || score(f) > score(best))) best = std::move(f);
+  }
+  if (!best.ok) {
+    out.error = "no restart converged to a usable model: " + why;
+    return false;
+  }
+  take_fit(best, out);
+  return true;
+}
+
+void predict(const EmResult& fit, const Eigen::VectorXd& x, double pitch_deg, double& slip_pct, double& sigma_pct,
+             std::vector<double>* posterior) {
+  const std::size_t k = fit.components.size();
+  std::vector<double> lp(k);
+  double top = -std::numeric_limits<double>::infinity();
+  for (std::size_t j = 0; j < k; ++j) {
+    const EmComponent& c = fit.components[j];
+    const Gaussian g = factor(c.cov, 0.0);
+    lp[j] = std::log(c.weight) + (g.ok ? log_normal(g, c.mean, x) : -1e300);
+    top = std::max(top, lp[j]);
+  }
+  double s = 0;
+  for (double& v : lp) s += (v = std::exp(v - top));
+  double mean = 0, second = 0;
+  for (std::size_t j = 0; j < k; ++j) {
+    lp[j] /= s;
+    const double f = slip_at(fit.components[j], pitch_deg);
+    mean += lp[j] * f;
+    second += lp[j] * (fit.components[j].sigma_pct * fit.components[j].sigma_pct + f * f);
+  }
+  slip_pct = mean;
+  sigma_pct = std::sqrt(std::max(0.0, second - mean * mean));
+  if (posterior != nullptr) *posterior = lp;
+}
+
+std::vector<int> hungarian_max(const std::vector<std::vector<double>>& weight) {
+  const int rows = static_cast<int>(weight.size());
+  const int cols = rows > 0 ? static_cast<int>(weight[0].size()) : 0;
+  const int n = std::max(rows, cols);
+  double top = 0;
+  for (const auto& r : weight) {
+    for (double v : r) top = std::max(top, v);
+  }
+  // Square cost matrix (1-based, e-maxx formulation): cost = top - weight, padding costs top.
+  std::vector<std::vector<double>> a(static_cast<std::size_t>(n + 1), std::vector<double>(static_cast<std::size_t>(n + 1), 0.0));
+  for (int i = 1; i <= n; ++i) {
+    for (int j = 1; j <= n; ++j) {
+      a[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)] =
+          (i <= rows && j <= cols) ? top - weight[static_cast<std::size_t>(i - 1)][static_cast<std::size_t>(j - 1)] : top;
+    }
+  }
+  const double inf = std::numeric_limits<double>::infinity();
+  std::vector<double> u(static_cast<std::size_t>(n + 1)), v(static_cast<std::size_t>(n + 1));
+  std::vector<int> p(static_cast<std::size_t>(n + 1)), way(static_cast<std::size_t>(n + 1));
+  for (int i = 1; i <= n; ++i) {
+    p[0] = i;
+    int j0 = 0;
+    std::vector<double> minv(static_cast<std::size_t>(n + 1), inf);
+    std::vector<char> used(static_cast<std::size_t>(n + 1), 0);
+    for (int guard = 0; guard <= n + 1; ++guard) {  // each pass marks one more column: ≤ n + 1
+      used[static_cast<std::size_t>(j0)] = 1;
+      const int i0 = p[static_cast<std::size_t>(j0)];
+      double delta = inf;
+      int j1 = 0;
+      for (int j = 1; j <= n; ++j) {
+        if (used[static_cast<std::size_t>(j)]) continue;
+        const double cur = a[static_cast<std::size_t>(i0)][static_cast<std::size_t>(j)] - u[static_cast<std::size_t>(i0)] - v[static_cast<std::size_t>(j)];
+        if (cur < minv[static_cast<std::size_t>(j)]) {
+          minv[static_cast<std::size_t>(j)] = cur;
+          way[static_cast<std::size_t>(j)] = j0;
+        }
+        if (minv[static_cast<std::size_t>(j)] < delta) {
+          delta = minv[static_cast<std::size_t>(j)];
+          j1 = j;
+        }
+      }
+      for (int j = 0; j <= n; ++j) {
+        if (used[static_cast<std::size_t>(j)]) {
+          u[static_cast<std::size_t>(p[static_cast<std::size_t>(j)])] += delta;
+          v[static_cast<std::size_t>(j)] -= delta;
+        } else {
+          minv[static_cast<std::size_t>(j)] -= delta;
+        }
+      }
+      j0 = j1;
+      if (p[static_cast<std::size_t>(j0)] == 0) break;
+    }
+    for (int guard = 0; guard <= n + 1 && j0 != 0; ++guard) {
+      const int j1 = way[static_cast<std::size_t>(j0)];
+      p[static_cast<std::size_t>(j0)] = p[static_cast<std::size_t>(j1)];
+      j0 = j1;
+    }
+  }
+  std::vector<int> col_of_row(static_cast<std::size_t>(rows), -1);
+  for (int j = 1; j <= n; ++j) {
+    const int i = p[static_cast<std::size_t>(j)];
+    if (i >= 1 && i <= rows && j <= cols) col_of_row[static_cast<std::size_t>(i - 1)] = j - 1;
+  }
+  return col_of_row;
+}
+
+double matched_accuracy(const std::vector<int>& assigned, int components, const std::vector<int>& truth, int classes,
+                        std::vector<int>* match) {
+  if (assigned.size() != truth.size() || assigned.empty() || components < 1 || classes < 1) return 0.0;
+  std::vector<std::vector<double>> w(static_cast<std::size_t>(components), std::vector<double>(static_cast<std::size_t>(classes), 0.0));
+  std::size_t counted = 0;
+  for (std::size_t i = 0; i < assigned.size(); ++i) {
+    if (assigned[i] < 0 || assigned[i] >= components || truth[i] < 0 || truth[i] >= classes) continue;
+    w[static_cast<std::size_t>(assigned[i])][static_cast<std::size_t>(truth[i])] += 1.0;
+    ++counted;
+  }
+  const std::vector<int> m = hungarian_max(w);
+  double right = 0;
+  for (int j = 0; j < components; ++j) {
+    if (m[static_cast<std::size_t>(j)] >= 0) right += w[static_cast<std::size_t>(j)][static_cast<std::size_t>(m[static_cast<std::size_t>(j)])];
+  }
+  if (match != nullptr) *match = m;
+  return counted > 0 ? right / static_cast<double>(counted) : 0.0;
+}
+
+bool to_flight_components(const EmResult& fit, auto_terrain::AutoTerrainModel& model, std::string* err) {
+  const int k = static_cast<int>(fit.components.size());
+  if (k < 1 || k > auto_terrain::kMaxAutoComponents) {
+    if (err) *err = "component count out of range";
+    return false;
+  }
+  model.components = k;
+  for (int j = 0; j < k; ++j) {
+    const EmComponent& c = fit.components[static_cast<std::size_t>(j)];
+    if (c.mean.size() != model.dims) {
+      if (err) *err = "component dimension differs from the model's";
+      return false;
+    }
+    const Gaussian g = factor(c.cov, 0.0);
+    if (!g.ok) {
+      if (err) *err = "singular covariance in component " + std::to_string(j);
+      return false;
+    }
+    auto_terrain::AutoComponent& o = model.c[j];
+    o = auto_terrain::AutoComponent{};
+    o.log_weight = std::log(c.weight);
+    for (int r = 0; r < model.dims; ++r) {
+      o.mean[r] = c.mean[r];
+      for (int q = 0; q < model.dims; ++q) o.chol[r * model.dims + q] = q <= r ? g.chol(r, q) : 0.0;
+    }
+    for (int b = 0; b < kB; ++b) o.theta[b] = c.theta[b];
+    o.sigma_pct = c.sigma_pct;
+    o.pitch_lo_deg = c.pitch_lo_deg;
+    o.pitch_hi_deg = c.pitch_hi_deg;
+  }
+  return true;
+}
+
+}  // namespace slipnav::auto_learn

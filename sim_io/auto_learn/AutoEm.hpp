@@ -1,0 +1,103 @@
+#pragma once
+// Learning terrain from automatic supervision (thesis chapter 3, ALGORITHMS.md §6), ground side.
+// Each example i has low-dimensional visual features x_i, the slope y_i (pitch along the heading,
+// degrees) and the slip z_i measured on arrival (percent); its terrain label j is hidden.
+//   x | j ~ N(μ_j, Σ_j), π_j;   z | y, j ~ N(f(y; θ_j), σ_j²),  f from auto_terrain::slip_basis.
+// EM: E-step r_ij ∝ π_j N(x_i; μ_j, Σ_j) N(z_i; f(y_i; θ_j), σ_j²) (the slip factor only with
+// Supervision::Slip); M-step weighted means/covariances, weighted ridge least squares for θ_j,
+// weighted residual variance for σ_j². Supervision::None clusters on vision alone and fits the
+// slip curves afterwards with the vision responsibilities; Supervision::Labels takes r_ij from the
+// true labels (the human-label baseline). Several restarts (k-means++ seeding from a splitmix64
+// seed: deterministic). With slip the slip term's weight ramps up to 1 over the first
+// anneal_iterations (a continuation from the vision partition), and the winning restart is the one
+// that best predicts the training slip from vision alone (predictive log-likelihood); without
+// slip the best final log-likelihood wins.
+// Regularisation (documented in docs/slip.md): covariance + cov_floor·I (features standardised
+// to unit spread); σ_j ≥ min_sigma_pct; ridge λ on the non-constant θ; a component whose weight
+// falls below min_component_examples is re-seeded at the worst-explained example (counted), at most
+// max_reseeds times per restart. Bad input (non-finite values, fewer than min_examples_per_component
+// · K examples, K out of range) is refused with a message, never a NaN model.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <Eigen/Dense>
+
+#include "components/auto_terrain/AutoTerrainModel.hpp"
+
+namespace slipnav::auto_learn {
+
+enum class Supervision { None, Slip, Labels };
+const char* supervision_name(Supervision s);
+bool parse_supervision(const std::string& name, Supervision& out);
+
+struct EmData {
+  Eigen::MatrixXd x;              // n x d
+  std::vector<double> pitch_deg;  // n
+  std::vector<double> slip_pct;   // n
+  std::vector<int> label;         // n true class ids (Labels supervision, scoring), -1 unknown
+};
+
+struct EmConfig {
+  int components = 3;
+  Supervision supervision = Supervision::Slip;
+  int restarts = 8;
+  int max_iterations = 300;
+  double tolerance = 1e-8;  // relative change of the log-likelihood
+  std::uint64_t seed = 1;
+  double cov_floor = 1e-3;
+  double cov_prior_examples = 0.0;  // Σ_j shrunk toward the pooled covariance, worth this many examples (docs/slip.md §7)
+  double min_sigma_pct = 0.5;
+  double ridge = 1.0;
+  int min_examples_per_component = 5;
+  int max_reseeds = 20;
+  int anneal_iterations = 20;  // Slip: the slip term's weight ramps 1/20 .. 1 over these
+};
+
+struct EmComponent {
+  double weight = 0;
+  Eigen::VectorXd mean;
+  Eigen::MatrixXd cov;
+  double theta[auto_terrain::kSlipBasis] = {};
+  double sigma_pct = 1;
+  double pitch_lo_deg = 0, pitch_hi_deg = 0;
+};
+
+struct EmResult {
+  std::vector<EmComponent> components;
+  Eigen::MatrixXd resp;            // n x K final responsibilities
+  double log_likelihood = 0;       // of the fitted objective (vision + slip for Slip)
+  double vision_log_likelihood = 0;
+  double predictive_log_likelihood = 0;  // Σ log Σ_j P(j|x) N(z; f_j(y), σ_j²) on the training set
+  int iterations = 0;              // of the winning restart
+  bool converged = false;
+  int restarts_run = 0;
+  int reseeded = 0;                // components re-seeded in the winning restart
+  std::vector<double> restart_log_likelihoods;
+  std::vector<double> restart_predictive_log_likelihoods;
+  std::vector<std::string> label_names;  // Labels: component j is true class label_classes[j]
+  std::vector<int> label_classes;
+  std::string error;
+};
+
+// Fits the mixture. False (and result.error) on bad input or when no restart succeeded.
+bool fit_em(const EmData& data, const EmConfig& config, EmResult& result);
+
+// Vision-only posterior P(j | x) and the mixture prediction Σ_j P(j|x) f(y; θ_j) with its spread
+// (mixture variance: Σ P_j (σ_j² + f_j²) − mean²).
+void predict(const EmResult& fit, const Eigen::VectorXd& x, double pitch_deg, double& slip_pct, double& sigma_pct,
+             std::vector<double>* posterior = nullptr);
+
+// Accuracy of the assignment after the best one-to-one matching of components to classes
+// (Hungarian method on the confusion counts; unmatched components count as wrong).
+double matched_accuracy(const std::vector<int>& assigned, int components, const std::vector<int>& truth,
+                        int classes, std::vector<int>* match = nullptr);
+
+// Maximum-weight assignment of rows to columns of a (rows x cols) weight matrix: col_of_row[r]
+// (-1 when rows > cols and r is unmatched). Hungarian method, O(n^3).
+std::vector<int> hungarian_max(const std::vector<std::vector<double>>& weight);
+
+// Copies the fit into the flight model's components (Cholesky factors of the covariances).
+bool to_flight_components(const EmResult& fit, auto_terrain::AutoTerrainModel& model, std::string* err);
+
+}  // namespace slipnav::auto_learn

@@ -1,0 +1,70 @@
+// `slipnav learn-auto --streams A,B,... --out MODELDIR --components K --supervision none|slip|labels
+//  [--method gmm] [--test C,D] [--seed N] [--restarts R] [--histogram-dims H] [--textons T] [--no-replay]`
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "sim_io/app/Cli.hpp"
+#include "sim_io/app/Commands.hpp"
+#include "sim_io/auto_learn/LearnAuto.hpp"
+
+namespace slipnav::app {
+
+namespace {
+
+std::vector<std::string> comma_list(const std::string& s) {
+  std::vector<std::string> out;
+  std::size_t start = 0;
+  while (start <= s.size()) {
+    const std::size_t end = s.find(',', start);
+    const std::string item = s.substr(start, end == std::string::npos ? std::string::npos : end - start);
+    if (!item.empty()) out.push_back(item);
+    if (end == std::string::npos) break;
+    start = end + 1;
+  }
+  return out;
+}
+
+}  // namespace
+
+Job declare_learn_auto(CLI::App& cmd) {
+  struct Options {
+    std::string streams, test, supervision = "slip";
+    bool no_replay = false;
+    auto_learn::LearnAutoOptions learn;
+  };
+  auto o = std::make_shared<Options>();
+  cmd.add_option("--streams", o->streams, "training stream directories, comma-separated")->required();
+  cmd.add_option("--out", o->learn.out_dir, "model directory to write (replay --models)")->required();
+  cmd.add_option("--test", o->test, "held-out stream directories, comma-separated");
+  cmd.add_option("--components", o->learn.em.components, "mixture components K")->check(CLI::Range(1, 8));
+  cmd.add_option("--supervision", o->supervision, "none | slip | labels")->check(one_of({"none", "slip", "labels"}));
+  cmd.add_option("--method", o->learn.method, "gmm (chapter 3); mfa is not implemented")->check(one_of({"gmm", "mfa"}));
+  cmd.add_option("--seed", o->learn.em.seed, "EM restarts' seed");
+  cmd.add_option("--restarts", o->learn.em.restarts, "EM restarts")->check(CLI::Range(1, 1000));
+  cmd.add_option("--cov-prior", o->learn.em.cov_prior_examples,
+                 "covariance shrinkage toward the pooled covariance, in examples (0: none)")
+      ->check(CLI::Range(0.0, 1e6));
+  cmd.add_option("--histogram-dims", o->learn.histogram_dims, "principal components of the feature vector")
+      ->check(CLI::Range(1, 5));
+  cmd.add_option("--textons", o->learn.textons, "texton dictionary size (k-means, no labels)")->check(CLI::Range(8, 1024));
+  cmd.add_flag("--no-replay", o->no_replay, "skip the held-out replays (no slip_x_rmse_pct)");
+  return [o] {
+    auto_learn::LearnAutoOptions l = o->learn;
+    l.train_streams = comma_list(o->streams);
+    l.test_streams = comma_list(o->test);
+    l.replay_test = !o->no_replay;
+    (void)auto_learn::parse_supervision(o->supervision, l.em.supervision);
+    auto_learn::LearnAutoReport rep;
+    std::string err;
+    if (!auto_learn::learn_auto(l, rep, &err)) {
+      std::fprintf(stderr, "slipnav: learn-auto: %s\n", err.c_str());
+      return kExitFailed;
+    }
+    std::printf("slipnav: learn-auto: %s; models and metrics.json in %s\n", rep.summary.c_str(), l.out_dir.c_str());
+    return kExitOk;
+  };
+}
+
+}  // namespace slipnav::app
