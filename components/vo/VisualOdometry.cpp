@@ -65,6 +65,9 @@ Status VisualOdometry::init(InitArena& arena, const VoConfig& config) {
   if (config_.pyramid_levels <= 0) {
     int levels = 1;
     for (std::int32_t w = cam.width; w >= 160 && levels < kMaxLevels; w /= 2) ++levels;
+    // A wide, short image (e.g. 2056x120) would give a top level under the pyramid's 8 rows: fewer
+    // levels instead of refusing the camera.
+    while (levels > 1 && (cam.height >> (levels - 1)) < 8) --levels;
     config_.pyramid_levels = levels;
   }
   if (config_.corners.cell_px <= 0) config_.corners.cell_px = cam.width / 10;

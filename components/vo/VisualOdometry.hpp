@@ -35,7 +35,7 @@ namespace slipnav::vo {
 struct VoConfig {
   StereoCamera camera{};             // rectified pair: the images must be exactly this size
   std::int32_t max_features = 300;
-  std::int32_t pyramid_levels = 0;   // 0: 1 + floor(log2(width / 80)), at most kMaxLevels
+  std::int32_t pyramid_levels = 0;   // 0: 1 + floor(log2(width / 80)), at most kMaxLevels, top level >= 8 rows
   CornerConfig corners{};            // cell_px 0 → width / 10
   LkParams lk{};
   StereoMatchParams stereo{};        // max_disparity 0 → the disparity of a point at min_depth_m

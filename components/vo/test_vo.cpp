@@ -189,5 +189,18 @@ TEST(VisualOdometry, RefusesABadConfiguration) {
   EXPECT_EQ(vo.init(arena, cfg), Status::CapacityExceeded);  // 64 KiB is too little
 }
 
+// A wide, short camera (the Aravis test's 2056x120 calibration) gets fewer pyramid levels, not a
+// refusal that would be reported as an arena shortage.
+TEST(VisualOdometry, WideShortImageGetsFewerPyramidLevels) {
+  InitArena arena;
+  ASSERT_TRUE(arena.reserve(16u << 20));
+  VisualOdometry vo;
+  VoConfig cfg;
+  cfg.camera = test::Scene().cam;
+  cfg.camera.width = 2056;
+  cfg.camera.height = 120;
+  EXPECT_EQ(vo.init(arena, cfg), Status::Ok);
+}
+
 }  // namespace
 }  // namespace slipnav::vo
