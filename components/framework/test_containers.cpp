@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <thread>
 
 #include "components/framework/ObjectPool.hpp"
@@ -93,23 +94,36 @@ TEST(SpscQueue, FifoAndFullQueueDropsAreCounted) {
 TEST(SpscQueue, TwoThreadsDeliverEveryItemInOrder) {
   SpscQueue<std::uint32_t, 64> q;
   constexpr std::uint32_t kItems = 200000;
+  // Both sides yield when they cannot proceed: pure spinning took minutes on a loaded 2-core machine
+  // (each side burns its time slice while the other is descheduled). If the consumer gives up, the
+  // producer is told to stop, so the join cannot hang on a full queue.
+  std::atomic<bool> consumer_gave_up{false};
   std::thread producer([&] {
-    for (std::uint32_t i = 0; i < kItems;) {
-      if (q.try_push(i)) ++i;
+    for (std::uint32_t i = 0; i < kItems && !consumer_gave_up.load(std::memory_order_relaxed);) {
+      if (q.try_push(i)) {
+        ++i;
+      } else {
+        std::this_thread::yield();
+      }
     }
   });
   std::uint32_t expected = 0;
-  std::uint64_t spins = 0;
-  while (expected < kItems && spins < 2000000000ULL) {
+  std::uint32_t out_of_order = 0;
+  std::uint64_t idle = 0;
+  while (expected < kItems && idle < 200000000ULL) {
     std::uint32_t v = 0;
     if (q.try_pop(v)) {
-      ASSERT_EQ(v, expected);
+      if (v != expected) ++out_of_order;
       ++expected;
+    } else {
+      ++idle;
+      std::this_thread::yield();
     }
-    ++spins;
   }
+  consumer_gave_up = true;
   producer.join();
-  EXPECT_EQ(expected, kItems);
+  EXPECT_EQ(out_of_order, 0u);
+  EXPECT_EQ(expected, kItems) << "consumer idle " << idle << " times";
 }
 
 TEST(InitArena, TakesAlignedBlocksUntilFullThenRefuses) {
