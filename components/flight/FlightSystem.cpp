@@ -72,7 +72,10 @@ FlightSystem::FlightSystem(Clock& clock, CanBus& bus, PatchClassifier& classifie
       vo_(wheels_.wheel_topic(), imu_.imu_topic(), vo_config(config)),
       can_monitor_("can_bus", bus),
       drive_publisher_(bus),
-      planner_(map_, prediction_, poses_, active_slip_model(config, slip_model_), config.navigation.planner),
+      planner_(map_, prediction_, poses_,
+               config.navigation.planner_model != nullptr ? *config.navigation.planner_model
+                                                          : active_slip_model(config, slip_model_),
+               config.navigation.planner),
       follower_(poses_, config.navigation.follower) {
   slip_model_.set_frozen(!config.learning);
 }

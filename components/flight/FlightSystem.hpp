@@ -58,6 +58,9 @@ struct NavigationConfig {
   // 10 Hz group (ticks 9 and 19 mod 20, clear of the 5/10 Hz stages): a unit is one cell for
   // geometry, one move heading's slip prediction (3 axes over the classes) or one A* expansion.
   MemberBudget plan{4000000, 3000, 1000};
+  // Ground experiments only (sitl --planner oracle): the slip curves the planner asks instead of
+  // the learned model (nullptr: the learned model, as on the rover).
+  const SlipModel* planner_model = nullptr;
 };
 
 struct FlightConfig {

@@ -10,6 +10,7 @@ constexpr EventSpec kEvents[] = {
     {planner_event::kNoPath, Severity::Warning, "planner.no_path", {"x_mm", "y_mm", "known_cells"}},
     {planner_event::kGoalReached, Severity::Info, "planner.goal_reached", {"x_mm", "y_mm", "distance_mm"}},
     {planner_event::kPathFound, Severity::Info, "planner.path_found", {"plan_id", "points", "length_mm"}},
+    {planner_event::kNoProgress, Severity::Warning, "planner.no_progress", {"x_mm", "y_mm", "moved_mm"}},
 };
 std::int64_t mm(double m) { return std::isfinite(m) ? static_cast<std::int64_t>(std::llround(m * 1000.0)) : 0; }
 }  // namespace
@@ -19,7 +20,11 @@ EventTable PlannerStage::event_table() const { return slipnav::event_table(kEven
 Status PlannerStage::on_init(const InitContext& ctx) {
   n_ = map_.cells_per_side();
   if (n_ <= 0) return Status::NotInitialized;  // the map is initialised first (table order)
-  if (config_.replan_period_ns <= 0 || !(config_.goal_tolerance_m > 0.0)) return Status::InvalidArgument;
+  if (config_.replan_period_ns <= 0 || !(config_.goal_tolerance_m > 0.0) ||
+      !(config_.commit_discount >= 0.0 && config_.commit_discount < 1.0) || config_.progress_window_s < 0 ||
+      config_.progress_window_s > kMaxProgressWindow) {
+    return Status::InvalidArgument;
+  }
   const auto cells = static_cast<std::size_t>(n_) * static_cast<std::size_t>(n_);
   Status s = planner_.init(*ctx.arena, n_ * n_);
   if (s != Status::Ok) return s;
@@ -31,6 +36,7 @@ Status PlannerStage::on_init(const InitContext& ctx) {
   ch_cost_ = add_channel("path_cost", "m");
   goal_ok_ = config_.has_goal && std::isfinite(config_.goal_x_m) && std::isfinite(config_.goal_y_m) &&
              std::hypot(config_.goal_x_m, config_.goal_y_m) <= config_.max_goal_range_m;
+  path_.state = goal_ok_ ? PlanState::Planning : PlanState::NoGoal;
   return Status::Ok;
 }
 
@@ -39,6 +45,26 @@ void PlannerStage::publish_state(PlanState state, std::int64_t now_ns) {
   path_.stamp_ns = now_ns;
   path_topic_.publish(path_, now_ns);
   publish(ch_state_, static_cast<double>(state));
+}
+
+// Records the rover's position once a replan while it follows a path; true when it moved less
+// than min_progress_m over the whole window.
+bool PlannerStage::no_progress(const Pose3& rover, double& moved_m) {
+  const std::int32_t w = config_.progress_window_s;
+  // Counted while it follows paths or waits without one (a dithering rover alternates both).
+  if (w <= 0 || (path_.state != PlanState::Following && path_.state != PlanState::NoPath)) {
+    progress_count_ = 0;
+    return false;
+  }
+  const std::int32_t slot = progress_count_ % (w + 1);
+  progress_x_[slot] = static_cast<float>(rover.t.x());
+  progress_y_[slot] = static_cast<float>(rover.t.y());
+  ++progress_count_;
+  if (progress_count_ <= w) return false;
+  const std::int32_t oldest = progress_count_ % (w + 1);
+  moved_m = std::hypot(static_cast<double>(progress_x_[slot] - progress_x_[oldest]),
+                       static_cast<double>(progress_y_[slot] - progress_y_[oldest]));
+  return moved_m < config_.min_progress_m;
 }
 
 void PlannerStage::start_replan(const Pose3& rover, std::int64_t now_ns) {
@@ -67,7 +93,10 @@ void PlannerStage::cost_cell(std::int32_t cell) {
   const std::int32_t storage = map_.index_of(cx, cy);  // -1: scrolled out since the snapshot
   CellSlope slope;
   if (storage >= 0) slope = map_.slope(storage);
-  const float geo = geometric_cost(config_.cost, slope.known, slope.obstacle, slope.gx, slope.gy);
+  float geo = geometric_cost(config_.cost, slope.known, slope.obstacle, slope.gx, slope.gy);
+  if (!(geo < kLethalCost) && storage >= 0 && map_.cell(storage).min_range_m > config_.cost.obstacle_trust_range_m) {
+    geo = static_cast<float>(config_.cost.distant_hazard_cost);
+  }
   cell_cost_[cell] = geo;
   if (slope.known) ++known_cells_;
   if (config_.use_slip) {
@@ -80,9 +109,14 @@ void PlannerStage::cost_cell(std::int32_t cell) {
         double pitch = 0.0, roll = 0.0;
         slope_along(slope.gx, slope.gy, move_heading_rad(k), pitch, roll);
         SlipPrediction p;
-        c = predict_cell_slip(classes, pitch, roll, model_, config_.predictor, p)
-                ? slip_cost(config_.cost.slip, p)
-                : static_cast<float>(config_.cost.no_answer_cost);
+        if (predict_cell_slip(classes, pitch, roll, model_, config_.predictor, p)) {
+          c = slip_cost(config_.cost.slip, p);
+          ++priced_known_;
+          if (!(c < kLethalCost)) ++priced_lethal_;
+        } else {
+          c = static_cast<float>(config_.cost.no_answer_cost);
+          ++priced_no_answer_;
+        }
       } else if (priced) {
         c = static_cast<float>(config_.cost.unclassified_cost);
       }
@@ -92,13 +126,17 @@ void PlannerStage::cost_cell(std::int32_t cell) {
   // Exits: the goal cell when the goal is in the window, else every edge cell, priced by the
   // distance still to go at the unknown-cell rate (in cell lengths, as GridPlanner's costs).
   float exit = kLethalCost;
+  const double to_goal = std::hypot(config_.goal_x_m - cx, config_.goal_y_m - cy);
   if (goal_inside_) {
+    // Every cell within the goal tolerance ends the path (one false obstacle on the goal cell
+    // does not make the goal unreachable), priced by its remaining distance.
     const bool is_goal = std::floor(config_.goal_x_m / h) == static_cast<double>(snap_gx_ + ix) &&
                          std::floor(config_.goal_y_m / h) == static_cast<double>(snap_gy_ + iy);
-    if (is_goal) exit = 0.0f;
+    if (is_goal || to_goal <= config_.goal_tolerance_m) exit = static_cast<float>(to_goal / h);
   } else if (ix == 0 || iy == 0 || ix == n_ - 1 || iy == n_ - 1) {
-    const double d = std::hypot(config_.goal_x_m - cx, config_.goal_y_m - cy);
-    exit = static_cast<float>(d / h * (1.0 + config_.cost.unknown_cost));
+    double e = to_goal / h * (1.0 + config_.cost.unknown_cost);
+    if (has_exit_ && std::hypot(cx - exit_x_, cy - exit_y_) <= config_.commit_radius_m) e *= 1.0 - config_.commit_discount;
+    exit = static_cast<float>(e);
   }
   exit_cost_[cell] = exit;
 }
@@ -107,6 +145,10 @@ void PlannerStage::search(const CycleContext& ctx) {
   const double h = map_.cell_m();
   const auto sx = static_cast<std::int32_t>(std::floor(snap_x_ / h) - static_cast<double>(snap_gx_));
   const auto sy = static_cast<std::int32_t>(std::floor(snap_y_ / h) - static_cast<double>(snap_gy_));
+  if (sx < 0 || sy < 0 || sx >= n_ || sy >= n_) {
+    // The map is not centred on the rover yet (no stereo frame fused): nothing to plan over.
+    if (path_.state == PlanState::Planning) return;
+  }
   PlanResult r;
   Status s = Status::Empty;
   if (sx >= 0 && sy >= 0 && sx < n_ && sy < n_) {
@@ -127,6 +169,7 @@ void PlannerStage::search(const CycleContext& ctx) {
   ++path_.plan_id;
   if (s != Status::Ok || r.length <= 0) {
     ++no_path_;
+    has_exit_ = false;
     path_.count = 0;
     path_.reaches_goal = false;
     if (path_.state != PlanState::NoPath) emit(planner_event::kNoPath, mm(snap_x_), mm(snap_y_), known_cells_);
@@ -143,6 +186,9 @@ void PlannerStage::search(const CycleContext& ctx) {
   path_.cost = static_cast<float>(r.cost);
   path_.length_m = static_cast<float>(r.length_m);
   path_.reaches_goal = goal_inside_;
+  has_exit_ = !goal_inside_;
+  exit_x_ = path_.x_m[count - 1];
+  exit_y_ = path_.y_m[count - 1];
   if (was_blocked) emit(planner_event::kPathFound, path_.plan_id, count, mm(r.length_m));
   publish(ch_cost_, r.cost);
   publish_state(PlanState::Following, ctx.now_ns);
@@ -150,13 +196,13 @@ void PlannerStage::search(const CycleContext& ctx) {
 
 void PlannerStage::on_step(const CycleContext& ctx) {
   if (!goal_ok_) {
-    if (path_.state != PlanState::NoGoal || path_topic_.sequence() == 0) {
+    if (path_topic_.sequence() == 0) {
       if (config_.has_goal) emit(planner_event::kGoalRefused, mm(config_.goal_x_m), mm(config_.goal_y_m));
       publish_state(PlanState::NoGoal, ctx.now_ns);
     }
     return;
   }
-  if (!poses_.has_pose() || path_.state == PlanState::GoalReached) return;
+  if (!poses_.has_pose() || path_.state == PlanState::GoalReached || gave_up_) return;
   const Pose3& rover = poses_.latest();
   const double to_goal = std::hypot(config_.goal_x_m - rover.t.x(), config_.goal_y_m - rover.t.y());
   if (to_goal <= config_.goal_tolerance_m) {
@@ -168,6 +214,14 @@ void PlannerStage::on_step(const CycleContext& ctx) {
   }
   if (phase_ == Phase::Idle) {
     if (last_start_ns_ >= 0 && ctx.now_ns - last_start_ns_ < config_.replan_period_ns) return;
+    double moved_m = 0.0;
+    if (no_progress(rover, moved_m)) {
+      gave_up_ = true;
+      path_.count = 0;
+      emit(planner_event::kNoProgress, mm(rover.t.x()), mm(rover.t.y()), mm(moved_m));
+      publish_state(PlanState::NoPath, ctx.now_ns);
+      return;
+    }
     start_replan(rover, ctx.now_ns);
   }
   const std::int32_t total = n_ * n_;

@@ -32,6 +32,16 @@ struct PlannerConfig {
   double goal_tolerance_m = 0.6;
   double max_goal_range_m = 1000.0;
   std::int64_t replan_period_ns = 1000000000;  // 1 Hz
+  // Commitment: window-edge exits within commit_radius_m of the last plan's exit cost this much
+  // less (a fraction), so two nearly equal detours (left or right of a hazard) do not alternate
+  // from one replan to the next.
+  double commit_discount = 0.15;
+  double commit_radius_m = 2.0;
+  // Progress monitor: a rover that has followed paths (or waited for one) for progress_window_s
+  // replans (1 a second) and moved less than min_progress_m gives up (STOP, planner.no_progress):
+  // stuck in sand, or dithering before a hazard whose far side it cannot see. 0 disables.
+  std::int32_t progress_window_s = 20;
+  double min_progress_m = 0.5;
   TraversalCostConfig cost{};
   SlipPredictorConfig predictor{};
 };
@@ -41,6 +51,7 @@ constexpr std::uint8_t kGoalRefused = 0x01;  // args: goal x, y (mm)
 constexpr std::uint8_t kNoPath = 0x02;       // args: rover x, y (mm), known cells
 constexpr std::uint8_t kGoalReached = 0x03;  // args: rover x, y (mm), distance to goal (mm)
 constexpr std::uint8_t kPathFound = 0x04;    // args: plan id, points, length (mm) (after NoPath)
+constexpr std::uint8_t kNoProgress = 0x05;   // args: rover x, y (mm), metres moved in the window (mm)
 }  // namespace planner_event
 
 class PlannerStage final : public Component {
@@ -55,9 +66,17 @@ class PlannerStage final : public Component {
   const PlannedPath& latest_path() const { return path_; }
   std::uint64_t replans() const { return replans_; }
   std::uint64_t no_path_plans() const { return no_path_; }
+  // Moves priced from a slip prediction (of which lethal) and moves without a valid answer, all replans.
+  std::uint64_t moves_predicted() const { return priced_known_; }
+  std::uint64_t moves_lethal() const { return priced_lethal_; }
+  std::uint64_t moves_no_answer() const { return priced_no_answer_; }
   PlanState state() const { return path_.state; }
+  bool gave_up() const { return gave_up_; }
   // Ground side (figures): the cost layers of the last costing pass, window-relative.
   std::int32_t window_cells() const { return n_; }
+  const float* cell_costs() const { return cell_cost_; }
+  const float* directional_costs() const { return directional_; }
+  const float* exit_costs() const { return exit_cost_; }
 
  protected:
   Status on_init(const InitContext& ctx) override;
@@ -65,6 +84,7 @@ class PlannerStage final : public Component {
 
  private:
   enum class Phase : std::uint8_t { Idle, Costing, Search };
+  bool no_progress(const Pose3& rover, double& moved_m);
   void start_replan(const Pose3& rover, std::int64_t now_ns);
   void cost_cell(std::int32_t cell);
   void search(const CycleContext& ctx);
@@ -87,10 +107,17 @@ class PlannerStage final : public Component {
   std::int64_t last_start_ns_ = -1;
   bool goal_ok_ = false;
   bool goal_inside_ = false;
+  bool has_exit_ = false;              // the last plan ended on the window edge at exit_x/y_
+  double exit_x_ = 0, exit_y_ = 0;
   std::uint32_t known_cells_ = 0;
   PlannedPath path_;
   Topic<PlannedPath> path_topic_;
+  static constexpr std::int32_t kMaxProgressWindow = 120;
+  float progress_x_[kMaxProgressWindow + 1] = {}, progress_y_[kMaxProgressWindow + 1] = {};
+  std::int32_t progress_count_ = 0;  // consecutive following replans recorded (ring of window + 1)
+  bool gave_up_ = false;
   std::uint64_t replans_ = 0, no_path_ = 0;
+  std::uint64_t priced_known_ = 0, priced_lethal_ = 0, priced_no_answer_ = 0;
   ChannelId ch_state_ = kInvalidChannel, ch_cost_ = kInvalidChannel;
 };
 

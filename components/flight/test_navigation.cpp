@@ -241,6 +241,20 @@ TEST(Navigation, FollowerStopsOnAStalePathAndTurnsTowardsAPathBehind) {
   EXPECT_EQ(lone.stop_reason(), StopReason::StalePath);
 }
 
+// A rover that follows its paths but does not move (stuck, or dithering) gives up: STOP + event.
+TEST(Navigation, NoProgressGivesUpWithAnEvent) {
+  Rig r(false);
+  r.run(2000);  // 20 replans: not yet
+  EXPECT_FALSE(r.planner->gave_up());
+  EXPECT_EQ(r.planner->state(), PlanState::Following);
+  r.run(1000);
+  EXPECT_TRUE(r.planner->gave_up());
+  EXPECT_EQ(r.planner->state(), PlanState::NoPath);
+  EXPECT_EQ(r.count_events(*r.planner, planner_event::kNoProgress), 1u);
+  EXPECT_FALSE(r.follower->commands().latest().valid);
+  EXPECT_EQ(r.follower->stop_reason(), StopReason::NoPath);
+}
+
 TEST(Navigation, NoHeapAfterInit) {
   ASSERT_TRUE(heap::counting_works());
   Rig slip(true);

@@ -12,6 +12,10 @@
 //               classified but no model answers ("no valid answer"): no_answer_cost;
 //               slope known, terrain not classified yet: unclassified_cost;
 //               slope unknown: nothing more (unknown_cost already paid).
+// Range: stereo height noise grows with range squared, so a geometric hazard (obstacle flag or
+// slope above the limit) in a cell never seen from closer than obstacle_trust_range_m costs
+// distant_hazard_cost instead of being lethal: the rover heads that way and sees it again closer
+// (then it is lethal). A planner that trusted far false obstacles boxed itself in.
 // A lethal move is never made: the planner does not enter a cell along a heading whose
 // pessimistic predicted slip exceeds lethal_slip_pct.
 #include <cstdint>
@@ -26,6 +30,8 @@ struct TraversalCostConfig {
   double unknown_cost = 0.5;               // unseen: neither free nor forbidden
   double unclassified_cost = 0.5;
   double no_answer_cost = 2.0;             // seen, but the learned models cannot say: like ~40 % slip
+  double obstacle_trust_range_m = 4.0;
+  double distant_hazard_cost = 3.0;
   SlipCostConfig slip{};
 };
 

@@ -20,5 +20,6 @@ Job declare_eval_terrain(CLI::App& cmd);       // sim_io/terrain_tools
 Job declare_run(CLI::App& cmd);                // sim_io/run: onboard run mode
 Job declare_vo_eval(CLI::App& cmd);            // sim_io/vo_tools
 Job declare_learn_auto(CLI::App& cmd);         // sim_io/auto_learn: terrain from automatic supervision
+Job declare_sitl(CLI::App& cmd);               // sim_io/sitl: closed loop, flight software driving the simulator
 
 }  // namespace slipnav::app

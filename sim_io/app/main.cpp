@@ -17,6 +17,8 @@ constexpr CommandSpec kCommands[] = {
     {"learn-auto", declare_learn_auto,
      "learn terrain from the rover's own slip (thesis ch. 3): MODELDIR for replay --models + metrics.json"},
     {"simulate", declare_simulate, "simulate a terrain traverse and write a recorded stream"},
+    {"sitl", declare_sitl,
+     "closed loop: the flight software (planner, follower, CAN drive commands) drives the simulated rover"},
     {"replay-reference", declare_replay_reference,
      "run the reference topology on the simulated clock (framework check)"},
     {"run", declare_run, "onboard run mode: --config rover.yaml [--check]; runs until SIGINT/SIGTERM (docs/deploy.md)"},

@@ -127,4 +127,11 @@ void OutputDrain::clear() {
   steps_.clear();
 }
 
+std::string init_failure_message(FlightSystem& system, Status status) {
+  const Component* f = system.topology().failed_component();
+  std::string m = std::string("flight topology init failed in ") + (f ? f->name() : "wiring") + ": " + to_string(status);
+  if (f == &system.regressor()) m += std::string(" (") + system.regressor().last_error() + ")";
+  return m;
+}
+
 }  // namespace slipnav::setup

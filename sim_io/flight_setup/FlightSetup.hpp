@@ -26,6 +26,10 @@ void configure_flight(FlightConfig& fc, const RoverModel& rover, const stream::S
                       std::int32_t channels, const terrain::TerrainClassifier& classifier,
                       StereoCalibration& rectify_storage);
 
+// "flight topology init failed in COMPONENT: STATUS" (+ the slip model's own error when it was the
+// regressor): the ground tools' message for a FlightSystem::init() that did not return Ok.
+std::string init_failure_message(FlightSystem& system, Status status);
+
 // The output files both write (ground side; std::string). slip_predictions.csv: the columns up to
 // `known` are shared (replay appends its truth columns); a row's fields end without a newline.
 struct PredictionFields {

@@ -176,9 +176,7 @@ int run_replay(const ReplayOptions& opt, ReplaySummary* out_summary, std::string
   auto sys = std::make_unique<FlightSystem>(clock, bus, *patch_classifier, fc);
   const Status init = sys->init(96u << 20);
   if (init != Status::Ok) {
-    const Component* f = sys->topology().failed_component();
-    std::string m = std::string("flight topology init failed in ") + (f ? f->name() : "wiring") + ": " + to_string(init);
-    if (f == &sys->regressor()) m += std::string(" (") + sys->regressor().last_error() + ")";
+    const std::string m = setup::init_failure_message(*sys, init);
     return fail(m);
   }
 

@@ -296,9 +296,13 @@ int run_demo(const std::string& out, double duration, const std::string& scenari
       std::fprintf(stderr, "slipnav: demo: plan-eval failed: %s\n", err.c_str());
       return 1;
     }
-    std::printf("slipnav demo: planning, slip model %s: %s -> %s/plan.png\n", pr.label, prep.c_str(),
-                po2.out_dir.c_str());
+    std::printf("slipnav demo: planning over the TRUE terrain (ground tool), slip model %s: %s -> %s/plan.png\n",
+                pr.label, prep.c_str(), po2.out_dir.c_str());
   }
+  std::printf("slipnav demo: closed loop (the rover's own perception, planner and CAN drive commands): "
+              "docs/planning.md; try: slipnav sitl --scenario sandy-slope --seed 2 --models %s/models-after-slope "
+              "--out out/sitl\n",
+              out.c_str());
   std::printf("slipnav demo: done in %.0f s. Results in %s/: summary.json, slip_predictions.csv, slip_map.png, "
               "terrain_overlay.png, slip_vs_truth.png, error_by_range.png, events.log, telemetry.csv\n",
               elapsed(), out.c_str());

@@ -1,7 +1,7 @@
 # Terrain simulator (ground tool, heap allowed, deterministic): terrain + classes, textures, stereo
 # ray caster, rover kinematics with per-class slip, CAN through the rover codecs, truth; writes a
 # recorded stream (sim_io/stream). `slipnav simulate` is SimulateCommand.cpp (library slipnav_sim_cli).
-add_library(slipnav_sim STATIC Terrain.cpp Texture.cpp Renderer.cpp SlipModel.cpp Simulator.cpp)
+add_library(slipnav_sim STATIC Terrain.cpp Texture.cpp Renderer.cpp SlipModel.cpp SimRover.cpp Simulator.cpp)
 target_link_libraries(slipnav_sim PUBLIC slipnav_stream slipnav_rover_can slipnav_interfaces
   opencv_core opencv_imgproc opencv_imgcodecs)
 

@@ -13,59 +13,22 @@
 
 #include "platform/rover_can/RoverMessages.hpp"
 #include "sim_io/sim/Prng.hpp"
+#include "sim_io/sim/SimRover.hpp"
 #include "sim_io/stream/StreamIo.hpp"
 
 namespace slipnav::sim {
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kG = 9.81;
-constexpr std::int64_t kTickNs = 10000000;  // 100 Hz physics, encoders and IMU
+constexpr std::int64_t kTickNs = SimRover::kTickNs;
 constexpr int kCommandDivider = 5;          // 20 Hz drive commands
 constexpr int kPoseDivider = 10;            // 10 Hz pose.txt (plus every image stamp)
+constexpr double kPi = 3.14159265358979323846;
 
 double wrap_pi(double a) {
   while (a > kPi) a -= 2 * kPi;
   while (a < -kPi) a += 2 * kPi;
   return a;
 }
-
-Eigen::Matrix3d attitude(double yaw, double pitch_up, double roll) {
-  return (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(-pitch_up, Eigen::Vector3d::UnitY()) *
-          Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()))
-      .toRotationMatrix();
-}
-
-double yaw_of(const Eigen::Matrix3d& R) { return std::atan2(R(1, 0), R(0, 0)); }
-
-struct RoverTruthState {
-  double x = 0, y = 0, yaw = 0;
-  double pitch = 0, roll = 0;
-  Eigen::Vector3d p = Eigen::Vector3d::Zero();
-  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
-};
-
-// Ground contact: height averaged over the footprint, attitude from the rover-sized gradient.
-void settle(const Terrain& t, RoverTruthState& s) {
-  double gx, gy;
-  t.gradient(s.x, s.y, 0.3, gx, gy);
-  const double c = std::cos(s.yaw), sn = std::sin(s.yaw);
-  s.pitch = std::atan(gx * c + gy * sn);
-  s.roll = std::atan(-gx * sn + gy * c);
-  const double z = 0.2 * (t.height_at(s.x, s.y) + t.height_at(s.x + 0.3, s.y) + t.height_at(s.x - 0.3, s.y) +
-                          t.height_at(s.x, s.y + 0.3) + t.height_at(s.x, s.y - 0.3));
-  s.p = Eigen::Vector3d(s.x, s.y, z);
-  s.R = attitude(s.yaw, s.pitch, s.roll);
-}
-
-struct StepStart {
-  std::int64_t stamp_ns = 0;
-  RoverTruthState state;
-  double cmd_forward_m = 0;   // cumulative at the start
-  double pred_x = 0, pred_y = 0, pred_yaw = 0;  // step-local encoder odometry
-  double w_sum = 0, sx_sum = 0, sy_sum = 0, syaw_sum = 0;
-  int cls = 0;
-};
 
 void write_u16_png(const std::string& path, const Terrain& t) {
   cv::Mat m(t.ny, t.nx, CV_16U);
@@ -77,6 +40,8 @@ void write_u16_png(const std::string& path, const Terrain& t) {
   }
   cv::imwrite(path, m);
 }
+
+}  // namespace
 
 bool write_truth_terrain(const std::string& dir, const Scenario& sc, const std::vector<ClassTexture>& tex) {
   const Terrain& t = sc.terrain;
@@ -133,7 +98,25 @@ bool write_truth_terrain(const std::string& dir, const Scenario& sc, const std::
   return true;
 }
 
-}  // namespace
+stream::StereoCalibration rig_calibration(const StereoRig& rig) {
+  const PinholeCamera cam = rig.camera();
+  stream::StereoCalibration cal;
+  cal.width = cam.width;
+  cal.height = cam.height;
+  const double K[9] = {cam.fx, 0, cam.cx, 0, cam.fy, cam.cy, 0, 0, 1};
+  std::copy(K, K + 9, cal.K1);
+  std::copy(K, K + 9, cal.K2);
+  cal.T[0] = -rig.baseline_m;
+  cal.rover_from_left = rig.rover_from_left();
+  cal.rover_from_right = rig.rover_from_right();
+  return cal;
+}
+
+const char* steps_csv_header() {
+  return "step,start_ns,end_ns,valid,x_m,y_m,yaw_rad,pitch_rad,roll_rad,class,cmd_forward_m,pred_x_m,pred_y_m,"
+         "pred_yaw_rad,act_x_m,act_y_m,act_yaw_rad,slip_x_pct,slip_y_pct,slip_yaw_pct,model_slip_x_pct,"
+         "model_slip_y_pct,model_slip_yaw_pct\n";
+}
 
 namespace {
 
@@ -211,15 +194,7 @@ bool simulate(const SimConfig& cfg, SimResult& res) {
   for (const TerrainClass& c : sc.terrain.classes) meta.class_names.push_back(c.name);
 
   const PinholeCamera cam = cfg.rig.camera();
-  stream::StereoCalibration cal;
-  cal.width = cam.width;
-  cal.height = cam.height;
-  const double K[9] = {cam.fx, 0, cam.cx, 0, cam.fy, cam.cy, 0, 0, 1};
-  std::copy(K, K + 9, cal.K1);
-  std::copy(K, K + 9, cal.K2);
-  cal.T[0] = -cfg.rig.baseline_m;
-  cal.rover_from_left = cfg.rig.rover_from_left();
-  cal.rover_from_right = cfg.rig.rover_from_right();
+  const stream::StereoCalibration cal = rig_calibration(cfg.rig);
 
   stream::StreamRecorder rec;
   rec.set_png_compression(cfg.png_compression);
@@ -238,49 +213,14 @@ bool simulate(const SimConfig& cfg, SimResult& res) {
     res.error = "cannot write truth/steps.csv";
     return false;
   }
-  std::fprintf(steps,
-               "step,start_ns,end_ns,valid,x_m,y_m,yaw_rad,pitch_rad,roll_rad,class,cmd_forward_m,pred_x_m,pred_y_m,"
-               "pred_yaw_rad,act_x_m,act_y_m,act_yaw_rad,slip_x_pct,slip_y_pct,slip_yaw_pct,model_slip_x_pct,"
-               "model_slip_y_pct,model_slip_yaw_pct\n");
+  std::fprintf(steps, "%s", steps_csv_header());
 
-  Rng rng(cfg.seed ^ 0xA5A5A5A5DEADBEEFull);
   Rng img_noise(cfg.seed * 31 + 7);
-  // IMU biases (constant per run).
-  double accel_bias[3], gyro_bias[3];
-  for (int i = 0; i < 3; ++i) {
-    accel_bias[i] = rng.normal(0, 0.03);
-    gyro_bias[i] = rng.normal(0, 0.002);
-  }
-  RoverTruthState st;
-  st.x = sc.start_x;
-  st.y = sc.start_y;
-  st.yaw = sc.start_yaw;
-  settle(sc.terrain, st);
-  Eigen::Matrix3d R_prev = st.R;
-
-  const int wheels = rover.wheel_count;
-  double wheel_angle[kMaxWheels] = {};
-  std::int64_t ticks_prev[kMaxWheels] = {};
-  std::uint8_t enc_counter[kMaxWheels] = {};
-  std::uint8_t imu_counter = 0, cmd_counter = 0;
-  const double tick_rad = 2 * kPi / rover.ticks_per_rev;
-  const auto ticks_of = [&](double angle) { return static_cast<std::int64_t>(std::floor(angle / tick_rad)); };
-  const auto is_left = [&](int w) { return wheels == 2 ? w == 0 : w < 3; };
-
-  double v_cmd = 0, w_cmd = 0;
+  SimRover sim(sc, rover, cfg.seed);
+  std::uint8_t cmd_counter = 0;
   std::size_t wp = 0;
   bool stopped = false;
-  double cmd_cum = 0;
-  double stuck_cmd = 0, stuck_act = 0;  // commanded and achieved distance over the recent window
-  double noise_x = 0, noise_y = 0, noise_yaw = 0;
-  const double ar = std::exp(-0.01 / 0.5);
-  const double ar_s = std::sqrt(1 - ar * ar);
-  Eigen::Vector3d drift = Eigen::Vector3d::Zero();
   std::size_t step_index = 0;
-  StepStart step;
-  bool step_open = false;
-  double slip_sum = 0;
-  std::size_t slip_n = 0;
 
   std::vector<std::uint8_t> left_buf(static_cast<std::size_t>(cam.width) * cam.height * 3),
       right_buf(left_buf.size());
@@ -294,15 +234,13 @@ bool simulate(const SimConfig& cfg, SimResult& res) {
     const std::int64_t t_ns = cfg.start_ns + k * kTickNs;
     // ---- drive command (20 Hz), from the state now; quantised by the codec as the rover gets it
     if (k % kCommandDivider == 0 && k < n_ticks) {
+      const RoverTruthState& st = sim.state();
       double v = 0, w = 0;
       if (!stopped && !sc.waypoints_x.empty()) {
         double dx = sc.waypoints_x[wp] - st.x, dy = sc.waypoints_y[wp] - st.y;
         // A rover that makes no progress for 5 s (slip above 85%) gives up on this waypoint.
-        const bool stuck = stuck_cmd > 0.5 && stuck_act < 0.15 * stuck_cmd;
-        if (stuck) {
-          stuck_cmd = 0;
-          stuck_act = 0;
-        }
+        const bool stuck = sim.making_no_progress();
+        if (stuck) sim.reset_progress();
         if (std::hypot(dx, dy) < 0.6 || stuck) {
           if (wp + 1 < sc.waypoints_x.size()) ++wp;
           else if (sc.loop) wp = 0;
@@ -328,94 +266,21 @@ bool simulate(const SimConfig& cfg, SimResult& res) {
       if (ok(rover_can::encode_drive_command(m, f)) && ok(rover_can::decode_drive_command(f, q))) {
         f.stamp_ns = t_ns;
         rec.record_can(f);
-        v_cmd = q.forward_mps;
-        w_cmd = q.yaw_rate_rad_s;
+        sim.set_command(q.forward_mps, q.yaw_rate_rad_s);
       } else {
         ++enc_errors;
       }
     }
-    // ---- wheel encoders (100 Hz), state at t_ns
-    for (int wi = 0; wi < wheels; ++wi) {
-      rover_can::WheelEncoderMsg m;
-      m.kind = rover.kind;
-      m.wheel = static_cast<std::uint8_t>(wi);
-      const std::int64_t ticks = ticks_of(wheel_angle[wi]);
-      const std::uint64_t modulus = wheels == 2 ? (1ull << 32) : rover_can::kRb6TickModulus;
-      m.ticks = static_cast<std::uint32_t>(static_cast<std::uint64_t>(ticks) % modulus);
-      m.speed_rad_s = (v_cmd + (is_left(wi) ? -1 : 1) * w_cmd * rover.track_width_m / 2) / rover.wheel_radius_m;
-      m.motor_current_a = wheels == 2 ? 0.0 : std::clamp(0.8 + 6.0 * std::max(0.0, std::sin(st.pitch)), 0.0, 12.0);
-      m.counter = enc_counter[wi];
-      enc_counter[wi] = static_cast<std::uint8_t>((enc_counter[wi] + 1) & 0x0F);
-      CanFrame f;
-      if (ok(rover_can::encode_wheel_encoder(m, f))) {
-        f.stamp_ns = t_ns + 200000 + 50000 * wi;
-        rec.record_can(f);
-      } else {
-        ++enc_errors;
-      }
-    }
-    // ---- IMU (100 Hz)
-    {
-      const Eigen::Matrix3d Rt = st.R.transpose();
-      const Eigen::Vector3d f_body = Rt * Eigen::Vector3d(0, 0, kG);
-      const Eigen::AngleAxisd daa(R_prev.transpose() * st.R);
-      const Eigen::Vector3d omega = k == 0 ? Eigen::Vector3d::Zero() : Eigen::Vector3d(daa.axis() * daa.angle() / 0.01);
-      const Eigen::Vector3d gdir = Rt * Eigen::Vector3d(0, 0, -1);
-      rover_can::ImuMsg m;
-      for (int i = 0; i < 3; ++i) {
-        m.accel_mps2[i] = f_body[i] + accel_bias[i] + rng.normal(0, 0.02);
-        m.gyro_rad_s[i] = omega[i] + gyro_bias[i] + rng.normal(0, 0.001);
-        m.gravity_dir[i] = std::clamp(gdir[i] + rng.normal(0, 0.002), -1.0, 1.0);
-      }
-      m.temperature_c = 20.0 + 0.5 * std::sin(static_cast<double>(k) * 0.0001);
-      m.counter = imu_counter;
-      imu_counter = static_cast<std::uint8_t>((imu_counter + 1) & 0x0F);
-      CanFrame fr[3];
-      if (ok(rover_can::encode_imu(m, fr))) {
-        for (int i = 0; i < 3; ++i) {
-          fr[i].stamp_ns = t_ns + 600000 + 50000 * i;
-          rec.record_can(fr[i]);
-        }
-      } else {
-        ++enc_errors;
-      }
-    }
+    CanFrame frames[SimRover::kMaxFrames];
+    const int nf = sim.sensor_frames(k, t_ns, frames);
+    for (int i = 0; i < nf; ++i) rec.record_can(frames[i]);
     // ---- stereo pair and slip step boundary
     const bool image_now = k % cam_div == 0;
     if (image_now) {
-      if (step_open) {
-        const Eigen::Vector3d d = step.state.R.transpose() * (st.p - step.state.p);
-        const double act_yaw = wrap_pi(yaw_of(st.R) - yaw_of(step.state.R));
-        const double cmd = cmd_cum - step.cmd_forward_m;
-        const bool valid = cmd > 1e-3;
-        double sx = 0, sy = 0, syaw = 0;
-        if (valid) {
-          sx = 100.0 * (step.pred_x - d.x()) / cmd;
-          sy = 100.0 * (step.pred_y - d.y()) / cmd;
-          syaw = 100.0 * (step.pred_yaw - act_yaw) / cmd;
-          slip_sum += sx;
-          ++slip_n;
-          res.max_slip_x_pct = std::max(res.max_slip_x_pct, sx);
-        }
-        const double wsum = step.w_sum > 0 ? step.w_sum : 1;
-        std::fprintf(steps,
-                     "%zu,%" PRId64 ",%" PRId64 ",%d,%.6f,%.6f,%.6f,%.6f,%.6f,%d,%.9f,%.9f,%.9f,%.9f,%.9f,%.9f,%.9f,%.6f,%.6f,"
-                     "%.6f,%.6f,%.6f,%.6f\n",
-                     step_index, step.stamp_ns, t_ns, valid ? 1 : 0, st.x, st.y, st.yaw,
-                     0.5 * (step.state.pitch + st.pitch), 0.5 * (step.state.roll + st.roll), step.cls, cmd, step.pred_x, step.pred_y, step.pred_yaw, d.x(), d.y(), act_yaw, sx, sy, syaw,
-                     step.sx_sum / wsum, step.sy_sum / wsum, step.syaw_sum / wsum);
-        ++step_index;
-      }
-      step = StepStart{};
-      step.stamp_ns = t_ns;
-      step.state = st;
-      step.cmd_forward_m = cmd_cum;
-      step.cls = sc.terrain.class_at(st.x, st.y);
-      step_open = true;
+      sim.image_boundary(t_ns, steps);
+      step_index = sim.steps();
       if (cfg.render_images) {
-        Pose3 wr;
-        wr.q = Eigen::Quaterniond(st.R);
-        wr.t = st.p;
+        const Pose3 wr = sim.true_pose(t_ns);
         const auto t0 = std::chrono::steady_clock::now();
         renderer.render(wr.compose(cal.rover_from_left), cam, left, img_noise, cfg.rig.noise_sigma);
         march_sum += renderer.mean_steps();
@@ -430,75 +295,17 @@ bool simulate(const SimConfig& cfg, SimResult& res) {
         ++res.images;
       }
     }
-    if (image_now || k % kPoseDivider == 0) {
-      Pose3 p;
-      p.stamp_ns = t_ns;
-      p.q = Eigen::Quaterniond(st.R);
-      p.t = st.p + drift;
-      rec.record_pose(p);
-    }
+    if (image_now || k % kPoseDivider == 0) rec.record_pose(sim.drifted_pose(t_ns));
     if (k == n_ticks) break;
-    // ---- physics: t_ns -> t_ns + 10 ms with the command in effect
-    const double dt = 0.01;
-    const int cls = sc.terrain.class_at(st.x, st.y);
-    const ClassSlip& cs = sc.terrain.classes[static_cast<std::size_t>(cls)].slip;
-    const SlipPct ms = model_slip(cs, st.pitch, st.roll);
-    noise_x = ar * noise_x + ar_s * rng.normal(0, cs.noise_pct);
-    noise_y = ar * noise_y + ar_s * rng.normal(0, 0.5 * cs.noise_pct);
-    noise_yaw = ar * noise_yaw + ar_s * rng.normal(0, 0.5 * cs.noise_pct);
-    const double sx = std::clamp(ms.x + noise_x, -40.0, 100.0) / 100.0;
-    const double sy = (ms.y + noise_y) / 100.0;
-    const double syaw = (ms.yaw + noise_yaw) / 100.0;
-    const double ds_cmd = v_cmd * dt;
-    const double fwd = ds_cmd * (1 - sx);
-    const double lat = -ds_cmd * sy;
-    const double dyaw = w_cmd * dt - syaw * ds_cmd;
-    const double ym = st.yaw + 0.5 * dyaw;
-    const double hf = fwd * std::cos(st.pitch), hl = lat * std::cos(st.roll);
-    st.x += hf * std::cos(ym) - hl * std::sin(ym);
-    st.y += hf * std::sin(ym) + hl * std::cos(ym);
-    st.yaw = wrap_pi(st.yaw + dyaw);
-    R_prev = st.R;
-    settle(sc.terrain, st);
-    res.distance_m += std::fabs(fwd);
-    if (cfg.vo_drift_pct > 0) {
-      for (int i = 0; i < 2; ++i) drift[i] += rng.normal(0, cfg.vo_drift_pct / 100.0 * std::sqrt(std::fabs(fwd) * 0.1));
-    }
-    cmd_cum += ds_cmd;
-    stuck_cmd = stuck_cmd * (1 - 0.01 / 5.0) + ds_cmd;
-    stuck_act = stuck_act * (1 - 0.01 / 5.0) + std::fabs(fwd);
-    step.w_sum += ds_cmd;
-    step.sx_sum += (ms.x + noise_x) * ds_cmd;
-    step.sy_sum += (ms.y + noise_y) * ds_cmd;
-    step.syaw_sum += (ms.yaw + noise_yaw) * ds_cmd;
-    // wheels turn as commanded; the encoder odometry of the step integrates the tick counts
-    double dl = 0, dr = 0;
-    int nl = 0, nr = 0;
-    for (int wi = 0; wi < wheels; ++wi) {
-      const double rate = (v_cmd + (is_left(wi) ? -1 : 1) * w_cmd * rover.track_width_m / 2) / rover.wheel_radius_m;
-      wheel_angle[wi] += rate * dt;
-      const std::int64_t tk = ticks_of(wheel_angle[wi]);
-      const double dist = static_cast<double>(tk - ticks_prev[wi]) * tick_rad * rover.wheel_radius_m;
-      ticks_prev[wi] = tk;
-      if (is_left(wi)) {
-        dl += dist;
-        ++nl;
-      } else {
-        dr += dist;
-        ++nr;
-      }
-    }
-    dl /= nl;
-    dr /= nr;
-    const double ds = 0.5 * (dl + dr), dpsi = (dr - dl) / rover.track_width_m;
-    step.pred_x += ds * std::cos(step.pred_yaw + 0.5 * dpsi);
-    step.pred_y += ds * std::sin(step.pred_yaw + 0.5 * dpsi);
-    step.pred_yaw += dpsi;
+    sim.advance(cfg.vo_drift_pct);
   }
   std::fclose(steps);
+  enc_errors += sim.encode_errors();
+  res.distance_m = sim.distance_m();
+  res.max_slip_x_pct = sim.max_slip_x_pct();
   res.can_frames = rec.can_frames_written();
-  res.steps = step_index;
-  res.mean_slip_x_pct = slip_n > 0 ? slip_sum / static_cast<double>(slip_n) : 0;
+  res.steps = sim.steps();
+  res.mean_slip_x_pct = sim.mean_slip_x_pct();
   res.mean_march_steps = res.images > 0 ? march_sum / (2.0 * static_cast<double>(res.images)) : 0;
   if (enc_errors > 0) {
     res.error = std::to_string(enc_errors) + " CAN messages failed to encode (value out of range)";

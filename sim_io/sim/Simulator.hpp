@@ -12,6 +12,7 @@
 #include "components/interfaces/RoverState.hpp"
 #include "sim_io/sim/Renderer.hpp"
 #include "sim_io/sim/Terrain.hpp"
+#include "sim_io/stream/StreamFormat.hpp"
 
 namespace slipnav::sim {
 
@@ -44,6 +45,13 @@ struct SimResult {
 };
 
 bool simulate(const SimConfig& config, SimResult& result);
+
+// The truth/ directory of a stream (terrain.yaml, height and class maps, classes.csv, slopes.csv,
+// waypoints.csv; docs/formats.md) and the header of truth/steps.csv (rows: SimRover).
+bool write_truth_terrain(const std::string& dir, const Scenario& scenario, const std::vector<ClassTexture>& textures);
+const char* steps_csv_header();
+// The (rectified, ideal) stereo calibration of the simulated rig, as calibration.yaml holds it.
+stream::StereoCalibration rig_calibration(const StereoRig& rig);
 
 // Builds the textures (photos when textures_dir is set, falling back per class to procedural).
 std::vector<ClassTexture> make_textures(const Scenario& scenario, const std::string& textures_dir, std::uint64_t seed,

@@ -270,6 +270,41 @@ void natural_terrain(Scenario& s, Rng& rng, std::uint64_t seed, double hill_amp_
   if (rock_class >= 0) add_rocks(t, rng, rock_class, 9000);
 }
 
+// A sandy ridge across the line from start to goal (26 m apart, the line at `theta` rad through the
+// origin): height and classes in line coordinates u (along) and v (across, shifted by v_offset).
+void sandy_ridge(Scenario& s, Rng& rng, std::uint64_t seed, double theta, double v_offset) {
+  Terrain& t = s.terrain;
+  for (const char* c : {"soil", "sand", "gravel"}) t.classes.push_back(make_class(c));
+  const double ridge_x = rng.uniform(-1.0, 1.0);
+  const double ct = std::cos(theta), st = std::sin(theta);
+  for (int j = 0; j < t.ny; ++j) {
+    for (int i = 0; i < t.nx; ++i) {
+      const double x = t.origin_x + (i + 0.5) * t.res_m, y = t.origin_y + (j + 0.5) * t.res_m;
+      const double u = x * ct + y * st, v = -x * st + y * ct - v_offset;
+      const double along = std::exp(-0.5 * std::pow(std::max(0.0, std::fabs(v) - 4.0) / 1.5, 2.0));
+      const double dx = u - ridge_x;
+      double h = 2.5 * std::exp(-0.5 * dx * dx / (3.2 * 3.2)) * along;
+      h += 0.15 * fbm(x, y, 5.0, 4, seed * 13 + 1) + 0.02 * fbm(x, y, 0.4, 3, seed * 13 + 2);
+      t.height[static_cast<std::size_t>(j) * t.nx + i] = static_cast<float>(h);
+      const double w = 0.6 * fbm(x, y, 2.0, 3, seed * 13 + 3);
+      std::uint8_t c = 0;
+      if (std::fabs(dx) < 7.0 + w && std::fabs(v) < 5.5 + w) c = 1;
+      else if (fbm(x, y, 4.0, 3, seed * 13 + 4) > 0.35) c = 2;
+      t.cls[static_cast<std::size_t>(j) * t.nx + i] = c;
+    }
+  }
+  s.start_x = -13 * ct;
+  s.start_y = 0.0 - 13 * st;  // not -0.0 at theta = 0 (printed as "-0")
+  s.start_yaw = theta;
+  s.goal_x = 13 * ct;
+  s.goal_y = 13 * st;
+  s.has_goal = true;
+  s.waypoints_x = {s.goal_x};
+  s.waypoints_y = {s.goal_y};
+  s.loop = false;
+  s.speed_mps = 0.2;
+}
+
 }  // namespace
 
 bool Terrain::inside(double x, double y) const {
@@ -288,7 +323,7 @@ void Terrain::gradient(double x, double y, double half_m, double& gx, double& gy
   gy = (height_at(x, y + half_m) - height_at(x, y - half_m)) / (2 * half_m);
 }
 
-const char* scenario_names() { return "mars-yard, lagr-offroad, sandy-slope, auto-supervision"; }
+const char* scenario_names() { return "mars-yard, lagr-offroad, sandy-slope, auto-supervision, dune-crossing"; }
 
 std::vector<std::string> scenario_list() {
   std::vector<std::string> names;
@@ -345,33 +380,14 @@ bool make_scenario(const std::string& name, std::uint64_t seed, Scenario& s) {
   }
   if (name == "sandy-slope") {
     // Thesis 2.11 (Fig 2.25): the goal lies behind a sandy slope; a soil detour exists around it.
-    for (const char* c : {"soil", "sand", "gravel"}) t.classes.push_back(make_class(c));
-    const double ridge_x = rng.uniform(-1.0, 1.0);
-    for (int j = 0; j < t.ny; ++j) {
-      for (int i = 0; i < t.nx; ++i) {
-        const double x = t.origin_x + (i + 0.5) * t.res_m, y = t.origin_y + (j + 0.5) * t.res_m;
-        const double along = std::exp(-0.5 * std::pow(std::max(0.0, std::fabs(y) - 4.0) / 1.5, 2.0));
-        const double dx = x - ridge_x;
-        double h = 2.5 * std::exp(-0.5 * dx * dx / (3.2 * 3.2)) * along;
-        h += 0.15 * fbm(x, y, 5.0, 4, seed * 13 + 1) + 0.02 * fbm(x, y, 0.4, 3, seed * 13 + 2);
-        t.height[static_cast<std::size_t>(j) * t.nx + i] = static_cast<float>(h);
-        const double w = 0.6 * fbm(x, y, 2.0, 3, seed * 13 + 3);
-        std::uint8_t c = 0;
-        if (std::fabs(dx) < 7.0 + w && std::fabs(y) < 5.5 + w) c = 1;
-        else if (fbm(x, y, 4.0, 3, seed * 13 + 4) > 0.35) c = 2;
-        t.cls[static_cast<std::size_t>(j) * t.nx + i] = c;
-      }
-    }
-    s.start_x = -13;
-    s.start_y = 0;
-    s.start_yaw = 0;
-    s.goal_x = 13;
-    s.goal_y = 0;
-    s.has_goal = true;
-    s.waypoints_x = {s.goal_x};
-    s.waypoints_y = {s.goal_y};
-    s.loop = false;
-    s.speed_mps = 0.2;
+    sandy_ridge(s, rng, seed, 0.0, 0.0);
+    return true;
+  }
+  if (name == "dune-crossing") {
+    // The same hazard across a diagonal start-goal line, the ridge shifted sideways by a seeded
+    // offset so that one detour is shorter than the other.
+    const double v_offset = rng.uniform(-2.5, 2.5);
+    sandy_ridge(s, rng, seed * 7 + 3, 0.5, v_offset);
     return true;
   }
   return false;

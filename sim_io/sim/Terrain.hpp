@@ -64,7 +64,8 @@ struct Scenario {
 double value_noise(double x, double y, double cell_m, std::uint64_t salt);
 double fbm(double x, double y, double cell_m, int octaves, std::uint64_t salt);
 
-// Known: "mars-yard", "lagr-offroad", "sandy-slope", "auto-supervision". False for an unknown name.
+// Known: "mars-yard", "lagr-offroad", "sandy-slope", "auto-supervision", "dune-crossing" (the
+// sandy slope across a diagonal line, shifted sideways per seed). False for an unknown name.
 // auto-supervision (thesis Fig. 3.7, issue 18): loose-sand and crusted-sand look alike (the same
 // sand texture, crusted-sand with a faint red cast) but slip very differently; soil and gravel
 // look nothing alike but slip alike (gravel carries soil's slip curve). Vision alone groups the

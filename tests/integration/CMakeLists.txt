@@ -17,3 +17,10 @@ set_tests_properties(integration.replay_end_to_end PROPERTIES LABELS "integratio
 add_test(NAME integration.demo_rerun
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/demo_rerun.sh $<TARGET_FILE:slipnav> ${CMAKE_BINARY_DIR}/test-out/demo_rerun 16)
 set_tests_properties(integration.demo_rerun PROPERTIES LABELS "integration" TIMEOUT 600)
+
+# Closed loop (`slipnav sitl`): one short drive per planner (geometric: stuck on the sand ridge;
+# slip-aware with the simulator's curves: reaches a goal beside it), a re-run byte-identical, bad
+# input refused or stopped with events. About a minute on 2 cores (terrain model trained first).
+add_test(NAME integration.sitl_closed_loop
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/sitl_closed_loop.sh $<TARGET_FILE:slipnav> ${CMAKE_BINARY_DIR}/test-out/sitl)
+set_tests_properties(integration.sitl_closed_loop PROPERTIES LABELS "integration;noheap" TIMEOUT 600)
