@@ -7,6 +7,7 @@
 #include <fstream>
 #include <initializer_list>
 #include <set>
+#include <stdexcept>
 #include <sstream>
 #include <vector>
 
@@ -372,6 +373,11 @@ bool parse_rover_config(const std::string& yaml, const std::string& name, RoverC
     if (reader.failed()) return false;
   } catch (const cv::Exception& e) {
     error.reason = std::string("YAML parse error: ") + e.err;
+    return false;
+  } catch (const std::exception& e) {
+    // OpenCV's parser lets std::length_error escape on some malformed files (found by fuzz_rover_config,
+    // as by fuzz_calibration for the calibration readers).
+    error.reason = std::string("YAML parse error: ") + e.what();
     return false;
   }
   return validate_rover_config(out, error);

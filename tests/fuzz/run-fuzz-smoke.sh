@@ -32,7 +32,9 @@ while read -r name seeds; do
   dirs=("$corpus")
   [[ $seeds != "-" && -d $seeds ]] && dirs+=("$seeds")
   echo "fuzz: $name for ${secs}s (corpus ${dirs[*]})"
-  if "$bdir/bin/$name" -max_total_time="$secs" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
+  # A fixed seed: every run explores a prefix of the same mutation sequence (how far depends on
+  # the machine's speed), so a crash CI finds can be found again here (make fuzz-long explores).
+  if "$bdir/bin/$name" -seed=1 -max_total_time="$secs" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
       -artifact_prefix="$bdir/crash-$name-" "${dirs[@]}" >"$bdir/$name.log" 2>&1; then
     grep -E "stat::number_of_executed_units|stat::peak_rss_mb" "$bdir/$name.log" | sed "s/^/  $name /"
   else
