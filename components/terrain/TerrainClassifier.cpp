@@ -101,8 +101,8 @@ Status TerrainClassifier::init(InitArena& arena, const TerrainCapacities& caps, 
   return Status::Ok;
 }
 
-Status TerrainClassifier::init_from_file(InitArena& arena, const TerrainCapacities& caps, const char* path,
-                                         char* why, std::size_t why_len) {
+Status read_model_image(InitArena& arena, std::size_t max_bytes, const char* path, const std::uint8_t** image,
+                        std::size_t* bytes, char* why, std::size_t why_len) {
   std::FILE* f = path != nullptr ? std::fopen(path, "rb") : nullptr;
   if (f == nullptr) {
     say(why, why_len, "cannot open the model file");
@@ -115,7 +115,7 @@ Status TerrainClassifier::init_from_file(InitArena& arena, const TerrainCapaciti
     say(why, why_len, "cannot size the model file");
     return Status::IoError;
   }
-  if (static_cast<std::size_t>(size) > caps.max_model_bytes) {
+  if (static_cast<std::size_t>(size) > max_bytes) {
     std::fclose(f);
     say(why, why_len, "model file larger than max_model_bytes");
     return Status::CapacityExceeded;
@@ -132,7 +132,18 @@ Status TerrainClassifier::init_from_file(InitArena& arena, const TerrainCapaciti
     say(why, why_len, "short read of the model file");
     return Status::IoError;
   }
-  return init(arena, caps, buf, got, why, why_len);
+  *image = buf;
+  *bytes = got;
+  return Status::Ok;
+}
+
+Status TerrainClassifier::init_from_file(InitArena& arena, const TerrainCapacities& caps, const char* path,
+                                         char* why, std::size_t why_len) {
+  const std::uint8_t* image = nullptr;
+  std::size_t bytes = 0;
+  const Status read = read_model_image(arena, caps.max_model_bytes, path, &image, &bytes, why, why_len);
+  if (read != Status::Ok) return read;
+  return init(arena, caps, image, bytes, why, why_len);
 }
 
 const char* TerrainClassifier::class_name(std::int32_t c) const {

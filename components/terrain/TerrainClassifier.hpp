@@ -89,6 +89,10 @@ class TerrainClassifier final : public PatchClassifier {
 Status neighbourhood_vote(const ClassDistribution* in, std::int32_t width, std::int32_t height, std::int32_t radius,
                           float centre_weight, ClassDistribution* out);
 
+// Reads a model file into arena memory (at most max_bytes; the image stays resident). Init only.
+Status read_model_image(InitArena& arena, std::size_t max_bytes, const char* path, const std::uint8_t** image,
+                        std::size_t* bytes, char* why, std::size_t why_len);
+
 // Fills best/confidence of a distribution from p (ties: lowest class index).
 void finish_distribution(ClassDistribution& d);
 

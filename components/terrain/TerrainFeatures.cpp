@@ -260,8 +260,6 @@ std::int32_t extract_texton_vectors(const ConstImageU8& patch, const FeatureConf
   return n;
 }
 
-namespace {
-
 // The LBP block (riu2 codes at radii 1, 2 and optionally 4) of the grey patch g (w x h), into next.
 void lbp_block(const std::uint8_t* g, std::int32_t w, std::int32_t h, const FeatureConfig& cfg, float* next) {
   // Ring order (counter-clockwise from east); radius r samples the square ring at r (corners at
@@ -328,8 +326,6 @@ void grad_block(const std::uint8_t* g, std::int32_t w, std::int32_t h, const Fea
   }
   normalise_block(next, grad_bins(cfg.grad), total * static_cast<float>(cfg.grad), cfg.w_grad);
 }
-
-}  // namespace
 
 Status compute_features(const ConstImageU8& patch, const FeatureConfig& cfg, const TextonIndex& index,
                         FeatureScratch& scratch, float* features, SearchMode mode, std::uint64_t* distance_evals) {

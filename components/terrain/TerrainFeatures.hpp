@@ -123,6 +123,12 @@ Status compute_features(const ConstImageU8& patch, const FeatureConfig& cfg, con
                         FeatureScratch& scratch, float* features, SearchMode mode = SearchMode::Fast,
                         std::uint64_t* distance_evals = nullptr);
 
+// The LBP block (cfg.lbp radii, lbp_bins(cfg.lbp) values, weighted cfg.w_lbp) and the gradient block
+// (grad_bins(cfg.grad) values, weighted cfg.w_grad) of a grey plane g of w x h >= 5 x 5 pixels,
+// added into next (zeroed by the caller). Used by compute_features and the cascade's cheap stages.
+void lbp_block(const std::uint8_t* g, std::int32_t w, std::int32_t h, const FeatureConfig& cfg, float* next);
+void grad_block(const std::uint8_t* g, std::int32_t w, std::int32_t h, const FeatureConfig& cfg, float* next);
+
 // Chi-square distance: sum over i of (a_i - b_i)^2 / (a_i + b_i), terms with a_i + b_i = 0 skipped.
 float chi_square(const float* a, const float* b, std::int32_t n);
 

@@ -10,6 +10,7 @@ slipnav_add_fuzzer(NAME fuzz_stream SOURCES ${_d}/fuzz_stream.cpp ${PROJECT_SOUR
   LIBS slipnav_stream slipnav_evaluation opencv_imgcodecs)
 slipnav_add_fuzzer(NAME fuzz_rover_config SOURCES ${_d}/fuzz_rover_config.cpp LIBS slipnav_config)
 slipnav_add_fuzzer(NAME fuzz_terrain_model SOURCES ${_d}/fuzz_terrain_model.cpp LIBS slipnav_terrain)
+slipnav_add_fuzzer(NAME fuzz_terrain_cascade SOURCES ${_d}/fuzz_terrain_cascade.cpp LIBS slipnav_terrain)
 slipnav_add_fuzzer(NAME fuzz_slip_model SOURCES ${_d}/fuzz_slip_model.cpp
   LIBS slipnav_slip_regressor slipnav_lwpr slipnav_os)
 slipnav_add_fuzzer(NAME fuzz_calibration SOURCES ${_d}/fuzz_calibration.cpp

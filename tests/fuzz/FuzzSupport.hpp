@@ -12,11 +12,25 @@
 #include <string>
 #include <vector>
 
+#include "platform/base/LeBytes.hpp"
+
 namespace slipnav::fuzz {
 
 // A violated property is a crash, so libFuzzer keeps the input.
 inline void check(bool ok) {
   if (!ok) __builtin_trap();
+}
+
+inline void put_u32_le(std::uint8_t* p, std::uint32_t v) {
+  for (int i = 0; i < 4; ++i) p[i] = static_cast<std::uint8_t>(v >> (8 * i));
+}
+
+// "Fix the header" of a model file laid out as magic, version, u32 payload bytes, u32 CRC-32 of
+// the payload (16 bytes): writes the true payload size and CRC so mutations reach the field checks.
+inline void fix_model_header(std::uint8_t* p, std::size_t n) {
+  if (n < 16) return;
+  put_u32_le(p + 8, static_cast<std::uint32_t>(n - 16));
+  put_u32_le(p + 12, crc32_ieee(p + 16, n - 16));
 }
 
 // This process's scratch folder (created once; its contents are per input).

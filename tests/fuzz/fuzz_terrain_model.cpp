@@ -17,10 +17,6 @@ using namespace slipnav::terrain;
 using slipnav::fuzz::check;
 
 namespace {
-void put_u32(std::uint8_t* p, std::uint32_t v) {
-  for (int i = 0; i < 4; ++i) p[i] = static_cast<std::uint8_t>(v >> (8 * i));
-}
-
 struct Decoded {
   ModelMeta meta;
   std::vector<std::int16_t> textons;
@@ -54,11 +50,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   if (size < 1) return 0;
   const bool fix = (data[0] & 1) != 0;
   std::vector<std::uint8_t> file(data + 1, data + size);
-  if (fix && file.size() >= kModelHeaderBytes) {
-    const std::size_t payload = file.size() - kModelHeaderBytes;
-    put_u32(file.data() + 8, static_cast<std::uint32_t>(payload));
-    put_u32(file.data() + 12, crc32_ieee(file.data() + kModelHeaderBytes, payload));
-  }
+  if (fix) slipnav::fuzz::fix_model_header(file.data(), file.size());
   Decoded d;
   if (!decode(file.data(), file.size(), d)) return 0;
   const std::size_t bytes = model_file_bytes(d.meta);

@@ -9,6 +9,7 @@
 
 #include "components/auto_terrain/AutoTerrainModel.hpp"
 #include "components/slip_regressor/SlipRegressor.hpp"
+#include "components/terrain/TerrainCascade.hpp"
 #include "components/terrain/TerrainModel.hpp"
 #include "platform/os/Clock.hpp"
 
@@ -20,6 +21,36 @@ bool write(const std::string& path, std::uint8_t flags, const std::uint8_t* data
   if (f == nullptr) return false;
   const bool ok = std::fputc(flags, f) != EOF && std::fwrite(data, 1, n, f) == n;
   return std::fclose(f) == 0 && ok;
+}
+
+// A two-class gray cascade (mean, mean + histogram, all cheap blocks) around the tiny texton model.
+bool cascade_seed(const std::string& dir, const std::vector<std::uint8_t>& texton) {
+  terrain::CascadeMeta m;
+  m.channels = 1;
+  m.class_count = 2;
+  m.stage_count = 3;
+  const std::uint32_t blocks[3] = {terrain::kBlockMean, terrain::kBlockMean | terrain::kBlockHist,
+                                   terrain::kAllCheapBlocks};
+  for (int s = 0; s < 3; ++s) {
+    terrain::CascadeStage& st = m.stages[s];
+    st.blocks = blocks[s];
+    st.length = terrain::cheap_length(blocks[s], 1);
+    st.threshold = 0.1f * static_cast<float>(s + 1);
+    st.cost_fixed_units = 1.0f;
+    st.cost_units_per_pixel = 0.01f;
+    for (int j = 0; j < st.length; ++j) {
+      st.mean[j] = 0.1f * static_cast<float>(j % 3);
+      st.inv_scale[j] = 1.0f;
+      st.weight[j] = 0.5f * static_cast<float>(j % 2);
+      st.weight[st.length + j] = -0.5f * static_cast<float>(j % 2);
+    }
+  }
+  std::vector<std::uint8_t> bytes(terrain::cascade_file_bytes(m, texton.size()));
+  if (terrain::serialise_cascade(m, texton.data(), texton.size(), bytes.data(), bytes.size()) != bytes.size()) {
+    return false;
+  }
+  return write(dir + "/fuzz_terrain_cascade/tiny.sntc", 0, bytes.data(), bytes.size()) &&
+         write(dir + "/fuzz_terrain_cascade/tiny-fixcrc.sntc", 3, bytes.data(), bytes.size());
 }
 
 bool terrain_seed(const std::string& dir) {
@@ -45,7 +76,8 @@ bool terrain_seed(const std::string& dir) {
     return false;
   }
   return write(dir + "/fuzz_terrain_model/tiny.sntx", 0, bytes.data(), bytes.size()) &&
-         write(dir + "/fuzz_terrain_model/tiny-fixcrc.sntx", 1, bytes.data(), bytes.size());
+         write(dir + "/fuzz_terrain_model/tiny-fixcrc.sntx", 1, bytes.data(), bytes.size()) &&
+         cascade_seed(dir, bytes);
 }
 
 bool slip_seed(const std::string& dir, std::uint8_t flags) {
@@ -112,7 +144,7 @@ int main(int argc, char** argv) {
   }
   const std::string dir = argv[1];
   if (!terrain_seed(dir) || !slip_seed(dir, 0) || !slip_seed(dir, 2) || !auto_seed(dir)) {
-    std::fprintf(stderr, "fuzz_seed_writer: failed (do %s/fuzz_terrain_model, fuzz_slip_model and fuzz_auto_terrain_model exist?)\n", argv[1]);
+    std::fprintf(stderr, "fuzz_seed_writer: failed (do %s/fuzz_terrain_model, fuzz_terrain_cascade, fuzz_slip_model and fuzz_auto_terrain_model exist?)\n", argv[1]);
     return 1;
   }
   std::printf("fuzz_seed_writer: seeds written under %s\n", argv[1]);
