@@ -95,7 +95,13 @@ if len(st) >= 3:
     check(abs(med - PERIOD_NS) <= 1_000_000, f"r0: median pair interval {med / 1e6:.3f} ms, expected 100 ms")
     instants = round((st[-1] - st[0]) / PERIOD_NS) + 1
     check(len(st) >= 0.9 * instants, f"r0: {len(st)} pairs for {instants} frame instants (< 90 %)")
-    check(len(st) <= instants, f"r0: {len(st)} pairs for {instants} frame instants (more pairs than frames)")
+    # A pair needs one complete frame of each camera, so there can be no more pairs than either
+    # camera's frames. (Not the frame instants of the pair span: the first stamps carry a clock
+    # offset estimate that is still converging, late by up to the first transits, so the span of
+    # 41 pairs of 41 frames can round to 40 instants on a loaded machine: seen in CI.)
+    fewest = min(s["camera_left_frames"], s["camera_right_frames"])
+    check(len(st) <= fewest, f"r0: {len(st)} pairs from {s['camera_left_frames']} left and "
+          f"{s['camera_right_frames']} right frames (more pairs than frames)")
     print(f"r0: median pair interval {med / 1e6:.3f} ms; {len(st)} pairs of {instants} frame instants "
           f"({100.0 * len(st) / instants:.1f} %)")
 check(s["camera_latency_p95_ns"] < PERIOD_NS, f"r0: latency p95 {s['camera_latency_p95_ns']} ns >= one period")
