@@ -1,4 +1,5 @@
 #include "sim_io/config/RoverConfig.hpp"
+#include "sim_io/config/YamlShape.hpp"
 
 #include <sys/stat.h>
 #include <unistd.h>
@@ -354,9 +355,13 @@ bool parse_rover_config(const std::string& yaml, const std::string& name, RoverC
   error.file = name;
   out = RoverConfig{};
   out.source_path = name;
-  std::string text = yaml;
+  std::string text = strip_comments(yaml);
+  std::string why;
+  if (!yaml_has_config_shape(text, why)) {
+    error.reason = why;
+    return false;
+  }
   if (text.rfind("%YAML", 0) != 0) text = "%YAML:1.0\n" + text;
-  text = strip_comments(text);
   try {
     cv::FileStorage fs(text, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
     if (!fs.isOpened()) {

@@ -6,8 +6,11 @@
 // key given twice, a value of the wrong type or out of range, a missing model file.
 //
 // The documented default file is toolchain/rover.yaml (installed as /etc/slipnav/rover.yaml);
-// docs/deploy.md lists every key. OpenCV's YAML reader wants a "%YAML:1.0" first line; a file
-// without one is read as if it had it (parse-error line numbers then count that added line).
+// docs/deploy.md lists every key. Before OpenCV's YAML reader sees the text, its shape is checked
+// (YamlShape.hpp: "key: value" lines and nested maps, nothing else; OpenCV's parser can hang on
+// malformed text); a refusal names the file's line. OpenCV's reader wants a "%YAML:1.0" first
+// line; a file without one is read as if it had it (OpenCV's own parse-error line numbers then
+// count that added line).
 //
 // Adding a key: a field here with its default, one read_*() line in RoverConfig.cpp (which also
 // makes it a known key), a line in toolchain/rover.yaml and docs/deploy.md.

@@ -201,12 +201,42 @@ TEST(RoverConfig, RefusesUnknownAndDuplicatedKeys) {
 }
 
 TEST(RoverConfig, RefusesUnparsableFilesAndMissingFiles) {
-  expect_refused("tick_hz: [1\n", "", "YAML parse error");
+  expect_refused("tick_hz: [1\n", "", "line 1: a value may not start with a YAML indicator");
   RoverConfig c;
   ConfigError e;
   EXPECT_FALSE(load_rover_config("/no/such/rover.yaml", c, e));
   EXPECT_NE(e.message().find("/no/such/rover.yaml"), std::string::npos);
   EXPECT_NE(e.reason.find("cannot open"), std::string::npos);
+}
+
+// OpenCV's YAML parser never sees a text of another shape: this one made it loop forever (found
+// by fuzz_rover_config in CI); each refusal names the line.
+TEST(RoverConfig, RefusesTextsOfAnotherShapeBeforeTheParserSeesThem) {
+  expect_refused(" in:J\n\n1mo-use \ntt", "", "line 1: the first key is indented");
+  expect_refused("can:\n  interface: vcan0\n1mo-use\n", "", "line 3: expected ':' after the key");
+  expect_refused("tick_hz: 100\n  duration_s: 1\n", "", "line 2: indented more than the key above");
+  expect_refused("can:\n    backend: loopback\n  interface: vcan0\n", "", "line 3: indentation matches no open map");
+  expect_refused("can:\n\tbackend: loopback\n", "", "line 2: a tab");
+  expect_refused("can:\n  backend:\tloopback\n", "", "line 2: a tab");
+  expect_refused("can:\n  interface: v[0]\n", "", "line 2: lists and flow maps are not used here");
+  expect_refused("tick_hz: 100\n---\n", "", "line 2: one document only");
+  expect_refused("%YAML 1.2\ntick_hz: 100\n", "", "line 1: the only directive is %YAML:1.0");
+  expect_refused("tick_hz: 100\n%YAML:1.0\n", "", "line 2: a '%' directive after the first line");
+  expect_refused("tick_hz:100\n", "", "line 1: expected a blank after ':'");
+  expect_refused("can:\n  interface: &a vcan0\n", "", "line 2: a value may not start with a YAML indicator");
+  expect_refused("can:\n  interface: \"vcan0\n", "", "line 2: a quoted value must end with its quote");
+  expect_refused("can:\n  interface: a: b\n", "", "line 2: a second ':'");
+  expect_refused("a:\n b:\n  c:\n   d: 1\n", "", "line 4: maps nested deeper");
+  expect_refused(std::string("tick_hz: 1\0000\n", 13), "", "line 1: a byte that is not printable ASCII");
+  expect_refused("can:\n  interface: v\xc3\xa9\n", "", "line 2: a byte that is not printable ASCII");
+  // Still read: CRLF line ends, a blank-only line, negative numbers,
+  // quoted paths with ':' and ',' inside, the directive and document start.
+  const RoverConfig c = parse_ok(
+      "%YAML:1.0\r\n---\r\nrealtime:\r\n  cpu: -1\r\n   \r\n  fifo_priority:   0\r\n"
+      "record:\n  out_dir: '/tmp/a:b,c'\n");
+  EXPECT_EQ(c.realtime.cpu, -1);
+  EXPECT_EQ(c.realtime.fifo_priority, 0);
+  EXPECT_EQ(c.record.out_dir, "/tmp/a:b,c");
 }
 
 TEST(RoverConfig, LocatesModelFilesFromTheModelsDirAndRefusesMissingOnes) {
