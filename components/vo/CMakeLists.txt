@@ -1,6 +1,6 @@
 # Stereo visual odometry: own corner detector, Lucas-Kanade tracker and stereo matcher over fixed
 # buffers, 3-point RANSAC + Gauss-Newton motion (Eigen fixed-size), keyframes, failure verdicts.
-add_library(slipnav_vo STATIC Pyramid.cpp CornerDetector.cpp MotionEstimator.cpp VisualOdometry.cpp)
+add_library(slipnav_vo STATIC Pyramid.cpp CoarseShift.cpp CornerDetector.cpp MotionEstimator.cpp VisualOdometry.cpp)
 target_link_libraries(slipnav_vo PUBLIC slipnav_framework slipnav_interfaces)
 target_compile_options(slipnav_vo PRIVATE $<$<CONFIG:Release>:-O3>)
 
@@ -18,4 +18,10 @@ if(SLIPNAV_BUILD_TESTS AND NOT SLIPNAV_UNIT_TESTS_ONLY)
     COMMAND ${PROJECT_SOURCE_DIR}/tests/timing/callgrind-budget.sh $<TARGET_FILE:vo_timing_probe> frame
       10000000 40000000)
   set_tests_properties(timing.vo_frame_instructions PROPERTIES LABELS "timing" TIMEOUT 300)
+  # A frame after a sudden 16-degree turn: the lost tracks' LK runs, the coarse shift search and the
+  # re-tracking (docs/vo.md: ~102 M measured, charged 57.6 k units).
+  add_test(NAME timing.vo_turn_frame_instructions
+    COMMAND ${PROJECT_SOURCE_DIR}/tests/timing/callgrind-budget.sh $<TARGET_FILE:vo_timing_probe> turn
+      50000000 160000000)
+  set_tests_properties(timing.vo_turn_frame_instructions PROPERTIES LABELS "timing" TIMEOUT 300)
 endif()

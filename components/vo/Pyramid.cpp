@@ -76,10 +76,11 @@ void make_template(const ConstImageU8& im, float x, float y, int h, Template* t)
 
 // Gauss-Newton on one level: q is updated in place. False when the window leaves the image.
 bool iterate_level(const ConstImageU8& next, const Template& t, int h, const LkParams& p, float det, float* qx,
-                   float* qy) {
+                   float* qy, std::int32_t* iterations) {
   const int m = 2 * h + 1;
   for (int it = 0; it < p.max_iterations; ++it) {
     if (!inside(next, *qx, *qy, h, 0)) return false;
+    ++*iterations;
     const Weights w = weights_at(*qx, *qy);
     float bx = 0, by = 0;
     for (int r = 0; r < m; ++r) {
@@ -150,7 +151,9 @@ void Pyramid::build_rows(int level, std::int32_t y0, std::int32_t y1) {
 }
 
 bool track_lk(const Pyramid& a, const Pyramid& b, float x, float y, float gx, float gy, const LkParams& params,
-              float* out_x, float* out_y) {
+              float* out_x, float* out_y, std::int32_t* iterations) {
+  std::int32_t unused = 0;
+  std::int32_t* iters = iterations != nullptr ? iterations : &unused;
   const int h = params.half_window;
   if (h < 1 || h > kMaxHalfWindow || a.levels() != b.levels()) return false;
   const int top = a.levels() - 1;
@@ -172,7 +175,7 @@ bool track_lk(const Pyramid& a, const Pyramid& b, float x, float y, float gx, fl
       const float min_eig = tr - std::sqrt(std::fmax(tr * tr - det / (n * n), 0.0f));
       ok = min_eig >= params.min_eigen && det > 0;
       float qx = px + fx, qy = py + fy;
-      if (ok && iterate_level(next, t, h, params, det, &qx, &qy)) {
+      if (ok && iterate_level(next, t, h, params, det, &qx, &qy, iters)) {
         fx = qx - px;
         fy = qy - py;
       } else {
@@ -283,6 +286,13 @@ std::uint32_t lk_cost_units(int levels, const LkParams& p) {
   const std::uint32_t win = static_cast<std::uint32_t>((2 * p.half_window + 1) * (2 * p.half_window + 1));
   // Template (~25 instructions a pixel with its margin) + ~4 iterations of ~14 a pixel, per level.
   return static_cast<std::uint32_t>(levels) * (win * 25u + 4u * win * 14u) / 1000u + 1u;
+}
+
+std::uint32_t lk_run_cost_units(int calls, int levels, std::int32_t iterations, const LkParams& p) {
+  const std::uint64_t win = static_cast<std::uint64_t>((2 * p.half_window + 1) * (2 * p.half_window + 1));
+  const std::uint64_t n = static_cast<std::uint64_t>(calls) * static_cast<std::uint64_t>(levels) * win * 25u +
+                          static_cast<std::uint64_t>(iterations < 0 ? 0 : iterations) * win * 14u;
+  return static_cast<std::uint32_t>(n / 1000u + 1u);
 }
 
 std::uint32_t stereo_cost_units(const StereoMatchParams& p) {

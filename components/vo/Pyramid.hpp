@@ -56,8 +56,10 @@ struct LkParams {
 
 // Tracks (x, y) of pyramid a into pyramid b starting from the guess (gx, gy) (level-0 pixels).
 // Returns false when the point leaves the image or the window has no usable gradient.
+// `iterations` (optional) is increased by the Gauss-Newton iterations run over all levels (a
+// track that does not converge runs max_iterations a level: the caller charges what was run).
 bool track_lk(const Pyramid& a, const Pyramid& b, float x, float y, float gx, float gy, const LkParams& params,
-              float* out_x, float* out_y);
+              float* out_x, float* out_y, std::int32_t* iterations = nullptr);
 
 struct StereoMatchParams {
   int half_window = 4;             // SAD window (2h+1)^2
@@ -74,6 +76,8 @@ bool match_stereo(const ConstImageU8& left, const ConstImageU8& right, float x, 
 
 // Work of one call, in the units of VoCost (VisualOdometry.hpp): estimated instructions / 1000.
 std::uint32_t lk_cost_units(int levels, const LkParams& params);
+// Work of `calls` track_lk calls over `levels` levels that ran `iterations` iterations in all.
+std::uint32_t lk_run_cost_units(int calls, int levels, std::int32_t iterations, const LkParams& params);
 std::uint32_t stereo_cost_units(const StereoMatchParams& params);
 
 }  // namespace slipnav::vo

@@ -83,7 +83,9 @@ Status VisualOdometry::init(InitArena& arena, const VoConfig& config) {
   if (!pyr_[0].init(arena, cam.width, cam.height, config_.pyramid_levels) ||
       !pyr_[1].init(arena, cam.width, cam.height, config_.pyramid_levels) ||
       !right_.init(arena, cam.width, cam.height, 1) ||
-      !detector_.init(arena, cam.width, cam.height, config_.corners)) {
+      !detector_.init(arena, cam.width, cam.height, config_.corners) ||
+      !coarse_.init(arena, cam.width >> (config_.pyramid_levels - 1), cam.height >> (config_.pyramid_levels - 1),
+                    config_.coarse)) {
     return Status::CapacityExceeded;
   }
   const std::size_t n = static_cast<std::size_t>(config_.max_features);
@@ -196,17 +198,31 @@ void VisualOdometry::predict_guess(const Correspondence& c, float* gx, float* gy
   }
 }
 
-bool VisualOdometry::track_checked(const Pyramid& prev, const Pyramid& cur, float u, float v, float gx, float gy,
-                                   float* x, float* y) const {
+void VisualOdometry::charge(WorkBudget& budget, std::uint32_t units) {
+  counters_.units += units;
+  if (!budget.take(units)) (void)budget.take(budget.remaining());
+}
+
+bool VisualOdometry::track_checked(WorkBudget& budget, std::uint32_t prepaid, float u, float v, float gx, float gy,
+                                   float* x, float* y) {
+  const Pyramid& prev = pyr_[cur_ ^ 1];
+  const Pyramid& cur = pyr_[cur_];
+  std::int32_t iterations = 0;
+  int calls = 1;
   float bx = 0, by = 0;
-  return track_lk(prev, cur, u, v, gx, gy, config_.lk, x, y) && track_lk(cur, prev, *x, *y, u, v, config_.lk, &bx, &by) &&
+  bool ok = track_lk(prev, cur, u, v, gx, gy, config_.lk, x, y, &iterations);
+  if (ok) {
+    ++calls;
+    ok = track_lk(cur, prev, *x, *y, u, v, config_.lk, &bx, &by, &iterations) &&
          (bx - u) * (bx - u) + (by - v) * (by - v) <= config_.forward_backward_px * config_.forward_backward_px;
+  }
+  const std::uint32_t run = lk_run_cost_units(calls, prev.levels(), iterations, config_.lk);
+  if (run > prepaid) charge(budget, run - prepaid);
+  return ok;
 }
 
 bool VisualOdometry::slice_track(WorkBudget& budget) {
-  const Pyramid& prev = pyr_[cur_ ^ 1];
-  const Pyramid& cur = pyr_[cur_];
-  const std::uint32_t units = 2u * lk_cost_units(prev.levels(), config_.lk);
+  const std::uint32_t units = 2u * lk_cost_units(pyr_[cur_].levels(), config_.lk);
   for (; next_ < n_; ++next_) {
     if (!spend(budget, units)) return false;
     Correspondence& c = corr_[next_];
@@ -214,16 +230,57 @@ bool VisualOdometry::slice_track(WorkBudget& budget) {
     float gx = p.u, gy = p.v, x = 0, y = 0;
     predict_guess(c, &gx, &gy);
     c.cur_stereo = false;
-    c.inlier = track_checked(prev, cur, p.u, p.v, gx, gy, &x, &y);
+    c.inlier = track_checked(budget, units, p.u, p.v, gx, gy, &x, &y);
     // The motion changed (a turn reversing): the constant-velocity guess can be further off than
     // the pyramid reaches, so a lost track is tried once more from where the point was.
     if (!c.inlier && std::fabs(gx - p.u) + std::fabs(gy - p.v) > 2.0f) {
-      counters_.units += units;
-      (void)budget.take(units);
-      c.inlier = track_checked(prev, cur, p.u, p.v, p.u, p.v, &x, &y);
+      c.inlier = track_checked(budget, 0, p.u, p.v, p.u, p.v, &x, &y);
     }
     c.u = x;
     c.v = y;
+  }
+  return true;
+}
+
+bool VisualOdometry::needs_recovery() const {
+  if (n_ < config_.motion.min_inliers) return false;
+  std::int32_t kept = 0;
+  for (std::int32_t i = 0; i < n_; ++i) kept += corr_[i].inlier ? 1 : 0;
+  return static_cast<double>(kept) < config_.recover_below_fraction * n_;
+}
+
+bool VisualOdometry::slice_shift(WorkBudget& budget) {
+  const int top = pyr_[cur_].levels() - 1;
+  const ConstImageU8 from = pyr_[cur_ ^ 1].level(top), to = pyr_[cur_].level(top);
+  if (!spend(budget, coarse_.cost_units(from.width, from.height))) return false;
+  ++counters_.coarse_searches;
+  float dx = 0, dy = 0;
+  if (!coarse_.estimate(from, to, &dx, &dy)) {
+    dx = 0;
+    dy = 0;
+  }
+  const auto scale = static_cast<float>(1 << top);
+  shift_u_ = dx * scale;
+  shift_v_ = dy * scale;
+  return true;
+}
+
+bool VisualOdometry::slice_retrack(WorkBudget& budget) {
+  const std::uint32_t units = 2u * lk_cost_units(pyr_[cur_].levels(), config_.lk);
+  const float w = static_cast<float>(config_.camera.width), h = static_cast<float>(config_.camera.height);
+  for (; next_ < n_; ++next_) {
+    Correspondence& c = corr_[next_];
+    if (c.inlier) continue;
+    const Prev& p = prev_[next_];
+    const float gx = p.u + shift_u_, gy = p.v + shift_v_;
+    if (gx < 0 || gy < 0 || gx >= w || gy >= h) continue;  // turned out of view
+    if (!spend(budget, units)) return false;
+    float x = 0, y = 0;
+    c.inlier = track_checked(budget, units, p.u, p.v, gx, gy, &x, &y);
+    if (c.inlier) {
+      c.u = x;
+      c.v = y;
+    }
   }
   return true;
 }
@@ -397,6 +454,16 @@ bool VisualOdometry::run_slice(WorkBudget& budget) {
         break;
       case Stage::Track:
         if (!slice_track(budget)) return false;
+        next_ = 0;
+        stage_ = needs_recovery() ? Stage::Shift : Stage::Stereo;
+        break;
+      case Stage::Shift:
+        if (!slice_shift(budget)) return false;
+        next_ = 0;
+        stage_ = Stage::Retrack;
+        break;
+      case Stage::Retrack:
+        if (!slice_retrack(budget)) return false;
         next_ = 0;
         stage_ = Stage::Stereo;
         break;

@@ -4,7 +4,9 @@
 //   input checks (size against the calibration, stamp order, a missing right image, black /
 //   saturated / textureless and repeated frames: each rejected and counted, no pose) →
 //   image pyramid → Lucas-Kanade tracking of the keyframe's features from the previous frame, with
-//   a constant-velocity prediction and a forward-backward check → same-row stereo match of each
+//   a constant-velocity prediction and a forward-backward check (when more than half are lost, as
+//   in a sudden fast turn: the whole image's shift by CoarseShift and the lost ones tracked again
+//   from there) → same-row stereo match of each
 //   tracked feature (SAD + 1-D Lucas-Kanade, sub-pixel) → MotionEstimator (3-point RANSAC with a
 //   fixed budget and a deterministic sampler, Gauss-Newton on the reprojection error both ways,
 //   covariance) → verdict → keyframe decision: a new keyframe when the inliers fall below
@@ -26,6 +28,7 @@
 #include "platform/base/InitArena.hpp"
 #include "components/framework/Scheduler.hpp"
 #include "components/interfaces/Image.hpp"
+#include "components/vo/CoarseShift.hpp"
 #include "components/vo/CornerDetector.hpp"
 #include "components/vo/MotionEstimator.hpp"
 #include "components/vo/Pyramid.hpp"
@@ -44,6 +47,8 @@ struct VoConfig {
   float forward_backward_px = 0.5f;  // tracked back to within this of where it started
   double keyframe_keep_fraction = 0.6;
   float min_texture_std = 4.0f;      // grey-level std of the left image below this: no texture
+  double recover_below_fraction = 0.5;  // tracked fewer than this of the tracks: coarse shift search
+  CoarseShiftConfig coarse{};
 };
 
 enum class FrameStatus : std::uint8_t {
@@ -77,6 +82,7 @@ struct VoCounters {
   std::uint64_t fail_by_verdict[5] = {};
   std::uint64_t reject_by_kind[9] = {};
   std::uint64_t units = 0;  // work units spent
+  std::uint64_t coarse_searches = 0;  // frames whose tracking was recovered by the coarse shift
 };
 
 class VisualOdometry final : public SlicedJob {
@@ -95,7 +101,7 @@ class VisualOdometry final : public SlicedJob {
   std::int32_t live_tracks() const { return n_; }
 
  private:
-  enum class Stage : std::uint8_t { Idle, Pyramid, Track, Stereo, Ransac, Refine, Detect, DetectStereo };
+  enum class Stage : std::uint8_t { Idle, Pyramid, Track, Shift, Retrack, Stereo, Ransac, Refine, Detect, DetectStereo };
   struct Prev {
     float u = 0, v = 0;
   };
@@ -104,8 +110,14 @@ class VisualOdometry final : public SlicedJob {
   bool spend(WorkBudget& budget, std::uint32_t units);
   bool slice_pyramid(WorkBudget& budget);
   bool slice_track(WorkBudget& budget);
-  bool track_checked(const Pyramid& prev, const Pyramid& cur, float u, float v, float gx, float gy, float* x,
-                     float* y) const;
+  bool needs_recovery() const;
+  bool slice_shift(WorkBudget& budget);
+  bool slice_retrack(WorkBudget& budget);
+  // Work done beyond what was spent for it: charged even when it overdraws the budget.
+  void charge(WorkBudget& budget, std::uint32_t units);
+  // Forward and backward track; the work it ran beyond `prepaid` units is charged.
+  bool track_checked(WorkBudget& budget, std::uint32_t prepaid, float u, float v, float gx, float gy, float* x,
+                     float* y);
   bool slice_stereo(WorkBudget& budget);
   bool slice_detect(WorkBudget& budget);
   bool slice_detect_stereo(WorkBudget& budget);
@@ -123,6 +135,8 @@ class VisualOdometry final : public SlicedJob {
   Pyramid right_;         // current right image (level 0 only)
   int cur_ = 0;
   CornerDetector detector_;
+  CoarseShift coarse_;
+  float shift_u_ = 0, shift_v_ = 0;  // the coarse shift of this frame, level-0 pixels
   MotionEstimator estimator_;
   Correspondence* corr_ = nullptr;  // the live tracks
   Prev* prev_ = nullptr;

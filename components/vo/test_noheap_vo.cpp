@@ -1,5 +1,6 @@
 // No heap after init (label noheap): visual odometry frames — tracked, sliced, keyframes, bad input
-// rejected — with the counting allocator armed make zero allocations.
+// rejected, a sudden turn recovered by the coarse shift search — with the counting allocator
+// armed make zero allocations.
 #include <gtest/gtest.h>
 
 #include <vector>
@@ -15,9 +16,11 @@ TEST(VoNoHeap, TrackedSlicedAndRejectedFramesAllocateNothing) {
   ASSERT_TRUE(heap::counting_works()) << "the counting allocator is not linked: a zero count would prove nothing";
   const test::Scene scene;
   const StereoCamera& cam = scene.cam;
-  std::vector<std::vector<std::uint8_t>> left(6), right(6);
-  for (int i = 0; i < 6; ++i) {
-    const Eigen::Matrix3d r = Eigen::AngleAxisd(-0.44, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  std::vector<std::vector<std::uint8_t>> left(7), right(7);
+  for (int i = 0; i < 7; ++i) {
+    const double yaw_rad = i == 6 ? 16.0 * M_PI / 180.0 : 0.0;  // the last frame: a sudden turn
+    const Eigen::Matrix3d r = (Eigen::AngleAxisd(yaw_rad, Eigen::Vector3d::UnitY()) *
+                               Eigen::AngleAxisd(-0.44, Eigen::Vector3d::UnitX())).toRotationMatrix();
     scene.render(r, Eigen::Vector3d(0, 0, 0.15 * i), false, &left[static_cast<std::size_t>(i)]);
     scene.render(r, Eigen::Vector3d(0, 0, 0.15 * i), true, &right[static_cast<std::size_t>(i)]);
   }
@@ -36,7 +39,7 @@ TEST(VoNoHeap, TrackedSlicedAndRejectedFramesAllocateNothing) {
     heap::ScopedCount count;
     for (int i = 0; i < 3; ++i) (void)vo.process(view(left[i]), view(right[i]), (i + 1) * 100000000LL);
     (void)vo.process(view(black), view(right[3]), 350000000LL);
-    for (int i = 3; i < 6; ++i) {
+    for (int i = 3; i < 7; ++i) {
       ASSERT_EQ(vo.begin(view(left[i]), view(right[i]), (i + 1) * 100000000LL), FrameStatus::Ok);
       bool done = false;
       for (int k = 0; k < 100000 && !done; ++k) {
@@ -48,7 +51,8 @@ TEST(VoNoHeap, TrackedSlicedAndRejectedFramesAllocateNothing) {
     allocations = count.allocations();
   }
   EXPECT_EQ(allocations, 0u);
-  EXPECT_GE(vo.counters().poses, 6u);
+  EXPECT_GE(vo.counters().poses, 7u);
+  EXPECT_EQ(vo.counters().coarse_searches, 1u);
   EXPECT_GE(vo.counters().keyframes, 2u);
   EXPECT_EQ(vo.counters().rejected, 1u);
 }

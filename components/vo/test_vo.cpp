@@ -18,9 +18,10 @@ struct Frame {
   Eigen::Vector3d t;
 };
 
-// A drive forward with a gentle turn: step_m a frame, yaw_deg a frame (about the vertical, the
-// world's y axis), the camera pitched down 25 degrees like the rover's mast cameras.
-std::vector<Frame> make_drive(const test::Scene& scene, int frames, double step_m, double yaw_deg) {
+// A drive forward with turns: step_m a frame, yaw_deg[i] turned after frame i (about the vertical,
+// the world's y axis), the camera pitched down 25 degrees like the rover's mast cameras.
+std::vector<Frame> make_drive(const test::Scene& scene, const std::vector<double>& yaw_deg, double step_m) {
+  const int frames = static_cast<int>(yaw_deg.size());
   std::vector<Frame> out(static_cast<std::size_t>(frames));
   double yaw = 0;
   Eigen::Vector3d t = Eigen::Vector3d::Zero();
@@ -31,7 +32,7 @@ std::vector<Frame> make_drive(const test::Scene& scene, int frames, double step_
     f.t = t;
     scene.render(f.r, f.t, false, &f.left);
     scene.render(f.r, f.t, true, &f.right);
-    yaw += yaw_deg * M_PI / 180.0;
+    yaw += yaw_deg[static_cast<std::size_t>(i)] * M_PI / 180.0;
     t += Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitY()) * Eigen::Vector3d(0, 0, step_m);
   }
   return out;
@@ -55,8 +56,27 @@ struct Engine {
 
 const std::vector<Frame>& drive() {
   static const test::Scene scene;
-  static const std::vector<Frame> frames = make_drive(scene, 16, 0.15, 1.0);
+  static const std::vector<Frame> frames = make_drive(scene, std::vector<double>(16, 1.0), 0.15);
   return frames;
+}
+
+// Poses of a whole drive: every frame after the first must be tracked (no failure); returns the
+// end point error (m) and the heading error (deg) against the truth.
+void run_drive(const test::Scene& scene, const std::vector<Frame>& frames, double* err_m, double* rot_deg,
+               std::uint64_t* failures, std::uint64_t* coarse) {
+  Engine e(scene.cam);
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    const VoOutput& o = e.vo.process(view(frames[i].left, scene.cam), view(frames[i].right, scene.cam),
+                                     static_cast<std::int64_t>(i + 1) * 100000000);
+    EXPECT_TRUE(o.pose_valid()) << "frame " << i << " verdict " << to_string(o.verdict) << " tracked " << o.tracked;
+  }
+  const VoOutput& o = e.vo.output();
+  const Eigen::Vector3d end = frames[0].r * o.t_world_cam + frames[0].t;
+  const Eigen::Matrix3d end_r = frames[0].r * o.r_world_cam;
+  *err_m = (end - frames.back().t).norm();
+  *rot_deg = Eigen::AngleAxisd(end_r.transpose() * frames.back().r).angle() * 180.0 / M_PI;
+  *failures = e.vo.counters().failures;
+  *coarse = e.vo.counters().coarse_searches;
 }
 
 TEST(VisualOdometry, FollowsATurningDriveWithinOneAndAHalfPercent) {
@@ -91,30 +111,70 @@ TEST(VisualOdometry, FollowsATurningDriveWithinOneAndAHalfPercent) {
   EXPECT_LT(sigma_t, 0.05);
 }
 
+// A sudden fast turn, as on the simulated mars-yard (11-19 degrees in one frame, then reversed):
+// 16 degrees is ~70 px at this camera, beyond the pyramid's reach from the constant-velocity
+// prediction (which is zero going in and the wrong way coming out); the coarse shift search
+// recovers the tracks instead of failing and breaking the segment.
+TEST(VisualOdometry, TracksThroughSuddenFastTurnsBothWays) {
+  const test::Scene scene;
+  std::vector<double> yaw(14, 0.0);
+  yaw[3] = 16.0;  // as turn_drive()
+  yaw[7] = -16.0;
+  yaw[8] = -12.0;
+  const std::vector<Frame> frames = make_drive(scene, yaw, 0.15);
+  double err = 0, rot = 0;
+  std::uint64_t failures = 0, coarse = 0;
+  run_drive(scene, frames, &err, &rot, &failures, &coarse);
+  const double dist = 0.15 * static_cast<double>(frames.size() - 1);
+  EXPECT_EQ(failures, 0u);
+  EXPECT_GE(coarse, 2u);  // the turns needed the search (the straight frames did not)
+  // Measured 2.4 % (4.7 cm over 1.95 m: the turn frames cost ~1.5 cm, the gentle drive's rate is
+  // ~1 %), heading 0.1 deg; without the search 3 frames fail and the heading is 12 deg off.
+  EXPECT_LT(err, 0.03 * dist);
+  EXPECT_LT(rot, 0.3);
+}
+
+// A drive with the sudden turn of TracksThroughSuddenFastTurnsBothWays after frame 3.
+std::vector<Frame> turn_drive(const test::Scene& scene, int frames) {
+  std::vector<double> yaw(static_cast<std::size_t>(frames), 0.0);
+  yaw[3] = 16.0;
+  return make_drive(scene, yaw, 0.15);
+}
+
+// Sliced and whole frames agree bit for bit, on a gentle drive and through the coarse shift search
+// and re-tracking of a sudden turn.
 TEST(VisualOdometry, SlicedUnderASmallBudgetGivesBitIdenticalPoses) {
   const test::Scene scene;
-  Engine whole(scene.cam), sliced(scene.cam);
-  const auto& frames = drive();
-  std::uint64_t slices = 0;
-  for (std::size_t i = 0; i < 6; ++i) {
-    const std::int64_t stamp = static_cast<std::int64_t>(i + 1) * 100000000;
-    const VoOutput& a = whole.vo.process(view(frames[i].left, scene.cam), view(frames[i].right, scene.cam), stamp);
-    ASSERT_EQ(sliced.vo.begin(view(frames[i].left, scene.cam), view(frames[i].right, scene.cam), stamp),
-              FrameStatus::Ok);
-    bool done = false;
-    for (int k = 0; k < 100000 && !done; ++k, ++slices) {
-      WorkBudget budget(300);
-      done = sliced.vo.run_slice(budget);
-      ASSERT_LE(budget.used(), 300u);
+  const std::vector<Frame> turn = turn_drive(scene, 6);
+  for (const std::vector<Frame>* drive_frames : {&drive(), &turn}) {
+    Engine whole(scene.cam), sliced(scene.cam);
+    const auto& frames = *drive_frames;
+    std::uint64_t slices = 0;
+    for (std::size_t i = 0; i < 6; ++i) {
+      const std::int64_t stamp = static_cast<std::int64_t>(i + 1) * 100000000;
+      const VoOutput& a = whole.vo.process(view(frames[i].left, scene.cam), view(frames[i].right, scene.cam), stamp);
+      ASSERT_EQ(sliced.vo.begin(view(frames[i].left, scene.cam), view(frames[i].right, scene.cam), stamp),
+                FrameStatus::Ok);
+      bool done = false;
+      for (int k = 0; k < 100000 && !done; ++k, ++slices) {
+        WorkBudget budget(300);
+        done = sliced.vo.run_slice(budget);
+        ASSERT_LE(budget.used(), 300u);
+      }
+      ASSERT_TRUE(done);
+      const VoOutput& b = sliced.vo.output();
+      EXPECT_EQ(a.status, b.status);
+      EXPECT_EQ(a.t_world_cam, b.t_world_cam) << "frame " << i;
+      EXPECT_EQ(a.r_world_cam, b.r_world_cam);
     }
-    ASSERT_TRUE(done);
-    const VoOutput& b = sliced.vo.output();
-    EXPECT_EQ(a.status, b.status);
-    EXPECT_EQ(a.t_world_cam, b.t_world_cam) << "frame " << i;
-    EXPECT_EQ(a.r_world_cam, b.r_world_cam);
+    EXPECT_GT(slices, 30u);  // it really was sliced
+    EXPECT_EQ(whole.vo.counters().units, sliced.vo.counters().units);
+    EXPECT_EQ(whole.vo.counters().coarse_searches, sliced.vo.counters().coarse_searches);
+    if (drive_frames == &turn) {
+      EXPECT_EQ(sliced.vo.counters().coarse_searches, 1u);
+      EXPECT_EQ(sliced.vo.counters().failures, 0u);
+    }
   }
-  EXPECT_GT(slices, 30u);  // it really was sliced
-  EXPECT_EQ(whole.vo.counters().units, sliced.vo.counters().units);
 }
 
 TEST(VisualOdometry, BadInputIsRejectedAndCountedWithoutAPose) {
@@ -177,6 +237,35 @@ TEST(VisualOdometry, UnrelatedFramesFailWithAVerdictNotAPose) {
   }
   EXPECT_EQ(valid_after_first, 0u);
   EXPECT_GE(e.vo.counters().failures, 11u);
+}
+
+// The whole image's shift between two views of one texture, to a pixel, both ways; images of
+// different sizes are refused.
+TEST(CoarseShift, FindsAKnownShiftOfATexture) {
+  const std::int32_t w = 80, h = 60;
+  std::vector<std::uint8_t> a(static_cast<std::size_t>(w * h)), b(a.size());
+  const int dx = -22, dy = 9;  // b(x + dx, y + dy) = a(x, y)
+  for (std::int32_t y = 0; y < h; ++y) {
+    for (std::int32_t x = 0; x < w; ++x) {
+      a[static_cast<std::size_t>(y * w + x)] = static_cast<std::uint8_t>(test::texture(x / 40.0, y / 40.0, 5));
+      b[static_cast<std::size_t>(y * w + x)] =
+          static_cast<std::uint8_t>(test::texture((x - dx) / 40.0, (y - dy) / 40.0, 5));
+    }
+  }
+  InitArena arena;
+  ASSERT_TRUE(arena.reserve(64u << 10));
+  CoarseShift coarse;
+  ASSERT_TRUE(coarse.init(arena, w, h, CoarseShiftConfig{}));
+  const ConstImageU8 ia(a.data(), w, h, w, 1), ib(b.data(), w, h, w, 1);
+  float sx = 0, sy = 0;
+  ASSERT_TRUE(coarse.estimate(ia, ib, &sx, &sy));
+  EXPECT_NEAR(sx, dx, 1.0);
+  EXPECT_NEAR(sy, dy, 1.0);
+  ASSERT_TRUE(coarse.estimate(ib, ia, &sx, &sy));
+  EXPECT_NEAR(sx, -dx, 1.0);
+  EXPECT_NEAR(sy, -dy, 1.0);
+  const ConstImageU8 small(a.data(), w - 2, h, w, 1);
+  EXPECT_FALSE(coarse.estimate(ia, small, &sx, &sy));
 }
 
 TEST(VisualOdometry, RefusesABadConfiguration) {
