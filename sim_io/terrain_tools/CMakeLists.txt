@@ -1,6 +1,6 @@
 # Ground tools of the terrain classifier: `slipnav train-terrain` and `slipnav eval-terrain`
 # (training with k-means, data loaders with site split, evaluation metrics and confusion plot).
-add_library(slipnav_terrain_tools STATIC TerrainTraining.cpp TerrainCommands.cpp)
+add_library(slipnav_terrain_tools STATIC TerrainTraining.cpp TerrainCascadeTraining.cpp TerrainCommands.cpp)
 target_link_libraries(slipnav_terrain_tools PUBLIC slipnav_terrain slipnav_cli slipnav_ground
   opencv_core opencv_imgproc opencv_imgcodecs)
 target_include_directories(slipnav_terrain_tools SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})

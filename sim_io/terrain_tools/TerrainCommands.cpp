@@ -1,6 +1,7 @@
 // slipnav train-terrain / eval-terrain: the ground tools of the terrain classifier.
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -12,6 +13,7 @@
 #include "sim_io/app/Commands.hpp"
 #include "sim_io/app/Dirs.hpp"
 #include "sim_io/ground/GroundWriters.hpp"
+#include "sim_io/terrain_tools/TerrainCascadeTraining.hpp"
 #include "sim_io/terrain_tools/TerrainTraining.hpp"
 
 namespace slipnav::app {
@@ -135,7 +137,18 @@ bool write_confusion_png(const EvalResult& r, const std::string& path) {
   }
 }
 
-std::string metrics_json(const EvalResult& r, const std::string& extra_key, const std::string& extra_json) {
+std::string confusion_json(const EvalResult& r) {
+  std::string rows = "[";
+  for (std::size_t t = 0; t < r.confusion.size(); ++t) {
+    rows += t ? ", [" : "[";
+    for (std::size_t p = 0; p < r.confusion[t].size(); ++p) rows += (p ? ", " : "") + std::to_string(r.confusion[t][p]);
+    rows += "]";
+  }
+  return rows + "]";
+}
+
+// metrics.json: the metrics of r, then the raw JSON members of `extra` (key, value) in order.
+std::string metrics_json(const EvalResult& r, const std::vector<std::pair<std::string, std::string>>& extra) {
   ground::JsonObject o;
   o.add("accuracy", r.accuracy);
   o.add("balanced_accuracy", r.balanced_accuracy);
@@ -151,17 +164,8 @@ std::string metrics_json(const EvalResult& r, const std::string& extra_key, cons
     pc.add_raw(r.classes[c], one.str(0));
   }
   o.add_raw("per_class", pc.str(0));
-  std::string rows = "[";
-  for (std::size_t t = 0; t < r.confusion.size(); ++t) {
-    rows += t ? ", [" : "[";
-    for (std::size_t p = 0; p < r.confusion[t].size(); ++p) {
-      rows += (p ? ", " : "") + std::to_string(r.confusion[t][p]);
-    }
-    rows += "]";
-  }
-  rows += "]";
-  o.add_raw("confusion", rows);
-  if (!extra_key.empty()) o.add_raw(extra_key, extra_json);
+  o.add_raw("confusion", confusion_json(r));
+  for (const auto& kv : extra) o.add_raw(kv.first, kv.second);
   return o.str();
 }
 
@@ -172,8 +176,38 @@ struct TrainTerrainOptions {
   std::string out, preset = "best", normalise = "patch", bands = "all";
   terrain::FeatureConfig features;
   terrain_tools::TrainConfig cfg;
+  bool cascade = false;
+  double cost_limit_instructions = 0.0;
+  terrain_tools::CascadeTrainConfig cascade_cfg;
   std::vector<CLI::Option*> given;  // --channels, --normalise, --lbp, --grad, --colour, --w-*
 };
+
+int train_terrain_cascade(const std::vector<TrainPatch>& patches, const terrain_tools::TrainConfig& cfg,
+                          const TrainTerrainOptions& o, std::chrono::steady_clock::time_point t0) {
+  terrain_tools::CascadeTrainConfig cc = o.cascade_cfg;
+  cc.cost_limit_units = o.cost_limit_instructions / terrain::kInstructionsPerUnit;
+  std::string err;
+  terrain_tools::CascadeTrainReport rep;
+  const std::vector<std::uint8_t> model = terrain_tools::train_cascade(patches, cfg, cc, &err, &rep);
+  if (model.empty() || !terrain_tools::write_file(o.out, model)) {
+    std::fprintf(stderr, "slipnav: %s\n", model.empty() ? err.c_str() : ("cannot write " + o.out).c_str());
+    return kExitFailed;
+  }
+  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::fprintf(stderr, "cascade: validation (%d patches), each stage alone:\n", rep.validation_patches);
+  for (std::int32_t s = 0; s <= cc.stages; ++s) {
+    std::fprintf(stderr, "  stage %d%s: accuracy %.2f%%, %.1f units/patch\n", s, s == cc.stages ? " (texton, full)" : "",
+                 100.0 * rep.stage_accuracy[s], rep.stage_cost[s]);
+  }
+  std::fprintf(stderr, "cascade: thresholds");
+  for (std::int32_t s = 0; s < cc.stages; ++s) std::fprintf(stderr, " %.3f", static_cast<double>(rep.thresholds[s]));
+  std::fprintf(stderr, "; validation accuracy %.2f%% at %.1f units/patch (limit %.1f; full %.2f%% at %.1f); exits",
+               100.0 * rep.cascade_accuracy, rep.cascade_cost, rep.cost_limit, 100.0 * rep.stage_accuracy[cc.stages],
+               rep.stage_cost[cc.stages]);
+  for (std::int32_t s = 0; s <= cc.stages; ++s) std::fprintf(stderr, " %.3f", rep.exit_fraction[s]);
+  std::fprintf(stderr, "\ncascade: model %s: %zu bytes, %.1f s\n", o.out.c_str(), rep.model_bytes, secs);
+  return kExitOk;
+}
 
 int train_terrain(const CLI::App& cmd, const TrainTerrainOptions& o) {
   terrain_tools::TrainConfig cfg = o.cfg;
@@ -209,6 +243,7 @@ int train_terrain(const CLI::App& cmd, const TrainTerrainOptions& o) {
   if (given("--w-lbp")) f.w_lbp = o.features.w_lbp;
   if (given("--w-grad")) f.w_grad = o.features.w_grad;
   if (given("--w-colour")) f.w_colour = o.features.w_colour;
+  if (o.cascade) return train_terrain_cascade(patches, cfg, o, t0);
   const std::string& out = o.out;
   std::string err;
   terrain_tools::TrainReport report;
@@ -233,6 +268,117 @@ struct EvalTerrainOptions {
   std::string model, out, bands = "native";
 };
 
+double thread_cpu_s() {
+  timespec ts{};
+  if (clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts) != 0) return 0.0;
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+// One classifier's run over the patches: metrics, CPU time and charged units per patch.
+struct TimedEval {
+  EvalResult r;
+  double time_us_per_patch = 0.0;
+  double units_per_patch = 0.0;
+  std::vector<std::int64_t> exits;  // cascade: patches leaving at each stage
+};
+
+// classify(patch, band, out, units) for every patch (band 0 when the patch has no range).
+template <typename Classify>
+void run_timed(const std::vector<TrainPatch>& patches, const std::vector<std::string>& classes, std::int32_t band_of_nan,
+               const terrain::TerrainClassifier& bands, Classify classify, TimedEval& t) {
+  const std::size_t n = classes.size();
+  t.r.classes = classes;
+  t.r.confusion.assign(n, std::vector<std::int64_t>(n, 0));
+  double units = 0.0;
+  const double t0 = thread_cpu_s();
+  for (const TrainPatch& p : patches) {
+    const std::int32_t b = std::isfinite(p.range_m) ? bands.band_of(p.range_m) : band_of_nan;
+    ClassDistribution d;
+    std::uint32_t u = 0;
+    if (classify(terrain_tools::mat_view(p.image), b, d, u) != Status::Ok || !d.valid()) {
+      ++t.r.rejected;
+      continue;
+    }
+    units += u;
+    ++t.r.confusion[static_cast<std::size_t>(p.class_id)][static_cast<std::size_t>(d.best)];
+  }
+  const double secs = thread_cpu_s() - t0;
+  terrain_tools::finish_metrics(t.r);
+  const double np = patches.empty() ? 1.0 : static_cast<double>(patches.size());
+  t.time_us_per_patch = 1e6 * secs / np;
+  t.units_per_patch = units / np;
+}
+
+std::string cost_fields(const TimedEval& t, ground::JsonObject& o) {
+  o.add("time_us_per_patch", t.time_us_per_patch).add("cost_units_per_patch", t.units_per_patch);
+  return o.str(0);
+}
+
+std::string num(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
+
+// The cascade beside its own texton stage (the full classifier) and each cheap stage alone, in one run.
+std::string cascade_json(terrain::CascadeClassifier& c, const std::vector<TrainPatch>& patches,
+                         const std::vector<std::string>& classes, const TimedEval& full, TimedEval& cascade) {
+  const std::int32_t cheap = c.meta().stage_count;
+  ground::JsonObject stages_json;
+  std::string stages = "[";
+  for (std::int32_t s = 0; s < cheap; ++s) {
+    TimedEval one;
+    run_timed(patches, classes, 0, c.final_stage(), [&](const ConstImageU8& im, std::int32_t b, ClassDistribution& d,
+                                                        std::uint32_t& u) {
+      const Status st = c.classify_band(im, b, d, s);
+      u = c.last_cost_units();
+      return st;
+    }, one);
+    ground::JsonObject o;
+    o.add("stage", s).add("accuracy", one.r.accuracy).add("balanced_accuracy", one.r.balanced_accuracy)
+        .add("threshold", static_cast<double>(c.meta().stages[s].threshold));
+    stages += (s ? ", " : "") + cost_fields(one, o);
+    std::fprintf(stderr, "terrain: cheap stage %d alone: accuracy %.2f%% balanced %.2f%%, %.1f us/patch, %.1f units\n", s,
+                 100.0 * one.r.accuracy, 100.0 * one.r.balanced_accuracy, one.time_us_per_patch, one.units_per_patch);
+  }
+  stages += "]";
+  std::vector<std::uint64_t> before(static_cast<std::size_t>(cheap + 1));
+  for (std::int32_t s = 0; s <= cheap; ++s) before[static_cast<std::size_t>(s)] = c.exits(s);
+  run_timed(patches, classes, 0, c.final_stage(), [&](const ConstImageU8& im, std::int32_t b, ClassDistribution& d,
+                                                      std::uint32_t& u) {
+    const Status st = c.classify_band(im, b, d);
+    u = c.last_cost_units();
+    return st;
+  }, cascade);
+  std::string exits = "[";
+  const double np = patches.empty() ? 1.0 : static_cast<double>(patches.size());
+  for (std::int32_t s = 0; s <= cheap; ++s) {
+    const double f = static_cast<double>(c.exits(s) - before[static_cast<std::size_t>(s)]) / np;
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%s%.6f", s ? ", " : "", f);
+    exits += buf;
+  }
+  exits += "]";
+  ground::JsonObject fj;
+  fj.add("accuracy", full.r.accuracy).add("balanced_accuracy", full.r.balanced_accuracy);
+  fj.add_raw("confusion", confusion_json(full.r));
+  ground::JsonObject extra;
+  extra.add_raw("stage_exit_fraction", exits);
+  extra.add_raw("stages", stages);
+  extra.add_raw("full", cost_fields(full, fj));
+  extra.add("accuracy_minus_full_pp", 100.0 * (cascade.r.accuracy - full.r.accuracy));
+  extra.add("time_ratio_to_full", full.time_us_per_patch > 0 ? cascade.time_us_per_patch / full.time_us_per_patch : 0.0);
+  extra.add("units_ratio_to_full", full.units_per_patch > 0 ? cascade.units_per_patch / full.units_per_patch : 0.0);
+  std::fprintf(stderr, "terrain: full (texton stage) accuracy %.2f%% balanced %.2f%%, %.1f us/patch, %.1f units\n",
+               100.0 * full.r.accuracy, 100.0 * full.r.balanced_accuracy, full.time_us_per_patch, full.units_per_patch);
+  std::fprintf(stderr, "terrain: cascade accuracy %.2f%% balanced %.2f%%, %.1f us/patch (%.3fx full), %.1f units (%.3fx); exits %s\n",
+               100.0 * cascade.r.accuracy, 100.0 * cascade.r.balanced_accuracy, cascade.time_us_per_patch,
+               full.time_us_per_patch > 0 ? cascade.time_us_per_patch / full.time_us_per_patch : 0.0,
+               cascade.units_per_patch, full.units_per_patch > 0 ? cascade.units_per_patch / full.units_per_patch : 0.0,
+               exits.c_str());
+  return extra.str(0);
+}
+
 int eval_terrain(const CLI::App& cmd, const EvalTerrainOptions& o) {
   const std::string& model_path = o.model;
   const std::string& layout = o.data.layout;
@@ -242,14 +388,17 @@ int eval_terrain(const CLI::App& cmd, const EvalTerrainOptions& o) {
     std::fprintf(stderr, "slipnav: cannot read %s\n", model_path.c_str());
     return 1;
   }
+  const bool is_cascade = terrain::is_cascade_image(bytes.data(), bytes.size());
   terrain_tools::GroundClassifier gc;
+  terrain_tools::GroundCascade gk;
   std::string err;
-  if (!gc.load(bytes, &err)) {
+  if (!(is_cascade ? gk.load(bytes, &err) : gc.load(bytes, &err))) {
     std::fprintf(stderr, "slipnav: %s refused: %s\n", model_path.c_str(), err.c_str());
     return 1;
   }
+  terrain::TerrainClassifier& full = is_cascade ? gk.classifier.final_stage() : gc.classifier;
   std::vector<std::string> vocabulary;
-  for (std::int32_t c = 0; c < gc.classifier.class_count(); ++c) vocabulary.push_back(gc.classifier.class_name(c));
+  for (std::int32_t c = 0; c < full.class_count(); ++c) vocabulary.push_back(full.class_name(c));
   std::vector<std::string> names = vocabulary;
   std::vector<MaskClass> map;
   std::vector<TrainPatch> patches;
@@ -269,16 +418,20 @@ int eval_terrain(const CLI::App& cmd, const EvalTerrainOptions& o) {
     }
     patches.swap(kept);
   }
-  const auto t0 = std::chrono::steady_clock::now();
-  EvalResult r;
-  if (!terrain_tools::evaluate(gc.classifier, patches, -1, r, &err)) {
-    std::fprintf(stderr, "slipnav: %s\n", err.c_str());
-    return 1;
-  }
-  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  // The full (texton) classifier, charged as the index charges it: pixels + its k-NN.
+  TimedEval tf;
+  run_timed(patches, vocabulary, 0, full, [&](const ConstImageU8& im, std::int32_t b, ClassDistribution& d,
+                                              std::uint32_t& u) {
+    u = static_cast<std::uint32_t>(im.width * im.height) + 300u;
+    return full.classify_band(im, b, d);
+  }, tf);
+  TimedEval tc;
+  const std::string cascade_extra = is_cascade ? cascade_json(gk.classifier, patches, vocabulary, tf, tc) : "";
+  const TimedEval& top = is_cascade ? tc : tf;
+  const EvalResult& r = top.r;
   std::string band_json;
   if (o.bands == "all") {
-    const terrain::ModelMeta& meta = gc.classifier.meta();
+    const terrain::ModelMeta& meta = full.meta();
     const terrain_tools::TrainConfig defaults;
     ground::JsonObject bands;
     for (int b = 0; b < kRangeBands; ++b) {
@@ -287,8 +440,13 @@ int eval_terrain(const CLI::App& cmd, const EvalTerrainOptions& o) {
         p.image = terrain_tools::emulate_range(p.image, defaults.band_centre_m[b], meta.focal_px, meta.cell_m);
         p.range_m = defaults.band_centre_m[b];
       }
-      EvalResult rb;
-      if (!terrain_tools::evaluate(gc.classifier, far, -1, rb, &err)) return 1;
+      TimedEval tb;
+      run_timed(far, vocabulary, 0, full, [&](const ConstImageU8& im, std::int32_t band, ClassDistribution& d,
+                                              std::uint32_t& u) {
+        u = 0;
+        return is_cascade ? gk.classifier.classify_band(im, band, d) : full.classify_band(im, band, d);
+      }, tb);
+      const EvalResult& rb = tb.r;
       ground::JsonObject one;
       one.add("range_m", static_cast<double>(defaults.band_centre_m[b]))
           .add("accuracy", rb.accuracy)
@@ -303,7 +461,16 @@ int eval_terrain(const CLI::App& cmd, const EvalTerrainOptions& o) {
     std::fprintf(stderr, "slipnav: cannot create %s\n", out.c_str());
     return 1;
   }
-  const std::string json = metrics_json(r, band_json.empty() ? "" : "per_band", band_json);
+  // time_us_per_patch: thread CPU time over the patches; cost_units_per_patch: what the map-cell
+  // index is charged (the cascade's stage costs; pixels + 300 for a plain texton model). Instruction
+  // counts come from callgrind over this command (docs/terrain.md "Cascade").
+  std::vector<std::pair<std::string, std::string>> extra = {
+      {"model", ground::json_string(is_cascade ? "cascade" : "texton")},
+      {"time_us_per_patch", num(top.time_us_per_patch)},
+      {"cost_units_per_patch", num(top.units_per_patch)}};
+  if (!band_json.empty()) extra.emplace_back("per_band", band_json);
+  if (is_cascade) extra.emplace_back("cascade", cascade_extra);
+  const std::string json = metrics_json(r, extra);
   std::FILE* f = std::fopen((out + "/metrics.json").c_str(), "w");
   if (f == nullptr) {
     std::fprintf(stderr, "slipnav: cannot write %s/metrics.json\n", out.c_str());
@@ -316,9 +483,8 @@ int eval_terrain(const CLI::App& cmd, const EvalTerrainOptions& o) {
     std::fprintf(stderr, "slipnav: cannot write %s/confusion.png\n", out.c_str());
     return 1;
   }
-  std::fprintf(stderr, "terrain: %lld patches: accuracy %.2f%% balanced %.2f%% (%.2f ms/patch)\n",
-               static_cast<long long>(r.patches), 100.0 * r.accuracy, 100.0 * r.balanced_accuracy,
-               r.patches > 0 ? 1000.0 * secs / static_cast<double>(r.patches) : 0.0);
+  std::fprintf(stderr, "terrain: %lld patches: accuracy %.2f%% balanced %.2f%% (%.1f us/patch CPU)\n",
+               static_cast<long long>(r.patches), 100.0 * r.accuracy, 100.0 * r.balanced_accuracy, top.time_us_per_patch);
   for (std::size_t c = 0; c < r.classes.size(); ++c) {
     std::fprintf(stderr, "  %-16s precision %.3f recall %.3f\n", r.classes[c].c_str(), r.precision[c], r.recall[c]);
   }
@@ -357,7 +523,21 @@ Job declare_train_terrain(CLI::App& cmd) {
   cmd.add_option("--focal-px", c.focal_px, "camera focal length for far-band emulation")->check(CLI::PositiveNumber);
   cmd.add_option("--cell-m", c.cell_m, "map cell size for far-band emulation")->check(CLI::PositiveNumber);
   cmd.add_option("--bands", o->bands, "range bands to train: all, or indices 0..4 (e.g. 0,1,2)");
-  return [o, &cmd] { return train_terrain(cmd, *o); };
+  cmd.add_flag("--cascade", o->cascade,
+               "write a cascade (thesis ch. 5): cheap stages before the texton model, thresholds learnt on a "
+               "validation part of the training groups");
+  cmd.add_option("--cost-limit-instructions", o->cost_limit_instructions,
+                 "cascade: mean instructions per patch allowed (0: 0.2 x the texton model's)")
+      ->check(CLI::NonNegativeNumber);
+  cmd.add_option("--cascade-stages", o->cascade_cfg.stages, "cascade: cheap stages (1 mean, 2 + histogram, 3 + texture)")
+      ->check(CLI::Range(1, 3));
+  cmd.add_option("--validation-fraction", o->cascade_cfg.validation_fraction,
+                 "cascade: share of the training groups that learn the thresholds")
+      ->check(CLI::Range(0.05, 0.95));
+  return [o, &cmd] {
+    if (!o->cascade && (o->cost_limit_instructions > 0.0)) return refuse_usage(cmd, "--cost-limit-instructions needs --cascade");
+    return train_terrain(cmd, *o);
+  };
 }
 
 Job declare_eval_terrain(CLI::App& cmd) {

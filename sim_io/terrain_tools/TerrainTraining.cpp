@@ -75,11 +75,13 @@ terrain::TextonIndex make_index(const std::vector<std::int16_t>& textons, std::i
   return idx;
 }
 
-ConstImageU8 view(const cv::Mat& m) {
-  return ConstImageU8(m.data, m.cols, m.rows, static_cast<std::int32_t>(m.step[0]), m.channels());
-}
+ConstImageU8 view(const cv::Mat& m) { return mat_view(m); }
 
 }  // namespace
+
+ConstImageU8 mat_view(const cv::Mat& m) {
+  return ConstImageU8(m.data, m.cols, m.rows, static_cast<std::int32_t>(m.step[0]), m.channels());
+}
 
 cv::Mat emulate_range(const cv::Mat& patch, float range_m, float focal_px, float cell_m) {
   if (!(range_m > 0.0f) || patch.empty()) return patch;
@@ -470,6 +472,7 @@ bool load_mask_patches(const std::string& dir, const std::vector<MaskClass>& cla
         TrainPatch p;
         p.image = img(cv::Rect(x, y, patch, patch)).clone();
         p.class_id = lut[v0];
+        p.group = key;
         out.push_back(std::move(p));
       }
     }
@@ -527,6 +530,7 @@ bool load_folder_patches(const std::string& dir, std::vector<std::string>& class
       TrainPatch p;
       p.image = img;
       p.class_id = cid;
+      p.group = folder + "/" + name;
       out.push_back(std::move(p));
       ++used;
     }
@@ -600,21 +604,19 @@ bool GroundClassifier::load(const std::vector<std::uint8_t>& bytes, std::string*
     set_err(err, why);
     return false;
   }
+  const terrain::TerrainCapacities caps = ground_capacities(meta, max_patch_side);
+  return init_ground(arena, terrain::TerrainClassifier::arena_bytes(caps, meta), err, [&](char* why_out, std::size_t n) {
+    return classifier.init(arena, caps, bytes.data(), bytes.size(), why_out, n);
+  });
+}
+
+terrain::TerrainCapacities ground_capacities(const terrain::ModelMeta& meta, int max_patch_side) {
   terrain::TerrainCapacities caps;
   caps.max_textons = meta.texton_count;
   caps.max_train_histograms = std::max<std::int64_t>(1, meta.total_histograms());
   caps.max_patch_width = max_patch_side;
   caps.max_patch_height = max_patch_side;
-  if (!arena.reserve(terrain::TerrainClassifier::arena_bytes(caps, meta))) {
-    set_err(err, "cannot reserve the classifier arena");
-    return false;
-  }
-  if (classifier.init(arena, caps, bytes.data(), bytes.size(), why, sizeof why) != Status::Ok) {
-    set_err(err, why);
-    return false;
-  }
-  arena.seal();
-  return true;
+  return caps;
 }
 
 bool write_file(const std::string& path, const std::vector<std::uint8_t>& bytes) {

@@ -21,7 +21,11 @@ struct TrainPatch {
   cv::Mat image;  // CV_8UC1 or CV_8UC3 (BGR)
   std::int32_t class_id = 0;
   float range_m = NAN;  // NaN: unknown -> every band is emulated from the patch
+  std::string group;    // split key the loader used (AI4Mars site, or the photo's file); may be empty
 };
+
+// The onboard image view of a cv::Mat (no copy).
+ConstImageU8 mat_view(const cv::Mat& m);
 
 struct TrainConfig {
   terrain::FeatureConfig features;  // texton_count is set by training
@@ -121,6 +125,24 @@ struct GroundClassifier {
   terrain::TerrainClassifier classifier;
   bool load(const std::vector<std::uint8_t>& bytes, std::string* err, int max_patch_side = 256);
 };
+
+// Capacities that fit exactly this model, patches up to max_patch_side (ground side).
+terrain::TerrainCapacities ground_capacities(const terrain::ModelMeta& meta, int max_patch_side);
+// Reserves `bytes` of arena, runs init(why, why_len) and seals the arena; false and err on failure.
+template <typename Init>
+bool init_ground(InitArena& arena, std::size_t bytes, std::string* err, Init init) {
+  char why[256] = {};
+  if (!arena.reserve(bytes)) {
+    if (err != nullptr) *err = "cannot reserve the classifier arena";
+    return false;
+  }
+  if (init(why, sizeof why) != Status::Ok) {
+    if (err != nullptr) *err = why;
+    return false;
+  }
+  arena.seal();
+  return true;
+}
 
 bool write_file(const std::string& path, const std::vector<std::uint8_t>& bytes);
 bool read_file(const std::string& path, std::vector<std::uint8_t>& bytes);

@@ -7,6 +7,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "sim_io/terrain_tools/TerrainCascadeTraining.hpp"
 #include "sim_io/terrain_tools/TerrainTraining.hpp"
 
 namespace slipnav::terrain_tools {
@@ -122,6 +123,73 @@ TEST(TerrainTraining, TrainsADeterministicModelTheClassifierLoads) {
   cfg = small_config();
   cfg.features.channels = 3;
   EXPECT_TRUE(train_from_patches(train, cfg, &err).empty());
+}
+
+// Classes 0 and 1 as textures(); class 2 is class 1 (stripes) with its pixels shuffled: the same
+// mean, spread and histogram, so only the cascade's texture stage (or the texton model) tells it.
+std::vector<TrainPatch> same_histogram_textures(int per_class, std::uint64_t seed) {
+  std::vector<TrainPatch> v;
+  for (int i = 0; i < per_class; ++i) {
+    for (int c = 0; c < 3; ++c) {
+      TrainPatch p;
+      p.image = texture(c == 0 ? 0 : 2, 32, seed + 13 * i + c);
+      if (c == 2) {
+        cv::RNG rng(seed + 7 * i);
+        cv::Mat flat = p.image.reshape(1, 1);
+        for (int k = flat.cols - 1; k > 0; --k) std::swap(flat.at<std::uint8_t>(0, k), flat.at<std::uint8_t>(0, rng.uniform(0, k + 1)));
+      }
+      p.class_id = c;
+      p.group = "g" + std::to_string((i * 3 + c) % 12);
+      v.push_back(p);
+    }
+  }
+  return v;
+}
+
+TEST(TerrainCascadeTraining, ThresholdsMinimiseErrorWithinTheCostLimit) {
+  std::vector<TrainPatch> train = same_histogram_textures(30, 11);
+  TrainConfig cfg = small_config();
+  for (int b = 1; b < kRangeBands; ++b) cfg.band_enabled[b] = false;
+  CascadeTrainConfig cc;
+  cc.softmax_iterations = 150;
+  std::string err;
+  CascadeTrainReport rep;
+  const std::vector<std::uint8_t> a = train_cascade(train, cfg, cc, &err, &rep);
+  ASSERT_FALSE(a.empty()) << err;
+  EXPECT_EQ(train_cascade(train, cfg, cc, &err), a);  // deterministic
+  EXPECT_GT(rep.validation_patches, 0);
+  EXPECT_GT(rep.fit_patches, rep.validation_patches);
+  EXPECT_LE(rep.cascade_cost, rep.cost_limit + 1e-9);  // default limit: 0.2 x the texton model's units
+  EXPECT_NEAR(rep.cost_limit, 0.2 * rep.stage_cost[3], 1e-9);
+  double exits = 0.0;
+  for (double f : rep.exit_fraction) exits += f;
+  EXPECT_NEAR(exits, 1.0, 1e-9);
+  // The file the rover loads: its thresholds are the report's, and it classifies held-out textures.
+  GroundCascade g;
+  ASSERT_TRUE(g.load(a, &err)) << err;
+  for (int s = 0; s < 3; ++s) EXPECT_EQ(g.classifier.meta().stages[s].threshold, rep.thresholds[s]);
+  int right = 0, n = 0;
+  for (const TrainPatch& p : same_histogram_textures(10, 999)) {
+    ClassDistribution d;
+    ASSERT_EQ(g.classifier.classify_band(mat_view(p.image), 0, d), Status::Ok);
+    right += d.best == p.class_id ? 1 : 0;
+    ++n;
+  }
+  EXPECT_GE(right, n * 9 / 10);
+  // No limit to speak of: the error is at most the texton model's (thresholds 0 are on the grid).
+  cc.cost_limit_units = 1e9;
+  CascadeTrainReport loose;
+  ASSERT_FALSE(train_cascade(train, cfg, cc, &err, &loose).empty()) << err;
+  EXPECT_GE(loose.cascade_accuracy, loose.stage_accuracy[3] - 1e-12);
+  // A limit only stage 0 fits: every validation patch leaves there.
+  cc.cost_limit_units = rep.stage_cost[0] + 1e-3;
+  CascadeTrainReport tight;
+  ASSERT_FALSE(train_cascade(train, cfg, cc, &err, &tight).empty()) << err;
+  EXPECT_NEAR(tight.exit_fraction[0], 1.0, 1e-12);
+  EXPECT_LE(tight.cascade_cost, cc.cost_limit_units);
+  EXPECT_LT(tight.cascade_accuracy, 0.85);         // stage 0 cannot tell shuffled from striped
+  EXPECT_GT(rep.cascade_accuracy, tight.cascade_accuracy + 0.1);  // the default limit buys the texture stage
+  EXPECT_GT(rep.exit_fraction[2] + rep.exit_fraction[3], 0.2);
 }
 
 TEST(TerrainTraining, EmulateRangeShrinksToTheFootprint) {
