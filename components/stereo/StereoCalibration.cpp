@@ -22,7 +22,9 @@ bool read_mat(const cv::FileStorage& fs, const char* key, int rows, int max_cols
   }
   m.convertTo(m, CV_64F);
   m = m.reshape(1, 1);
-  for (int i = 0; i < static_cast<int>(m.total()); ++i) out[i] = m.at<double>(0, i);
+  // + 0.0 turns -0.0 into +0.0: OpenCV writes both as "0.", so without it a calibration saved and
+  // loaded again would differ in a bit (fuzz_calibration's round-trip property found a "-0.0").
+  for (int i = 0; i < static_cast<int>(m.total()); ++i) out[i] = m.at<double>(0, i) + 0.0;
   return true;
 }
 

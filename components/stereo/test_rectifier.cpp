@@ -3,6 +3,9 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <sstream>
 #include <string>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
@@ -174,5 +177,44 @@ TEST(StereoCalibrationFile, SaveLoadKeepsEveryCoefficient) {
     EXPECT_EQ(back.image_width, 320);
     std::remove(path.c_str());
   }
+}
+}  // namespace slipnav
+
+namespace slipnav {
+// A "-0.0" in a calibration file loads as +0.0: OpenCV saves both as "0.", so a -0.0 kept would make
+// the file saved and loaded again differ in a bit (found by fuzz_calibration's round-trip property).
+TEST(StereoCalibrationFile, NegativeZeroLoadsAsZeroSoSaveLoadIsBitIdentical) {
+  StereoCalibration c;
+  const double k[9] = {400.5, 0, 160.25, 0, 401.75, 120.125, 0, 0, 1};
+  for (int i = 0; i < 9; ++i) c.k1[i] = c.k2[i] = k[i];
+  c.t[0] = -0.12;
+  c.image_width = 320;
+  c.image_height = 240;
+  const std::string path = ::testing::TempDir() + "/slipnav_calibration_negzero.yaml";
+  ASSERT_EQ(save_stereo_calibration(path.c_str(), c), Status::Ok);
+  // Write the file again with a "-0.0" in D1 (OpenCV never writes one itself).
+  std::string text;
+  {
+    std::ifstream in(path);
+    std::ostringstream all;
+    all << in.rdbuf();
+    text = all.str();
+  }
+  const std::size_t d1 = text.find("D1:");
+  ASSERT_NE(d1, std::string::npos);
+  const std::size_t open = text.find('[', d1);
+  ASSERT_NE(open, std::string::npos);
+  const std::size_t first = text.find_first_not_of(' ', open + 1);
+  ASSERT_EQ(text.compare(first, 2, "0."), 0) << text.substr(open, 20);
+  text.insert(first, "-");
+  std::ofstream(path) << text;
+  StereoCalibration back;
+  ASSERT_EQ(load_stereo_calibration(path.c_str(), &back), Status::Ok);
+  EXPECT_FALSE(std::signbit(back.d1[0])) << "d1[0] " << back.d1[0];
+  ASSERT_EQ(save_stereo_calibration(path.c_str(), back), Status::Ok);
+  StereoCalibration again;
+  ASSERT_EQ(load_stereo_calibration(path.c_str(), &again), Status::Ok);
+  EXPECT_EQ(std::memcmp(back.d1, again.d1, sizeof back.d1), 0);
+  std::remove(path.c_str());
 }
 }  // namespace slipnav
