@@ -126,7 +126,8 @@ Status FlightSystem::build_topology() {
     for (std::uint8_t order = 0; order < 16 && s == Status::Ok; ++order) {
       for (const Row& r : rows) {
         if (r.component == nullptr || r.group != g || r.order != order) continue;
-        s = groups_[g].add(*r.component, r.budget.budget_ns, r.budget.work_units, r.budget.ns_per_unit);
+        s = groups_[g].add(*r.component, r.budget.budget_ns, r.budget.work_units, r.budget.ns_per_unit,
+                           r.budget.fixed_ns);
       }
     }
   }

@@ -46,7 +46,8 @@ namespace slipnav {
 struct MemberBudget {
   std::int64_t budget_ns;
   std::uint32_t work_units;  // per run (0 = unlimited)
-  std::int64_t ns_per_unit;  // simulated cost of one unit
+  std::int64_t ns_per_unit;  // simulated cost of one unit spent
+  std::int64_t fixed_ns = 0;  // simulated cost of a run, whatever it did
 };
 
 // Onboard navigation (issue 16): the planner and the path follower fly when enabled; their

@@ -164,7 +164,8 @@ void PlannerStage::search(const CycleContext& ctx) {
     q.exit_cost = exit_cost_;
     s = planner_.plan(q, r);
   }
-  (void)ctx.budget->take(r.expansions);  // the work done (the run was admitted with n units free)
+  // The work done (the run was admitted with its worst case free), charged in full.
+  ctx.budget->charge(r.expansions);
   ++replans_;
   ++path_.plan_id;
   if (s != Status::Ok || r.length <= 0) {

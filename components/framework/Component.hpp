@@ -18,26 +18,43 @@
 namespace slipnav {
 
 // Per-cycle work budget in abstract work units (pixels, cells, examples). Sliceable jobs take
-// units until the budget is spent and resume on the next cycle.
+// units until the budget is spent and resume on the next cycle. used() is the work the member
+// reports it did this cycle, and that is what the scheduler charges (units x ns per unit on the
+// simulated clock), including work past the limit: take() admits work that fits; charge() records
+// work that was done whether or not it fitted (an item larger than a whole cycle, a search whose
+// cost is known only afterwards); settle() replaces an estimate taken beforehand by what the work
+// really cost (more or less). A member can therefore overdraw its budget, never hide work.
 class WorkBudget {
  public:
   explicit WorkBudget(std::uint32_t units = 0) : limit_(units) {}
   // Takes n units if available; false (and nothing taken) when they do not fit.
   bool take(std::uint32_t n) {
-    if (limit_ == 0) {  // 0 = unlimited
-      used_ += n;
-      return true;
-    }
-    if (n > limit_ - used_) return false;
-    used_ += n;
+    if (limit_ != 0 && n > remaining()) return false;  // 0 = unlimited
+    add(n);
     return true;
   }
-  std::uint32_t remaining() const { return limit_ == 0 ? 0xFFFFFFFFu : limit_ - used_; }
+  // Work done, charged whether or not it fits (may overdraw the limit).
+  void charge(std::uint32_t n) { add(n); }
+  // The work admitted with take(estimate) really cost `actual` units.
+  void settle(std::uint32_t estimate, std::uint32_t actual) {
+    if (actual >= estimate) {
+      add(actual - estimate);
+    } else {
+      const std::uint32_t refund = estimate - actual;
+      used_ = refund < used_ ? used_ - refund : 0u;
+    }
+  }
+  std::uint32_t remaining() const {
+    if (limit_ == 0) return 0xFFFFFFFFu;
+    return used_ >= limit_ ? 0u : limit_ - used_;
+  }
   std::uint32_t used() const { return used_; }
   std::uint32_t limit() const { return limit_; }
   bool exhausted() const { return limit_ != 0 && used_ >= limit_; }
+  bool overdrawn() const { return limit_ != 0 && used_ > limit_; }
 
  private:
+  void add(std::uint32_t n) { used_ = n > 0xFFFFFFFFu - used_ ? 0xFFFFFFFFu : used_ + n; }
   std::uint32_t limit_;
   std::uint32_t used_ = 0;
 };

@@ -5,13 +5,16 @@
 namespace slipnav {
 
 Status RateGroup::add(Component& component, std::int64_t budget_ns, std::uint32_t work_units,
-                      std::int64_t ns_per_unit) {
-  if (divider_ == 0 || offset_ >= divider_ || budget_ns <= 0 || ns_per_unit < 0) return Status::InvalidArgument;
+                      std::int64_t ns_per_unit, std::int64_t fixed_ns) {
+  if (divider_ == 0 || offset_ >= divider_ || budget_ns <= 0 || ns_per_unit < 0 || fixed_ns < 0) {
+    return Status::InvalidArgument;
+  }
   Member m;
   m.component = &component;
   m.budget_ns = budget_ns;
   m.work_units = work_units;
   m.ns_per_unit = ns_per_unit;
+  m.fixed_ns = fixed_ns;
   if (!members_.push_back(m)) return Status::CapacityExceeded;
   return Status::Ok;
 }
@@ -73,9 +76,12 @@ void Scheduler::run_group(RateGroup& group, std::uint64_t tick, std::int64_t tic
     ctx.budget = &budget;
     const std::int64_t t0 = clock_.now_ns();
     m.component->step(ctx);
-    if (m.ns_per_unit > 0) clock_.charge_ns(static_cast<std::int64_t>(budget.used()) * m.ns_per_unit);
+    // The work the member reports (past its budget too) and its fixed cost: no-ops on real clocks.
+    clock_.charge_ns(m.fixed_ns + static_cast<std::int64_t>(budget.used()) * m.ns_per_unit);
     const std::int64_t dt = clock_.now_ns() - t0;
     ++m.stats.runs;
+    m.stats.total_ns += dt;
+    if (budget.overdrawn()) ++m.stats.overdrawn;
     if (dt > m.stats.max_ns) m.stats.max_ns = dt;
     if (budget.used() > m.stats.max_units) m.stats.max_units = budget.used();
     m.stats.total_units += budget.used();

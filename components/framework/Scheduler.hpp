@@ -8,9 +8,10 @@
 //   - a member over its time budget  -> event kSchedulerMemberOverBudget, member counter
 //   - a tick whose work ends after the next tick was due (cycle slip) -> event kSchedulerOverrun,
 //     deadline_overruns counter, and the next tick is started late rather than skipped.
-// On a SimClock nothing takes time by itself: a member's simulated cost is the work units it used
-// times its ns_per_unit, plus whatever it charges explicitly; so overrun detection is fully
-// deterministic in replay and tests.
+// On a SimClock nothing takes time by itself: a member's simulated cost is its fixed per-run cost
+// plus the work units it reports having spent (WorkBudget::used(), including work past its budget)
+// times its ns_per_unit, plus whatever it charges the clock explicitly; so overrun detection is
+// fully deterministic in replay and tests, and a member whose work does not fit shows as an overrun.
 #include <cstddef>
 #include <cstdint>
 
@@ -26,6 +27,8 @@ struct MemberStats {
   std::int64_t max_ns = 0;
   std::uint64_t max_units = 0;
   std::uint64_t total_units = 0;  // work units used over all runs (cost-model calibration)
+  std::uint64_t overdrawn = 0;    // runs that spent more units than their work budget
+  std::int64_t total_ns = 0;      // time charged over all runs (on a SimClock: the simulated cost)
 };
 
 class RateGroup {
@@ -36,9 +39,10 @@ class RateGroup {
       : name_(name), divider_(divider), offset_(offset) {}
 
   // budget_ns: the member's time budget per run; work_units: its per-run work budget (0 =
-  // unlimited); ns_per_unit: simulated cost of one unit on a SimClock (ignored on real clocks).
+  // unlimited); ns_per_unit: simulated cost of one unit spent, fixed_ns: of one run, on a SimClock
+  // (both ignored on real clocks, where time passes by itself).
   Status add(Component& component, std::int64_t budget_ns, std::uint32_t work_units = 0,
-             std::int64_t ns_per_unit = 0);
+             std::int64_t ns_per_unit = 0, std::int64_t fixed_ns = 0);
 
   bool due(std::uint64_t tick) const { return divider_ != 0 && tick % divider_ == offset_; }
   const char* name() const { return name_; }
@@ -50,6 +54,7 @@ class RateGroup {
   std::int64_t member_budget_ns(std::size_t i) const { return members_[i].budget_ns; }
   std::uint32_t member_work_units(std::size_t i) const { return members_[i].work_units; }
   std::int64_t member_ns_per_unit(std::size_t i) const { return members_[i].ns_per_unit; }
+  std::int64_t member_fixed_ns(std::size_t i) const { return members_[i].fixed_ns; }
   std::uint64_t cycles() const { return cycles_; }
   std::int64_t max_cycle_ns() const { return max_cycle_ns_; }
 
@@ -60,6 +65,7 @@ class RateGroup {
     std::int64_t budget_ns = 0;
     std::uint32_t work_units = 0;
     std::int64_t ns_per_unit = 0;
+    std::int64_t fixed_ns = 0;
     MemberStats stats;
   };
   const char* name_;

@@ -69,6 +69,91 @@ class SlicedCounter final : public Component, public SlicedJob {
 
 constexpr std::int64_t kPeriod = 10000000;  // 10 ms = 100 Hz
 
+// A member whose work does not fit its budget: each run takes the budget and then does an item
+// that is larger than what is left (charged in full, as the index charges a patch the classifier
+// reports more work for). The scheduler charges what it spent, so the overrun shows.
+class Overdrawer final : public Component {
+ public:
+  Overdrawer(std::uint32_t admitted, std::uint32_t item) : Component("overdrawer"), admitted_(admitted), item_(item) {}
+  std::size_t object_bytes() const override { return sizeof(*this); }
+
+ protected:
+  Status on_init(const InitContext&) override { return Status::Ok; }
+  void on_step(const CycleContext& ctx) override {
+    while (ctx.budget->take(admitted_)) {
+    }
+    ctx.budget->charge(item_);
+  }
+
+ private:
+  std::uint32_t admitted_;
+  std::uint32_t item_;
+};
+
+struct OverdrawRun {
+  MemberStats stats;
+  std::uint64_t overruns = 0;
+};
+
+OverdrawRun run_overdrawer(std::uint32_t item_units) {
+  SimClock clock(0);
+  EventLog events;
+  TelemetryTable telemetry;
+  Topology topology(clock, events, telemetry);
+  Overdrawer member(100, item_units);
+  EXPECT_EQ(topology.add(member), Status::Ok);
+  EXPECT_EQ(topology.init_all(1024), Status::Ok);
+  RateGroup g("100Hz", 1);
+  // 800 units a run at 10 us each (8 ms of the 10 ms tick), 0.5 ms fixed cost a run.
+  EXPECT_EQ(g.add(member, 9000000, 800, 10000, 500000), Status::Ok);
+  Scheduler scheduler(clock, kPeriod);
+  scheduler.set_event_log(&events);
+  EXPECT_EQ(scheduler.add_group(g), Status::Ok);
+  scheduler.start(0);
+  scheduler.run_until_ns(9 * kPeriod);
+  return OverdrawRun{g.member_stats(0), scheduler.deadline_overruns()};
+}
+
+TEST(Scheduler, ChargesWorkPastTheBudgetSoOverrunsShow) {
+  // Fits: 800 admitted + 100 charged = 900 units = 9 ms + 0.5 ms fixed < 10 ms.
+  const OverdrawRun fits = run_overdrawer(100);
+  EXPECT_EQ(fits.stats.runs, 10u);
+  EXPECT_EQ(fits.stats.max_units, 900u);
+  EXPECT_EQ(fits.stats.overdrawn, 10u);
+  EXPECT_EQ(fits.stats.max_ns, 9500000);
+  EXPECT_EQ(fits.stats.total_ns, 10 * 9500000);
+  EXPECT_EQ(fits.overruns, 0u);
+  // Does not fit: the item past the budget is 300 units: 11.5 ms a run, every tick overruns.
+  const OverdrawRun late = run_overdrawer(300);
+  EXPECT_EQ(late.stats.max_units, 1100u);
+  EXPECT_EQ(late.stats.max_ns, 11500000);
+  EXPECT_EQ(late.stats.over_budget, 10u);
+  EXPECT_EQ(late.overruns, 10u);
+}
+
+TEST(WorkBudget, TakeAdmitsChargeOverdrawsSettleCorrects) {
+  WorkBudget b(100);
+  EXPECT_TRUE(b.take(60));
+  EXPECT_FALSE(b.take(50));  // does not fit: nothing taken
+  EXPECT_EQ(b.used(), 60u);
+  b.settle(60, 20);  // the admitted work cost less
+  EXPECT_EQ(b.used(), 20u);
+  EXPECT_TRUE(b.take(70));
+  b.settle(70, 150);  // and this cost more: overdrawn
+  EXPECT_EQ(b.used(), 170u);
+  EXPECT_TRUE(b.overdrawn());
+  EXPECT_TRUE(b.exhausted());
+  EXPECT_EQ(b.remaining(), 0u);
+  EXPECT_FALSE(b.take(1));
+  b.charge(5);  // work done anyway is still counted
+  EXPECT_EQ(b.used(), 175u);
+  WorkBudget unlimited(0);
+  unlimited.charge(0xFFFFFFF0u);
+  unlimited.charge(0x100u);  // saturates, never wraps
+  EXPECT_EQ(unlimited.used(), 0xFFFFFFFFu);
+  EXPECT_FALSE(unlimited.overdrawn());
+}
+
 }  // namespace
 
 TEST(Scheduler, RateGroupsRunAtDividersOffsetsAndInMemberOrder) {

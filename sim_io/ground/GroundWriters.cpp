@@ -35,8 +35,12 @@ void add_schedule_stats(JsonObject& summary, const Scheduler& scheduler) {
                  ", \"budget_ns\": " + std::to_string(group.member_budget_ns(i)) +
                  ", \"work_units\": " + std::to_string(group.member_work_units(i)) +
                  ", \"ns_per_unit\": " + std::to_string(group.member_ns_per_unit(i)) +
+                 ", \"fixed_ns\": " + std::to_string(group.member_fixed_ns(i)) +
                  ", \"max_units\": " + std::to_string(st.max_units) +
-                 ", \"total_units\": " + std::to_string(st.total_units) + "}";
+                 ", \"total_units\": " + std::to_string(st.total_units) +
+                 ", \"overdrawn\": " + std::to_string(st.overdrawn) +
+                 ", \"max_ns\": " + std::to_string(st.max_ns) +
+                 ", \"total_ns\": " + std::to_string(st.total_ns) + "}";
       first = false;
     }
   }
