@@ -120,8 +120,9 @@ void CornerDetector::occupy(float x, float y) {
   if (cell >= 0 && cell < cells_x_ * cells_y_ && (candidate_count_[cell] >> 4) < 15) candidate_count_[cell] += 16;
 }
 
-std::int32_t CornerDetector::select(Corner* out, std::int32_t capacity) {
-  const float g = config_.min_gradient * 8.0f;  // Sobel scale
+std::int32_t CornerDetector::select(Corner* out, std::int32_t capacity, bool relaxed) {
+  const float g = (relaxed ? config_.relaxed_gradient : config_.min_gradient) * 8.0f;  // Sobel scale
+  for (std::int32_t c = 0; c < cells_x_ * cells_y_; ++c) candidate_count_[c] &= 0xF0;  // lists from scratch
   const float floor_score = 9.0f * g * g;
   const float threshold = best_score_ * config_.quality_level > floor_score ? best_score_ * config_.quality_level
                                                                            : floor_score;
@@ -159,6 +160,8 @@ std::int32_t CornerDetector::select(Corner* out, std::int32_t capacity) {
       out[count++] = list[k];
       ++held;
     }
+    // Taken corners hold their places for a later relaxed pass.
+    candidate_count_[c] = static_cast<std::uint8_t>((held < 15 ? held : 15) << 4);
   }
   return count;
 }

@@ -22,6 +22,10 @@ struct CornerConfig {
   // Absolute floor: the smaller eigenvalue must show a gradient of at least this many grey levels a
   // pixel in both directions (~6 sigma of the simulator's sensor noise, sigma 2, through Sobel).
   float min_gradient = 3.0f;
+  // An image that gives too few corners at that floor (low-contrast sand) is searched again at this
+  // one: ~3.5 sigma of the gradient noise (sigma 2 a colour channel, independent: 1.34 in grey;
+  // Sobel / 8 keeps sqrt(12) / 8 of it, 0.58 a pixel). Weak corners only where strong ones are few.
+  float relaxed_gradient = 2.0f;
   std::int32_t border_px = 8;        // no corners this close to the image edge
 };
 
@@ -42,8 +46,10 @@ class CornerDetector {
   bool run_rows(std::int32_t rows);
   // Occupancy of features that exist already (call between begin() and select()).
   void occupy(float x, float y);
-  // Picks corners into out[0..capacity); returns the count. The image must be done.
-  std::int32_t select(Corner* out, std::int32_t capacity);
+  // Picks corners into out[0..capacity); returns the count. The image must be done. relaxed: the
+  // floor is relaxed_gradient; called after a first select(), it adds corners the first did not
+  // take (the cells' limits count the corners taken before).
+  std::int32_t select(Corner* out, std::int32_t capacity, bool relaxed = false);
   // Cost of scoring one row, in VoCost units (estimated instructions / 1000).
   std::uint32_t row_cost_units() const;
   std::int32_t rows_total() const { return image_.height + 1; }

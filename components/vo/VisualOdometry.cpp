@@ -397,6 +397,18 @@ bool VisualOdometry::slice_detect(WorkBudget& budget) {
                                      static_cast<std::uint32_t>(config_.camera.height) * 10u / 1000u;
   counters_.units += select_units;
   n_corners_ = detector_.select(corners_, config_.max_features - n_);
+  relaxed_ = false;
+  next_ = 0;
+  return true;
+}
+
+bool VisualOdometry::relax_detection() {
+  if (relaxed_ || n_ >= config_.min_keyframe_features || n_ >= config_.max_features) return false;
+  relaxed_ = true;
+  ++counters_.relaxed_detections;
+  counters_.units += static_cast<std::uint32_t>(config_.camera.width) * static_cast<std::uint32_t>(config_.camera.height) *
+                     10u / 1000u;
+  n_corners_ = detector_.select(corners_, config_.max_features - n_, true);
   next_ = 0;
   return true;
 }
@@ -507,6 +519,7 @@ bool VisualOdometry::run_slice(WorkBudget& budget) {
         break;
       case Stage::DetectStereo: {
         if (!slice_detect_stereo(budget)) return false;
+        if (relax_detection()) break;  // too few corners: the weaker ones too, then stereo again
         kf_features_ = n_;
         const bool was_tracking = have_keyframe_;
         have_keyframe_ = n_ >= config_.motion.min_inliers;

@@ -47,6 +47,9 @@ struct VoConfig {
   float forward_backward_px = 0.5f;  // tracked back to within this of where it started
   double keyframe_keep_fraction = 0.6;
   float min_texture_std = 4.0f;      // grey-level std of the left image below this: no texture
+  // A keyframe with fewer features than this (4 x min_inliers: it survives losing two thirds of its
+  // tracks) also takes the corners above CornerConfig::relaxed_gradient.
+  std::int32_t min_keyframe_features = 48;
   double recover_below_fraction = 0.5;  // tracked fewer than this of the tracks: coarse shift search
   CoarseShiftConfig coarse{};
 };
@@ -83,6 +86,7 @@ struct VoCounters {
   std::uint64_t reject_by_kind[9] = {};
   std::uint64_t units = 0;  // work units spent
   std::uint64_t coarse_searches = 0;  // frames whose tracking was recovered by the coarse shift
+  std::uint64_t relaxed_detections = 0;  // keyframes that also took weak corners (too few strong ones)
 };
 
 class VisualOdometry final : public SlicedJob {
@@ -121,6 +125,7 @@ class VisualOdometry final : public SlicedJob {
   bool slice_stereo(WorkBudget& budget);
   bool slice_detect(WorkBudget& budget);
   bool slice_detect_stereo(WorkBudget& budget);
+  bool relax_detection();
   void compact();
   void start_motion();
   void finish_motion();
@@ -136,6 +141,7 @@ class VisualOdometry final : public SlicedJob {
   int cur_ = 0;
   CornerDetector detector_;
   CoarseShift coarse_;
+  bool relaxed_ = false;              // this keyframe's detection has taken the weak corners too
   float shift_u_ = 0, shift_v_ = 0;  // the coarse shift of this frame, level-0 pixels
   MotionEstimator estimator_;
   Correspondence* corr_ = nullptr;  // the live tracks

@@ -268,6 +268,44 @@ TEST(CoarseShift, FindsAKnownShiftOfATexture) {
   EXPECT_FALSE(coarse.estimate(ia, small, &sx, &sy));
 }
 
+// A low-contrast texture (like the simulator's sand): corners at the relaxed floor where the
+// normal one finds few; the relaxed pass adds only corners the first did not take, within the
+// cells' limits.
+TEST(CornerDetector, RelaxedPassAddsWeakCornersOnly) {
+  const std::int32_t w = 320, h = 240;
+  const double kContrast = 0.35;  // grey levels 128 +- 33: measured 10 corners strong, 98 more relaxed
+  std::vector<std::uint8_t> px(static_cast<std::size_t>(w * h));
+  for (std::int32_t y = 0; y < h; ++y) {
+    for (std::int32_t x = 0; x < w; ++x) {
+      const double t = test::texture(x / 60.0, y / 60.0, 7);  // 30..220
+      px[static_cast<std::size_t>(y * w + x)] = static_cast<std::uint8_t>(std::lround(128.0 + (t - 125.0) * kContrast));
+    }
+  }
+  InitArena arena;
+  ASSERT_TRUE(arena.reserve(4u << 20));
+  CornerConfig cfg;
+  cfg.cell_px = 32;
+  cfg.per_cell = 4;
+  CornerDetector det;
+  ASSERT_TRUE(det.init(arena, w, h, cfg));
+  const ConstImageU8 im(px.data(), w, h, w, 1);
+  std::vector<Corner> strong(400), weak(400);
+  ASSERT_TRUE(det.begin(im));
+  while (!det.run_rows(16)) {
+  }
+  const std::int32_t n_strong = det.select(strong.data(), 400);
+  const std::int32_t n_weak = det.select(weak.data(), 400, true);
+  EXPECT_LT(n_strong, 20);
+  EXPECT_GT(n_weak, 40);
+  EXPECT_LE(n_strong + n_weak, 4 * 10 * 8);  // per_cell x cells
+  for (std::int32_t i = 0; i < n_weak; ++i) {
+    for (std::int32_t j = 0; j < n_strong; ++j) {
+      ASSERT_FALSE(weak[static_cast<std::size_t>(i)].x == strong[static_cast<std::size_t>(j)].x &&
+                   weak[static_cast<std::size_t>(i)].y == strong[static_cast<std::size_t>(j)].y);
+    }
+  }
+}
+
 TEST(VisualOdometry, RefusesABadConfiguration) {
   InitArena arena;
   ASSERT_TRUE(arena.reserve(64u << 10));

@@ -141,6 +141,7 @@ int vo_eval(const VoEvalOptions& o) {
       .add("slipnav_rejected_frames", static_cast<std::uint64_t>(ours.rejected))
       .add("slipnav_keyframes", static_cast<std::uint64_t>(ours.keyframes))
       .add("slipnav_coarse_searches", ours.counters.coarse_searches)
+      .add("slipnav_relaxed_detections", ours.counters.relaxed_detections)
       .add_raw("slipnav_failures_by_verdict", verdicts_json(ours.counters))
       .add_raw("slipnav_rejects_by_kind", rejects_json(ours.counters))
       .add("slipnav_mean_inliers", ours.mean_inliers)
