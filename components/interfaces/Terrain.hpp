@@ -38,9 +38,14 @@ class PatchClassifier {
   virtual Status classify(const ConstImageU8& patch, float range_m, ClassDistribution& out) = 0;
   virtual std::int32_t class_count() const = 0;
   virtual const char* class_name(std::int32_t c) const = 0;
-  // Work the last classify() did, in the caller's work units (1 unit = one pixel of the texton
-  // classifier, the unit MapCellIndex charges), for classifiers whose cost depends on the patch
-  // (the cascade). 0: not reported, the caller charges its own estimate.
+  // Classifiers whose cost depends on the patch (the cascade) report it in the caller's work units
+  // (1 unit = one pixel of the texton classifier, the unit MapCellIndex charges): the least a patch
+  // of `pixels` costs, and what the last classify() used. 0: not reported, the caller charges its
+  // own estimate.
+  virtual std::uint32_t min_cost_units(std::int32_t pixels) const {
+    (void)pixels;
+    return 0;
+  }
   virtual std::uint32_t last_cost_units() const { return 0; }
 };
 

@@ -270,6 +270,15 @@ void MapCellIndex::cut_patch(const ConstImageU8& image, const float quad[8], std
   }
 }
 
+void MapCellIndex::charge_reported(WorkBudget& budget, std::uint32_t taken) {
+  const std::uint32_t used = classifier_.last_cost_units();
+  if (used <= taken) return;
+  const std::uint32_t extra = used - taken;
+  const std::uint32_t fit = extra < budget.remaining() ? extra : budget.remaining();
+  (void)budget.take(fit);
+  cost_overflow_units_ += extra - fit;
+}
+
 CellTerrainState MapCellIndex::classify_cell(std::int32_t cell, WorkBudget& budget) {
   Entry& e = entry(cell);
   const CellSlope& slope = map_.slope(cell);
@@ -300,7 +309,10 @@ CellTerrainState MapCellIndex::classify_cell(std::int32_t cell, WorkBudget& budg
     if (side < config_.patch_min_px) side = config_.patch_min_px;
     if (side > config_.patch_max_px) side = config_.patch_max_px;
     const std::uint32_t pixels = static_cast<std::uint32_t>(side * side);
-    const std::uint32_t cost = pixels + config_.patch_fixed_cost_units;
+    const std::uint32_t least = classifier_.min_cost_units(side * side);
+    const std::uint32_t cost =
+        least > 0 ? least + static_cast<std::uint32_t>(std::ceil(config_.cut_cost_units_per_pixel * static_cast<float>(pixels)))
+                  : pixels + config_.patch_fixed_cost_units;
     if (!budget.take(cost)) {
       if (budget.used() != 0) return CellTerrainState::NeedsBudget;
       (void)budget.take(budget.remaining());  // a patch larger than a whole cycle runs alone
@@ -325,6 +337,7 @@ CellTerrainState MapCellIndex::classify_cell(std::int32_t cell, WorkBudget& budg
     const ConstImageU8 patch(patch_, side, side, side * channels, channels);
     ClassDistribution classes;
     const Status st = classifier_.classify(patch, range, classes);
+    if (least > 0) charge_reported(budget, least);
     ++patches_classified_;
     pixels_classified_ += pixels;
     footprint_pixels_ += static_cast<std::uint64_t>(area);

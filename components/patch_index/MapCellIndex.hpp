@@ -18,8 +18,11 @@
 // one); the new result then replaces the cached one. Obstacle cells (map flag), cells with no
 // valid view and cells outside the query region are never processed.
 // Work units (WorkBudget): projecting one cell of a new image costs project_cost_units; cutting
-// and classifying a patch costs its pixel count (side^2) + patch_fixed_cost_units. A patch is
-// never split: when the whole cycle's budget is smaller than one patch, the patch still runs
+// and classifying a patch costs its pixel count (side^2) + patch_fixed_cost_units. A classifier
+// that reports its cost (the cascade) is charged the cut (cut_cost_units_per_pixel) + its least
+// cost before the patch runs, and the rest of what it reports using after; what does not fit the
+// cycle's remaining budget ends the cycle's budget and is counted (cost_overflow_units). A patch
+// is never split: when the whole cycle's budget is smaller than one patch, the patch still runs
 // alone in a fresh cycle (size the budget for patch_max_px: FlightSystem refuses less).
 // Counters (accessors, telemetry channels "patch_index.*"): images_received, images_processed
 // (distinct images any of whose pixels were classified), patches_classified, cells_classified
@@ -63,6 +66,9 @@ struct MapCellIndexConfig {
   // Work units a patch costs beyond its pixels: the classifier's per-patch k-NN over its database,
   // in pixel-equivalents (≈ 290 measured for the demo's 3,600-histogram model; docs/resources.md).
   std::uint32_t patch_fixed_cost_units = 300;
+  // A classifier that reports its own cost (PatchClassifier::min_cost_units() > 0, the cascade) is
+  // charged what it reports, plus the bilinear cut at this many units a pixel (≈ 60 instructions).
+  float cut_cost_units_per_pixel = 0.03f;
 };
 
 struct CellObservation {
@@ -148,6 +154,9 @@ class MapCellIndex final : public Component {
   std::uint64_t relooks() const { return relooks_; }
   std::uint64_t classifier_failures() const { return classifier_failures_; }
   std::uint64_t pending_drops() const { return pending_drops_; }
+  // Units a cost-reporting classifier used beyond the cycle's budget (charged nowhere; a measure of
+  // how far a cycle overran).
+  std::uint64_t cost_overflow_units() const { return cost_overflow_units_; }
 
  protected:
   Status on_init(const InitContext& ctx) override;
@@ -177,6 +186,8 @@ class MapCellIndex final : public Component {
   bool region_step(WorkBudget& budget);
   bool nearest_step(WorkBudget& budget);
   CellTerrainState classify_cell(std::int32_t cell, WorkBudget& budget);
+  // Charges what a cost-reporting classifier used beyond the `taken` units already charged.
+  void charge_reported(WorkBudget& budget, std::uint32_t taken);
   Status to_status(CellTerrainState s) const;
   void cut_patch(const ConstImageU8& image, const float quad[8], std::int32_t side, std::int32_t channels);
 
@@ -207,6 +218,7 @@ class MapCellIndex final : public Component {
   std::uint64_t images_received_ = 0, images_processed_ = 0, patches_classified_ = 0, cells_classified_ = 0;
   std::uint64_t pixels_classified_ = 0, footprint_pixels_ = 0, observations_recorded_ = 0, cells_projected_ = 0;
   std::uint64_t stale_views_ = 0, obstacle_skips_ = 0, relooks_ = 0, classifier_failures_ = 0, pending_drops_ = 0;
+  std::uint64_t cost_overflow_units_ = 0;
   ChannelId ch_received_ = kInvalidChannel, ch_processed_ = kInvalidChannel, ch_patches_ = kInvalidChannel,
             ch_cells_ = kInvalidChannel, ch_pixels_ = kInvalidChannel;
 };

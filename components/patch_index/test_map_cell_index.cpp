@@ -280,6 +280,84 @@ TEST(MapCellIndex, SlicedProcessingStaysWithinBudgetAndMatchesOneShot) {
   EXPECT_GT(tiny.index.patches_classified(), 4u);
 }
 
+// A classifier that reports its cost per patch (as the cascade does): cheap for "smooth" patches,
+// expensive for "rough" ones; it keeps the sums the index should have charged.
+class CostReportingClassifier final : public PatchClassifier {
+ public:
+  explicit CostReportingClassifier(PatchClassifier& inner) : inner_(inner) {}
+  Status classify(const ConstImageU8& patch, float range_m, ClassDistribution& out) override {
+    const Status s = inner_.classify(patch, range_m, out);
+    const std::int32_t px = patch.width * patch.height;
+    last_ = min_cost_units(px) + (out.best == 1 ? 60u : 0u);
+    reported += last_;
+    cut += static_cast<std::uint64_t>(std::ceil(0.03f * static_cast<float>(px)));
+    return s;
+  }
+  std::int32_t class_count() const override { return inner_.class_count(); }
+  const char* class_name(std::int32_t c) const override { return inner_.class_name(c); }
+  std::uint32_t min_cost_units(std::int32_t pixels) const override { return 2u + static_cast<std::uint32_t>(pixels / 100); }
+  std::uint32_t last_cost_units() const override { return last_; }
+  std::uint64_t reported = 0, cut = 0;
+
+ private:
+  PatchClassifier& inner_;
+  std::uint32_t last_ = 0;
+};
+
+TEST(MapCellIndex, ChargesTheUnitsAReportingClassifierUsed) {
+  Rig plain;  // charged pixels + patch_fixed_cost_units a patch
+  plain.ground();
+  plain.publish_and_index(nine());
+  testing_support::InitHarness h{1 << 23};
+  ElevationMap map;
+  ImageRing ring(Rig::ring_config(16));
+  MeanIntensityClassifier inner;
+  add_terrain_classes(inner);
+  CostReportingClassifier reporting(inner);
+  MapCellIndex index(map, ring, reporting);
+  ASSERT_EQ(h.init(map), Status::Ok);
+  ASSERT_EQ(h.init(ring), Status::Ok);
+  ASSERT_EQ(h.init(index), Status::Ok);
+  h.seal();
+  const auto pts = synth::plane_points(0, 0, 6.0, 3);
+  ASSERT_EQ(map.insert(pts.data(), pts.size(), Eigen::Vector3d(0, 0, 1.5)), Status::Ok);
+  WorkBudget unlimited(0);
+  ASSERT_TRUE(map.update_slopes(unlimited));
+  for (const auto& f : nine()) {
+    ImageHandle out;
+    ASSERT_EQ(ring.write(ConstImageU8(f.pixels.data(), kW, kH, kW, 1), f.meta, &out), Status::Ok);
+  }
+  ImageHandle hdl;
+  while (ring.poll(hdl)) ASSERT_EQ(index.add_view(hdl), Status::Ok);
+  ASSERT_TRUE(index.process(unlimited));
+  plain.index.query_region(-6, -6, 6, 6);
+  index.query_region(-6, -6, 6, 6);
+  const std::uint32_t limit = 3000;
+  std::uint64_t charged = 0;
+  int cycles = 0;
+  for (bool done = false; !done && cycles < 2000; ++cycles) {
+    WorkBudget b(limit);
+    if (cycles == 0) {  // same first budget: many more patches when each is charged what it used
+      WorkBudget pb(limit);
+      (void)plain.index.process(pb);
+    }
+    const std::uint64_t before = index.patches_classified();
+    done = index.process(b);
+    EXPECT_LE(b.used(), limit);
+    if (cycles == 0) {
+      EXPECT_GE(index.patches_classified() - before, 4 * plain.index.patches_classified());
+    }
+    charged += b.used();
+  }
+  EXPECT_LT(cycles, 2000);
+  // Every unit reported (and every cut) is charged, or counted as beyond a cycle's budget.
+  EXPECT_EQ(charged + index.cost_overflow_units(), reporting.reported + reporting.cut);
+  EXPECT_GT(index.cost_overflow_units(), 0u);  // rough patches outgrow the remaining budget
+  ASSERT_TRUE(plain.index.process(unlimited));
+  EXPECT_EQ(index.patches_classified(), plain.index.patches_classified());
+  for (std::int32_t i = 0; i < map.cell_count(); ++i) EXPECT_EQ(index.cached(i).classes.best, plain.index.cached(i).classes.best);
+}
+
 // Nearest-first: with a budget for a few patches, the cells classified are the ones closest to the
 // asked point; run to the end it classifies what a whole-map region query does.
 TEST(MapCellIndex, NearestFirstQuerySpendsTheBudgetClosestToThePoint) {

@@ -398,6 +398,11 @@ float CascadeClassifier::stage_cost_units(std::int32_t stage, std::int32_t pixel
   return meta_.final_cost_fixed_units + meta_.final_cost_units_per_pixel * static_cast<float>(pixels);
 }
 
+std::uint32_t CascadeClassifier::min_cost_units(std::int32_t pixels) const {
+  const std::uint32_t u = to_units(stage_cost_units(0, pixels));
+  return u > 0 ? u : 1;
+}
+
 Status CascadeClassifier::classify(const ConstImageU8& patch, float range_m, ClassDistribution& out) {
   return classify_band(patch, final_.band_of(range_m), out, -1);
 }

@@ -147,6 +147,8 @@ class CascadeClassifier final : public PatchClassifier {
   std::int32_t class_count() const override { return final_.class_count(); }
   const char* class_name(std::int32_t c) const override { return final_.class_name(c); }
   std::uint32_t last_cost_units() const override { return last_cost_units_; }
+  // Stage 0's cost (at least 1 unit): what any patch costs.
+  std::uint32_t min_cost_units(std::int32_t pixels) const override;
 
   bool initialized() const { return initialized_; }
   const CascadeMeta& meta() const { return meta_; }

@@ -22,6 +22,27 @@ bool load_terrain_classifier(const std::string& path, InitArena& arena, terrain:
   return true;
 }
 
+bool load_flight_terrain(const std::string& path, FlightTerrain& t, std::string& why) {
+  std::uint8_t magic[4] = {};
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  const bool read = f != nullptr && std::fread(magic, 1, 4, f) == 4;
+  if (f != nullptr) std::fclose(f);
+  t.is_cascade = read && terrain::is_cascade_image(magic, 4);
+  if (!t.is_cascade) return load_terrain_classifier(path, t.arena, t.plain, why);
+  const terrain::TerrainCapacities caps;
+  if (!t.arena.reserve(terrain::CascadeClassifier::arena_bytes_max(caps, true))) {
+    why = "cannot reserve the terrain classifier arena";
+    return false;
+  }
+  char reason[256] = {};
+  if (t.cascade.init_from_file(t.arena, caps, path.c_str(), reason, sizeof(reason)) != Status::Ok) {
+    why = path + ": " + reason;
+    return false;
+  }
+  t.arena.seal();
+  return true;
+}
+
 void configure_flight(FlightConfig& fc, const RoverModel& rover, const stream::StereoCalibration& cal,
                       std::int32_t channels, const terrain::TerrainClassifier& classifier,
                       StereoCalibration& rectify_storage) {

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "components/flight/FlightSystem.hpp"
+#include "components/terrain/TerrainCascade.hpp"
 #include "components/terrain/TerrainClassifier.hpp"
 #include "platform/base/InitArena.hpp"
 #include "sim_io/stream/StreamFormat.hpp"
@@ -17,6 +18,21 @@ namespace slipnav::setup {
 // (version and CRC checked by the classifier) and seals the arena. On failure `why` says what.
 bool load_terrain_classifier(const std::string& path, InitArena& arena, terrain::TerrainClassifier& classifier,
                              std::string& why);
+
+// The terrain model the topology flies: a plain texton model (SNTX) or a cascade (SNTC, thesis
+// chapter 5) whose last stage is the texton model. texton(): the texton model (class names,
+// features); flown(): what the map-cell index calls.
+struct FlightTerrain {
+  InitArena arena;
+  terrain::TerrainClassifier plain;
+  terrain::CascadeClassifier cascade;
+  bool is_cascade = false;
+  terrain::TerrainClassifier& texton() { return is_cascade ? cascade.final_stage() : plain; }
+  PatchClassifier& flown() { return is_cascade ? static_cast<PatchClassifier&>(cascade) : plain; }
+  const char* kind() const { return is_cascade ? "cascade" : "texton"; }
+};
+// Loads `path` (either kind, told by its magic) as load_terrain_classifier does.
+bool load_flight_terrain(const std::string& path, FlightTerrain& terrain, std::string& why);
 
 // The FlightConfig for a rover of `rover` geometry seeing through `calibration` (image size from it)
 // with `channels`-channel images, classified by `classifier`. When the calibration is not already

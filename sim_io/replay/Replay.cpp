@@ -132,10 +132,11 @@ int run_replay(const ReplayOptions& opt, ReplaySummary* out_summary, std::string
   if (opt.models_dir.empty() || !file_exists(terrain_path)) {
     return fail("no terrain model at " + terrain_path + " (train one: slipnav train-sim-terrain)");
   }
-  InitArena classifier_arena;
-  terrain::TerrainClassifier classifier;
+  auto flight_terrain = std::make_unique<setup::FlightTerrain>();
   std::string why;
-  if (!setup::load_terrain_classifier(terrain_path, classifier_arena, classifier, why)) return fail(why);
+  if (!setup::load_flight_terrain(terrain_path, *flight_terrain, why)) return fail(why);
+  terrain::TerrainClassifier& classifier = flight_terrain->texton();  // names, features
+  const InitArena& classifier_arena = flight_terrain->arena;
 
   FlightConfig fc;
   StereoCalibration stereo_cal;
@@ -154,7 +155,7 @@ int run_replay(const ReplayOptions& opt, ReplaySummary* out_summary, std::string
   auto auto_model = std::make_unique<auto_terrain::AutoTerrainModel>();
   std::unique_ptr<auto_terrain::AutoTerrainClassifier> auto_classifier;
   std::unique_ptr<auto_terrain::AutoSlipModel> auto_slip;
-  PatchClassifier* patch_classifier = &classifier;
+  PatchClassifier* patch_classifier = &flight_terrain->flown();
   if (file_exists(auto_path)) {
     std::vector<std::uint8_t> auto_buf(auto_terrain::kMaxAutoModelBytes);
     char auto_why[200] = {};
@@ -431,6 +432,8 @@ int run_replay(const ReplayOptions& opt, ReplaySummary* out_summary, std::string
       .add("images_received", sum.images_received)
       .add("images_processed", sum.images_processed)
       .add("patches_classified", sum.patches_classified)
+      .add("terrain_model", flight_terrain->kind())
+      .add("patch_cost_overflow_units", sys->index().cost_overflow_units())
       .add("cells_classified", sum.cells_classified)
       .add("stereo_frames", sys->perception().frames_completed())
       .add("steps_measured", sum.steps_measured)

@@ -113,6 +113,7 @@ Job declare_train_sim_terrain(CLI::App& cmd) {
   cmd.add_option("--image-stride", o->patches.image_stride, "use every n-th stereo frame")->check(CLI::Range(1, 1000));
   cmd.add_option("--max-per-class", o->patches.max_per_class, "deterministic subsampling above this")
       ->check(CLI::Range(1, 10000000));
+  cmd.add_flag("--cascade", o->patches.cascade, "write a cascade: cheap stages before the texton model (thesis ch. 5)");
   return [o] {
     std::string report, err;
     if (!replay::train_sim_terrain(split_list(o->streams), o->out, o->patches, &report, &err)) {
@@ -130,7 +131,7 @@ Job declare_train_sim_terrain(CLI::App& cmd) {
 // with the models frozen and write its figures and summary into out/demo/. The rover's poses come
 // from its own stereo VO (pose source vo); the same chain with the stream's true poses runs
 // beside it (models-stream/, held-out-stream/) as the bound.
-int run_demo(const std::string& out, double duration, const std::string& scenario) {
+int run_demo(const std::string& out, double duration, const std::string& scenario, const std::string& terrain_kind) {
   // A second run into the same folder must give the same answer as the first: nothing the last run
   // left (above all its learned models, which the learning replays would start from) survives. The
   // demo owns these sub-folders; the held-out replay clears its own files in OUT itself.
@@ -196,6 +197,7 @@ int run_demo(const std::string& out, double duration, const std::string& scenari
   std::fflush(stdout);
   std::string report, err;
   replay::SimPatchOptions po;
+  po.cascade = terrain_kind == "cascade";
   if (!replay::train_sim_terrain(train, out + "/models/terrain.model", po, &report, &err) ||
       !make_dirs(out + "/models-stream") ||
       !copy_file(out + "/models/terrain.model", out + "/models-stream/terrain.model")) {
@@ -314,12 +316,17 @@ Job declare_demo(CLI::App& cmd) {
     std::string out = "out/demo";
     double duration_s = 60.0;
     std::string scenario = "mars-yard";
+    std::string terrain = "texton";
   };
   auto o = std::make_shared<Options>();
   cmd.add_option("--out", o->out, "output directory (streams, models, held-out replay, plans)");
   cmd.add_option("--duration-s", o->duration_s, "rover time per simulated traverse")->check(CLI::Range(1.0, 3600.0));
   cmd.add_option("--scenario", o->scenario, "terrain of the three traverses")->check(one_of(sim::scenario_list()));
-  return [o] { return run_demo(o->out, o->duration_s, o->scenario); };
+  cmd.add_option("--terrain", o->terrain,
+                 "terrain classifier flown: the texton model, or the cascade (thesis ch. 5; docs/terrain.md: less "
+                 "accurate on the held-out traverse so far)")
+      ->check(one_of({"cascade", "texton"}));
+  return [o] { return run_demo(o->out, o->duration_s, o->scenario, o->terrain); };
 }
 
 }  // namespace slipnav::app

@@ -2,12 +2,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "components/patch_index/MapCellIndex.hpp"
 #include "sim_io/replay/Truth.hpp"
 #include "sim_io/stream/StreamIo.hpp"
+#include "sim_io/terrain_tools/TerrainCascadeTraining.hpp"
 
 namespace slipnav::replay {
 
@@ -104,6 +106,7 @@ bool collect_sim_patches(const std::string& dir, const SimPatchOptions& opt, std
       if (!cut_cell_patch(img, cal, cam_from_world, c, cell, p.image)) continue;
       p.class_id = to_vocab[static_cast<std::size_t>(c.cls)];
       p.range_m = static_cast<float>(range);
+      p.group = dir + "#" + std::to_string(i / 20);  // blocks of 20 frames: the cascade's validation split
       per_class[static_cast<std::size_t>(p.class_id)].push_back(std::move(p));
     }
   }
@@ -169,8 +172,12 @@ bool train_sim_terrain(const std::vector<std::string>& streams, const std::strin
   }
   cfg.cell_m = 0.4f;
   terrain_tools::TrainReport tr;
-  const std::vector<std::uint8_t> bytes = terrain_tools::train_from_patches(patches, cfg, err, &tr);
+  terrain_tools::CascadeTrainReport cr;
+  const std::vector<std::uint8_t> bytes = opt.cascade
+                                              ? terrain_tools::train_cascade(patches, cfg, {}, err, &cr)
+                                              : terrain_tools::train_from_patches(patches, cfg, err, &tr);
   if (bytes.empty()) return false;
+  if (opt.cascade) tr = cr.texton;
   if (!terrain_tools::write_file(model_path, bytes)) {
     if (err) *err = "cannot write " + model_path;
     return false;
@@ -178,7 +185,18 @@ bool train_sim_terrain(const std::vector<std::string>& streams, const std::strin
   if (report != nullptr) {
     *report = "";
     for (std::size_t c = 0; c < names.size(); ++c) *report += names[c] + ": " + std::to_string(counts[c]) + " patches; ";
-    *report += std::to_string(tr.textons) + " textons, " + std::to_string(tr.model_bytes) + " bytes";
+    *report += std::to_string(tr.textons) + " textons, " + std::to_string(bytes.size()) + " bytes";
+    if (opt.cascade) {
+      char buf[256];
+      std::snprintf(buf, sizeof buf,
+                    "; cascade thresholds %.3f %.3f %.3f, validation accuracy %.1f%% (texton model %.1f%%) at %.0f "
+                    "units a patch (texton model %.0f), exits %.2f %.2f %.2f %.2f",
+                    static_cast<double>(cr.thresholds[0]), static_cast<double>(cr.thresholds[1]),
+                    static_cast<double>(cr.thresholds[2]), 100.0 * cr.cascade_accuracy, 100.0 * cr.stage_accuracy[3],
+                    cr.cascade_cost, cr.stage_cost[3], cr.exit_fraction[0], cr.exit_fraction[1], cr.exit_fraction[2],
+                    cr.exit_fraction[3]);
+      *report += buf;
+    }
   }
   return true;
 }

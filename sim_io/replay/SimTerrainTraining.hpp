@@ -3,7 +3,8 @@
 // the truth class map and heights say what every 0.4 m map cell is; each cell visible in a left
 // image (true pose, calibration) is cut as the onboard index cuts it — its footprint quad resampled
 // to a square of sqrt(footprint area) pixels (8..64) — labelled where the cell is one class
-// (purity >= 0.9), with its range from the camera, then trained by terrain_tools::train_from_patches.
+// (purity >= 0.9), with its range from the camera, then trained by terrain_tools::train_from_patches
+// (or train_cascade: its thresholds learnt on blocks of 20 frames held out of the fitting).
 #include <string>
 #include <vector>
 
@@ -26,6 +27,7 @@ struct SimPatchOptions {
   int channels = 3;              // 1 grey, 3 BGR
   double min_range_m = 1.0, max_range_m = 9.0;
   int max_per_class = 2500;      // deterministic subsampling above this
+  bool cascade = false;          // train a cascade (cheap stages before the texton model, thesis ch. 5)
 };
 
 // Appends the patches of one stream. class_names: the vocabulary (empty: filled from the truth).

@@ -69,8 +69,7 @@ class FlightSystemProgram final : public FlightProgram {
   std::unique_ptr<RecordingCanBus> recording_bus_;
   CanAnchor anchor_;
   std::unique_ptr<AnchoringCanBus> anchoring_bus_;
-  InitArena classifier_arena_;
-  terrain::TerrainClassifier classifier_;
+  setup::FlightTerrain terrain_;  // a texton model or a cascade (thesis ch. 5)
   stream::StereoCalibration calibration_;
   RoverModel rover_;
   StereoCalibration rectify_;
@@ -126,7 +125,7 @@ bool FlightSystemProgram::init(const OnboardContext& ctx, std::string& why) {
     return false;
   }
   std::string reason;
-  if (!setup::load_terrain_classifier(cfg.model_path(cfg.models.terrain), classifier_arena_, classifier_, reason)) {
+  if (!setup::load_flight_terrain(cfg.model_path(cfg.models.terrain), terrain_, reason)) {
     why = "key 'models.terrain': " + reason;
     return false;
   }
@@ -145,7 +144,7 @@ bool FlightSystemProgram::init(const OnboardContext& ctx, std::string& why) {
   rover.wheelbase_m = cfg.rover.wheelbase_m;
   rover.ticks_per_rev = static_cast<std::uint32_t>(cfg.rover.ticks_per_rev);
   FlightConfig fc;
-  setup::configure_flight(fc, rover, calibration_, cfg.camera.channels, classifier_, rectify_);
+  setup::configure_flight(fc, rover, calibration_, cfg.camera.channels, terrain_.texton(), rectify_);
   if (!cfg.models.slip.empty()) {
     slip_model_path_ = cfg.model_path(cfg.models.slip);
     fc.regressor.model_path = slip_model_path_.c_str();
@@ -184,7 +183,7 @@ bool FlightSystemProgram::init(const OnboardContext& ctx, std::string& why) {
   }
   anchoring_bus_ = std::make_unique<AnchoringCanBus>(*bus, anchor_);
 
-  system_ = std::make_unique<FlightSystem>(clock_, *anchoring_bus_, classifier_, fc);
+  system_ = std::make_unique<FlightSystem>(clock_, *anchoring_bus_, terrain_.flown(), fc);
   if (cfg.camera.source == "aravis") {
     aravis_ = AravisRunCamera::make(clock_, handoff_);
     if (!aravis_) {
@@ -262,7 +261,7 @@ bool FlightSystemProgram::open_outputs(const OnboardContext& ctx, std::string& w
     return false;
   }
   // The columns of `slipnav replay`'s files (slip_predictions.csv without its truth columns).
-  std::fprintf(predictions_csv_, "%s\n", setup::prediction_csv_header(classifier_).c_str());
+  std::fprintf(predictions_csv_, "%s\n", setup::prediction_csv_header(terrain_.texton()).c_str());
   std::fputs(setup::measured_steps_csv_header(), steps_csv_);
   return true;
 }
@@ -316,7 +315,7 @@ void FlightSystemProgram::write_outputs() {
     f.slip_x_pct = e.slip_x_pct;
     f.slip_yaw_pct = e.slip_yaw_pct;
     f.sigma_x_pct = e.sigma_x_pct;
-    setup::append_prediction_fields(text_, f, classifier_);
+    setup::append_prediction_fields(text_, f, terrain_.texton());
     text_ += '\n';
   }
   if (predictions_csv_ != nullptr) {
@@ -325,7 +324,7 @@ void FlightSystemProgram::write_outputs() {
     predictions_written_ += outputs_.records().size();
   }
   text_.clear();
-  for (const MeasuredStep& m : outputs_.steps()) setup::append_measured_step(text_, m, classifier_);
+  for (const MeasuredStep& m : outputs_.steps()) setup::append_measured_step(text_, m, terrain_.texton());
   if (steps_csv_ != nullptr) {
     std::fwrite(text_.data(), 1, text_.size(), steps_csv_);
     std::fflush(steps_csv_);
@@ -436,7 +435,7 @@ void FlightSystemProgram::summarize(ground::JsonObject& j) const {
       .add("output_buffer_overflows", output_overflows_)
       .add("drain_ticks", drain_ticks_)
       .add("arena_bytes_used", static_cast<std::uint64_t>(system_->topology().arena().used_bytes()))
-      .add("terrain_classifier_bytes", static_cast<std::uint64_t>(classifier_arena_.used_bytes()));
+      .add("terrain_classifier_bytes", static_cast<std::uint64_t>(terrain_.arena.used_bytes()));
 }
 
 void FlightSystemProgram::add_aravis_summary(ground::JsonObject& j) const {

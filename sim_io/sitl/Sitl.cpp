@@ -154,10 +154,10 @@ int run_sitl(const SitlOptions& o, SitlSummary* out_summary, std::string* err) {
   const double duration_s = o.duration_s > 0 ? o.duration_s : 2.0 * straight / speed + 60.0;
 
   // ---- init (may allocate) ----
-  InitArena classifier_arena;
-  terrain::TerrainClassifier classifier;
+  auto flight_terrain = std::make_unique<setup::FlightTerrain>();
   std::string why;
-  if (!setup::load_terrain_classifier(terrain_path, classifier_arena, classifier, why)) return fail(1, why);
+  if (!setup::load_flight_terrain(terrain_path, *flight_terrain, why)) return fail(1, why);
+  terrain::TerrainClassifier& classifier = flight_terrain->texton();  // names, features
   sim::StereoRig rig;
   const stream::StereoCalibration cal = sim::rig_calibration(rig);
   const PinholeCamera cam = rig.camera();
@@ -183,7 +183,7 @@ int run_sitl(const SitlOptions& o, SitlSummary* out_summary, std::string* err) {
   SimClock clock(0);
   LoopbackCanBus bus(&clock);
   bus.set_echo(true);  // as SocketCAN: the flight computer hears its own DRIVE_CMD (slip normaliser)
-  auto sys = std::make_unique<FlightSystem>(clock, bus, classifier, fc);
+  auto sys = std::make_unique<FlightSystem>(clock, bus, flight_terrain->flown(), fc);
   const Status init = sys->init(96u << 20);
   if (init != Status::Ok) {
     const std::string m = setup::init_failure_message(*sys, init);

@@ -12,6 +12,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "components/terrain/TerrainCascade.hpp"
+
 namespace slipnav::terrain_tools {
 namespace {
 
@@ -597,9 +599,20 @@ bool evaluate(terrain::TerrainClassifier& classifier, const std::vector<TrainPat
   return true;
 }
 
-bool GroundClassifier::load(const std::vector<std::uint8_t>& bytes, std::string* err, int max_patch_side) {
-  terrain::ModelMeta meta;
+bool GroundClassifier::load(const std::vector<std::uint8_t>& file, std::string* err, int max_patch_side) {
   char why[256] = {};
+  std::vector<std::uint8_t> bytes = file;
+  if (terrain::is_cascade_image(file.data(), file.size())) {  // a cascade: its texton model
+    terrain::CascadeMeta cm;
+    const std::uint8_t* t = nullptr;
+    std::size_t tn = 0;
+    if (terrain::parse_cascade(file.data(), file.size(), cm, &t, &tn, why, sizeof why) != Status::Ok) {
+      set_err(err, why);
+      return false;
+    }
+    bytes.assign(t, t + tn);
+  }
+  terrain::ModelMeta meta;
   if (terrain::parse_model(bytes.data(), bytes.size(), meta, nullptr, nullptr, nullptr, why, sizeof why) != Status::Ok) {
     set_err(err, why);
     return false;

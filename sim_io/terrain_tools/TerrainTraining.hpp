@@ -119,7 +119,7 @@ bool evaluate(terrain::TerrainClassifier& classifier, const std::vector<TrainPat
               EvalResult& result, std::string* err);
 void finish_metrics(EvalResult& r);
 
-// A TerrainClassifier with its own arena (ground side).
+// A TerrainClassifier with its own arena (ground side). A cascade file loads its texton model.
 struct GroundClassifier {
   InitArena arena;
   terrain::TerrainClassifier classifier;
