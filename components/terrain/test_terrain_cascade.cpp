@@ -15,58 +15,6 @@
 namespace slipnav::terrain {
 namespace {
 
-// Cheap features of a patch with a throw-away plane.
-std::vector<float> cheap_of(const std::vector<std::uint8_t>& p, int w, int h, std::uint32_t blocks,
-                            std::uint32_t channels = 1, int ch = 1) {
-  std::vector<std::uint8_t> plane(static_cast<std::size_t>(w + 4) * (h + 4));
-  CheapFeatures f;
-  f.attach(plane.data(), static_cast<std::int32_t>(plane.size()));
-  EXPECT_EQ(f.begin(view(p, w, h, ch), channels), Status::Ok);
-  const std::int32_t n = f.compute(blocks);
-  return std::vector<float>(f.vector(), f.vector() + n);
-}
-
-// A cascade over SyntheticModel: stage s (blocks mean, +hist, +texture) is a nearest-centroid
-// linear discriminant (W_c = beta mu_c, b_c = -beta |mu_c|^2 / 2) over training patches.
-struct SyntheticCascade {
-  SyntheticModel texton;
-  CascadeMeta meta;
-  std::vector<std::uint8_t> bytes;
-
-  explicit SyntheticCascade(float t0 = 0.2f, float t1 = 0.2f, float t2 = 0.2f) {
-    meta.channels = 1;
-    meta.class_count = 3;
-    meta.stage_count = 3;
-    const std::uint32_t masks[3] = {kBlockMean, kBlockMean | kBlockHist, kAllCheapBlocks};
-    const float thresholds[3] = {t0, t1, t2};
-    for (int s = 0; s < 3; ++s) {
-      CascadeStage& st = meta.stages[s];
-      st.blocks = masks[s];
-      st.length = cheap_length(masks[s], 1);
-      st.threshold = thresholds[s];
-      st.cost_fixed_units = 1.0f + static_cast<float>(s);
-      st.cost_units_per_pixel = 0.0625f * static_cast<float>(s + 1);  // exact in binary
-      for (int c = 0; c < 3; ++c) {
-        std::vector<double> mu(static_cast<std::size_t>(st.length), 0.0);
-        for (int i = 0; i < 8; ++i) {
-          const auto f = cheap_of(make_patch(c, 32, 32, 5000 + 17 * i + c), 32, 32, masks[s]);
-          for (int j = 0; j < st.length; ++j) mu[static_cast<std::size_t>(j)] += f[static_cast<std::size_t>(j)] / 8.0;
-        }
-        double norm2 = 0.0;
-        for (int j = 0; j < st.length; ++j) {
-          st.inv_scale[j] = 1.0f;
-          st.weight[c * st.length + j] = static_cast<float>(40.0 * mu[static_cast<std::size_t>(j)]);
-          norm2 += mu[static_cast<std::size_t>(j)] * mu[static_cast<std::size_t>(j)];
-        }
-        st.bias[c] = static_cast<float>(-20.0 * norm2);
-      }
-    }
-    bytes.resize(cascade_file_bytes(meta, texton.bytes.size()));
-    EXPECT_EQ(serialise_cascade(meta, texton.bytes.data(), texton.bytes.size(), bytes.data(), bytes.size()),
-              bytes.size());
-  }
-};
-
 void put_u32(std::vector<std::uint8_t>& b, std::size_t at, std::uint32_t v) {
   if (b.size() < 4 || at > b.size() - 4) {
     ADD_FAILURE() << "put_u32 at " << at << " in a " << b.size() << "-byte file";
