@@ -275,8 +275,8 @@ void MapCellIndex::charge_reported(WorkBudget& budget, std::uint32_t taken) {
   if (used <= taken) return;
   const std::uint32_t extra = used - taken;
   const std::uint32_t fit = extra < budget.remaining() ? extra : budget.remaining();
-  (void)budget.take(fit);
-  cost_overflow_units_ += extra - fit;
+  budget.charge(extra);                 // work done is charged, past the limit too (overdraw)
+  cost_overflow_units_ += extra - fit;  // of which past the cycle's limit
 }
 
 CellTerrainState MapCellIndex::classify_cell(std::int32_t cell, WorkBudget& budget) {

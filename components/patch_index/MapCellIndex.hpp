@@ -20,8 +20,8 @@
 // Work units (WorkBudget): projecting one cell of a new image costs project_cost_units; cutting
 // and classifying a patch costs its pixel count (side^2) + patch_fixed_cost_units. A classifier
 // that reports its cost (the cascade) is charged the cut (cut_cost_units_per_pixel) + its least
-// cost before the patch runs, and the rest of what it reports using after; what does not fit the
-// cycle's remaining budget ends the cycle's budget and is counted (cost_overflow_units). A patch
+// cost before the patch runs, and the rest of what it reports using after (WorkBudget::charge:
+// past the limit too, so the cycle ends overdrawn; counted in cost_overflow_units). A patch
 // is never split: when the whole cycle's budget is smaller than one patch, the patch still runs
 // alone in a fresh cycle (size the budget for patch_max_px: FlightSystem refuses less).
 // Counters (accessors, telemetry channels "patch_index.*"): images_received, images_processed
@@ -154,8 +154,7 @@ class MapCellIndex final : public Component {
   std::uint64_t relooks() const { return relooks_; }
   std::uint64_t classifier_failures() const { return classifier_failures_; }
   std::uint64_t pending_drops() const { return pending_drops_; }
-  // Units a cost-reporting classifier used beyond the cycle's budget (charged nowhere; a measure of
-  // how far a cycle overran).
+  // Units a cost-reporting classifier used beyond its cycle's limit (charged as overdraw).
   std::uint64_t cost_overflow_units() const { return cost_overflow_units_; }
 
  protected:

@@ -342,16 +342,19 @@ TEST(MapCellIndex, ChargesTheUnitsAReportingClassifierUsed) {
       (void)plain.index.process(pb);
     }
     const std::uint64_t before = index.patches_classified();
+    const std::uint64_t over_before = index.cost_overflow_units();
     done = index.process(b);
-    EXPECT_LE(b.used(), limit);
+    // Overdrawn by at most one patch's remaining stages, and exactly what the counter says.
+    EXPECT_LE(b.used(), limit + 60u);
+    EXPECT_EQ(index.cost_overflow_units() - over_before, b.used() > limit ? b.used() - limit : 0u);
     if (cycles == 0) {
       EXPECT_GE(index.patches_classified() - before, 4 * plain.index.patches_classified());
     }
     charged += b.used();
   }
   EXPECT_LT(cycles, 2000);
-  // Every unit reported (and every cut) is charged, or counted as beyond a cycle's budget.
-  EXPECT_EQ(charged + index.cost_overflow_units(), reporting.reported + reporting.cut);
+  // Every unit reported (and every cut) is charged, past a cycle's limit too.
+  EXPECT_EQ(charged, reporting.reported + reporting.cut);
   EXPECT_GT(index.cost_overflow_units(), 0u);  // rough patches outgrow the remaining budget
   ASSERT_TRUE(plain.index.process(unlimited));
   EXPECT_EQ(index.patches_classified(), plain.index.patches_classified());
