@@ -91,11 +91,14 @@ Status FlightSystem::build_topology() {
     MemberBudget budget;
     std::int64_t health_ns;
   };
-  const MemberBudget light{1000000, 0, 0};
+  // The 100 Hz chain and the 1 Hz members: a fixed cost a run (each measured under 700
+  // instructions a run on average, docs/reliability.md); the router per frame it routed.
+  const MemberBudget light{1000000, 0, 0, 1000};
+  const MemberBudget router{1000000, 0, 1500, 2000};
   const bool nav = config_.navigation.enabled;
   const Row rows[] = {
       // component          group        order  budget (ns, units, ns/unit)  health
-      {&router_,            kFast,       0,     light,                       100000000},
+      {&router_,            kFast,       0,     router,                      100000000},
       {&wheels_,            kFast,       1,     light,                       0},
       {&imu_,               kFast,       2,     light,                       0},
       {&drive_,             kFast,       3,     light,                       0},

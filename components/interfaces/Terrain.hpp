@@ -30,6 +30,11 @@ inline int range_band(float range_m) {
   return 4;
 }
 
+// Instructions of one MapCellIndex work unit (one pixel of the texton classifier): the scale of
+// PatchClassifier::last_cost_units(), and FlightConfig::index_work's ns per unit at 1 instruction
+// per ns.
+constexpr std::uint32_t kPatchUnitInstructions = 2200;
+
 // What the map-cell index calls to classify a patch it cut (no allocation: the implementation
 // owns fixed scratch buffers taken at init).
 class PatchClassifier {

@@ -151,6 +151,28 @@ const char* TerrainClassifier::class_name(std::int32_t c) const {
   return meta_.class_names[c];
 }
 
+std::uint32_t TerrainClassifier::work_units(std::int32_t width, std::int32_t height, std::uint64_t evals,
+                                           std::uint64_t knn_terms) const {
+  // Instructions per counted operation (callgrind over a replay, docs/reliability.md "cost model"),
+  // rounded up: a texton-search operation (one projection / lower-bound / distance term), a k-NN
+  // chi-square term, and a patch pixel of the other feature blocks (planes, LBP, gradients, colour).
+  constexpr std::uint64_t kInstrPerTextonOp = 8;   // measured 7.0
+  constexpr std::uint64_t kInstrPerKnnTerm = 12;   // measured 11.1
+  constexpr std::uint64_t kInstrPerPixel = 600;    // measured 537
+  const std::uint64_t w = width > 0 ? static_cast<std::uint64_t>(width) : 0u;
+  const std::uint64_t h = height > 0 ? static_cast<std::uint64_t>(height) : 0u;
+  const std::uint64_t px = w * h;
+  // Texton pixels: every pixel whose whole neighbourhood lies inside the patch.
+  const std::uint64_t border = 2u * static_cast<std::uint64_t>(kNbhdHalf);
+  const std::uint64_t tpx = (w > border ? w - border : 0u) * (h > border ? h - border : 0u);
+  const std::uint64_t dim = static_cast<std::uint64_t>(meta_.features.dim());
+  const std::uint64_t count = static_cast<std::uint64_t>(meta_.features.texton_count);
+  const std::uint64_t tex = tpx * (kProjDims * (dim + count) + count + dim) + evals * dim;
+  const std::uint64_t instr = kInstrPerTextonOp * tex + kInstrPerKnnTerm * knn_terms + kInstrPerPixel * px;
+  const std::uint64_t units = instr / kPatchUnitInstructions + 1u;
+  return units > 0xFFFFFFFFu ? 0xFFFFFFFFu : static_cast<std::uint32_t>(units);
+}
+
 Status TerrainClassifier::classify(const ConstImageU8& patch, float range_m, ClassDistribution& out) {
   return classify_band(patch, meta_.band_of(range_m), out, SearchMode::Fast);
 }
@@ -158,11 +180,13 @@ Status TerrainClassifier::classify(const ConstImageU8& patch, float range_m, Cla
 Status TerrainClassifier::classify_band(const ConstImageU8& patch, std::int32_t band, ClassDistribution& out,
                                         SearchMode mode) {
   out = ClassDistribution{};
+  last_work_units_ = 0;
   if (!initialized_) return Status::NotInitialized;
   if (band < 0 || band >= kRangeBands || !patch.valid() || patch.width > max_w_ || patch.height > max_h_) {
     ++rejected_;
     return Status::InvalidArgument;
   }
+  const std::uint64_t evals_before = distance_evals_;
   const Status fs = compute_features(patch, meta_.features, index_, scratch_, features_, mode, &distance_evals_);
   if (fs != Status::Ok) {
     ++rejected_;
@@ -173,6 +197,10 @@ Status TerrainClassifier::classify_band(const ConstImageU8& patch, std::int32_t 
   const Status ks = knn_vote(features_, histograms_ + band_offset_[src] * meta_.feature_length,
                              labels_ + band_offset_[src], meta_.band_n[src], meta_.feature_length,
                              meta_.class_count, static_cast<std::int32_t>(meta_.knn_k), knn, mode == SearchMode::Fast);
+  const std::uint64_t terms = knn.elements > 0 ? static_cast<std::uint64_t>(knn.elements) : 0u;
+  const std::uint64_t evals = distance_evals_ - evals_before;
+  last_work_units_ = work_units(patch.width, patch.height, evals, terms);
+  knn_terms_ += terms;
   if (ks != Status::Ok) {
     ++rejected_;
     return ks;

@@ -62,8 +62,16 @@ class TerrainClassifier final : public PatchClassifier {
   std::uint64_t classified() const { return classified_; }
   std::uint64_t rejected() const { return rejected_; }
   std::uint64_t distance_evals() const { return distance_evals_; }
+  // The last classify()'s work in the index's units (kPatchUnitInstructions), from what it counted
+  // (texton search: projections, lower bounds and distances evaluated per pixel; k-NN: chi-square
+  // terms evaluated; the other feature blocks per pixel) at instruction costs calibrated by
+  // callgrind (docs/reliability.md). Deliberately not the PatchClassifier::last_cost_units()
+  // override yet: the MapCellIndex would charge it, and the flight schedule does not fit that.
+  std::uint32_t counted_cost_units() const { return last_work_units_; }
+  std::uint64_t knn_terms() const { return knn_terms_; }
 
  private:
+  std::uint32_t work_units(std::int32_t width, std::int32_t height, std::uint64_t evals, std::uint64_t knn_terms) const;
   ModelMeta meta_;
   std::int16_t* textons_ = nullptr;
   double* basis_ = nullptr;
@@ -80,6 +88,8 @@ class TerrainClassifier final : public PatchClassifier {
   std::uint64_t classified_ = 0;
   std::uint64_t rejected_ = 0;
   std::uint64_t distance_evals_ = 0;
+  std::uint64_t knn_terms_ = 0;
+  std::uint32_t last_work_units_ = 0;
   bool initialized_ = false;
 };
 

@@ -416,6 +416,7 @@ Status knn_vote(const float* query, const float* database, const std::int32_t* l
     float d = 0.0f;
     if (filled < kk || !early_termination) {
       d = chi_square(query, row, len);
+      out.elements += len;
     } else {
       // Partial-distance search: the terms are non-negative and float addition is monotone, so
       // once the partial sum reaches the k-th best this row cannot enter (it needs d < k-th best).
@@ -432,6 +433,7 @@ Status knn_vote(const float* query, const float* database, const std::int32_t* l
           }
         }
       }
+      out.elements += j;
       if (!(d < limit)) continue;
     }
     if (filled == kk && !(d < best_d[kk - 1])) continue;

@@ -137,6 +137,7 @@ struct KnnResult {
   std::int32_t votes[8] = {};
   std::int32_t nearest_class = -1;
   std::int32_t k_used = 0;
+  std::int64_t elements = 0;  // chi-square terms evaluated (the work done, early termination included)
 };
 constexpr int kMaxK = 31;
 // Keeps the k smallest chi-square distances (ties: lower database index first) and counts votes.

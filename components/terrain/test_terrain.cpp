@@ -416,6 +416,14 @@ TEST(TerrainClassifier, ClassifiesBandsFallbackAndBadInput) {
     const auto src = make_patch(1, 32, 32, 5);
     EXPECT_EQ(c.classify(ConstImageU8(src.data(), 4, 4, 32, 1), 6.0f, tiny), Status::Ok);
     EXPECT_TRUE(tiny.valid());
+    // The work reported grows with the patch: the k-NN terms and the per-pixel blocks of a 4 x 4
+    // patch, then a 32 x 32 one (784 texton pixels of 25-dim textons) costs far more.
+    const std::uint32_t tiny_units = c.counted_cost_units();
+    const std::uint64_t terms = c.knn_terms();
+    EXPECT_GE(tiny_units, 1u);
+    ASSERT_EQ(c.classify(view(src, 32, 32), 6.0f, tiny), Status::Ok);
+    EXPECT_GT(c.knn_terms(), terms);
+    EXPECT_GT(c.counted_cost_units(), 4u * tiny_units);
   }
   // Colour patches are converted to gray for a gray model; the same texture gives the same answer.
   const auto g = make_patch(1, 32, 32, 77, 1);
@@ -430,6 +438,7 @@ TEST(TerrainClassifier, ClassifiesBandsFallbackAndBadInput) {
   ClassDistribution d;
   EXPECT_EQ(c.classify(view(g, 0, 32), 1.0f, d), Status::InvalidArgument);
   EXPECT_FALSE(d.valid());
+  EXPECT_EQ(c.counted_cost_units(), 0u);  // refused before any work
   std::vector<std::uint8_t> big(64 * 64, 0);
   EXPECT_EQ(c.classify(view(big, 64, 64), 1.0f, d), Status::InvalidArgument);
   EXPECT_EQ(c.classify(ConstImageU8(nullptr, 32, 32, 32, 1), 1.0f, d), Status::InvalidArgument);

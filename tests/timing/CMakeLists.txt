@@ -19,3 +19,9 @@ add_test(NAME timing.idle_tick_instructions
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/callgrind-budget.sh $<TARGET_FILE:timing_probe> idle 10 400)
 set_tests_properties(timing.reference_cycle_instructions timing.idle_tick_instructions
   PROPERTIES LABELS "timing" TIMEOUT 300)
+
+# The cost model against callgrind: every flight member's charged simulated time covers the
+# instructions its steps really took, over an 8 s replay with images (tests/timing/cost_model.sh).
+add_test(NAME timing.cost_model COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cost_model.sh $<TARGET_FILE:slipnav>
+  ${CMAKE_BINARY_DIR}/test-out/cost_model)
+set_tests_properties(timing.cost_model PROPERTIES LABELS "timing" TIMEOUT 600)

@@ -1,0 +1,64 @@
+#!/usr/bin/env bash
+# Cost model check (label timing): on the simulated clock a member is charged its fixed cost a
+# run + the work units it reports x its ns per unit (components/framework/Scheduler.hpp). This
+# replays a short simulated traverse with images under callgrind and fails when any member of the
+# flight topology was charged less time (at 1 instruction per ns, the model's ~1 GIPS core) than
+# the instructions its on_step() really took, over the whole replay. A member with no mapping
+# to its class below fails too, so a new member cannot escape the check.
+#   cost_model.sh SLIPNAV OUT_DIR
+set -euo pipefail
+slipnav=$1 out=$2
+command -v valgrind >/dev/null || { echo "cost_model: valgrind missing" >&2; exit 1; }
+rm -rf "$out"
+mkdir -p "$out/models"
+run() { "$@" >"$out/last.log" 2>&1 || { cat "$out/last.log"; exit 1; }; }
+run "$slipnav" simulate --scenario mars-yard --seed 5 --duration-s 8 --out "$out/sim"
+run "$slipnav" train-sim-terrain --streams "$out/sim" --out "$out/models/terrain.model"
+valgrind --tool=callgrind --compress-strings=no --compress-pos=no --callgrind-out-file="$out/cg.out" \
+  "$slipnav" replay "$out/sim" --out "$out/replay" --models "$out/models" --no-figures --no-progress \
+  >"$out/replay.log" 2>"$out/valgrind.log" || { tail -20 "$out/valgrind.log"; echo "FAIL: replay under callgrind"; exit 1; }
+python3 - "$out/replay/summary.json" "$out/cg.out" <<'PY'
+import json, re, sys
+summary, cg = json.load(open(sys.argv[1])), sys.argv[2]
+# Inclusive instructions of every X::on_step over the run (callgrind, uncompressed names).
+calls, cost, cfn, pending = {}, {}, None, None
+for line in open(cg, errors="replace"):
+    if line.startswith("cfn="):
+        cfn = line[4:].strip()
+    elif line.startswith("calls="):
+        pending = cfn
+    elif pending is not None:
+        parts = line.split()
+        if len(parts) >= 2:
+            m = re.fullmatch(r"(?:slipnav::)?([\w:]+)::on_step\(slipnav::CycleContext const&\)", pending)
+            if m:
+                cost[m.group(1)] = cost.get(m.group(1), 0) + int(parts[1])
+        pending = None
+classes = {"can_router": "CanRouter", "wheel_encoders": "WheelEncoderDriver", "imu": "ImuDriver",
+           "drive_monitor": "DriveCommandMonitor", "pose_source": "PoseSource", "slip_estimator": "SlipEstimator",
+           "slip_learning": "SlipLearning", "can_bus": "CanBusMonitor", "perception": "PerceptionStage",
+           "map": "ElevationMap", "patch_index": "MapCellIndex", "slip_prediction": "SlipPredictionStage",
+           "slip_regressor": "SlipRegressor", "image_ring": "ImageRing", "health": "HealthMonitor",
+           "vo": "VoStage", "planner": "PlannerStage", "path_follower": "PathFollower",
+           "drive_command": "DriveCommandPublisher"}
+fails = []
+print("| member | runs | measured instructions | charged ns | measured / charged |")
+print("|---|---:|---:|---:|---:|")
+for m in summary["schedule"]:
+    name = m["name"]
+    if name not in classes:
+        fails.append(f"{name}: no class mapping in cost_model.sh")
+        continue
+    ir = cost.get(classes[name], 0)
+    charged = m["total_ns"]
+    ratio = ir / charged if charged > 0 else float("inf") if ir > 0 else 0.0
+    print(f"| {name} | {m['runs']} | {ir} | {charged} | {ratio:.2f} |")
+    if ir > charged:
+        fails.append(f"{name}: charged {charged} ns for {ir} instructions ({ratio:.2f}x)")
+if summary["cycles"] < 500 or summary.get("images_received", 0) < 10:
+    fails.append("the replay was too short to measure")
+if fails:
+    print("FAIL:", "; ".join(fails))
+    sys.exit(1)
+print("cost model: ok")
+PY
