@@ -1,5 +1,7 @@
 // FlightSystem: initialises with the default (calibrated) budgets, refuses an index budget smaller
-// than its largest patch, and ticks allocation-free with no input on the simulated clock.
+// than its largest patch, and ticks allocation-free with no input on the simulated clock; fed with
+// stereo pairs and poses (armed: on_stereo_pair and every member's steps), it allocates nothing and
+// overruns only when a budget does not fit the tick.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -9,6 +11,7 @@
 
 #include "components/flight/FlightSystem.hpp"
 #include "components/patch_index/test/MeanIntensityClassifier.hpp"
+#include "components/vo/test/VoTestScene.hpp"
 #include "platform/alloc/CountingAllocator.hpp"
 #include "platform/can/LoopbackCanBus.hpp"
 
@@ -49,6 +52,93 @@ struct Rig {
     EXPECT_TRUE(classifier.add_class("bright", 180.0f, 10.0f));
   }
 };
+
+// The flight topology fed with data: stereo pairs of the ray-cast test scene (textured ground
+// 1.3 m below the camera, pitched down 25 degrees), a pose at every pair, 50 ticks a pair.
+struct FedRun {
+  std::uint64_t overruns = 0;
+  std::uint64_t allocations = 0;
+  std::uint64_t perception_units = 0;
+  std::uint64_t perception_over_budget = 0;
+  std::uint64_t index_runs = 0;
+};
+
+FedRun run_fed(const MemberBudget& perception) {
+  constexpr double kPitchRad = 0.44;
+  constexpr double kStepM = 0.15;
+  constexpr std::int64_t kFrameNs = 500000000;
+  vo::test::Scene scene;
+  FlightConfig c = small_config();
+  c.camera.fx = scene.cam.fx;
+  c.camera.fy = scene.cam.fy;
+  c.camera.cx = scene.cam.cx;
+  c.camera.cy = scene.cam.cy;
+  c.baseline_m = scene.cam.baseline_m;
+  c.image_channels = 1;
+  Eigen::Matrix3d base;  // camera z forward -> rover x, x right -> -y, y down -> -z; pitched down
+  base << 0, 0, 1, -1, 0, 0, 0, -1, 0;
+  c.rover_from_left.q = Eigen::Quaterniond(base * Eigen::AngleAxisd(-kPitchRad, Eigen::Vector3d::UnitX()));
+  c.rover_from_left.t = Eigen::Vector3d(0.2, 0.0, 1.3);
+  c.perception = perception;
+  Rig r;
+  auto sys = std::make_unique<FlightSystem>(r.clock, r.bus, r.classifier, c);
+  EXPECT_EQ(sys->init(64u << 20), Status::Ok);
+  const Eigen::Matrix3d rot = Eigen::AngleAxisd(-kPitchRad, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  constexpr int kFrames = 4;
+  std::vector<std::uint8_t> left[kFrames], right[kFrames];
+  for (int i = 0; i < kFrames; ++i) {
+    scene.render(rot, Eigen::Vector3d(0, 0, kStepM * i), false, &left[i]);
+    scene.render(rot, Eigen::Vector3d(0, 0, kStepM * i), true, &right[i]);
+  }
+  const std::int32_t w = scene.cam.width, h = scene.cam.height;
+  sys->scheduler().start(0);
+  FedRun out;
+  {
+    heap::ScopedCount count;
+    for (int i = 0; i < kFrames; ++i) {
+      Pose3 pose;
+      pose.stamp_ns = static_cast<std::int64_t>(i) * kFrameNs;
+      pose.t = Eigen::Vector3d(kStepM * i, 0.0, 0.0);
+      EXPECT_TRUE(sys->pose_input().push(pose));
+      EXPECT_EQ(sys->on_stereo_pair(pose.stamp_ns, ConstImageU8(left[i].data(), w, h, w, 1),
+                                    ConstImageU8(right[i].data(), w, h, w, 1)),
+                Status::Ok);
+      for (int k = 0; k < 50; ++k) sys->scheduler().run_next_tick();
+    }
+    out.allocations = count.allocations();
+  }
+  out.overruns = sys->scheduler().deadline_overruns();
+  for (std::size_t g = 0; g < sys->scheduler().group_count(); ++g) {
+    const RateGroup& group = sys->scheduler().group(g);
+    for (std::size_t i = 0; i < group.member_count(); ++i) {
+      const std::string name = group.member(i).name();
+      if (name == "perception") {
+        out.perception_units = group.member_stats(i).total_units;
+        out.perception_over_budget = group.member_stats(i).over_budget;
+      }
+      if (name == "patch_index") out.index_runs = group.member_stats(i).runs;
+    }
+  }
+  EXPECT_GT(sys->perception().frames_completed(), 0u);
+  EXPECT_GT(sys->perception().points_inserted(), 1000u);  // the map was built from the images
+  return out;
+}
+
+TEST(FlightSystem, FedWithImagesRunsWithoutHeapAndOverrunsOnlyWhenBudgetsDoNotFit) {
+  ASSERT_TRUE(heap::counting_works());
+  // The default budgets fit the tick: stereo runs on every pair, no overrun, no allocation.
+  const FedRun fits = run_fed(FlightConfig{}.perception);
+  EXPECT_EQ(fits.allocations, 0u);
+  EXPECT_GT(fits.perception_units, 500u);  // the pairs were really processed
+  EXPECT_GT(fits.index_runs, 0u);
+  EXPECT_EQ(fits.overruns, 0u);
+  EXPECT_EQ(fits.perception_over_budget, 0u);
+  // The same work at 450 us a unit: 24 units = 10.8 ms, more than the 10 ms tick by itself.
+  const FedRun late = run_fed(MemberBudget{5000000, 24, 450000});
+  EXPECT_EQ(late.allocations, 0u);
+  EXPECT_GT(late.overruns, 0u);
+  EXPECT_GT(late.perception_over_budget, 0u);
+}
 
 TEST(FlightSystem, DefaultBudgetsInitialiseAndTickWithoutHeap) {
   Rig r;
