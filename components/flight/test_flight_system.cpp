@@ -56,11 +56,8 @@ struct Rig {
 // The flight topology fed with data: stereo pairs of the ray-cast test scene (textured ground
 // 1.3 m below the camera, pitched down 25 degrees), a pose at every pair, 50 ticks a pair.
 struct FedRun {
-  std::uint64_t overruns = 0;
-  std::uint64_t allocations = 0;
-  std::uint64_t perception_units = 0;
-  std::uint64_t perception_over_budget = 0;
-  std::uint64_t index_runs = 0;
+  std::uint64_t overruns = 0, allocations = 0;
+  std::uint64_t perception_units = 0, perception_over_budget = 0, index_runs = 0;
 };
 
 FedRun run_fed(const MemberBudget& perception) {
