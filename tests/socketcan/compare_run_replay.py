@@ -104,6 +104,17 @@ def main():
     # One step can be off by more when a tick overran and a burst of encoder frames was stamped late
     # (UML on a loaded machine); the 95th percentile is what the bus timing must keep.
     need(dstep and step_p95 <= 6.0, "measured slip p95 difference %.3f pp > 6" % step_p95)
+    # Overruns under SCHED_FIFO: the replay of the same topology has 0 on the cost model, but inside
+    # UML every system call costs ~0.4 ms of wall time and the guest has one CPU shared with the
+    # camera thread, so the count follows the host's load: 19-480 of ~4,400 cycles (0.4-11 %) on a
+    # quiet 2-core host (docs/deploy.md), 7,902 of 11,955 (66 %) in CI on 2026-12-22 at a load of
+    # ~20 on 2 cores. The bound, 80 % of the cycles, holds at that load and still fails a loop that
+    # overruns (nearly) every tick: a flight thread that blocks, spins or runs without SCHED_FIFO
+    # behind the camera thread. It cannot see one slow 5 Hz member (5 % of the ticks): the
+    # deterministic checks do (timing.cost_model, the replays' deadline_overruns == 0).
+    need(run["sched_fifo"] is True, "the run did not get SCHED_FIFO")
+    need(run["deadline_overruns"] <= 0.8 * run["cycles"],
+         "overruns %s of %s cycles > 80 %%" % (run["deadline_overruns"], run["cycles"]))
     need(coverage >= 0.8, "coverage %.2f < 0.8" % coverage)
     need(len(dslip) >= 5, "only %d common slip predictions" % len(dslip))
     need(dslip and med <= 1.0, "median slip difference %.3f pp > 1.0" % med)
