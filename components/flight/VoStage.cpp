@@ -21,10 +21,8 @@ constexpr EventSpec kEvents[] = {
 // Units (~1000 instructions, as the engine's) of copying / converting n pixels.
 std::uint32_t copy_units(std::size_t pixels) { return static_cast<std::uint32_t>(pixels * 4u / 1000u + 1u); }
 
-// Work done is charged even when it overdraws the cycle's budget (the rest of the cycle is spent).
-void charge(WorkBudget& budget, std::uint32_t units) {
-  if (!budget.take(units)) (void)budget.take(budget.remaining());
-}
+// Work done is charged in full, even when it overdraws the cycle's budget.
+void charge(WorkBudget& budget, std::uint32_t units) { budget.charge(units); }
 }  // namespace
 
 const char* to_string(PoseSourceMode m) {

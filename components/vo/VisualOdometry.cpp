@@ -151,7 +151,7 @@ FrameStatus VisualOdometry::begin(ConstImageU8 left, ConstImageU8 right, std::in
   pyr_level_ = 1;
   pyr_row_ = 0;
   // The input checks read every pixel (~8 instructions each), charged with the first slice.
-  counters_.units += static_cast<std::uint64_t>(left.width) * left.height * 8u / 1000u;
+  pending_units_ = static_cast<std::uint32_t>(static_cast<std::uint64_t>(left.width) * left.height * 8u / 1000u);
   return FrameStatus::Ok;
 }
 
@@ -160,10 +160,10 @@ bool VisualOdometry::spend(WorkBudget& budget, std::uint32_t units) {
     counters_.units += units;
     return true;
   }
-  // An item larger than a whole cycle's budget runs alone in a fresh cycle.
+  // An item larger than a whole cycle's budget runs alone in a fresh cycle, charged in full.
   if (budget.used() == 0) {
     counters_.units += units;
-    (void)budget.take(budget.remaining());
+    budget.charge(units);
     return true;
   }
   return false;
@@ -200,7 +200,7 @@ void VisualOdometry::predict_guess(const Correspondence& c, float* gx, float* gy
 
 void VisualOdometry::charge(WorkBudget& budget, std::uint32_t units) {
   counters_.units += units;
-  if (!budget.take(units)) (void)budget.take(budget.remaining());
+  budget.charge(units);
 }
 
 bool VisualOdometry::track_checked(WorkBudget& budget, std::uint32_t prepaid, float u, float v, float gx, float gy,
@@ -395,19 +395,19 @@ bool VisualOdometry::slice_detect(WorkBudget& budget) {
   }
   const std::uint32_t select_units = static_cast<std::uint32_t>(config_.camera.width) *
                                      static_cast<std::uint32_t>(config_.camera.height) * 10u / 1000u;
-  counters_.units += select_units;
+  charge(budget, select_units);
   n_corners_ = detector_.select(corners_, config_.max_features - n_);
   relaxed_ = false;
   next_ = 0;
   return true;
 }
 
-bool VisualOdometry::relax_detection() {
+bool VisualOdometry::relax_detection(WorkBudget& budget) {
   if (relaxed_ || n_ >= config_.min_keyframe_features || n_ >= config_.max_features) return false;
   relaxed_ = true;
   ++counters_.relaxed_detections;
-  counters_.units += static_cast<std::uint32_t>(config_.camera.width) * static_cast<std::uint32_t>(config_.camera.height) *
-                     10u / 1000u;
+  charge(budget, static_cast<std::uint32_t>(config_.camera.width) * static_cast<std::uint32_t>(config_.camera.height) *
+                     10u / 1000u);
   n_corners_ = detector_.select(corners_, config_.max_features - n_, true);
   next_ = 0;
   return true;
@@ -447,6 +447,10 @@ void VisualOdometry::complete(FrameStatus status) {
 }
 
 bool VisualOdometry::run_slice(WorkBudget& budget) {
+  if (pending_units_ > 0 && stage_ != Stage::Idle) {  // begin()'s input checks, with the first slice
+    charge(budget, pending_units_);
+    pending_units_ = 0;
+  }
   // Bounded: each pass moves to a later stage or returns.
   for (int pass = 0; pass < 16 && stage_ != Stage::Idle; ++pass) {
     switch (stage_) {
@@ -519,7 +523,7 @@ bool VisualOdometry::run_slice(WorkBudget& budget) {
         break;
       case Stage::DetectStereo: {
         if (!slice_detect_stereo(budget)) return false;
-        if (relax_detection()) break;  // too few corners: the weaker ones too, then stereo again
+        if (relax_detection(budget)) break;  // too few corners: the weaker ones too, then stereo again
         kf_features_ = n_;
         const bool was_tracking = have_keyframe_;
         have_keyframe_ = n_ >= config_.motion.min_inliers;

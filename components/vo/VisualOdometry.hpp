@@ -117,7 +117,7 @@ class VisualOdometry final : public SlicedJob {
   bool needs_recovery() const;
   bool slice_shift(WorkBudget& budget);
   bool slice_retrack(WorkBudget& budget);
-  // Work done beyond what was spent for it: charged even when it overdraws the budget.
+  // Work done beyond what was spent for it: charged in full even when it overdraws the budget.
   void charge(WorkBudget& budget, std::uint32_t units);
   // Forward and backward track; the work it ran beyond `prepaid` units is charged.
   bool track_checked(WorkBudget& budget, std::uint32_t prepaid, float u, float v, float gx, float gy, float* x,
@@ -125,7 +125,7 @@ class VisualOdometry final : public SlicedJob {
   bool slice_stereo(WorkBudget& budget);
   bool slice_detect(WorkBudget& budget);
   bool slice_detect_stereo(WorkBudget& budget);
-  bool relax_detection();
+  bool relax_detection(WorkBudget& budget);
   void compact();
   void start_motion();
   void finish_motion();
@@ -141,6 +141,7 @@ class VisualOdometry final : public SlicedJob {
   int cur_ = 0;
   CornerDetector detector_;
   CoarseShift coarse_;
+  std::uint32_t pending_units_ = 0;  // work done in begin(), charged with the first slice
   bool relaxed_ = false;              // this keyframe's detection has taken the weak corners too
   float shift_u_ = 0, shift_v_ = 0;  // the coarse shift of this frame, level-0 pixels
   MotionEstimator estimator_;

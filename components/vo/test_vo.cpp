@@ -149,7 +149,7 @@ TEST(VisualOdometry, SlicedUnderASmallBudgetGivesBitIdenticalPoses) {
   for (const std::vector<Frame>* drive_frames : {&drive(), &turn}) {
     Engine whole(scene.cam), sliced(scene.cam);
     const auto& frames = *drive_frames;
-    std::uint64_t slices = 0;
+    std::uint64_t slices = 0, charged = 0;
     for (std::size_t i = 0; i < 6; ++i) {
       const std::int64_t stamp = static_cast<std::int64_t>(i + 1) * 100000000;
       const VoOutput& a = whole.vo.process(view(frames[i].left, scene.cam), view(frames[i].right, scene.cam), stamp);
@@ -159,7 +159,7 @@ TEST(VisualOdometry, SlicedUnderASmallBudgetGivesBitIdenticalPoses) {
       for (int k = 0; k < 100000 && !done; ++k, ++slices) {
         WorkBudget budget(300);
         done = sliced.vo.run_slice(budget);
-        ASSERT_LE(budget.used(), 300u);
+        charged += budget.used();  // may overdraw: work known only afterwards is charged in full
       }
       ASSERT_TRUE(done);
       const VoOutput& b = sliced.vo.output();
@@ -169,6 +169,7 @@ TEST(VisualOdometry, SlicedUnderASmallBudgetGivesBitIdenticalPoses) {
     }
     EXPECT_GT(slices, 30u);  // it really was sliced
     EXPECT_EQ(whole.vo.counters().units, sliced.vo.counters().units);
+    EXPECT_EQ(charged, sliced.vo.counters().units);  // every unit counted went to the budget: none hidden
     EXPECT_EQ(whole.vo.counters().coarse_searches, sliced.vo.counters().coarse_searches);
     if (drive_frames == &turn) {
       EXPECT_EQ(sliced.vo.counters().coarse_searches, 1u);
