@@ -106,12 +106,14 @@ bool CoarseShift::estimate(const ConstImageU8& from, const ConstImageU8& to, flo
 }
 
 std::uint32_t CoarseShift::cost_units(std::int32_t w, std::int32_t h) const {
-  const std::uint64_t sw = static_cast<std::uint64_t>(w / 2), sh = static_cast<std::uint64_t>(h / 2);
-  const std::uint64_t shifts = (2 * static_cast<std::uint64_t>(config_.max_shift_fraction_x * sw) + 1) *
-                               (2 * static_cast<std::uint64_t>(config_.max_shift_fraction_y * sh) + 1);
-  // ~5 instructions per compared pixel (the overlap averages ~3/4 of the small image), ~12 per
-  // pixel of the two shrinks.
-  return static_cast<std::uint32_t>((shifts * sw * sh * 4u + sw * sh * 24u) / 1000u + 1u);
+  const std::int64_t sw = w / 2, sh = h / 2;
+  const auto rx = static_cast<std::int64_t>(config_.max_shift_fraction_x * static_cast<double>(sw));
+  const auto ry = static_cast<std::int64_t>(config_.max_shift_fraction_y * static_cast<double>(sh));
+  // Pixels compared over all shifts: the overlaps (sw - |sx|) (sh - |sy|) summed, ~3.5 instructions
+  // each (callgrind: 1.62 M for the 494 k of a 320x240 camera), plus ~12 a pixel for the shrinks.
+  const std::int64_t cols = (2 * rx + 1) * sw - rx * (rx + 1), rows = (2 * ry + 1) * sh - ry * (ry + 1);
+  const std::int64_t compared = cols > 0 && rows > 0 ? cols * rows : 0;
+  return static_cast<std::uint32_t>((compared * 7 / 2 + sw * sh * 24) / 1000 + 1);
 }
 
 }  // namespace slipnav::vo

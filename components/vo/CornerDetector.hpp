@@ -53,6 +53,7 @@ class CornerDetector {
   // Cost of scoring one row, in VoCost units (estimated instructions / 1000).
   std::uint32_t row_cost_units() const;
   std::int32_t rows_total() const { return image_.height + 1; }
+  bool rows_done() const { return next_row_ > image_.height; }
 
  private:
   void gradient_row(std::int32_t y);

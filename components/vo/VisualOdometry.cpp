@@ -387,27 +387,32 @@ void VisualOdometry::make_keyframe() {
   stage_ = Stage::Detect;
 }
 
+std::uint32_t VisualOdometry::select_units() const {
+  return static_cast<std::uint32_t>(config_.camera.width) * static_cast<std::uint32_t>(config_.camera.height) * 10u /
+         1000u;
+}
+
 bool VisualOdometry::slice_detect(WorkBudget& budget) {
   const std::uint32_t units = detector_.row_cost_units() * 8u;
-  for (int guard = 0; guard < 100000; ++guard) {
+  for (int guard = 0; guard < 100000 && !detector_.rows_done(); ++guard) {
     if (!spend(budget, units)) return false;
     if (detector_.run_rows(8)) break;
   }
-  const std::uint32_t select_units = static_cast<std::uint32_t>(config_.camera.width) *
-                                     static_cast<std::uint32_t>(config_.camera.height) * 10u / 1000u;
-  charge(budget, select_units);
+  if (!spend(budget, select_units())) return false;  // the selection: its own item
   n_corners_ = detector_.select(corners_, config_.max_features - n_);
   relaxed_ = false;
   next_ = 0;
   return true;
 }
 
-bool VisualOdometry::relax_detection(WorkBudget& budget) {
-  if (relaxed_ || n_ >= config_.min_keyframe_features || n_ >= config_.max_features) return false;
+// Returns false when the budget is spent before the relaxed selection could run (call again).
+bool VisualOdometry::relax_detection(WorkBudget& budget, bool* relaxed) {
+  *relaxed = false;
+  if (relaxed_ || n_ >= config_.min_keyframe_features || n_ >= config_.max_features) return true;
+  if (!spend(budget, select_units())) return false;
   relaxed_ = true;
+  *relaxed = true;
   ++counters_.relaxed_detections;
-  charge(budget, static_cast<std::uint32_t>(config_.camera.width) * static_cast<std::uint32_t>(config_.camera.height) *
-                     10u / 1000u);
   n_corners_ = detector_.select(corners_, config_.max_features - n_, true);
   next_ = 0;
   return true;
@@ -523,7 +528,9 @@ bool VisualOdometry::run_slice(WorkBudget& budget) {
         break;
       case Stage::DetectStereo: {
         if (!slice_detect_stereo(budget)) return false;
-        if (relax_detection(budget)) break;  // too few corners: the weaker ones too, then stereo again
+        bool relaxed = false;
+        if (!relax_detection(budget, &relaxed)) return false;
+        if (relaxed) break;  // too few corners: the weaker ones too, then stereo again
         kf_features_ = n_;
         const bool was_tracking = have_keyframe_;
         have_keyframe_ = n_ >= config_.motion.min_inliers;

@@ -125,7 +125,8 @@ class VisualOdometry final : public SlicedJob {
   bool slice_stereo(WorkBudget& budget);
   bool slice_detect(WorkBudget& budget);
   bool slice_detect_stereo(WorkBudget& budget);
-  bool relax_detection(WorkBudget& budget);
+  bool relax_detection(WorkBudget& budget, bool* relaxed);
+  std::uint32_t select_units() const;
   void compact();
   void start_motion();
   void finish_motion();
