@@ -147,6 +147,7 @@ class FlightSystem final : private PosedPairSink {
   const PlannerStage& planner() const { return planner_; }
   const PathFollower& follower() const { return follower_; }
   const DriveCommandPublisher& drive_publisher() const { return drive_publisher_; }
+  const DriveCommandMonitor& drive_monitor() const { return drive_; }
   SlipRegressor& regressor() { return regressor_; }
   const PerceptionStage& perception() const { return perception_; }
   const VoStage& vo() const { return vo_; }

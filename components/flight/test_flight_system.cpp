@@ -11,6 +11,7 @@
 
 #include "components/flight/FlightSystem.hpp"
 #include "components/patch_index/test/MeanIntensityClassifier.hpp"
+#include "components/drivers/test/DriverTestRig.hpp"
 #include "components/vo/test/VoTestScene.hpp"
 #include "platform/alloc/CountingAllocator.hpp"
 #include "platform/can/LoopbackCanBus.hpp"
@@ -58,7 +59,28 @@ struct Rig {
 struct FedRun {
   std::uint64_t overruns = 0, allocations = 0;
   std::uint64_t perception_units = 0, perception_over_budget = 0, index_runs = 0;
+  std::uint64_t drive_commands = 0, steps_measured = 0;
 };
+
+// The rover's bus for one 10 ms tick: six wheel encoders turning at 3 rad/s (0.3 m/s on 0.10 m
+// wheels), an IMU sample (level), and a drive command every 10th tick (a new step every 50).
+void inject_bus_tick(LoopbackCanBus& bus, std::int64_t t_ns, std::uint64_t tick, testrig::WheelNode (&wheels)[6]) {
+  for (testrig::WheelNode& w : wheels) EXPECT_EQ(bus.inject(w.frame(t_ns, 0.01)), Status::Ok);
+  CanFrame imu[3];
+  testrig::imu_frames(0.0, 0.0, static_cast<std::uint8_t>(tick & 0x0F), t_ns, imu);
+  for (const CanFrame& f : imu) EXPECT_EQ(bus.inject(f), Status::Ok);
+  if (tick % 10 == 0) {
+    rover_can::DriveCommandMsg m;
+    m.forward_mps = 0.3;
+    m.step_id = static_cast<std::uint16_t>(tick / 50);
+    m.mode = rover_can::DriveMode::Drive;
+    m.counter = static_cast<std::uint8_t>((tick / 10) & 0x0F);
+    CanFrame f;
+    EXPECT_EQ(rover_can::encode_drive_command(m, f), Status::Ok);
+    f.stamp_ns = t_ns;
+    EXPECT_EQ(bus.inject(f), Status::Ok);
+  }
+}
 
 FedRun run_fed(const MemberBudget& perception) {
   constexpr double kPitchRad = 0.44;
@@ -88,6 +110,11 @@ FedRun run_fed(const MemberBudget& perception) {
     scene.render(rot, Eigen::Vector3d(0, 0, kStepM * i), true, &right[i]);
   }
   const std::int32_t w = scene.cam.width, h = scene.cam.height;
+  testrig::WheelNode wheels[6];
+  for (int k = 0; k < 6; ++k) {
+    wheels[k].wheel = k;
+    wheels[k].rate_rad_s = 3.0;
+  }
   sys->scheduler().start(0);
   FedRun out;
   {
@@ -100,11 +127,16 @@ FedRun run_fed(const MemberBudget& perception) {
       EXPECT_EQ(sys->on_stereo_pair(pose.stamp_ns, ConstImageU8(left[i].data(), w, h, w, 1),
                                     ConstImageU8(right[i].data(), w, h, w, 1)),
                 Status::Ok);
-      for (int k = 0; k < 50; ++k) sys->scheduler().run_next_tick();
+      for (int k = 0; k < 50; ++k) {
+        inject_bus_tick(r.bus, sys->scheduler().next_tick_ns(), sys->scheduler().ticks(), wheels);
+        sys->scheduler().run_next_tick();
+      }
     }
     out.allocations = count.allocations();
   }
   out.overruns = sys->scheduler().deadline_overruns();
+  out.drive_commands = sys->drive_monitor().commands();
+  out.steps_measured = sys->learning().steps_measured();
   for (std::size_t g = 0; g < sys->scheduler().group_count(); ++g) {
     const RateGroup& group = sys->scheduler().group(g);
     for (std::size_t i = 0; i < group.member_count(); ++i) {
@@ -128,6 +160,8 @@ TEST(FlightSystem, FedWithImagesRunsWithoutHeapAndOverrunsOnlyWhenBudgetsDoNotFi
   EXPECT_EQ(fits.allocations, 0u);
   EXPECT_GT(fits.perception_units, 500u);  // the pairs were really processed
   EXPECT_GT(fits.index_runs, 0u);
+  EXPECT_EQ(fits.drive_commands, 20u);  // every DRIVE_CMD on the bus reached the monitor
+  EXPECT_GT(fits.steps_measured, 0u);   // wheels + poses made slip steps for SlipLearning
   EXPECT_EQ(fits.overruns, 0u);
   EXPECT_EQ(fits.perception_over_budget, 0u);
   // The same work at 450 us a unit: 24 units = 10.8 ms, more than the 10 ms tick by itself.
