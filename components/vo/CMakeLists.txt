@@ -19,7 +19,7 @@ if(SLIPNAV_BUILD_TESTS AND NOT SLIPNAV_UNIT_TESTS_ONLY)
       10000000 40000000)
   set_tests_properties(timing.vo_frame_instructions PROPERTIES LABELS "timing" TIMEOUT 300)
   # A frame after a sudden 16-degree turn: the lost tracks' LK runs, the coarse shift search and the
-  # re-tracking (docs/vo.md: ~102 M measured, charged 57.6 k units).
+  # re-tracking (docs/vo.md: ~102 M measured, charged 56.4 k units).
   add_test(NAME timing.vo_turn_frame_instructions
     COMMAND ${PROJECT_SOURCE_DIR}/tests/timing/callgrind-budget.sh $<TARGET_FILE:vo_timing_probe> turn
       50000000 160000000)
