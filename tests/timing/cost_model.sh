@@ -21,16 +21,19 @@ python3 - "$out/replay/summary.json" "$out/cg.out" <<'PY'
 import json, re, sys
 summary, cg = json.load(open(sys.argv[1])), sys.argv[2]
 # Inclusive instructions of every X::on_step over the run (callgrind, uncompressed names).
-calls, cost, cfn, pending = {}, {}, None, None
+calls, cost, fn_calls, fn_cost, cfn, pending = {}, {}, {}, {}, None, None
 for line in open(cg, errors="replace"):
     if line.startswith("cfn="):
         cfn = line[4:].strip()
     elif line.startswith("calls="):
-        pending = cfn
+        pending = (cfn, int(line.split()[0][6:]))
     elif pending is not None:
         parts = line.split()
         if len(parts) >= 2:
-            m = re.fullmatch(r"(?:slipnav::)?([\w:]+)::on_step\(slipnav::CycleContext const&\)", pending)
+            fn, n = pending
+            fn_calls[fn] = fn_calls.get(fn, 0) + n
+            fn_cost[fn] = fn_cost.get(fn, 0) + int(parts[1])
+            m = re.fullmatch(r"(?:slipnav::)?([\w:]+)::on_step\(slipnav::CycleContext const&\)", fn)
             if m:
                 cost[m.group(1)] = cost.get(m.group(1), 0) + int(parts[1])
         pending = None
@@ -55,6 +58,34 @@ for m in summary["schedule"]:
     print(f"| {name} | {m['runs']} | {ir} | {charged} | {ratio:.2f} |")
     if ir > charged:
         fails.append(f"{name}: charged {charged} ns for {ir} instructions ({ratio:.2f}x)")
+# Instruction budgets of the flown code at FlightConfig's sizes (320x240 pairs, 48 disparities,
+# 900 map cells, the texton model trained above): average instructions per call, [min, max]
+# about -25 % / +30 % around the figures measured when they were set (docs/reliability.md), so
+# a regression (or work silently skipped) fails. Per stereo frame: the perception member's
+# instructions over the frames it completed.
+def per_call(pattern):
+    hits = [f for f in fn_calls if re.fullmatch(pattern, f)]
+    if len(hits) != 1:
+        fails.append(f"{pattern}: {len(hits)} functions matched")
+        return None
+    return fn_cost[hits[0]] / max(1, fn_calls[hits[0]])
+frames = summary.get("stereo_frames", 0)
+budgets = [
+    ("texton classifier, a patch", per_call(r"slipnav::terrain::TerrainClassifier::classify\(slipnav::ConstImageU8 const&, float, slipnav::ClassDistribution&\)"), 1.5e6, 2.6e6),
+    ("reprojection, a row", per_call(r"slipnav::Reprojector::reproject_rows\(.*\)"), 7.5e3, 13.2e3),
+    ("SlipPredictionStage, a run", per_call(r"slipnav::SlipPredictionStage::on_step\(slipnav::CycleContext const&\)"), 1.75e5, 3.05e5),
+    ("PerceptionStage, a stereo frame", cost.get("PerceptionStage", 0) / max(1, frames), 1.05e8, 1.8e8),
+    ("FlightSystem::on_stereo_pair, a pair", per_call(r"slipnav::FlightSystem::on_stereo_pair\(.*\)"), 5.0e4, 8.7e4),
+    ("flight tick with images (all members + scheduler)", per_call(r"slipnav::Scheduler::run_tick_now\(\)"), 2.4e6, 4.2e6),
+]
+print("| budget | instructions per call | min | max |")
+print("|---|---:|---:|---:|")
+for what, v, lo, hi in budgets:
+    if v is None:
+        continue
+    print(f"| {what} | {v:.0f} | {lo:.0f} | {hi:.0f} |")
+    if not lo <= v <= hi:
+        fails.append(f"{what}: {v:.0f} instructions outside [{lo:.0f}, {hi:.0f}]")
 if summary["cycles"] < 500 or summary.get("images_received", 0) < 10:
     fails.append("the replay was too short to measure")
 if fails:
