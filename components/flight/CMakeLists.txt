@@ -7,6 +7,8 @@ target_link_libraries(slipnav_flight PUBLIC slipnav_framework slipnav_interfaces
 
 slipnav_add_gtest(NAME test_flight_system SOURCES test_flight_system.cpp
   LIBS slipnav_flight slipnav_can slipnav_counting_alloc LABELS "unit;noheap")
+slipnav_add_gtest(NAME test_slip_learning SOURCES test_slip_learning.cpp
+  LIBS slipnav_flight slipnav_counting_alloc LABELS "unit;noheap")
 slipnav_add_gtest(NAME test_navigation SOURCES test_navigation.cpp
   LIBS slipnav_flight slipnav_counting_alloc LABELS "unit;noheap")
 slipnav_add_gtest(NAME test_vo_stage SOURCES test_vo_stage.cpp LIBS slipnav_flight slipnav_counting_alloc
