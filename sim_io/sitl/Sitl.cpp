@@ -130,8 +130,9 @@ int run_sitl(const SitlOptions& o, SitlSummary* out_summary, std::string* err) {
   // ---- refusals (nothing written) ----
   sim::Scenario sc;
   if (!sim::make_scenario(o.scenario, o.seed, sc)) return fail(2, "unknown scenario " + o.scenario);
-  if (o.pose_source != "stream") {
-    return fail(2, "--pose-source " + o.pose_source + ": not flown in sitl yet (only 'stream': the true pose)");
+  PoseSourceMode pose_mode = PoseSourceMode::Stream;
+  if (!parse_pose_source(o.pose_source.c_str(), &pose_mode) || pose_mode == PoseSourceMode::Wheel) {
+    return fail(2, "--pose-source " + o.pose_source + ": stream (the true pose) or vo (the rover's own stereo VO)");
   }
   if (o.planner != "geometric" && o.planner != "slip" && o.planner != "oracle") {
     return fail(2, "--planner " + o.planner + ": geometric, slip or oracle");
@@ -171,6 +172,7 @@ int run_sitl(const SitlOptions& o, SitlSummary* out_summary, std::string* err) {
   const std::string slip_model_in = o.models_dir + "/slip.model";
   if (file_exists(slip_model_in)) fc.regressor.model_path = slip_model_in.c_str();
   fc.learning = o.learn;
+  fc.pose_source = pose_mode;
   fc.command_drive = true;
   fc.navigation.enabled = true;
   fc.navigation.planner.has_goal = true;
@@ -245,6 +247,8 @@ int run_sitl(const SitlOptions& o, SitlSummary* out_summary, std::string* err) {
   const std::int64_t n_ticks = static_cast<std::int64_t>(std::llround(duration_s * 100.0));
   clock.set_ns(kStartNs);
   sys->scheduler().start(kStartNs);
+  // VO: the rover is told where it starts, nothing after that (as replay).
+  if (pose_mode == PoseSourceMode::Vo) sys->set_start_pose(rov.true_pose(kStartNs));
   heap::reset_counts_for_tests();
   const std::uint64_t heap_before = heap::armed_allocations_total();
   std::int64_t k = 0;
@@ -261,7 +265,7 @@ int run_sitl(const SitlOptions& o, SitlSummary* out_summary, std::string* err) {
     if (image_now || k % 10 == 0) {
       const Pose3 p = rov.true_pose(t);
       (void)rec.record_pose(p);
-      (void)sys->pose_input().push(p);
+      if (pose_mode == PoseSourceMode::Stream) (void)sys->pose_input().push(p);
     }
     if (image_now) {
       rov.image_boundary(t, steps);

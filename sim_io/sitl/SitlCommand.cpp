@@ -1,5 +1,5 @@
 // `slipnav sitl --scenario NAME --seed N --out DIR --models DIR [--goal X,Y] [--duration-s T]
-//  [--planner geometric|slip|oracle] [--pose-source stream] [--learn] [--save-models DIR]`
+//  [--planner geometric|slip|oracle] [--pose-source stream|vo] [--learn] [--save-models DIR]`
 // (`slipnav sitl --help` lists every option with its default).
 #include <cstdio>
 #include <cstdlib>
@@ -42,7 +42,7 @@ Job declare_sitl(CLI::App& cmd) {
       ->check(CLI::Range(0.0, 3600.0));
   cmd.add_option("--planner", c.planner, "geometric, slip (learned models) or oracle (the simulator's curves)")
       ->check(one_of({"geometric", "slip", "oracle"}));
-  cmd.add_option("--pose-source", c.pose_source, "rover pose: stream (the true pose)")->check(one_of({"stream", "vo"}));
+  cmd.add_option("--pose-source", c.pose_source, "rover pose: stream (the true pose) or vo (the rover's own stereo VO from its start pose)")->check(one_of({"stream", "vo"}));
   cmd.add_flag("--learn", c.learn, "learn slip online while driving (else the models are frozen)");
   cmd.add_option("--save-models", c.save_models_dir, "write the learned slip.model here at the end (with --learn)");
   cmd.add_option("--camera-hz", c.camera_hz, "stereo pairs per second")->check(CLI::Range(0.2, 10.0));

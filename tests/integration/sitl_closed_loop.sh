@@ -6,8 +6,10 @@
 #    simulator's rule), STOP never needed; DRIVE_CMD frames of the flight software in can.log;
 #  - slip-aware planner with the simulator's own curves (oracle), goal beside the sand: reached;
 #  - the same short drive twice: byte-identical outputs;
-#  - bad input: a goal outside the map, --save-models without --learn, --pose-source vo (not flown
-#    yet) are refused (exit 2, nothing written); a goal on the ridge top that no traversable path
+#  - the oracle drive again with the rover's own VO poses (--pose-source vo, told only its start):
+#    reached too, without heap or deadline overruns;
+#  - bad input: a goal outside the map, --save-models without --learn, --pose-source wheel are
+#    refused (exit 2, nothing written); a goal on the ridge top that no traversable path
 #    reaches is not reached and the run ends (planner STOP event or the simulator's stuck rule).
 #   sitl_closed_loop.sh SLIPNAV OUT_DIR
 set -euo pipefail
@@ -35,7 +37,11 @@ grep -q ' 100#' "$out/geometric/can.log" || fail "no DRIVE_CMD (0x100) from the 
 sitl oracle --planner oracle --goal=-6,7.5 --duration-s 150
 [[ $(key "$out/oracle" reached_goal) == true ]] || fail "slip-aware (oracle) planner did not reach the goal ($(key "$out/oracle" end_reason))"
 [[ $(key "$out/oracle" stuck) == false ]] || fail "slip-aware (oracle) planner stuck"
-for d in geometric oracle; do
+sitl oracle_vo --planner oracle --goal=-6,7.5 --duration-s 150 --pose-source vo
+[[ $(key "$out/oracle_vo" pose_source) == vo ]] || fail "oracle_vo: pose source $(key "$out/oracle_vo" pose_source)"
+[[ $(key "$out/oracle_vo" reached_goal) == true ]] ||
+  fail "slip-aware (oracle) planner on VO poses did not reach the goal ($(key "$out/oracle_vo" end_reason))"
+for d in geometric oracle oracle_vo; do
   [[ $(key "$out/$d" heap_allocations_after_init) == 0 ]] || fail "$d: heap allocations after init"
   [[ $(key "$out/$d" deadline_overruns) == 0 ]] || fail "$d: deadline overruns"
   [[ $(key "$out/$d" replans) -gt 10 ]] || fail "$d: too few replans"
@@ -55,7 +61,7 @@ refused() { local dir=$1; shift; set +e; "$slipnav" sitl --scenario sandy-slope 
   [[ ! -e "$out/$dir" ]] || fail "$dir: wrote $out/$dir"; }
 refused goal_outside --goal 100,0
 refused save_no_learn --save-models "$out/m"
-refused vo_pose --pose-source vo
+refused wheel_pose --pose-source wheel
 refused bad_goal --goal 3
 
 # An unreachable goal (the ridge top: every way up is lethal slip). The far side is never seen, so
