@@ -65,7 +65,7 @@ struct Fixture {
   Fixture() {
     std::vector<TrainPatch> train;
     for (int i = 0; i < 250; ++i) {  // 1500 training histograms per band, as a real model
-      for (int c = 0; c < kClasses; ++c) train.push_back({texture(c, 32, 1000 + 7 * i + c), c, NAN});
+      for (int c = 0; c < kClasses; ++c) train.push_back({texture(c, 32, 1000 + 7 * i + c), c, NAN, ""});
     }
     TrainConfig cfg;
     for (int c = 0; c < kClasses; ++c) cfg.class_names.push_back("class" + std::to_string(c));
