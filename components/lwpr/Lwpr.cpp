@@ -403,7 +403,9 @@ LwprPrediction Lwpr::predict_impl(const double* x) const {
     yp /= sum_w;
     out.value = yp * config_.norm_out;
     if (kWithConfidence) out.confidence = std::sqrt(std::fabs(conf + sum_wyy - sum_w * yp * yp)) / sum_w * config_.norm_out;
-    out.valid = true;
+    // A model whose numbers overflow (a damaged or hostile file that passed its checks: found by
+    // fuzz_slip_model) gives no answer rather than an infinite or NaN one.
+    out.valid = std::isfinite(out.value) && std::isfinite(out.confidence);
   }
   return out;
 }
