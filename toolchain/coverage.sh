@@ -11,6 +11,10 @@ out=${1:-out/coverage}
 jobs=${COVERAGE_JOBS:-2}
 labels=${COVERAGE_LABELS:-unit}
 command -v gcovr >/dev/null || { echo "coverage: gcovr missing (toolchain/install-deps.sh installs it)"; exit 1; }
+# gcov records each source path as the compiler saw it; ccache's base_dir rewrites them relative
+# to the object's folder, which gcovr then cannot resolve (every file unreadable, 0 lines), so the
+# instrumented build does not use it.
+export CCACHE_BASEDIR=
 cmake --preset coverage >/dev/null
 cmake --build --preset coverage -j "$jobs"
 find build/coverage -name '*.gcda' -delete
