@@ -129,5 +129,54 @@ TEST(CameraLinkMonitor, NoHeapWhenStepped) {
   EXPECT_EQ(count.allocations(), 0u);
 }
 
+// The pairing layer's counters (wrong format, unpaired frames and stamp regressions, dropped pairs)
+// each become one event carrying the counts, when they change, and not again while they stand.
+TEST(CameraLinkMonitor, FormatUnpairedAndDroppedCountersBecomeEvents) {
+  Rig r;
+  r.run_ms(100, true);
+  r.drain();
+  r.status.side[1].format_mismatches.store(4);
+  r.status.unpaired[0].store(2);
+  r.status.stamp_regressions[1].store(1);
+  r.status.pairs_dropped.store(7);
+  r.run_ms(100, true);
+  std::vector<Event> ev = r.drain();
+  ASSERT_EQ(Rig::count(ev, camera_event::kCameraFormat), 1);
+  ASSERT_EQ(Rig::count(ev, camera_event::kCameraUnpaired), 1);
+  ASSERT_EQ(Rig::count(ev, camera_event::kCameraPairsDropped), 1);
+  for (const Event& e : ev) {
+    const std::uint8_t id = event_local_id(e.code);
+    if (id == camera_event::kCameraFormat) {
+      EXPECT_EQ(e.args[0], 1);
+      EXPECT_EQ(e.args[1], 4);
+    } else if (id == camera_event::kCameraUnpaired) {
+      EXPECT_EQ(e.args[0], 2);
+      EXPECT_EQ(e.args[1], 0);
+      EXPECT_EQ(e.args[2], 1);
+    } else if (id == camera_event::kCameraPairsDropped) {
+      EXPECT_EQ(e.args[0], 7);
+    }
+  }
+  r.run_ms(3000, true);
+  EXPECT_TRUE(r.drain().empty());
+  EXPECT_TRUE(r.monitor.event_table().valid());
+}
+
+TEST(CameraLinkMonitor, InitRefusesNoStatusOrNoStaleLimit) {
+  SimClock clock{0};
+  EventLog events;
+  TelemetryTable telemetry;
+  Topology unwatched{clock, events, telemetry};
+  CameraLinkMonitor none;
+  ASSERT_EQ(unwatched.add(none), Status::Ok);
+  EXPECT_EQ(unwatched.init_all(1 << 12), Status::InvalidArgument);
+  Topology zero{clock, events, telemetry};
+  camera::StereoStatus status;
+  CameraLinkMonitor no_limit;
+  no_limit.watch(&status, 0);
+  ASSERT_EQ(zero.add(no_limit), Status::Ok);
+  EXPECT_EQ(zero.init_all(1 << 12), Status::InvalidArgument);
+}
+
 }  // namespace
 }  // namespace slipnav

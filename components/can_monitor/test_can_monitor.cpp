@@ -73,5 +73,86 @@ TEST(CanBusMonitor, DrainsReplayEventsWithoutHeap) {
   EXPECT_EQ(monitor.events_forwarded(), 50u);  // one malformed-line event per bad line
 }
 
+// Error-passive is a warning, back to error-active good news, bus-off an error; an RX overflow keeps
+// the monitor degraded for the hold time after it, and a damaged bus keeps it degraded until it
+// is error-active again.
+TEST(CanBusMonitor, SeverityFollowsTheStateAndOverflowHoldsDegraded) {
+  SimClock clock(0);
+  EventLog events;
+  TelemetryTable telemetry;
+  Topology topology(clock, events, telemetry);
+  LoopbackCanBus bus(&clock);
+  constexpr std::int64_t kHoldNs = 500000000;
+  CanBusMonitor monitor("can0", bus, 0, kHoldNs);
+  ASSERT_EQ(topology.add(monitor), Status::Ok);
+  ASSERT_EQ(topology.init_all(4096), Status::Ok);
+  ASSERT_TRUE(monitor.event_table().valid());
+  WorkBudget budget;
+  CycleContext ctx;
+  ctx.budget = &budget;
+  auto step_at = [&](std::int64_t t_ns) {
+    ctx.now_ns = t_ns;
+    monitor.step(ctx);
+  };
+  auto severity_of_state_change = [&](std::int64_t state) {
+    Event e;
+    int found = -1;
+    while (events.pop(e)) {
+      if (e.code == monitor.event_id(can_monitor_event::kStateChanged) && e.args[0] == state) {
+        found = static_cast<int>(e.severity);
+      }
+    }
+    return found;
+  };
+  step_at(0);
+  EXPECT_FALSE(monitor.degraded());
+  bus.inject_error_frame(can_err::kController, can_err::kCtrlRxPassive, 1000);
+  step_at(1000);
+  EXPECT_TRUE(monitor.degraded());
+  EXPECT_EQ(severity_of_state_change(static_cast<std::int64_t>(CanBusState::ErrorPassive)),
+            static_cast<int>(Severity::Warning));
+  bus.inject_error_frame(can_err::kController, can_err::kCtrlActive, 2000);
+  step_at(2000);
+  EXPECT_FALSE(monitor.degraded());
+  EXPECT_EQ(severity_of_state_change(static_cast<std::int64_t>(CanBusState::ErrorActive)),
+            static_cast<int>(Severity::Info));
+
+  bus.inject_error_frame(can_err::kController, can_err::kCtrlRxOverflow, 10000);
+  step_at(10000);
+  EXPECT_TRUE(monitor.degraded());
+  step_at(10000 + kHoldNs - 1);
+  EXPECT_TRUE(monitor.degraded());
+  step_at(10000 + kHoldNs);
+  EXPECT_FALSE(monitor.degraded());
+  const ChannelId degraded = telemetry.find("can0.degraded");
+  ASSERT_NE(degraded, kInvalidChannel);
+  EXPECT_EQ(telemetry.channel(degraded).value, 0.0);
+  EXPECT_EQ(telemetry.channel(telemetry.find("can0.rx_dropped")).value, 1.0);
+}
+
+TEST(CanBusMonitor, RefusesANegativeHoldAndDrainsAtMostItsShareAStep) {
+  SimClock clock(0);
+  EventLog events;
+  TelemetryTable telemetry;
+  Topology topology(clock, events, telemetry);
+  LoopbackCanBus bus(&clock);
+  CanBusMonitor bad("bad", bus, 0, -1);
+  ASSERT_EQ(topology.add(bad), Status::Ok);
+  EXPECT_NE(topology.init_all(4096), Status::Ok);
+
+  Topology second(clock, events, telemetry);
+  CanBusMonitor monitor("can1", bus);
+  ASSERT_EQ(second.add(monitor), Status::Ok);
+  ASSERT_EQ(second.init_all(4096), Status::Ok);
+  for (int i = 0; i < 40; ++i) bus.inject_error_frame(can_err::kProtocol, 0, i);  // 40 error-frame events
+  WorkBudget budget;
+  CycleContext ctx;
+  ctx.budget = &budget;
+  monitor.step(ctx);
+  EXPECT_EQ(monitor.events_forwarded(), static_cast<std::uint64_t>(CanBusMonitor::kMaxEventsPerStep));
+  monitor.step(ctx);
+  EXPECT_EQ(monitor.events_forwarded(), 40u);
+}
+
 }  // namespace
 }  // namespace slipnav
