@@ -24,8 +24,13 @@ YAML
 
 # Parses one program's summary.json (static memory per component) and callgrind output (inclusive
 # instructions of every Class::on_step and of Scheduler::run_next_tick) into the two tables.
-cat >"$work/parse.py" <<'PY'
+cat >"$work/parse.py" <<PY
+import sys
+sys.path.insert(0, "$root/toolchain")
+PY
+cat >>"$work/parse.py" <<'PY'
 import json, re, sys
+from callgrind_costs import inclusive_costs, on_step_costs
 label, span, summary_path, cg_path, memory_md, cycles_md = sys.argv[1:]
 s = json.load(open(summary_path))
 with open(memory_md, "a") as f:
@@ -38,27 +43,8 @@ with open(memory_md, "a") as f:
     if "terrain_classifier_bytes" in s:
         f.write(f"| terrain classifier (model + tables, its own init arena) | | | {s['terrain_classifier_bytes']} |\n")
         f.write(f"| **total** | | | **{s['static_memory_bytes'] + s['terrain_classifier_bytes']}** |\n")
-# callgrind (uncompressed): cfn= lines, then calls=N, then "<pos> <Ir>" inclusive cost of those calls
-calls, cost = {}, {}
-cfn = None
-pending = None
-for line in open(cg_path, errors="replace"):
-    if line.startswith("cfn="):
-        cfn = line[4:].strip()
-    elif line.startswith("calls="):
-        pending = (cfn, int(line.split()[0][6:]))
-    elif pending is not None:
-        parts = line.split()
-        if len(parts) >= 2:
-            fn, n = pending
-            calls[fn] = calls.get(fn, 0) + n
-            cost[fn] = cost.get(fn, 0) + int(parts[1])
-        pending = None
-rows = []
-for fn in calls:
-    m = re.fullmatch(r"(?:slipnav::)?([\w:]+)::on_step\(slipnav::CycleContext const&\)", fn)  # not GCC's [clone .part.N] pieces
-    if m and calls[fn] > 0:
-        rows.append((m.group(1), calls[fn], cost[fn]))
+calls, cost = inclusive_costs(cg_path)
+rows = [(name, n, ir) for name, (n, ir) in on_step_costs(calls, cost).items()]
 tick = [(calls[f], cost[f]) for f in calls if re.match(r"slipnav::Scheduler::run_next_tick\(\)", f)]
 with open(cycles_md, "a") as f:
     f.write(f"\n### Program `{label}` ({span}, {s['cycles']} ticks)\n\n")

@@ -1,7 +1,6 @@
 #include <gtest/gtest.h>
 #include <pthread.h>
 #include <sched.h>
-#include <sys/mman.h>
 
 #include <cerrno>
 
@@ -67,16 +66,15 @@ TEST(Realtime, AnInvalidPriorityIsRefusedWithItsErrno) {
   EXPECT_FALSE(result.affinity_applied);
 }
 
-// Whether the machine permits SCHED_FIFO and mlockall depends on its privileges: each request is
-// either applied or reported with its errno, never neither; the thread is put back afterwards.
+// Whether the machine permits SCHED_FIFO depends on its privileges: each request is either applied
+// or reported with its errno, never neither; the thread is put back afterwards. Not mlockall: under
+// AddressSanitizer it would try to fault in the terabytes of shadow memory.
 TEST(Realtime, EveryRequestIsAppliedOrReported) {
   RealtimeRequest request;
   request.fifo_priority = 1;
-  request.lock_memory = true;
   request.cpu = 0;
   const RealtimeResult result = apply_realtime(request);
   EXPECT_NE(result.fifo_applied, result.fifo_errno != 0) << "errno " << result.fifo_errno;
-  EXPECT_NE(result.memory_locked, result.mlock_errno != 0) << "errno " << result.mlock_errno;
   EXPECT_NE(result.affinity_applied, result.affinity_errno != 0) << "errno " << result.affinity_errno;
   if (result.fifo_applied) {
     int policy = -1;
@@ -85,9 +83,6 @@ TEST(Realtime, EveryRequestIsAppliedOrReported) {
     EXPECT_EQ(policy, SCHED_FIFO);
     param.sched_priority = 0;
     EXPECT_EQ(pthread_setschedparam(pthread_self(), SCHED_OTHER, &param), 0);
-  }
-  if (result.memory_locked) {
-    EXPECT_EQ(munlockall(), 0);
   }
   cpu_set_t all;
   CPU_ZERO(&all);

@@ -17,26 +17,14 @@ run "$slipnav" train-sim-terrain --streams "$out/sim" --out "$out/models/terrain
 valgrind --tool=callgrind --compress-strings=no --compress-pos=no --callgrind-out-file="$out/cg.out" \
   "$slipnav" replay "$out/sim" --out "$out/replay" --models "$out/models" --no-figures --no-progress \
   >"$out/replay.log" 2>"$out/valgrind.log" || { tail -20 "$out/valgrind.log"; echo "FAIL: replay under callgrind"; exit 1; }
-python3 - "$out/replay/summary.json" "$out/cg.out" <<'PY'
+python3 - "$out/replay/summary.json" "$out/cg.out" "$(cd "$(dirname "$0")/../../toolchain" && pwd)" <<'PY'
 import json, re, sys
-summary, cg = json.load(open(sys.argv[1])), sys.argv[2]
-# Inclusive instructions of every X::on_step over the run (callgrind, uncompressed names).
-calls, cost, fn_calls, fn_cost, cfn, pending = {}, {}, {}, {}, None, None
-for line in open(cg, errors="replace"):
-    if line.startswith("cfn="):
-        cfn = line[4:].strip()
-    elif line.startswith("calls="):
-        pending = (cfn, int(line.split()[0][6:]))
-    elif pending is not None:
-        parts = line.split()
-        if len(parts) >= 2:
-            fn, n = pending
-            fn_calls[fn] = fn_calls.get(fn, 0) + n
-            fn_cost[fn] = fn_cost.get(fn, 0) + int(parts[1])
-            m = re.fullmatch(r"(?:slipnav::)?([\w:]+)::on_step\(slipnav::CycleContext const&\)", fn)
-            if m:
-                cost[m.group(1)] = cost.get(m.group(1), 0) + int(parts[1])
-        pending = None
+sys.path.insert(0, sys.argv[3])
+from callgrind_costs import inclusive_costs, on_step_costs
+summary = json.load(open(sys.argv[1]))
+# Inclusive instructions of every function, and of every X::on_step, over the run.
+fn_calls, fn_cost = inclusive_costs(sys.argv[2])
+cost = {cls: ir for cls, (_, ir) in on_step_costs(fn_calls, fn_cost).items()}
 classes = {"can_router": "CanRouter", "wheel_encoders": "WheelEncoderDriver", "imu": "ImuDriver",
            "drive_monitor": "DriveCommandMonitor", "pose_source": "PoseSource", "slip_estimator": "SlipEstimator",
            "slip_learning": "SlipLearning", "can_bus": "CanBusMonitor", "perception": "PerceptionStage",
