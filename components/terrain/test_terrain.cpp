@@ -14,7 +14,7 @@
 #include "components/terrain/TerrainClassifier.hpp"
 #include "components/terrain/TerrainFeatures.hpp"
 #include "components/terrain/TerrainModel.hpp"
-#include "components/terrain/TerrainTestModel.hpp"
+#include "components/terrain/test/TerrainTestModel.hpp"
 #include "platform/alloc/CountingAllocator.hpp"
 
 namespace slipnav::terrain {

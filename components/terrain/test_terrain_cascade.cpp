@@ -9,7 +9,7 @@
 
 #include "components/terrain/TerrainCascade.hpp"
 #include "components/terrain/TerrainClassifier.hpp"
-#include "components/terrain/TerrainTestModel.hpp"
+#include "components/terrain/test/TerrainTestModel.hpp"
 #include "platform/alloc/CountingAllocator.hpp"
 
 namespace slipnav::terrain {

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "components/terrain/TerrainTestModel.hpp"
+#include "components/terrain/test/TerrainTestModel.hpp"
 #include "sim_io/flight_setup/FlightSetup.hpp"
 
 namespace slipnav::terrain {
