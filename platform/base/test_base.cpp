@@ -17,14 +17,13 @@
 namespace slipnav {
 namespace {
 
-enum class Mode : std::uint8_t { Idle = 3 };
-
 TEST(Assert, PassingChecksDoNotEvaluateTheirValues) {
   int evaluated = 0;
   auto count = [&evaluated]() { return ++evaluated; };
   SLIPNAV_ASSERT(1 + 1 == 2, count());
   SLIPNAV_ASSERT(true, count(), count());
   EXPECT_EQ(evaluated, 0);
+  EXPECT_EQ(count(), 1);  // the values were there to be evaluated
 }
 
 TEST(AssertDeathTest, PrintsTheConditionAndEveryKindOfValue) {
@@ -36,7 +35,7 @@ TEST(AssertDeathTest, PrintsTheConditionAndEveryKindOfValue) {
   const double pitch_rad = 0.25;
   EXPECT_DEATH(SLIPNAV_ASSERT(pitch_rad < 0.1, pitch_rad), "pitch_rad < 0.1 \\[pitch_rad = 0.25\\]");
   const bool valid = false;
-  const Mode mode = Mode::Idle;
+  const std::uint8_t mode = 3;
   EXPECT_DEATH(SLIPNAV_ASSERT(valid, valid, mode), "\\[valid = false, mode = 3\\]");
   const int* missing = nullptr;
   EXPECT_DEATH(SLIPNAV_ASSERT(missing != nullptr, missing), "\\[missing = ");
