@@ -50,6 +50,17 @@ VoStageConfig FlightSystem::vo_config(const FlightConfig& c) {
   return v;
 }
 
+PosePropagatorConfig FlightSystem::propagation_config(const FlightConfig& c) {
+  PosePropagatorConfig p = c.navigation.propagation;
+  p.rover = c.rover;
+  return p;
+}
+
+const PoseHistory& FlightSystem::navigation_poses() const {
+  return config_.navigation.propagate_pose ? static_cast<const PoseHistory&>(propagator_)
+                                           : static_cast<const PoseHistory&>(poses_);
+}
+
 FlightSystem::FlightSystem(Clock& clock, CanBus& bus, PatchClassifier& classifier, const FlightConfig& config)
     : config_(config),
       clock_(clock),
@@ -72,11 +83,12 @@ FlightSystem::FlightSystem(Clock& clock, CanBus& bus, PatchClassifier& classifie
       vo_(wheels_.wheel_topic(), imu_.imu_topic(), vo_config(config)),
       can_monitor_("can_bus", bus),
       drive_publisher_(bus),
-      planner_(map_, prediction_, poses_,
+      propagator_(poses_, wheels_.wheel_topic(), imu_.imu_topic(), propagation_config(config)),
+      planner_(map_, prediction_, navigation_poses(),
                config.navigation.planner_model != nullptr ? *config.navigation.planner_model
                                                           : active_slip_model(config, slip_model_),
                config.navigation.planner),
-      follower_(poses_, config.navigation.follower) {
+      follower_(navigation_poses(), config.navigation.follower) {
   slip_model_.set_frozen(!config.learning);
 }
 
@@ -95,6 +107,9 @@ Status FlightSystem::build_topology() {
   // instructions a run on average, docs/reliability.md); the router per frame it routed.
   const MemberBudget light{1000000, 0, 0, 1000};
   const MemberBudget router{1000000, 0, 1500, 2000};
+  // The pose propagator: 1,045 instructions a run on average (callgrind, a 6 s sitl vo drive;
+  // a reset replays up to a second of wheel states), charged 2 µs.
+  const MemberBudget propagate{1000000, 0, 0, 2000};
   const bool nav = config_.navigation.enabled;
   const Row rows[] = {
       // component          group        order  budget (ns, units, ns/unit)  health
@@ -117,6 +132,8 @@ Status FlightSystem::build_topology() {
       {nav ? &planner_ : nullptr, kPlan,   0,     config_.navigation.plan,     0},
       {nav ? &follower_ : nullptr, kFast,  9,     light,                       0},
       {config_.pose_source != PoseSourceMode::Stream ? &vo_ : nullptr, kVo, 0, config_.vo, 1000000000},
+      // After the PoseSource (same order, later row), before the follower.
+      {nav && config_.navigation.propagate_pose ? &propagator_ : nullptr, kFast, 4, propagate, 0},
   };
   for (const Row& r : rows) {
     if (r.component == nullptr) continue;

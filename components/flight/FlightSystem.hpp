@@ -27,6 +27,7 @@
 #include "components/flight/PathFollower.hpp"
 #include "components/flight/PerceptionStage.hpp"
 #include "components/flight/PlannerStage.hpp"
+#include "components/flight/PosePropagator.hpp"
 #include "components/flight/PoseSource.hpp"
 #include "components/flight/RegressorSlipModel.hpp"
 #include "components/flight/SlipLearning.hpp"
@@ -62,6 +63,11 @@ struct NavigationConfig {
   // Ground experiments only (sitl --planner oracle): the slip curves the planner asks instead of
   // the learned model (nullptr: the learned model, as on the rover).
   const SlipModel* planner_model = nullptr;
+  // The planner and the follower read the pose propagated by the wheels and the IMU's yaw rate
+  // between the PoseSource's poses (PosePropagator; its rover model is FlightConfig::rover);
+  // false: the PoseSource's newest pose as it is.
+  bool propagate_pose = true;
+  PosePropagatorConfig propagation{};
 };
 
 struct FlightConfig {
@@ -146,6 +152,7 @@ class FlightSystem final : private PosedPairSink {
   const SlipPredictionStage& prediction() const { return prediction_; }
   const PlannerStage& planner() const { return planner_; }
   const PathFollower& follower() const { return follower_; }
+  const PosePropagator& propagator() const { return propagator_; }
   const DriveCommandPublisher& drive_publisher() const { return drive_publisher_; }
   const DriveCommandMonitor& drive_monitor() const { return drive_; }
   SlipRegressor& regressor() { return regressor_; }
@@ -162,6 +169,9 @@ class FlightSystem final : private PosedPairSink {
  private:
   static StereoPipelineConfig stereo_config(const FlightConfig& c);
   static VoStageConfig vo_config(const FlightConfig& c);
+  static PosePropagatorConfig propagation_config(const FlightConfig& c);
+  // What the planner and the follower read: the propagated pose, or the PoseSource's.
+  const PoseHistory& navigation_poses() const;
   Status on_posed_pair(const Pose3& rover_pose, const ConstImageU8& left, const ConstImageU8& right) override;
   Status build_topology();
 
@@ -191,6 +201,7 @@ class FlightSystem final : private PosedPairSink {
   CanBusMonitor can_monitor_;
   DriveCommandPublisher drive_publisher_;
   Topic<DriveCommand> drive_requests_;
+  PosePropagator propagator_;
   PlannerStage planner_;
   PathFollower follower_;
   // The rate groups; the table's group column names them, the scheduler runs them in this order.

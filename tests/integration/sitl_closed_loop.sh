@@ -7,7 +7,8 @@
 #  - slip-aware planner with the simulator's own curves (oracle), goal beside the sand: reached;
 #  - the same short drive twice: byte-identical outputs;
 #  - the oracle drive again with the rover's own VO poses (--pose-source vo, told only its start):
-#    reached too, without heap or deadline overruns;
+#    reached too, without heap or deadline overruns, and without stopping for stale poses between
+#    VO frames (the propagated pose);
 #  - bad input: a goal outside the map, --save-models without --learn, --pose-source wheel are
 #    refused (exit 2, nothing written); a goal on the ridge top that no traversable path
 #    reaches is not reached and the run ends (planner STOP event or the simulator's stuck rule).
@@ -41,6 +42,12 @@ sitl oracle_vo --planner oracle --goal=-6,7.5 --duration-s 150 --pose-source vo
 [[ $(key "$out/oracle_vo" pose_source) == vo ]] || fail "oracle_vo: pose source $(key "$out/oracle_vo" pose_source)"
 [[ $(key "$out/oracle_vo" reached_goal) == true ]] ||
   fail "slip-aware (oracle) planner on VO poses did not reach the goal ($(key "$out/oracle_vo" end_reason))"
+# Between VO poses (1 Hz here) the follower reads the pose propagated by the wheels and the IMU:
+# measured 2 follower stops (the first plan, the goal) and 56.9 s; 140 stops and 139 s before it.
+stops=$(grep -c 'path_follower.stop' "$out/oracle_vo/events.log" || true)
+[[ $stops -le 5 ]] || fail "oracle_vo: $stops path_follower.stop events (stale poses between VO frames?)"
+t=$(key "$out/oracle_vo" time_s)
+[[ ${t%.*} -lt 90 ]] || fail "oracle_vo: goal reached only after $t s"
 for d in geometric oracle oracle_vo; do
   [[ $(key "$out/$d" heap_allocations_after_init) == 0 ]] || fail "$d: heap allocations after init"
   [[ $(key "$out/$d" deadline_overruns) == 0 ]] || fail "$d: deadline overruns"

@@ -31,7 +31,7 @@ classes = {"can_router": "CanRouter", "wheel_encoders": "WheelEncoderDriver", "i
            "map": "ElevationMap", "patch_index": "MapCellIndex", "slip_prediction": "SlipPredictionStage",
            "slip_regressor": "SlipRegressor", "image_ring": "ImageRing", "health": "HealthMonitor",
            "vo": "VoStage", "planner": "PlannerStage", "path_follower": "PathFollower",
-           "drive_command": "DriveCommandPublisher"}
+           "drive_command": "DriveCommandPublisher", "pose_propagator": "PosePropagator"}
 fails = []
 print("| member | runs | measured instructions | charged ns | measured / charged |")
 print("|---|---:|---:|---:|---:|")
