@@ -178,10 +178,20 @@ void PlannerStage::search(const CycleContext& ctx) {
     return;
   }
   const bool was_blocked = path_.state == PlanState::NoPath;
-  const std::int32_t count = r.length < PlannedPath::kMaxPoints ? r.length : PlannedPath::kMaxPoints;
+  std::int32_t count = r.length < PlannedPath::kMaxPoints ? r.length : PlannedPath::kMaxPoints;
   for (std::int32_t i = 0; i < count; ++i) {
     path_.x_m[i] = static_cast<float>((static_cast<double>(snap_gx_ + r.cells[i].x) + 0.5) * h);
     path_.y_m[i] = static_cast<float>((static_cast<double>(snap_gy_ + r.cells[i].y) + 0.5) * h);
+  }
+  // A path to the goal ends at the goal point itself, not at the centre of the cell within the
+  // tolerance where the search stopped (up to goal_tolerance_m from the goal). A rover standing in
+  // such a cell but outside the tolerance got a one-point path, which the follower refuses
+  // (STOP), and sat there until the progress monitor gave up.
+  if (goal_inside_ && r.length <= PlannedPath::kMaxPoints) {
+    if (count == PlannedPath::kMaxPoints) --count;  // room for the goal point
+    path_.x_m[count] = static_cast<float>(config_.goal_x_m);
+    path_.y_m[count] = static_cast<float>(config_.goal_y_m);
+    ++count;
   }
   path_.count = count;
   path_.cost = static_cast<float>(r.cost);

@@ -187,6 +187,49 @@ TEST(Navigation, GoalReachedStopsWithAnEvent) {
   EXPECT_EQ(r.follower->stop_reason(), StopReason::GoalReached);
 }
 
+// Closed loop over flat ground (the pose moved by the follower's commands, unicycle): goals off
+// the cell centres are reached. The path used to end at the centre of the first cell within the
+// goal tolerance; a rover standing in such a cell but farther than the tolerance from the goal
+// (0.75 m here: its cell's centre is 0.55 m from the goal) got a one-point path, which the
+// follower refuses (STOP), and sat there until the progress monitor gave up (dune-crossing,
+// docs/planning.md).
+TEST(Navigation, GoalOffTheCellCentresIsReachedFromACellInsideTheTolerance) {
+  struct Case {
+    double x, y, goal_x, goal_y;
+  };
+  const Case cases[] = {{0.02, 0.02, 0.75, 0.2}, {0.0, 0.0, -3.2, -2.4}, {0.0, 0.0, -2.8, 3.6}};
+  for (const Case& c : cases) {
+    Rig r(true, c.goal_x, c.goal_y);
+    double x = c.x, y = c.y, yaw = 0.0;
+    int k = 0;
+    for (; k < 12000 && r.planner->state() != PlanState::GoalReached; ++k) {
+      r.pose.pose.t = Eigen::Vector3d(x, y, 0);
+      r.pose.pose.q = Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()));
+      r.run(1);
+      const DriveCommand& cmd = r.follower->commands().latest();
+      if (!cmd.valid) continue;
+      yaw += cmd.yaw_rate_rad_s * 0.01;
+      x += cmd.forward_mps * std::cos(yaw) * 0.01;
+      y += cmd.forward_mps * std::sin(yaw) * 0.01;
+    }
+    EXPECT_EQ(r.planner->state(), PlanState::GoalReached)
+        << "goal " << c.goal_x << ", " << c.goal_y << ": at " << x << ", " << y << " after " << k / 100 << " s";
+    EXPECT_LE(std::hypot(c.goal_x - x, c.goal_y - y), 0.61);
+    EXPECT_LT(k, 6000) << "goal " << c.goal_x << ", " << c.goal_y;  // a 4-5 m drive at 0.2 m/s: < 60 s
+  }
+}
+
+TEST(Navigation, PathToAGoalInTheWindowEndsAtTheGoalPoint) {
+  Rig r(true, -3.2, -2.4);
+  r.run(40);
+  ASSERT_EQ(r.planner->state(), PlanState::Following);
+  const PlannedPath& p = r.planner->latest_path();
+  ASSERT_TRUE(p.reaches_goal);
+  ASSERT_GE(p.count, 2);
+  EXPECT_FLOAT_EQ(p.x_m[p.count - 1], -3.2f);
+  EXPECT_FLOAT_EQ(p.y_m[p.count - 1], -2.4f);
+}
+
 TEST(Navigation, GoalInsideAnObstacleStopsWithAnEvent) {
   Rig walled(true, 2.0, 0.0);
   // A 1 m block around the goal: the map flags it as a step (obstacle).
