@@ -82,6 +82,36 @@ void PlannerStage::start_replan(const Pose3& rover, std::int64_t now_ns) {
   phase_ = Phase::Costing;
 }
 
+// The slip cost of move heading k into a classified cell with plane gradient (gx, gy): the model's
+// answer; else (no valid answer) no_answer_cost, raised for an uphill move to the cost of the
+// first answer at a gentler pitch without roll (a lower bound, PlannerConfig).
+float PlannerStage::move_slip_cost(const ClassDistribution& classes, double gx, double gy, int k) {
+  double pitch = 0.0, roll = 0.0;
+  slope_along(gx, gy, move_heading_rad(k), pitch, roll);
+  SlipPrediction p;
+  if (predict_cell_slip(classes, pitch, roll, model_, config_.predictor, p)) {
+    const float c = slip_cost(config_.cost.slip, p);
+    ++priced_known_;
+    if (!(c < kLethalCost)) ++priced_lethal_;
+    return c;
+  }
+  ++priced_no_answer_;
+  const float c = static_cast<float>(config_.cost.no_answer_cost);
+  if (!(pitch > 0.0)) return c;  // downhill or level: no bound from gentler slopes
+  for (int i = 0; i < PlannerConfig::kBoundSteps; ++i) {
+    const double f = config_.no_answer_bound_factors[i];
+    if (!(f > 0.0 && f <= 1.0)) break;
+    if (f == 1.0 && roll == 0.0) continue;  // the question already asked
+    ++extra_units_;
+    if (!predict_cell_slip(classes, pitch * f, 0.0, model_, config_.predictor, p)) continue;
+    const float bound = slip_cost(config_.cost.slip, p);
+    ++priced_bounded_;
+    if (!(bound < kLethalCost)) ++priced_bounded_lethal_;
+    return bound > c ? bound : c;
+  }
+  return c;
+}
+
 // Prices one cell of the snapshot window (window-relative index) as TraversalCost.hpp says.
 void PlannerStage::cost_cell(std::int32_t cell) {
   const std::int32_t ix = cell % n_;
@@ -106,17 +136,7 @@ void PlannerStage::cost_cell(std::int32_t cell) {
     for (int k = 0; k < 8; ++k) {
       float c = 0.0f;
       if (classified) {
-        double pitch = 0.0, roll = 0.0;
-        slope_along(slope.gx, slope.gy, move_heading_rad(k), pitch, roll);
-        SlipPrediction p;
-        if (predict_cell_slip(classes, pitch, roll, model_, config_.predictor, p)) {
-          c = slip_cost(config_.cost.slip, p);
-          ++priced_known_;
-          if (!(c < kLethalCost)) ++priced_lethal_;
-        } else {
-          c = static_cast<float>(config_.cost.no_answer_cost);
-          ++priced_no_answer_;
-        }
+        c = move_slip_cost(classes, slope.gx, slope.gy, k);
       } else if (priced) {
         c = static_cast<float>(config_.cost.unclassified_cost);
       }
@@ -238,7 +258,9 @@ void PlannerStage::on_step(const CycleContext& ctx) {
   const std::int32_t total = n_ * n_;
   const std::uint32_t per_cell = config_.use_slip ? 9u : 1u;
   while (phase_ == Phase::Costing && cursor_ < total && ctx.budget->take(per_cell)) {
+    extra_units_ = 0;
     cost_cell(cursor_);
+    ctx.budget->charge(extra_units_);  // the bound questions, charged in full (may overdraw)
     ++cursor_;
   }
   if (phase_ == Phase::Costing && cursor_ >= total) phase_ = Phase::Search;

@@ -42,6 +42,15 @@ struct PlannerConfig {
   // stuck in sand, or dithering before a hazard whose far side it cannot see. 0 disables.
   std::int32_t progress_window_s = 20;
   double min_progress_m = 0.5;
+  // "No valid answer" for an uphill move (the learned model answers only near the slopes it was
+  // driven on, mostly straight up them: no roll): the model is asked again for the same class at
+  // the move's pitch times each of these factors with no roll (the first answer wins; a factor
+  // outside (0, 1] ends the list). Forward slip grows with the uphill pitch and does not fall with
+  // the roll across the move, so that answer is a lower bound for the move's slip: the move costs
+  // the larger of its slip cost and no_answer_cost, and is lethal when the bound is. One work unit
+  // a question. {0}: no_answer_cost alone (the rule before).
+  static constexpr int kBoundSteps = 4;
+  double no_answer_bound_factors[kBoundSteps] = {1.0, 0.75, 0.5, 0.25};
   TraversalCostConfig cost{};
   SlipPredictorConfig predictor{};
 };
@@ -70,6 +79,9 @@ class PlannerStage final : public Component {
   std::uint64_t moves_predicted() const { return priced_known_; }
   std::uint64_t moves_lethal() const { return priced_lethal_; }
   std::uint64_t moves_no_answer() const { return priced_no_answer_; }
+  // Of the moves without a valid answer: priced by a gentler pitch's answer (of which lethal).
+  std::uint64_t moves_bounded() const { return priced_bounded_; }
+  std::uint64_t moves_bounded_lethal() const { return priced_bounded_lethal_; }
   PlanState state() const { return path_.state; }
   bool gave_up() const { return gave_up_; }
   // Ground side (figures): the cost layers of the last costing pass, window-relative.
@@ -87,6 +99,7 @@ class PlannerStage final : public Component {
   bool no_progress(const Pose3& rover, double& moved_m);
   void start_replan(const Pose3& rover, std::int64_t now_ns);
   void cost_cell(std::int32_t cell);
+  float move_slip_cost(const ClassDistribution& classes, double gx, double gy, int k);
   void search(const CycleContext& ctx);
   void publish_state(PlanState state, std::int64_t now_ns);
 
@@ -118,6 +131,8 @@ class PlannerStage final : public Component {
   bool gave_up_ = false;
   std::uint64_t replans_ = 0, no_path_ = 0;
   std::uint64_t priced_known_ = 0, priced_lethal_ = 0, priced_no_answer_ = 0;
+  std::uint64_t priced_bounded_ = 0, priced_bounded_lethal_ = 0;
+  std::uint32_t extra_units_ = 0;  // bound questions of the cell just priced (charged by on_step)
   ChannelId ch_state_ = kInvalidChannel, ch_cost_ = kInvalidChannel;
 };
 

@@ -58,6 +58,19 @@ class FakeSlip final : public SlipModel {
   }
 };
 
+// As a learned model: answers only near the slopes it was driven on (pitch up to 15 degrees,
+// roll within 3), sand 5 % per degree uphill (60 % at 12 degrees), soil 1 % per degree.
+class SupportLimitedSlip final : public SlipModel {
+ public:
+  bool predict(std::int32_t c, SlipAxis axis, double pitch, double roll, double& slip, double& sigma) const override {
+    const double deg = pitch * kDeg;
+    if (deg > 15.0 || std::fabs(roll * kDeg) > 3.0) return false;
+    slip = axis == SlipAxis::X ? (deg > 0 ? deg : 0.0) * (c == 1 ? 5.0 : 1.0) : 0.0;
+    sigma = 1.0;
+    return true;
+  }
+};
+
 class FixedPose final : public PoseHistory {
  public:
   bool has_pose() const override { return true; }
@@ -70,14 +83,16 @@ class FixedPose final : public PoseHistory {
 };
 
 struct Rig {
-  explicit Rig(bool use_slip, double goal_x = 20.0, double goal_y = 0.0) : map(map_config()), evidence(map) {
+  explicit Rig(bool use_slip, double goal_x = 20.0, double goal_y = 0.0, const SlipModel* model = nullptr,
+               const PlannerConfig& base = PlannerConfig{})
+      : map(map_config()), evidence(map) {
     EXPECT_TRUE(h.ok);
-    PlannerConfig pc;
+    PlannerConfig pc = base;
     pc.has_goal = true;
     pc.goal_x_m = goal_x;
     pc.goal_y_m = goal_y;
     pc.use_slip = use_slip;
-    planner = std::make_unique<PlannerStage>(map, evidence, pose, slip, pc);
+    planner = std::make_unique<PlannerStage>(map, evidence, pose, model != nullptr ? *model : slip, pc);
     follower = std::make_unique<PathFollower>(pose);
     follower->connect(planner->path());
     EXPECT_EQ(h.init(map), Status::Ok);
@@ -162,6 +177,27 @@ TEST(Navigation, SlipAwarePlannerGoesAroundTheSandSlopeGeometricGoesOver) {
   EXPECT_TRUE(slip.follower->commands().latest().valid);
   EXPECT_GT(geo.follower->commands().latest().forward_mps, 0.1);
   EXPECT_EQ(geo.follower->stop_reason(), StopReason::None);
+}
+
+// A learned model without an answer for the 25-degree sand ridge (it learned up to 15 degrees):
+// "no valid answer" alone (2.0) is cheaper than the detour and the planner goes over; the answer
+// at a gentler pitch (12.5 degrees: 62.5 %, lethal) bounds the ridge's slip from below and the
+// planner goes around.
+TEST(Navigation, NoAnswerUphillIsBoundedByTheAnswerAtAGentlerPitch) {
+  SupportLimitedSlip learned;
+  PlannerConfig without;
+  without.no_answer_bound_factors[0] = 0.0;
+  Rig plain(true, 20.0, 0.0, &learned, without);
+  plain.run(100);
+  ASSERT_EQ(plain.planner->state(), PlanState::Following);
+  EXPECT_TRUE(plain.path_enters_slope());
+  EXPECT_EQ(plain.planner->moves_bounded(), 0u);
+  Rig bounded(true, 20.0, 0.0, &learned);
+  bounded.run(100);
+  ASSERT_EQ(bounded.planner->state(), PlanState::Following);
+  EXPECT_FALSE(bounded.path_enters_slope());
+  EXPECT_GT(bounded.planner->moves_bounded_lethal(), 0u);
+  EXPECT_GT(bounded.planner->moves_no_answer(), bounded.planner->moves_bounded());  // downhill: no bound
 }
 
 TEST(Navigation, ReplanIsChargedAndSpansRuns) {

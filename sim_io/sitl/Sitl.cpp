@@ -405,6 +405,8 @@ int run_sitl(const SitlOptions& o, SitlSummary* out_summary, std::string* err) {
       .add("moves_slip_predicted", sys->planner().moves_predicted())
       .add("moves_slip_lethal", sys->planner().moves_lethal())
       .add("moves_slip_no_answer", sys->planner().moves_no_answer())
+      .add("moves_slip_no_answer_bounded", sys->planner().moves_bounded())
+      .add("moves_slip_no_answer_bounded_lethal", sys->planner().moves_bounded_lethal())
       .add("deadline_overruns", s.deadline_overruns)
       .add("heap_allocations_after_init", s.heap_allocations_after_init)
       .add("heap_counting_active", heap::counting_works())
