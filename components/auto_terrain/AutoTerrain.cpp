@@ -19,7 +19,7 @@ Status AutoTerrainClassifier::classify(const ConstImageU8& patch, float range_m,
     return s;
   }
   double colour[3];
-  double x[kMaxAutoDims];
+  double x[kMaxAutoInputDims];  // 4 kB: the factor kind works on the full feature vector
   patch_mean_colour(patch, colour);
   project_features(model_, features_.last_features(), colour, x);
   if (!vision_posterior(model_, x, out)) {

@@ -82,8 +82,11 @@ TEST(AutoTerrainModel, RefusesDamagedFiles) {
   EXPECT_EQ(decode_auto_model(bytes.data(), bytes.size() - 1, *back, why, sizeof why), Status::BadData);
   EXPECT_NE(std::string(why).find("truncated"), std::string::npos) << why;
   bad = bytes;
-  bad[4] = 2;
+  bad[4] = 3;
   EXPECT_EQ(decode_auto_model(bad.data(), bad.size(), *back, why, sizeof why), Status::VersionMismatch);
+  bad = bytes;
+  bad[4] = 2;  // a Gaussian payload read as the factor-analyser layout: its sizes do not fit
+  EXPECT_EQ(decode_auto_model(bad.data(), bad.size(), *back, why, sizeof why), Status::BadData);
   bad = bytes;
   bad[0] = 'X';
   EXPECT_EQ(decode_auto_model(bad.data(), bad.size(), *back, why, sizeof why), Status::BadData);
@@ -102,6 +105,118 @@ TEST(AutoTerrainModel, RefusesDamagedFiles) {
   big->components = kMaxAutoComponents + 1;
   std::vector<std::uint8_t> out(1 << 20);
   EXPECT_EQ(encode_auto_model(*big, out.data(), out.size()), 0u);
+}
+
+// Version 2: two factor analysers (q = 2) over a 2-value feature vector + mean colour (D = 5).
+std::unique_ptr<AutoTerrainModel> two_factors() {
+  auto m = std::make_unique<AutoTerrainModel>();
+  m->kind = kAutoFactor;
+  m->components = 2;
+  m->feature_length = 2;
+  m->colour_dims = 3;
+  m->dims = 5;
+  m->latent_dims = 2;
+  for (int r = 0; r < 5; ++r) {
+    m->input_offset[r] = 0.1 * r;
+    m->input_scale[r] = 2.0 - 0.2 * r;
+  }
+  for (int j = 0; j < 2; ++j) {
+    FactorComponent& f = m->f[j];
+    m->c[j].log_weight = std::log(j == 0 ? 0.3 : 0.7);
+    m->c[j].sigma_pct = 2.0;
+    m->c[j].theta[0] = 4.0 + j;
+    m->c[j].pitch_lo_deg = -10.0;
+    m->c[j].pitch_hi_deg = 20.0;
+    for (int r = 0; r < 5; ++r) {
+      f.mean[r] = (j == 0 ? -0.5 : 0.8) + 0.1 * r;
+      f.psi[r] = 0.3 + 0.2 * r + 0.1 * j;
+      f.loadings[r * 2 + 0] = 0.5 * std::sin(1.0 + r + j);
+      f.loadings[r * 2 + 1] = 0.4 * std::cos(2.0 * r - j);
+    }
+  }
+  return m;
+}
+
+// log N(x; μ, W Wᵀ + Ψ) the long way: the full 5 x 5 covariance and its Cholesky factor.
+double full_log_density(const FactorComponent& f, const double* x) {
+  double s[25], l[25] = {};
+  for (int a = 0; a < 5; ++a) {
+    for (int b = 0; b < 5; ++b) {
+      s[a * 5 + b] = f.loadings[a * 2] * f.loadings[b * 2] + f.loadings[a * 2 + 1] * f.loadings[b * 2 + 1] + (a == b ? f.psi[a] : 0.0);
+    }
+  }
+  for (int a = 0; a < 5; ++a) {
+    for (int b = 0; b <= a; ++b) {
+      double v = s[a * 5 + b];
+      for (int k = 0; k < b; ++k) v -= l[a * 5 + k] * l[b * 5 + k];
+      l[a * 5 + b] = a == b ? std::sqrt(v) : v / l[b * 5 + b];
+    }
+  }
+  double u[5], maha = 0, log_det = 0;
+  for (int a = 0; a < 5; ++a) {
+    double v = x[a] - f.mean[a];
+    for (int k = 0; k < a; ++k) v -= l[a * 5 + k] * u[k];
+    u[a] = v / l[a * 5 + a];
+    maha += u[a] * u[a];
+    log_det += std::log(l[a * 5 + a]);
+  }
+  return -0.5 * (5 * std::log(2.0 * 3.14159265358979323846) + maha) - log_det;
+}
+
+TEST(AutoTerrainModel, FactorModelRoundTripsAndItsDensityIsTheFullCovariances) {
+  const auto m = two_factors();
+  const std::vector<std::uint8_t> bytes = encode(*m);
+  EXPECT_EQ(bytes[4], kAutoModelVersionFactor);
+  auto back = std::make_unique<AutoTerrainModel>();
+  char why[160] = {};
+  ASSERT_EQ(decode_auto_model(bytes.data(), bytes.size(), *back, why, sizeof why), Status::Ok) << why;
+  EXPECT_EQ(back->kind, kAutoFactor);
+  EXPECT_EQ(encode(*back), bytes);
+  const float h[2] = {0.7f, -0.2f};
+  const double colour[3] = {0.2, 0.4, 0.6};
+  double x[kMaxAutoInputDims];
+  project_features(*back, h, colour, x);
+  EXPECT_NEAR(x[1], (2.0 - 0.2) * (-0.2f - 0.1), 1e-6);
+  EXPECT_NEAR(x[4], (2.0 - 0.8) * (0.6 - 0.4), 1e-12);
+  double lp[2];
+  for (int j = 0; j < 2; ++j) {
+    lp[j] = full_log_density(back->f[j], x);
+    EXPECT_NEAR(component_log_density(*back, j, x), lp[j], 1e-9);
+  }
+  ClassDistribution d;
+  ASSERT_TRUE(vision_posterior(*back, x, d));
+  const double p0 = 0.3 * std::exp(lp[0]) / (0.3 * std::exp(lp[0]) + 0.7 * std::exp(lp[1]));
+  EXPECT_NEAR(d.p[0], p0, 1e-6);
+  AutoSlipModel slip(*back);
+  double s = 0, sigma = 0;
+  ASSERT_TRUE(slip.predict(1, SlipAxis::X, 0.0, 0.0, s, sigma));
+  EXPECT_NEAR(s, 5.0, 1e-12);
+}
+
+TEST(AutoTerrainModel, FactorModelRefusesNonPositiveNoiseAndBadSizes) {
+  auto back = std::make_unique<AutoTerrainModel>();
+  char why[160] = {};
+  for (double psi : {0.0, -0.5, static_cast<double>(NAN)}) {
+    auto m = two_factors();
+    m->f[1].psi[3] = psi;
+    const std::vector<std::uint8_t> bad = encode(*m);
+    EXPECT_EQ(decode_auto_model(bad.data(), bad.size(), *back, why, sizeof why), Status::BadData) << psi;
+    EXPECT_NE(std::string(why).find("psi"), std::string::npos) << why;
+    EXPECT_EQ(back->components, 0);
+  }
+  auto nan_w = two_factors();
+  nan_w->f[0].loadings[3] = NAN;
+  std::vector<std::uint8_t> bad = encode(*nan_w);
+  EXPECT_EQ(decode_auto_model(bad.data(), bad.size(), *back, why, sizeof why), Status::BadData);
+  std::vector<std::uint8_t> out(1 << 20);
+  auto big = two_factors();
+  big->latent_dims = kMaxLatentDims + 1;
+  EXPECT_EQ(encode_auto_model(*big, out.data(), out.size()), 0u);
+  big = two_factors();
+  big->dims = 6;  // not L + colour
+  EXPECT_EQ(encode_auto_model(*big, out.data(), out.size()), 0u);
+  const std::vector<std::uint8_t> bytes = encode(*two_factors());
+  EXPECT_EQ(decode_auto_model(bytes.data(), bytes.size() - 8, *back, why, sizeof why), Status::BadData);
 }
 
 TEST(AutoSlipModel, CurvesAreClampedToTheLearnedSlopesAndOnlyXIsAnswered) {
@@ -151,6 +266,31 @@ TEST(AutoTerrainNoHeap, DecodeProjectPosteriorAndSlipAllocateNothing) {
       ClassDistribution d;
       if (!vision_posterior(*back, x, d)) sum += 1e9;
       if (model.predict(d.best, SlipAxis::X, 0.1, 0.0, s, sigma)) sum += s + colour[0];
+    }
+    allocations = count.allocations();
+  }
+  EXPECT_EQ(allocations, 0u);
+  EXPECT_GT(sum, 0.0);
+  EXPECT_LT(sum, 1e9);
+}
+
+TEST(AutoTerrainNoHeap, FactorModelDecodeProjectPosteriorAllocateNothing) {
+  ASSERT_TRUE(heap::counting_works());
+  const std::vector<std::uint8_t> bytes = encode(*two_factors());
+  auto back = std::make_unique<AutoTerrainModel>();
+  std::uint64_t allocations = 0;
+  double sum = 0;
+  {
+    heap::ScopedCount count;
+    if (decode_auto_model(bytes.data(), bytes.size(), *back, nullptr, 0) != Status::Ok) sum += 1e9;
+    for (int i = 0; i < 100; ++i) {
+      const float h[2] = {static_cast<float>(i % 5) - 2.0f, 0.5f};
+      const double colour[3] = {0.1, 0.2, 0.01 * i};
+      double x[kMaxAutoInputDims];
+      project_features(*back, h, colour, x);
+      ClassDistribution d;
+      if (!vision_posterior(*back, x, d)) sum += 1e9;
+      sum += d.p[0];
     }
     allocations = count.allocations();
   }

@@ -5,7 +5,7 @@
 
 namespace slipnav::app {
 
-Job declare_demo(CLI::App& cmd);               // sim_io/replay: simulate, train, replay held-out
+Job declare_demo(CLI::App& cmd);               // sim_io/auto_learn/DemoCommand.cpp (run_demo: sim_io/replay)
 Job declare_replay(CLI::App& cmd);             // sim_io/replay
 Job declare_plan_eval(CLI::App& cmd);          // sim_io/planning
 Job declare_train_sim_terrain(CLI::App& cmd);  // sim_io/replay

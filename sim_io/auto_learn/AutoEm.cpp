@@ -4,13 +4,19 @@
 #include <cmath>
 #include <limits>
 
+#include "sim_io/auto_learn/EmParts.hpp"
 #include "sim_io/sim/Prng.hpp"
 
 namespace slipnav::auto_learn {
 
+using detail::fit_slip;
+using detail::kLog2Pi;
+using detail::kmeans_init;
+using detail::log_slip;
+using detail::slip_at;
+
 namespace {
 
-constexpr double kLog2Pi = 1.8378770664093453;
 constexpr int kB = auto_terrain::kSlipBasis;
 
 struct Gaussian {
@@ -40,57 +46,6 @@ Gaussian factor(const Eigen::MatrixXd& cov, double floor) {
 double log_normal(const Gaussian& g, const Eigen::VectorXd& mean, const Eigen::VectorXd& x) {
   const Eigen::VectorXd u = g.chol.triangularView<Eigen::Lower>().solve(x - mean);
   return -0.5 * (static_cast<double>(x.size()) * kLog2Pi + u.squaredNorm() + g.log_det);
-}
-
-double slip_at(const EmComponent& c, double y) {
-  double b[kB];
-  auto_terrain::slip_basis(std::clamp(y, c.pitch_lo_deg, c.pitch_hi_deg), b);
-  double f = 0;
-  for (int k = 0; k < kB; ++k) f += c.theta[k] * b[k];
-  return f;
-}
-
-double log_slip(const EmComponent& c, double y, double z) {
-  const double e = (z - slip_at(c, y)) / c.sigma_pct;
-  return -0.5 * (kLog2Pi + e * e) - std::log(c.sigma_pct);
-}
-
-// Weighted ridge least squares of the slip curve, residual variance and the learned pitch range.
-void fit_slip(const EmData& d, const Eigen::VectorXd& r, const EmConfig& cfg, EmComponent& c) {
-  const Eigen::Index n = d.x.rows();
-  Eigen::Matrix<double, kB, kB> a = Eigen::Matrix<double, kB, kB>::Zero();
-  Eigen::Matrix<double, kB, 1> rhs = Eigen::Matrix<double, kB, 1>::Zero();
-  double lo = std::numeric_limits<double>::infinity(), hi = -lo, wsum = 0;
-  for (Eigen::Index i = 0; i < n; ++i) {
-    if (!(r[i] > 1e-12)) continue;
-    double b[kB];
-    auto_terrain::slip_basis(d.pitch_deg[static_cast<std::size_t>(i)], b);
-    const Eigen::Map<const Eigen::Matrix<double, kB, 1>> bv(b);
-    a.noalias() += r[i] * bv * bv.transpose();
-    rhs.noalias() += r[i] * d.slip_pct[static_cast<std::size_t>(i)] * bv;
-    wsum += r[i];
-    if (r[i] > 0.5) {
-      lo = std::min(lo, d.pitch_deg[static_cast<std::size_t>(i)]);
-      hi = std::max(hi, d.pitch_deg[static_cast<std::size_t>(i)]);
-    }
-  }
-  for (int k = 1; k < kB; ++k) a(k, k) += cfg.ridge;
-  a(0, 0) += 1e-9;
-  const Eigen::Matrix<double, kB, 1> theta = a.ldlt().solve(rhs);
-  for (int k = 0; k < kB; ++k) c.theta[k] = std::isfinite(theta[k]) ? theta[k] : 0.0;
-  if (!(lo <= hi)) {  // no example belongs to it for sure: the range of every example
-    lo = *std::min_element(d.pitch_deg.begin(), d.pitch_deg.end());
-    hi = *std::max_element(d.pitch_deg.begin(), d.pitch_deg.end());
-  }
-  c.pitch_lo_deg = lo;
-  c.pitch_hi_deg = hi;
-  double sse = 0;
-  for (Eigen::Index i = 0; i < n; ++i) {
-    if (!(r[i] > 1e-12)) continue;
-    const double e = d.slip_pct[static_cast<std::size_t>(i)] - slip_at(c, d.pitch_deg[static_cast<std::size_t>(i)]);
-    sse += r[i] * e * e;
-  }
-  c.sigma_pct = std::max(cfg.min_sigma_pct, wsum > 0 ? std::sqrt(sse / wsum) : cfg.min_sigma_pct);
 }
 
 // Weighted mean and covariance, the covariance shrunk toward the training set's own (a conjugate
@@ -203,115 +158,20 @@ bool m_step(const EmData& d, const EmConfig& cfg, bool fit_slip_now, Fit& f) {
   return true;
 }
 
-// Components whose weight fell below the minimum get the worst-explained examples (hard).
-int reseed_empty(const EmData& d, const EmConfig& cfg, const Eigen::VectorXd& best_logp, Fit& f) {
-  const Eigen::Index n = d.x.rows();
-  int count = 0;
-  for (std::size_t j = 0; j < f.comps.size(); ++j) {
-    if (f.resp.col(static_cast<Eigen::Index>(j)).sum() >= cfg.min_examples_per_component) continue;
-    std::vector<Eigen::Index> order(static_cast<std::size_t>(n));
-    for (Eigen::Index i = 0; i < n; ++i) order[static_cast<std::size_t>(i)] = i;
-    std::stable_sort(order.begin(), order.end(), [&](Eigen::Index a, Eigen::Index b) { return best_logp[a] < best_logp[b]; });
-    const int take = std::min<int>(static_cast<int>(n), 2 * cfg.min_examples_per_component);
-    for (int t = 0; t < take; ++t) {
-      const Eigen::Index i = order[static_cast<std::size_t>(t)];
-      f.resp.row(i).setZero();
-      f.resp(i, static_cast<Eigen::Index>(j)) = 1.0;
-    }
-    ++count;
-  }
-  return count;
-}
-
-// k-means++ seeds (on x, or on x with the standardised slip appended) and Lloyd iterations: a hard
-// initial assignment.
-Eigen::MatrixXd kmeans_init(const Eigen::MatrixXd& pts, int k, sim::Rng& rng) {
-  const Eigen::Index n = pts.rows();
-  std::vector<Eigen::Index> centres;
-  centres.push_back(static_cast<Eigen::Index>(rng.uniform() * static_cast<double>(n)) % n);
-  Eigen::VectorXd dist(n);
-  for (int c = 1; c < k; ++c) {
-    double total = 0;
-    for (Eigen::Index i = 0; i < n; ++i) {
-      double best = std::numeric_limits<double>::infinity();
-      for (Eigen::Index ci : centres) best = std::min(best, (pts.row(i) - pts.row(ci)).squaredNorm());
-      dist[i] = best;
-      total += best;
-    }
-    double u = rng.uniform() * total;
-    Eigen::Index pick = n - 1;
-    for (Eigen::Index i = 0; i < n; ++i) {
-      u -= dist[i];
-      if (u <= 0) {
-        pick = i;
-        break;
-      }
-    }
-    centres.push_back(pick);
-  }
-  Eigen::MatrixXd mu(k, pts.cols());
-  for (int c = 0; c < k; ++c) mu.row(c) = pts.row(centres[static_cast<std::size_t>(c)]);
-  std::vector<int> assign(static_cast<std::size_t>(n), 0);
-  for (int it = 0; it < 30; ++it) {
-    for (Eigen::Index i = 0; i < n; ++i) {
-      Eigen::Index best = 0;
-      (mu.rowwise() - pts.row(i)).rowwise().squaredNorm().minCoeff(&best);
-      assign[static_cast<std::size_t>(i)] = static_cast<int>(best);
-    }
-    Eigen::MatrixXd sum = Eigen::MatrixXd::Zero(k, pts.cols());
-    Eigen::VectorXd cnt = Eigen::VectorXd::Zero(k);
-    for (Eigen::Index i = 0; i < n; ++i) {
-      sum.row(assign[static_cast<std::size_t>(i)]) += pts.row(i);
-      cnt[assign[static_cast<std::size_t>(i)]] += 1;
-    }
-    for (int c = 0; c < k; ++c) {
-      if (cnt[c] > 0) mu.row(c) = sum.row(c) / cnt[c];
-    }
-  }
-  Eigen::MatrixXd resp = Eigen::MatrixXd::Zero(n, k);
-  for (Eigen::Index i = 0; i < n; ++i) resp(i, assign[static_cast<std::size_t>(i)]) = 1.0;
-  return resp;
-}
-
 Fit run_restart(const EmData& d, const EmConfig& cfg, int restart, sim::Rng& rng) {
   const bool slip = cfg.supervision == Supervision::Slip;
   const Eigen::Index n = d.x.rows();
   Fit f;
   f.comps.resize(static_cast<std::size_t>(cfg.components));
   f.gauss.resize(f.comps.size());
-  Eigen::MatrixXd seed_pts = d.x;
-  if (slip && restart % 2 == 1) {  // half the restarts seed on vision + slip jointly
-    Eigen::VectorXd z = Eigen::Map<const Eigen::VectorXd>(d.slip_pct.data(), n);
-    const double sd = std::sqrt((z.array() - z.mean()).square().mean()) + 1e-9;
-    seed_pts.conservativeResize(n, d.x.cols() + 1);
-    seed_pts.col(d.x.cols()) = (z.array() - z.mean()) / sd;
-  }
-  f.resp = kmeans_init(seed_pts, cfg.components, rng);
+  f.resp = kmeans_init(detail::seed_points(d, cfg, d.x, restart), cfg.components, rng);
   Eigen::VectorXd best_logp = Eigen::VectorXd::Zero(n);
-  double prev = -std::numeric_limits<double>::infinity();
-  // Slip supervision is brought in gradually (weight it / anneal_iterations up to 1, then the
-  // thesis's model exactly): the partition starts from what vision sees and the slip moves its
-  // boundaries, rather than the slip alone carving components by slope range.
-  const auto weight_at = [&](int it) {
-    return slip ? std::min(1.0, static_cast<double>(it + 1) / std::max(1, cfg.anneal_iterations)) : 0.0;
+  const auto step = [&](double slip_weight) {
+    if (!m_step(d, cfg, true, f)) return false;
+    e_step(d, slip_weight, f, best_logp);
+    return true;
   };
-  for (int it = 0; it < cfg.max_iterations; ++it) {
-    const int r = reseed_empty(d, cfg, best_logp, f);
-    f.reseeded += r;
-    f.why = "components kept emptying";
-    if (f.reseeded > cfg.max_reseeds) return f;
-    f.why = "a covariance stayed singular";
-    if (!m_step(d, cfg, true, f)) return f;
-    e_step(d, weight_at(it), f, best_logp);
-    f.iterations = it + 1;
-    f.why = "the log-likelihood is not finite";
-    if (!std::isfinite(f.ll)) return f;
-    if (r == 0 && weight_at(it) == (slip ? 1.0 : 0.0) && std::fabs(f.ll - prev) <= cfg.tolerance * std::fabs(f.ll)) {
-      f.converged = true;
-      break;
-    }
-    prev = f.ll;
-  }
+  if (!detail::iterate(cfg, "a covariance stayed singular", best_logp, f, step)) return f;
   // Vision-only clustering: the slip curves come from the final vision responsibilities.
   f.why = "a covariance stayed singular";
   if (!m_step(d, cfg, true, f)) return f;
@@ -322,77 +182,12 @@ Fit run_restart(const EmData& d, const EmConfig& cfg, int restart, sim::Rng& rng
   return f;
 }
 
-bool validate(const EmData& d, const EmConfig& cfg, std::string& err) {
-  const Eigen::Index n = d.x.rows();
-  if (cfg.components < 1 || cfg.components > auto_terrain::kMaxAutoComponents) {
-    err = "components must be 1.." + std::to_string(auto_terrain::kMaxAutoComponents);
-    return false;
-  }
-  if (d.x.cols() < 1 || d.x.cols() > auto_terrain::kMaxAutoDims) {
-    err = "feature dimension must be 1.." + std::to_string(auto_terrain::kMaxAutoDims);
-    return false;
-  }
-  if (static_cast<std::size_t>(n) != d.pitch_deg.size() || static_cast<std::size_t>(n) != d.slip_pct.size()) {
-    err = "features, slopes and slips differ in count";
-    return false;
-  }
-  if (!d.x.allFinite()) {
-    err = "non-finite visual features";
-    return false;
-  }
-  for (std::size_t i = 0; i < d.slip_pct.size(); ++i) {
-    if (!std::isfinite(d.slip_pct[i]) || !std::isfinite(d.pitch_deg[i])) {
-      err = "example " + std::to_string(i) + " has a non-finite slip or slope (drop it before learning)";
-      return false;
-    }
-  }
-  const Eigen::Index need = static_cast<Eigen::Index>(cfg.min_examples_per_component) * cfg.components;
-  if (n < need || n < d.x.cols() + 2) {
-    err = std::to_string(n) + " examples are too few for " + std::to_string(cfg.components) + " components (need " +
-          std::to_string(std::max<Eigen::Index>(need, d.x.cols() + 2)) + ")";
-    return false;
-  }
-  return true;
-}
-
-void take_fit(const Fit& f, EmResult& out) {
-  out.components = f.comps;
-  out.resp = f.resp;
-  out.log_likelihood = f.ll;
-  out.vision_log_likelihood = f.vision_ll;
-  out.predictive_log_likelihood = f.predictive_ll;
-  out.iterations = f.iterations;
-  out.converged = f.converged;
-  out.reseeded = f.reseeded;
-}
-
 bool fit_labels(const EmData& d, const EmConfig& cfg, EmResult& out) {
   std::vector<int> classes;
-  for (int l : d.label) {
-    if (l >= 0 && std::find(classes.begin(), classes.end(), l) == classes.end()) classes.push_back(l);
-  }
-  std::sort(classes.begin(), classes.end());
-  if (classes.empty() || static_cast<int>(classes.size()) > auto_terrain::kMaxAutoComponents ||
-      d.label.size() != d.slip_pct.size()) {
-    out.error = "labels supervision needs 1.." + std::to_string(auto_terrain::kMaxAutoComponents) + " labelled classes";
-    return false;
-  }
-  const Eigen::Index n = d.x.rows();
   Fit f;
+  if (!detail::label_responsibilities(d, f.resp, classes, out.error)) return false;
   f.comps.resize(classes.size());
   f.gauss.resize(classes.size());
-  f.resp = Eigen::MatrixXd::Zero(n, static_cast<Eigen::Index>(classes.size()));
-  for (Eigen::Index i = 0; i < n; ++i) {
-    const auto it = std::find(classes.begin(), classes.end(), d.label[static_cast<std::size_t>(i)]);
-    if (it == classes.end()) continue;
-    f.resp(i, it - classes.begin()) = 1.0;
-  }
-  for (Eigen::Index j = 0; j < f.resp.cols(); ++j) {
-    if (f.resp.col(j).sum() < 2) {
-      out.error = "true class " + std::to_string(classes[static_cast<std::size_t>(j)]) + " has fewer than 2 examples";
-      return false;
-    }
-  }
   if (!m_step(d, cfg, true, f)) {
     out.error = "a labelled class has a singular covariance";
     return false;
@@ -404,7 +199,7 @@ bool fit_labels(const EmData& d, const EmConfig& cfg, EmResult& out) {
   f.resp = hard;
   f.iterations = 1;
   f.converged = true;
-  take_fit(f, out);
+  detail::take_fit(f, out);
   out.restarts_run = 1;
   out.label_classes = classes;
   return true;
@@ -433,29 +228,10 @@ bool fit_em(const EmData& d, const EmConfig& cfg, EmResult& out) {
   out = EmResult{};
   EmConfig c = cfg;
   if (cfg.supervision == Supervision::Labels) c.components = 1;  // validated per class below
-  if (!validate(d, c, out.error)) return false;
+  if (!detail::validate(d, c, auto_terrain::kMaxAutoDims, true, out.error)) return false;
   if (cfg.supervision == Supervision::Labels) return fit_labels(d, cfg, out);
   sim::Rng rng(cfg.seed * 0x9E3779B97F4A7C15ull + 7);
-  // The winning restart: the highest log-likelihood of the fitted model (None: vision), or with
-  // Slip the highest predictive log-likelihood (ties in the joint likelihood are common: a split
-  // by slope range explains the slip as well as a split by terrain, but vision cannot tell it).
-  Fit best;
-  std::string why;
-  const auto score = [&](const Fit& f) { return cfg.supervision == Supervision::Slip ? f.predictive_ll : f.ll; };
-  for (int r = 0; r < std::max(1, cfg.restarts); ++r) {
-    Fit f = run_restart(d, cfg, r, rng);
-    ++out.restarts_run;
-    out.restart_log_likelihoods.push_back(f.ok ? f.ll : -std::numeric_limits<double>::infinity());
-    out.restart_predictive_log_likelihoods.push_back(f.ok ? f.predictive_ll : -std::numeric_limits<double>::infinity());
-    if (!f.ok && why.find(f.why) == std::string::npos) why += std::string(why.empty() ? "" : "; ") + f.why;
-    if (f.ok && (!best.ok || score(f) > score(best))) best = std::move(f);
-  }
-  if (!best.ok) {
-    out.error = "no restart converged to a usable model: " + why;
-    return false;
-  }
-  take_fit(best, out);
-  return true;
+  return detail::best_restart<Fit>(cfg, [&](int r) { return run_restart(d, cfg, r, rng); }, out);
 }
 
 void predict(const EmResult& fit, const Eigen::VectorXd& x, double pitch_deg, double& slip_pct, double& sigma_pct,
@@ -465,8 +241,12 @@ void predict(const EmResult& fit, const Eigen::VectorXd& x, double pitch_deg, do
   double top = -std::numeric_limits<double>::infinity();
   for (std::size_t j = 0; j < k; ++j) {
     const EmComponent& c = fit.components[j];
-    const Gaussian g = factor(c.cov, 0.0);
-    lp[j] = std::log(c.weight) + (g.ok ? log_normal(g, c.mean, x) : -1e300);
+    if (c.loadings.size() > 0) {
+      lp[j] = std::log(c.weight) + detail::factor_log_density(c, x);
+    } else {
+      const Gaussian g = factor(c.cov, 0.0);
+      lp[j] = std::log(c.weight) + (g.ok ? log_normal(g, c.mean, x) : -1e300);
+    }
     top = std::max(top, lp[j]);
   }
   double s = 0;
@@ -600,5 +380,238 @@ bool to_flight_components(const EmResult& fit, auto_terrain::AutoTerrainModel& m
   }
   return true;
 }
+
+namespace {
+
+// min θᵀAθ − 2 bᵀθ subject to θ_k ≥ 0 for k ≥ 1 (θ_0, the offset, free). The optimum solves the
+// unconstrained problem on its own free set, and every feasible such solution is an upper bound:
+// the best feasible one over the 2^(kB−1) free sets is the constrained optimum.
+Eigen::Matrix<double, kB, 1> monotone_solve(const Eigen::Matrix<double, kB, kB>& a, const Eigen::Matrix<double, kB, 1>& b) {
+  Eigen::Matrix<double, kB, 1> best = Eigen::Matrix<double, kB, 1>::Zero();
+  double best_obj = std::numeric_limits<double>::infinity();
+  for (int mask = 0; mask < (1 << (kB - 1)); ++mask) {
+    int idx[kB] = {0};
+    int m = 1;
+    for (int k = 1; k < kB; ++k) {
+      if (mask & (1 << (k - 1))) idx[m++] = k;
+    }
+    Eigen::MatrixXd as(m, m);
+    Eigen::VectorXd bs(m);
+    for (int i = 0; i < m; ++i) {
+      bs[i] = b[idx[i]];
+      for (int j = 0; j < m; ++j) as(i, j) = a(idx[i], idx[j]);
+    }
+    const Eigen::VectorXd t = as.ldlt().solve(bs);
+    bool feasible = t.allFinite();
+    for (int i = 1; i < m && feasible; ++i) feasible = t[i] >= 0.0;
+    if (!feasible) continue;
+    const double obj = -bs.dot(t);  // θᵀAθ − 2bᵀθ at the free-set optimum
+    if (obj < best_obj) {
+      best_obj = obj;
+      best.setZero();
+      for (int i = 0; i < m; ++i) best[idx[i]] = t[i];
+    }
+  }
+  return best;
+}
+
+}  // namespace
+
+
+namespace detail {
+
+double slip_at(const EmComponent& c, double y) {
+  double b[kB];
+  auto_terrain::slip_basis(std::clamp(y, c.pitch_lo_deg, c.pitch_hi_deg), b);
+  double f = 0;
+  for (int k = 0; k < kB; ++k) f += c.theta[k] * b[k];
+  return f;
+}
+
+double log_slip(const EmComponent& c, double y, double z) {
+  const double e = (z - slip_at(c, y)) / c.sigma_pct;
+  return -0.5 * (kLog2Pi + e * e) - std::log(c.sigma_pct);
+}
+
+// Weighted ridge least squares of the slip curve, residual variance and the learned pitch range.
+void fit_slip(const EmData& d, const Eigen::VectorXd& r, const EmConfig& cfg, EmComponent& c) {
+  const Eigen::Index n = d.x.rows();
+  Eigen::Matrix<double, kB, kB> a = Eigen::Matrix<double, kB, kB>::Zero();
+  Eigen::Matrix<double, kB, 1> rhs = Eigen::Matrix<double, kB, 1>::Zero();
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo, wsum = 0;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    if (!(r[i] > 1e-12)) continue;
+    double b[kB];
+    auto_terrain::slip_basis(d.pitch_deg[static_cast<std::size_t>(i)], b);
+    const Eigen::Map<const Eigen::Matrix<double, kB, 1>> bv(b);
+    a.noalias() += r[i] * bv * bv.transpose();
+    rhs.noalias() += r[i] * d.slip_pct[static_cast<std::size_t>(i)] * bv;
+    wsum += r[i];
+    if (r[i] > 0.5) {
+      lo = std::min(lo, d.pitch_deg[static_cast<std::size_t>(i)]);
+      hi = std::max(hi, d.pitch_deg[static_cast<std::size_t>(i)]);
+    }
+  }
+  for (int k = 1; k < kB; ++k) a(k, k) += cfg.ridge;
+  a(0, 0) += 1e-9;
+  const Eigen::Matrix<double, kB, 1> theta = cfg.monotone ? monotone_solve(a, rhs) : Eigen::Matrix<double, kB, 1>(a.ldlt().solve(rhs));
+  for (int k = 0; k < kB; ++k) c.theta[k] = std::isfinite(theta[k]) ? theta[k] : 0.0;
+  if (!(lo <= hi)) {  // no example belongs to it for sure: the range of every example
+    lo = *std::min_element(d.pitch_deg.begin(), d.pitch_deg.end());
+    hi = *std::max_element(d.pitch_deg.begin(), d.pitch_deg.end());
+  }
+  c.pitch_lo_deg = lo;
+  c.pitch_hi_deg = hi;
+  double sse = 0;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    if (!(r[i] > 1e-12)) continue;
+    const double e = d.slip_pct[static_cast<std::size_t>(i)] - slip_at(c, d.pitch_deg[static_cast<std::size_t>(i)]);
+    sse += r[i] * e * e;
+  }
+  c.sigma_pct = std::max(cfg.min_sigma_pct, wsum > 0 ? std::sqrt(sse / wsum) : cfg.min_sigma_pct);
+}
+
+// k-means++ seeds (on x, or on x with the standardised slip appended) and Lloyd iterations: a hard
+// initial assignment.
+Eigen::MatrixXd kmeans_init(const Eigen::MatrixXd& pts, int k, sim::Rng& rng) {
+  const Eigen::Index n = pts.rows();
+  std::vector<Eigen::Index> centres;
+  centres.push_back(static_cast<Eigen::Index>(rng.uniform() * static_cast<double>(n)) % n);
+  Eigen::VectorXd dist(n);
+  for (int c = 1; c < k; ++c) {
+    double total = 0;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      double best = std::numeric_limits<double>::infinity();
+      for (Eigen::Index ci : centres) best = std::min(best, (pts.row(i) - pts.row(ci)).squaredNorm());
+      dist[i] = best;
+      total += best;
+    }
+    double u = rng.uniform() * total;
+    Eigen::Index pick = n - 1;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      u -= dist[i];
+      if (u <= 0) {
+        pick = i;
+        break;
+      }
+    }
+    centres.push_back(pick);
+  }
+  Eigen::MatrixXd mu(k, pts.cols());
+  for (int c = 0; c < k; ++c) mu.row(c) = pts.row(centres[static_cast<std::size_t>(c)]);
+  std::vector<int> assign(static_cast<std::size_t>(n), 0);
+  for (int it = 0; it < 30; ++it) {
+    for (Eigen::Index i = 0; i < n; ++i) {
+      Eigen::Index best = 0;
+      (mu.rowwise() - pts.row(i)).rowwise().squaredNorm().minCoeff(&best);
+      assign[static_cast<std::size_t>(i)] = static_cast<int>(best);
+    }
+    Eigen::MatrixXd sum = Eigen::MatrixXd::Zero(k, pts.cols());
+    Eigen::VectorXd cnt = Eigen::VectorXd::Zero(k);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      sum.row(assign[static_cast<std::size_t>(i)]) += pts.row(i);
+      cnt[assign[static_cast<std::size_t>(i)]] += 1;
+    }
+    for (int c = 0; c < k; ++c) {
+      if (cnt[c] > 0) mu.row(c) = sum.row(c) / cnt[c];
+    }
+  }
+  Eigen::MatrixXd resp = Eigen::MatrixXd::Zero(n, k);
+  for (Eigen::Index i = 0; i < n; ++i) resp(i, assign[static_cast<std::size_t>(i)]) = 1.0;
+  return resp;
+}
+
+// Components whose weight fell below the minimum get the worst-explained examples (hard).
+int reseed_empty(const EmConfig& cfg, const Eigen::VectorXd& best_logp, Eigen::MatrixXd& resp) {
+  const Eigen::Index n = resp.rows();
+  int count = 0;
+  for (Eigen::Index j = 0; j < resp.cols(); ++j) {
+    if (resp.col(j).sum() >= cfg.min_examples_per_component) continue;
+    std::vector<Eigen::Index> order(static_cast<std::size_t>(n));
+    for (Eigen::Index i = 0; i < n; ++i) order[static_cast<std::size_t>(i)] = i;
+    std::stable_sort(order.begin(), order.end(), [&](Eigen::Index a, Eigen::Index b) { return best_logp[a] < best_logp[b]; });
+    const int take = std::min<int>(static_cast<int>(n), 2 * cfg.min_examples_per_component);
+    for (int t = 0; t < take; ++t) {
+      const Eigen::Index i = order[static_cast<std::size_t>(t)];
+      resp.row(i).setZero();
+      resp(i, j) = 1.0;
+    }
+    ++count;
+  }
+  return count;
+}
+
+bool validate(const EmData& d, const EmConfig& cfg, int max_dims, bool need_full_rank, std::string& err) {
+  const Eigen::Index n = d.x.rows();
+  if (cfg.components < 1 || cfg.components > auto_terrain::kMaxAutoComponents) {
+    err = "components must be 1.." + std::to_string(auto_terrain::kMaxAutoComponents);
+    return false;
+  }
+  if (d.x.cols() < 1 || d.x.cols() > max_dims) {
+    err = "feature dimension must be 1.." + std::to_string(max_dims);
+    return false;
+  }
+  if (static_cast<std::size_t>(n) != d.pitch_deg.size() || static_cast<std::size_t>(n) != d.slip_pct.size()) {
+    err = "features, slopes and slips differ in count";
+    return false;
+  }
+  if (!d.x.allFinite()) {
+    err = "non-finite visual features";
+    return false;
+  }
+  for (std::size_t i = 0; i < d.slip_pct.size(); ++i) {
+    if (!std::isfinite(d.slip_pct[i]) || !std::isfinite(d.pitch_deg[i])) {
+      err = "example " + std::to_string(i) + " has a non-finite slip or slope (drop it before learning)";
+      return false;
+    }
+  }
+  const Eigen::Index need = static_cast<Eigen::Index>(cfg.min_examples_per_component) * cfg.components;
+  const Eigen::Index rank_need = need_full_rank ? d.x.cols() + 2 : 0;
+  if (n < need || n < rank_need) {
+    err = std::to_string(n) + " examples are too few for " + std::to_string(cfg.components) + " components (need " +
+          std::to_string(std::max<Eigen::Index>(need, rank_need)) + ")";
+    return false;
+  }
+  return true;
+}
+
+Eigen::MatrixXd seed_points(const EmData& d, const EmConfig& cfg, const Eigen::MatrixXd& pts, int restart) {
+  Eigen::MatrixXd out = pts;
+  if (cfg.supervision == Supervision::Slip && restart % 2 == 1) {
+    const Eigen::Index n = d.x.rows();
+    const Eigen::VectorXd z = Eigen::Map<const Eigen::VectorXd>(d.slip_pct.data(), n);
+    const double sd = std::sqrt((z.array() - z.mean()).square().mean()) + 1e-9;
+    out.conservativeResize(n, pts.cols() + 1);
+    out.col(pts.cols()) = (z.array() - z.mean()) / sd;
+  }
+  return out;
+}
+
+bool label_responsibilities(const EmData& d, Eigen::MatrixXd& resp, std::vector<int>& classes, std::string& err) {
+  classes.clear();
+  for (int l : d.label) {
+    if (l >= 0 && std::find(classes.begin(), classes.end(), l) == classes.end()) classes.push_back(l);
+  }
+  std::sort(classes.begin(), classes.end());
+  if (classes.empty() || static_cast<int>(classes.size()) > auto_terrain::kMaxAutoComponents ||
+      d.label.size() != d.slip_pct.size()) {
+    err = "labels supervision needs 1.." + std::to_string(auto_terrain::kMaxAutoComponents) + " labelled classes";
+    return false;
+  }
+  resp = Eigen::MatrixXd::Zero(d.x.rows(), static_cast<Eigen::Index>(classes.size()));
+  for (Eigen::Index i = 0; i < d.x.rows(); ++i) {
+    const auto it = std::find(classes.begin(), classes.end(), d.label[static_cast<std::size_t>(i)]);
+    if (it != classes.end()) resp(i, it - classes.begin()) = 1.0;
+  }
+  for (Eigen::Index j = 0; j < resp.cols(); ++j) {
+    if (resp.col(j).sum() < 2) {
+      err = "true class " + std::to_string(classes[static_cast<std::size_t>(j)]) + " has fewer than 2 examples";
+      return false;
+    }
+  }
+  return true;
+}
+
+}  // namespace detail
 
 }  // namespace slipnav::auto_learn

@@ -52,12 +52,18 @@ struct EmConfig {
   int min_examples_per_component = 5;
   int max_reseeds = 20;
   int anneal_iterations = 20;  // Slip: the slip term's weight ramps 1/20 .. 1 over these
+  bool monotone = false;       // slip curve non-decreasing in pitch (fit_mfa sets it: chapter 4)
+  int latent_dims = 2;         // fit_mfa: q, latent dimensions per factor analyser
+  double psi_floor = 0.05;     // fit_mfa: noise variance floor on the standardised features
+  int label_iterations = 100;  // fit_mfa with Labels: factor-analyser EM steps at fixed responsibilities
 };
 
 struct EmComponent {
   double weight = 0;
   Eigen::VectorXd mean;
-  Eigen::MatrixXd cov;
+  Eigen::MatrixXd cov;       // Gaussian (fit_em)
+  Eigen::MatrixXd loadings;  // factor analyser (fit_mfa): D x q, Σ = W Wᵀ + diag(psi)
+  Eigen::VectorXd psi;
   double theta[auto_terrain::kSlipBasis] = {};
   double sigma_pct = 1;
   double pitch_lo_deg = 0, pitch_hi_deg = 0;
@@ -83,6 +89,14 @@ struct EmResult {
 // Fits the mixture. False (and result.error) on bad input or when no restart succeeded.
 bool fit_em(const EmData& data, const EmConfig& config, EmResult& result);
 
+// Chapter 4 (thesis 4.3-4.4, ALGORITHMS.md §7): a mixture of factor analysers over the full
+// (standardised) feature vector, x | j ~ N(μ_j, W_j W_jᵀ + Ψ_j), with the same slip factor, anneal,
+// restarts, winner rule and re-seeding as fit_em; the slip curves constrained monotone and
+// ridge-regularised (config.monotone is forced on). M-step per component: weighted mean, then one
+// factor-analysis EM step on the weighted scatter (Ghahramani & Hinton 1996) computed through the
+// q-dimensional posterior, never forming a D x D matrix; ψ ≥ psi_floor.
+bool fit_mfa(const EmData& data, const EmConfig& config, EmResult& result);
+
 // Vision-only posterior P(j | x) and the mixture prediction Σ_j P(j|x) f(y; θ_j) with its spread
 // (mixture variance: Σ P_j (σ_j² + f_j²) − mean²).
 void predict(const EmResult& fit, const Eigen::VectorXd& x, double pitch_deg, double& slip_pct, double& sigma_pct,
@@ -99,5 +113,8 @@ std::vector<int> hungarian_max(const std::vector<std::vector<double>>& weight);
 
 // Copies the fit into the flight model's components (Cholesky factors of the covariances).
 bool to_flight_components(const EmResult& fit, auto_terrain::AutoTerrainModel& model, std::string* err);
+// The same for a fit_mfa result into a factor-kind model (dims, latent_dims, input scaling set by
+// the caller); computes the flight's derived factors (factor_prepare).
+bool to_flight_factors(const EmResult& fit, auto_terrain::AutoTerrainModel& model, std::string* err);
 
 }  // namespace slipnav::auto_learn

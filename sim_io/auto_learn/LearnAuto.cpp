@@ -6,6 +6,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "components/auto_terrain/AutoTerrain.hpp"
+#include "components/lwpr/Lwpr.hpp"
 #include "components/terrain/TerrainModel.hpp"
 #include "sim_io/app/Dirs.hpp"
 #include "sim_io/ground/GroundWriters.hpp"
@@ -117,11 +118,48 @@ void fit_projection(const std::vector<AutoExample>& ex, const LearnAutoOptions& 
   }
 }
 
+// The factor-analyser model's input: the whole feature vector and the mean colour, each value
+// centred and scaled to unit spread on the training set. A value that barely varies in training
+// (a texton bin almost never seen) would get a huge scale and turn a single held-out occurrence
+// into an outlier of hundreds of standard deviations: spreads are floored at 5 % of the typical
+// (root-mean-square) spread.
+bool fit_factor_input(const std::vector<AutoExample>& ex, const LearnAutoOptions& o, auto_terrain::AutoTerrainModel& m,
+                      std::string* err) {
+  const int l = static_cast<int>(ex.front().features.size());
+  const int dims = l + (o.colour ? 3 : 0);
+  if (dims > auto_terrain::kMaxMfaDims) {
+    if (err) *err = "--method mfa: " + std::to_string(dims) + " feature values exceed the flight model's " +
+                    std::to_string(auto_terrain::kMaxMfaDims) + " (fewer --textons)";
+    return false;
+  }
+  m.kind = auto_terrain::kAutoFactor;
+  m.feature_length = l;
+  m.histogram_dims = 0;
+  m.colour_dims = o.colour ? 3 : 0;
+  m.dims = dims;
+  m.latent_dims = o.em.latent_dims;
+  const Eigen::Index n = static_cast<Eigen::Index>(ex.size());
+  Eigen::MatrixXd v(n, dims);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const AutoExample& e = ex[static_cast<std::size_t>(i)];
+    for (int k = 0; k < l; ++k) v(i, k) = e.features[static_cast<std::size_t>(k)];
+    for (int c = 0; c < m.colour_dims; ++c) v(i, l + c) = e.colour[c];
+  }
+  const Eigen::VectorXd mean = v.colwise().mean().transpose();
+  const Eigen::VectorXd sd = ((v.rowwise() - mean.transpose()).array().square().colwise().mean()).sqrt().transpose();
+  const double floor = std::max(0.05 * std::sqrt(sd.array().square().mean()), 1e-12);
+  for (int r = 0; r < dims; ++r) {
+    m.input_offset[r] = mean[r];
+    m.input_scale[r] = 1.0 / std::max(sd[r], floor);
+  }
+  return true;
+}
+
 EmData make_data(const std::vector<AutoExample>& ex, const auto_terrain::AutoTerrainModel& m) {
   EmData d;
   d.x.resize(static_cast<Eigen::Index>(ex.size()), m.dims);
   for (std::size_t i = 0; i < ex.size(); ++i) {
-    double x[auto_terrain::kMaxAutoDims];
+    double x[auto_terrain::kMaxAutoInputDims];
     auto_terrain::project_features(m, ex[i].features.data(), ex[i].colour, x);
     for (int r = 0; r < m.dims; ++r) d.x(static_cast<Eigen::Index>(i), r) = x[r];
     d.pitch_deg.push_back(ex[i].pitch_deg);
@@ -205,10 +243,53 @@ double knn3_rmse(const EmData& train, const EmData& test) {
   return rmse(err);
 }
 
+// LWPR (components/lwpr, the flight's regressor) on (the first three principal-component scores
+// of the reduced features, pitch / 10°) -> slip X: the other chapter-4 baseline. LWPR takes at most
+// kLwprMaxInputs = 4 inputs, hence three scores and not the colour. Trained online, 20 passes over
+// the training examples in their order (deterministic); init_D = 4 on the standardised scores
+// (fields start half a standard deviation wide; the library's 25 left most held-out examples
+// without a field), predict cutoff 0.01 as the flight's regressor. A held-out example that no
+// field answers gets the training mean slip (counted in lwpr_example_answers).
+double lwpr_rmse(const EmData& train, const EmData& test, std::size_t& answered) {
+  answered = 0;
+  if (train.x.rows() < 1 || train.x.cols() < 3) return -1.0;
+  LwprConfig cfg;
+  cfg.n_in = 4;
+  cfg.norm_in[3] = 10.0;
+  cfg.norm_out = 10.0;
+  cfg.init_d = 4.0;
+  cfg.predict_cutoff = 0.01;
+  std::vector<LwprField> storage(1000);
+  auto lwpr = std::make_unique<Lwpr>();
+  if (lwpr->init(cfg, storage.data(), storage.size()) != Status::Ok) return -1.0;
+  const auto input = [](const EmData& d, Eigen::Index i, double* x) {
+    for (int k = 0; k < 3; ++k) x[k] = d.x(i, k);
+    x[3] = d.pitch_deg[static_cast<std::size_t>(i)];
+  };
+  double mean = 0;
+  for (double z : train.slip_pct) mean += z / static_cast<double>(train.slip_pct.size());
+  for (int pass = 0; pass < 20; ++pass) {
+    for (Eigen::Index i = 0; i < train.x.rows(); ++i) {
+      double x[4];
+      input(train, i, x);
+      (void)lwpr->update(x, train.slip_pct[static_cast<std::size_t>(i)]);  // finite: validated by the EM
+    }
+  }
+  std::vector<double> err;
+  for (Eigen::Index i = 0; i < test.x.rows(); ++i) {
+    double x[4];
+    input(test, i, x);
+    const LwprPrediction p = lwpr->predict(x);
+    if (p.valid) ++answered;
+    err.push_back((p.valid ? p.value : mean) - test.slip_pct[static_cast<std::size_t>(i)]);
+  }
+  return rmse(err);
+}
+
 std::vector<int> vision_assignment(const auto_terrain::AutoTerrainModel& m, const EmData& d) {
   std::vector<int> out;
   for (Eigen::Index i = 0; i < d.x.rows(); ++i) {
-    double x[auto_terrain::kMaxAutoDims];
+    double x[auto_terrain::kMaxAutoInputDims];
     for (int r = 0; r < m.dims; ++r) x[r] = d.x(i, r);
     ClassDistribution p;
     out.push_back(auto_terrain::vision_posterior(m, x, p) ? p.best : -1);
@@ -308,8 +389,9 @@ bool collect_auto_examples(const std::string& dir, const ExampleOptions& opt, st
 
 bool learn_auto(const LearnAutoOptions& o, LearnAutoReport& rep, std::string* err) {
   rep = LearnAutoReport{};
-  if (o.method != "gmm") {
-    if (err) *err = "--method " + o.method + " is not implemented (gmm: thesis chapter 3)";
+  const bool mfa = o.method == "mfa";
+  if (o.method != "gmm" && !mfa) {
+    if (err) *err = "--method " + o.method + ": gmm (thesis chapter 3) or mfa (chapter 4)";
     return false;
   }
   if (o.train_streams.empty()) {
@@ -348,15 +430,24 @@ bool learn_auto(const LearnAutoOptions& o, LearnAutoReport& rep, std::string* er
   if (!gc.load(dict, err)) return false;
   if (!compute_features(gc.classifier, train, err) || !compute_features(gc.classifier, test, err)) return false;
 
+  // The reduced features (3 principal components + mean colour, standardised): the chapter-3
+  // model's input and, for every method, the baselines' (k-NN, LWPR) on the same examples.
+  auto reduced = std::make_unique<auto_terrain::AutoTerrainModel>();
+  fit_projection(train, o, *reduced);
+  const EmData rtrain = make_data(train, *reduced), rtest = make_data(test, *reduced);
   auto model = std::make_unique<auto_terrain::AutoTerrainModel>();
-  fit_projection(train, o, *model);
-  const EmData dtrain = make_data(train, *model);
-  const EmData dtest = make_data(test, *model);
-  if (!fit_em(dtrain, o.em, rep.fit)) {
+  if (mfa) {
+    if (!fit_factor_input(train, o, *model, err)) return false;
+  } else {
+    *model = *reduced;
+  }
+  const EmData dtrain = mfa ? make_data(train, *model) : rtrain;
+  const EmData dtest = mfa ? make_data(test, *model) : rtest;
+  if (!(mfa ? fit_mfa(dtrain, o.em, rep.fit) : fit_em(dtrain, o.em, rep.fit))) {
     if (err) *err = rep.fit.error;
     return false;
   }
-  if (!to_flight_components(rep.fit, *model, err)) return false;
+  if (!(mfa ? to_flight_factors(rep.fit, *model, err) : to_flight_components(rep.fit, *model, err))) return false;
   std::vector<std::string> names;
   for (std::size_t j = 0; j < rep.fit.components.size(); ++j) {
     if (o.em.supervision == Supervision::Labels) {
@@ -377,7 +468,7 @@ bool learn_auto(const LearnAutoOptions& o, LearnAutoReport& rep, std::string* er
   std::vector<double> ex_err;
   const auto_terrain::AutoSlipModel slip_model(*model);
   for (std::size_t i = 0; i < test.size(); ++i) {
-    double x[auto_terrain::kMaxAutoDims];
+    double x[auto_terrain::kMaxAutoInputDims];
     for (int r = 0; r < model->dims; ++r) x[r] = dtest.x(static_cast<Eigen::Index>(i), r);
     ClassDistribution p;
     if (!auto_terrain::vision_posterior(*model, x, p)) continue;
@@ -394,7 +485,11 @@ bool learn_auto(const LearnAutoOptions& o, LearnAutoReport& rep, std::string* er
     ex_err.push_back(mean / mass - test[i].slip_x_pct);
   }
   rep.example_slip_x_rmse_pct = rmse(ex_err);
-  if (!test.empty()) rep.knn3_slip_x_rmse_pct = knn3_rmse(dtrain, dtest);
+  std::size_t lwpr_answers = 0;
+  if (!test.empty()) {
+    rep.knn3_slip_x_rmse_pct = knn3_rmse(rtrain, rtest);
+    rep.lwpr_slip_x_rmse_pct = lwpr_rmse(rtrain, rtest, lwpr_answers);
+  }
   const int classes = static_cast<int>(vocab.size());
   rep.train_terrain_agreement = matched_accuracy(vision_assignment(*model, dtrain), model->components, dtrain.label, classes);
   std::vector<int> match;
@@ -414,6 +509,7 @@ bool learn_auto(const LearnAutoOptions& o, LearnAutoReport& rep, std::string* er
       ro.learn = false;
       ro.figures = false;
       ro.progress = false;
+      ro.pose_source = o.replay_pose_source;
       if (!app::make_dirs(ro.out_dir)) {
         if (err) *err = "cannot create " + ro.out_dir;
         return false;
@@ -462,6 +558,10 @@ bool learn_auto(const LearnAutoOptions& o, LearnAutoReport& rep, std::string* er
   if (rep.example_slip_x_rmse_pct >= 0) j.add("example_slip_x_rmse_pct", rep.example_slip_x_rmse_pct);
   j.add("example_predictions", static_cast<std::uint64_t>(ex_err.size()));  // the rest: no answer (k-NN answers all)
   if (rep.knn3_slip_x_rmse_pct >= 0) j.add("knn3_example_slip_x_rmse_pct", rep.knn3_slip_x_rmse_pct);
+  if (rep.lwpr_slip_x_rmse_pct >= 0) j.add("lwpr_example_slip_x_rmse_pct", rep.lwpr_slip_x_rmse_pct);
+  j.add("lwpr_example_answers", static_cast<std::uint64_t>(lwpr_answers));
+  j.add("feature_dims", model->dims);
+  if (mfa) j.add("latent_dims", model->latent_dims).add("psi_floor", o.em.psi_floor);
   std::string comps = "[";
   for (std::size_t c = 0; c < rep.fit.components.size(); ++c) {
     const EmComponent& e = rep.fit.components[c];

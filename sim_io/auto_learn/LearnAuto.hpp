@@ -23,6 +23,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "components/flight/VoStage.hpp"
 #include "sim_io/auto_learn/AutoEm.hpp"
 
 namespace slipnav::auto_learn {
@@ -50,11 +51,12 @@ struct LearnAutoOptions {
   std::vector<std::string> train_streams, test_streams;
   std::string out_dir;
   EmConfig em;
-  std::string method = "gmm";  // gmm (chapter 3); mfa is not implemented (refused)
+  std::string method = "gmm";  // gmm (chapter 3: Gaussians over 3 PCs + colour) or mfa (chapter 4: factor analysers over the full vector)
   int histogram_dims = 3;
   bool colour = true;
   int textons = 96;
   bool replay_test = true;     // score held-out streams through the flight topology
+  PoseSourceMode replay_pose_source = PoseSourceMode::Stream;  // of those replays (demo --no-labels: vo)
   ExampleOptions examples;
 };
 
@@ -63,7 +65,8 @@ struct LearnAutoReport {
   double slip_x_rmse_pct = -1;          // replay-scored, pooled over the test streams
   std::uint64_t slip_pairs = 0;
   double example_slip_x_rmse_pct = -1;  // per held-out example (features from afar, slope on arrival)
-  double knn3_slip_x_rmse_pct = -1;     // baseline: k-NN (k = 3) on (x, pitch) -> slip
+  double knn3_slip_x_rmse_pct = -1;     // baseline: k-NN (k = 3) on (reduced x, pitch) -> slip
+  double lwpr_slip_x_rmse_pct = -1;     // baseline: LWPR on (3 PC scores, pitch) -> slip
   double terrain_agreement = -1;        // held-out examples, Hungarian-matched
   double train_terrain_agreement = -1;
   EmResult fit;

@@ -1,5 +1,5 @@
 // `slipnav learn-auto --streams A,B,... --out MODELDIR --components K --supervision none|slip|labels
-//  [--method gmm] [--test C,D] [--seed N] [--restarts R] [--histogram-dims H] [--textons T] [--no-replay]`
+//  [--method gmm|mfa] [--latent-dims Q] [--psi-floor F] [--test C,D] [--seed N] [--restarts R] [--histogram-dims H] [--textons T] [--no-replay]`
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -40,7 +40,14 @@ Job declare_learn_auto(CLI::App& cmd) {
   cmd.add_option("--test", o->test, "held-out stream directories, comma-separated");
   cmd.add_option("--components", o->learn.em.components, "mixture components K")->check(CLI::Range(1, 8));
   cmd.add_option("--supervision", o->supervision, "none | slip | labels")->check(one_of({"none", "slip", "labels"}));
-  cmd.add_option("--method", o->learn.method, "gmm (chapter 3); mfa is not implemented")->check(one_of({"gmm", "mfa"}));
+  cmd.add_option("--method", o->learn.method,
+                 "gmm (chapter 3: Gaussians over 3 principal components + colour) or mfa (chapter 4: factor analysers "
+                 "over the full feature vector, monotone slip curves)")
+      ->check(one_of({"gmm", "mfa"}));
+  cmd.add_option("--latent-dims", o->learn.em.latent_dims, "mfa: latent dimensions per factor analyser")
+      ->check(CLI::Range(1, 4));
+  cmd.add_option("--psi-floor", o->learn.em.psi_floor, "mfa: noise variance floor (standardised features)")
+      ->check(CLI::Range(1e-6, 10.0));
   cmd.add_option("--seed", o->learn.em.seed, "EM restarts' seed");
   cmd.add_option("--restarts", o->learn.em.restarts, "EM restarts")->check(CLI::Range(1, 1000));
   cmd.add_option("--cov-prior", o->learn.em.cov_prior_examples,

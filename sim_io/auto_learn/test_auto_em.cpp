@@ -6,9 +6,11 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <numeric>
 
 #include "sim_io/auto_learn/AutoEm.hpp"
+#include "sim_io/auto_learn/EmParts.hpp"
 #include "sim_io/auto_learn/LearnAuto.hpp"
 #include "sim_io/sim/Prng.hpp"
 
@@ -53,14 +55,25 @@ double heldout_rmse(const EmResult& fit, const EmData& test) {
   return std::sqrt(s / static_cast<double>(test.x.rows()));
 }
 
-EmResult fit(const EmData& d, Supervision s, int k, std::uint64_t seed = 1) {
+EmResult fit(const EmData& d, Supervision s, int k, std::uint64_t seed = 1, bool mfa = false) {
   EmConfig c;
   c.components = k;
   c.supervision = s;
   c.seed = seed;
   EmResult r;
-  EXPECT_TRUE(fit_em(d, c, r)) << r.error;
+  EXPECT_TRUE(mfa ? fit_mfa(d, c, r) : fit_em(d, c, r)) << r.error;
   return r;
+}
+
+// Terrain agreement (Hungarian) of the fit's hard assignment on its training examples.
+double agreement(const EmResult& r, const EmData& train) {
+  std::vector<int> assigned;
+  for (Eigen::Index i = 0; i < train.x.rows(); ++i) {
+    Eigen::Index b = 0;
+    r.resp.row(i).maxCoeff(&b);
+    assigned.push_back(static_cast<int>(b));
+  }
+  return matched_accuracy(assigned, 4, train.label, 4);
 }
 
 TEST(AutoEm, SlipSupervisionSeparatesLookAlikesAndMergesSlipAlikes) {
@@ -76,17 +89,8 @@ TEST(AutoEm, SlipSupervisionSeparatesLookAlikesAndMergesSlipAlikes) {
   EXPECT_TRUE(slip.converged);
   EXPECT_GT(slip.iterations, 1);
   // Terrain agreement (Hungarian) on the training examples: slip supervision recovers the classes.
-  auto agreement = [&](const EmResult& r) {
-    std::vector<int> assigned;
-    for (Eigen::Index i = 0; i < train.x.rows(); ++i) {
-      Eigen::Index b = 0;
-      r.resp.row(i).maxCoeff(&b);
-      assigned.push_back(static_cast<int>(b));
-    }
-    return matched_accuracy(assigned, 4, train.label, 4);
-  };
-  std::printf("agreement: none %.3f, slip %.3f\n", agreement(none), agreement(slip));
-  EXPECT_GT(agreement(slip), agreement(none) + 0.1);
+  std::printf("agreement: none %.3f, slip %.3f\n", agreement(none, train), agreement(slip, train));
+  EXPECT_GT(agreement(slip, train), agreement(none, train) + 0.1);
 }
 
 TEST(AutoEm, SameSeedSameModelAndRestartsAreReported) {
@@ -137,10 +141,186 @@ TEST(AutoEm, BadInputIsAClearErrorNeverANaNModel) {
     for (double t : e.theta) EXPECT_TRUE(std::isfinite(t));
   }
   EXPECT_TRUE(std::isfinite(r.log_likelihood));
-  auto_terrain::AutoTerrainModel m;
-  m.dims = 2;
+  auto m = std::make_unique<auto_terrain::AutoTerrainModel>();
+  m->dims = 2;
   std::string err;
-  EXPECT_TRUE(to_flight_components(r, m, &err)) << err;
+  EXPECT_TRUE(to_flight_components(r, *m, &err)) << err;
+}
+
+// Chapter 4 data: the same four terrains, their 2-D visual position z seen through a D = 40
+// feature vector x = A z + b + noise (a factor structure: loadings A, per-value noise of its own
+// level), as a texton histogram is a redundant high-dimensional view of a few terrain properties.
+EmData make_high(std::uint64_t seed, int per_class, int dims = 40) {
+  const EmData low = make(seed, per_class);
+  sim::Rng rng(99);  // the same map A, b, noise levels for every seed
+  Eigen::MatrixXd a(dims, 2);
+  Eigen::VectorXd b(dims), noise(dims);
+  for (int r = 0; r < dims; ++r) {
+    a(r, 0) = rng.normal();
+    a(r, 1) = rng.normal();
+    b[r] = rng.uniform(-1.0, 1.0);
+    noise[r] = rng.uniform(0.2, 0.6);
+  }
+  sim::Rng nrng(seed + 1000);
+  EmData d = low;
+  d.x.resize(low.x.rows(), dims);
+  for (Eigen::Index i = 0; i < low.x.rows(); ++i) {
+    for (int r = 0; r < dims; ++r) d.x(i, r) = a.row(r).dot(low.x.row(i)) + b[r] + noise[r] * nrng.normal();
+  }
+  return d;
+}
+
+EmResult fit_m(const EmData& d, Supervision s, int k, std::uint64_t seed = 1) { return fit(d, s, k, seed, true); }
+
+TEST(AutoMfa, FactorDensityEqualsTheFullCovarianceGaussian) {
+  sim::Rng rng(3);
+  EmComponent c;
+  const int dd = 7, q = 2;
+  c.mean = Eigen::VectorXd(dd);
+  c.loadings = Eigen::MatrixXd(dd, q);
+  c.psi = Eigen::VectorXd(dd);
+  Eigen::VectorXd x(dd);
+  for (int r = 0; r < dd; ++r) {
+    c.mean[r] = rng.normal();
+    c.psi[r] = rng.uniform(0.1, 2.0);
+    x[r] = rng.normal();
+    for (int k = 0; k < q; ++k) c.loadings(r, k) = rng.normal();
+  }
+  const Eigen::MatrixXd cov = c.loadings * c.loadings.transpose() + Eigen::MatrixXd(c.psi.asDiagonal());
+  const Eigen::LLT<Eigen::MatrixXd> llt(cov);
+  const Eigen::VectorXd u = llt.matrixL().solve(x - c.mean);
+  const double want = -0.5 * (dd * std::log(2 * M_PI) + u.squaredNorm()) -
+                      Eigen::MatrixXd(llt.matrixL()).diagonal().array().log().sum();
+  EXPECT_NEAR(detail::factor_log_density(c, x), want, 1e-9);
+}
+
+// 300 examples per terrain in D = 24. With 120 per terrain in D = 40 (160 parameters per analyser)
+// the analysers overfit and slip supervision, though it raised the training agreement (0.75 ->
+// 0.91), predicted the held-out slip no better than vision alone (13.0 vs 12.0 %; labels 11.5 %):
+// docs/slip.md §7.
+TEST(AutoMfa, SlipSupervisionSeparatesLookAlikesInHighDimensions) {
+  const EmData train = make_high(1, 300, 24), test = make_high(2, 120, 24);
+  const EmResult none = fit_m(train, Supervision::None, 4), slip = fit_m(train, Supervision::Slip, 4),
+                 labels = fit_m(train, Supervision::Labels, 4);
+  const double r_none = heldout_rmse(none, test), r_slip = heldout_rmse(slip, test), r_labels = heldout_rmse(labels, test);
+  std::printf("mfa held-out RMSE: none %.2f, slip %.2f, labels %.2f (iterations %d, %s)\n", r_none, r_slip, r_labels,
+              slip.iterations, slip.converged ? "converged" : "not converged");
+  EXPECT_EQ(labels.components.size(), 4u);
+  std::printf("mfa agreement: none %.3f, slip %.3f\n", agreement(none, train), agreement(slip, train));
+  EXPECT_GT(agreement(slip, train), agreement(none, train) + 0.1);
+  EXPECT_LT(r_slip, 0.9 * r_none) << r_slip << " vs " << r_none;
+  EXPECT_LT(r_slip, 1.05 * r_labels) << r_slip << " vs " << r_labels;
+  for (const EmComponent& c : slip.components) {
+    EXPECT_EQ(c.loadings.rows(), 24);
+    EXPECT_EQ(c.loadings.cols(), 2);
+  }
+}
+
+TEST(AutoMfa, SlipCurvesNeverFallAsThePitchGrows) {
+  // Slip that falls with pitch on one terrain (noise the unconstrained fit would follow).
+  EmData d = make_high(6, 60);
+  for (std::size_t i = 0; i < d.slip_pct.size(); ++i) {
+    if (d.label[i] == 2) d.slip_pct[i] = 30.0 - 1.5 * d.pitch_deg[i];
+  }
+  for (Supervision s : {Supervision::None, Supervision::Slip, Supervision::Labels}) {
+    const EmResult r = fit_m(d, s, 4);
+    for (const EmComponent& c : r.components) {
+      for (int k = 1; k < auto_terrain::kSlipBasis; ++k) EXPECT_GE(c.theta[k], 0.0);
+      double prev = -1e300;
+      for (double y = -20.0; y <= 25.0; y += 0.5) {
+        const double f = detail::slip_at(c, y);
+        EXPECT_GE(f, prev - 1e-12) << "at " << y;
+        prev = f;
+      }
+    }
+  }
+  // The chapter-3 fit (unconstrained) does follow the falling slip: the constraint is what holds it.
+  EmConfig c;
+  c.components = 4;
+  c.supervision = Supervision::Labels;
+  const EmData low = [&] {
+    EmData l = make(6, 60);
+    for (std::size_t i = 0; i < l.slip_pct.size(); ++i) {
+      if (l.label[i] == 2) l.slip_pct[i] = 30.0 - 1.5 * l.pitch_deg[i];
+    }
+    return l;
+  }();
+  EmResult g;
+  ASSERT_TRUE(fit_em(low, c, g)) << g.error;
+  EXPECT_LT(detail::slip_at(g.components[2], 10.0), detail::slip_at(g.components[2], 0.0));
+}
+
+TEST(AutoMfa, SameSeedSameModelAndFliesAsFitted) {
+  const EmData d = make_high(3, 60), test = make_high(4, 30);
+  const EmResult a = fit_m(d, Supervision::Slip, 3, 5), b = fit_m(d, Supervision::Slip, 3, 5);
+  ASSERT_EQ(a.components.size(), b.components.size());
+  EXPECT_EQ(a.log_likelihood, b.log_likelihood);
+  for (std::size_t j = 0; j < a.components.size(); ++j) {
+    EXPECT_EQ(a.components[j].theta[2], b.components[j].theta[2]);
+    EXPECT_EQ(a.components[j].loadings, b.components[j].loadings);
+  }
+  EXPECT_EQ(a.restarts_run, 8);
+  // The flight model (file version 2) answers the posterior the ground fit computes.
+  auto m = std::make_unique<auto_terrain::AutoTerrainModel>();
+  m->kind = auto_terrain::kAutoFactor;
+  m->dims = 40;
+  m->feature_length = 40;
+  m->latent_dims = 2;
+  std::string err;
+  ASSERT_TRUE(to_flight_factors(a, *m, &err)) << err;
+  std::vector<std::uint8_t> bytes(auto_terrain::auto_model_bytes(*m));
+  ASSERT_EQ(auto_terrain::encode_auto_model(*m, bytes.data(), bytes.size()), bytes.size());
+  auto back = std::make_unique<auto_terrain::AutoTerrainModel>();
+  char why[200] = {};
+  ASSERT_EQ(auto_terrain::decode_auto_model(bytes.data(), bytes.size(), *back, why, sizeof why), Status::Ok) << why;
+  for (Eigen::Index i = 0; i < test.x.rows(); ++i) {
+    std::vector<double> post;
+    double s = 0, sd = 0;
+    predict(a, test.x.row(i).transpose(), 0.0, s, sd, &post);
+    const Eigen::VectorXd xi = test.x.row(i).transpose();
+    ClassDistribution p;
+    ASSERT_TRUE(auto_terrain::vision_posterior(*back, xi.data(), p));
+    for (std::size_t j = 0; j < post.size(); ++j) EXPECT_NEAR(p.p[j], post[j], 1e-5);
+  }
+}
+
+TEST(AutoMfa, BadInputIsAClearErrorNeverANaNModel) {
+  EmData d = make_high(4, 40);
+  EmConfig c;
+  c.components = 3;
+  EmResult r;
+  d.slip_pct[7] = NAN;
+  EXPECT_FALSE(fit_mfa(d, c, r));
+  EXPECT_NE(r.error.find("non-finite slip"), std::string::npos) << r.error;
+  d = make_high(4, 3);
+  EXPECT_FALSE(fit_mfa(d, c, r));
+  EXPECT_NE(r.error.find("too few"), std::string::npos) << r.error;
+  d = make_high(4, 40);
+  c.latent_dims = 40;
+  EXPECT_FALSE(fit_mfa(d, c, r));
+  EXPECT_NE(r.error.find("latent"), std::string::npos) << r.error;
+  c.latent_dims = 2;
+  d.x(3, 5) = NAN;
+  EXPECT_FALSE(fit_mfa(d, c, r));
+  EXPECT_NE(r.error.find("non-finite visual"), std::string::npos) << r.error;
+  d = make_high(5, 10);
+  c.components = 8;
+  EXPECT_FALSE(fit_mfa(d, c, r));
+  EXPECT_NE(r.error.find("emptying"), std::string::npos) << r.error;
+  // Fewer examples than dimensions (a full covariance would be singular) and constant features:
+  // the noise floor keeps every parameter finite.
+  d = make_high(5, 8, 60);
+  d.x.col(1).setConstant(2.0);
+  d.x.col(7).setZero();
+  c.components = 2;
+  ASSERT_TRUE(fit_mfa(d, c, r)) << r.error;
+  for (const EmComponent& e : r.components) {
+    EXPECT_TRUE(e.loadings.allFinite());
+    EXPECT_TRUE(e.mean.allFinite());
+    EXPECT_GE(e.psi.minCoeff(), c.psi_floor);
+    for (double t : e.theta) EXPECT_TRUE(std::isfinite(t));
+  }
+  EXPECT_TRUE(std::isfinite(r.log_likelihood));
 }
 
 TEST(AutoEm, HungarianMatchesBruteForce) {

@@ -14,6 +14,7 @@
 #include "sim_io/app/Dirs.hpp"
 #include "sim_io/app/Commands.hpp"
 #include "sim_io/planning/PlanEval.hpp"
+#include "sim_io/replay/Demo.hpp"
 #include "sim_io/replay/Replay.hpp"
 #include "sim_io/replay/SimTerrainTraining.hpp"
 #include "sim_io/sim/Simulator.hpp"
@@ -125,6 +126,47 @@ Job declare_train_sim_terrain(CLI::App& cmd) {
   };
 }
 
+bool run_demo_chain(const DemoChain& ch, const std::vector<std::string>& train, const std::string& held_out_stream,
+                    const std::string& out, bool figures, const std::function<double()>& elapsed,
+                    replay::ReplaySummary& held_out) {
+  std::string err;
+  for (std::size_t i = 0; i < train.size(); ++i) {
+    replay::ReplayOptions o;
+    o.stream_dir = train[i];
+    o.out_dir = out + "/train-replay-" + std::to_string(i + 1) + ch.suffix;
+    o.models_dir = ch.models;
+    o.save_models_dir = ch.models;
+    o.learn = true;
+    o.figures = false;
+    o.pose_source = ch.pose_source;
+    std::printf("slipnav demo: [%.0f s] learning slip from experience (pose source %s): replay of %s\n", elapsed(),
+                to_string(ch.pose_source), train[i].c_str());
+    std::fflush(stdout);
+    replay::ReplaySummary s;
+    if (replay::run_replay(o, &s, &err) != 0) {
+      std::fprintf(stderr, "slipnav: demo: replay failed: %s\n", err.c_str());
+      return false;
+    }
+    print_summary(s, o.out_dir);
+  }
+  replay::ReplayOptions o;
+  o.stream_dir = held_out_stream;
+  o.out_dir = ch.held_out_dir;
+  o.models_dir = ch.models;
+  o.learn = false;
+  o.figures = figures;
+  o.pose_source = ch.pose_source;
+  std::printf("slipnav demo: [%.0f s] held-out traverse %s with the learned models frozen (pose source %s)\n",
+              elapsed(), held_out_stream.c_str(), to_string(ch.pose_source));
+  std::fflush(stdout);
+  if (replay::run_replay(o, &held_out, &err) != 0) {
+    std::fprintf(stderr, "slipnav: demo: replay failed: %s\n", err.c_str());
+    return false;
+  }
+  print_summary(held_out, o.out_dir);
+  return true;
+}
+
 // The main job on its built-in default: simulate two training traverses and one held-out traverse
 // of the mars-yard scenario, train the terrain classifier from the training streams' images and
 // truth, learn slip online by replaying the training streams, then replay the held-out traverse
@@ -159,7 +201,7 @@ int run_demo(const std::string& out, double duration, const std::string& scenari
   // scenario's sandy slope (the rover's first minute there, learned from before it replans). They
   // are independent (each deterministic from its seed): simulated side by side on the cores.
   constexpr int kStreams = 4;
-  const std::uint64_t seeds[kStreams] = {11, 12, 13, 1};
+  const std::uint64_t seeds[kStreams] = {kDemoSeeds[0], kDemoSeeds[1], kDemoSeeds[2], 1};
   const std::string scenarios[kStreams] = {scenario, scenario, scenario, "sandy-slope"};
   std::vector<std::string> streams(kStreams);
   sim::SimResult results[kStreams];
@@ -208,49 +250,11 @@ int run_demo(const std::string& out, double duration, const std::string& scenari
   // Two chains over the same streams: the rover's own poses (stereo VO, wheels + IMU where it
   // fails) for everything it learns and for the held-out figures, and the stream's true poses
   // (pose.txt) beside it as the bound a perfect pose source would reach.
-  struct Chain {
-    PoseSourceMode pose_source;
-    std::string models, held_out_dir, suffix;
-  };
-  const Chain chains[2] = {{PoseSourceMode::Vo, out + "/models", out, ""},
+  const DemoChain chains[2] = {{PoseSourceMode::Vo, out + "/models", out, ""},
                            {PoseSourceMode::Stream, out + "/models-stream", out + "/held-out-stream", "-stream"}};
   replay::ReplaySummary held_out[2];
   for (int c = 0; c < 2; ++c) {
-    const Chain& ch = chains[c];
-    for (std::size_t i = 0; i < train.size(); ++i) {
-      replay::ReplayOptions o;
-      o.stream_dir = train[i];
-      o.out_dir = out + "/train-replay-" + std::to_string(i + 1) + ch.suffix;
-      o.models_dir = ch.models;
-      o.save_models_dir = ch.models;
-      o.learn = true;
-      o.figures = false;
-      o.pose_source = ch.pose_source;
-      std::printf("slipnav demo: [%.0f s] learning slip from experience (pose source %s): replay of %s\n", elapsed(),
-                  to_string(ch.pose_source), train[i].c_str());
-      std::fflush(stdout);
-      replay::ReplaySummary s;
-      if (replay::run_replay(o, &s, &err) != 0) {
-        std::fprintf(stderr, "slipnav: demo: replay failed: %s\n", err.c_str());
-        return 1;
-      }
-      print_summary(s, o.out_dir);
-    }
-    replay::ReplayOptions o;
-    o.stream_dir = streams[2];
-    o.out_dir = ch.held_out_dir;
-    o.models_dir = ch.models;
-    o.learn = false;
-    o.figures = c == 0;
-    o.pose_source = ch.pose_source;
-    std::printf("slipnav demo: [%.0f s] held-out traverse %s with the learned models frozen (pose source %s)\n",
-                elapsed(), streams[2].c_str(), to_string(ch.pose_source));
-    std::fflush(stdout);
-    if (replay::run_replay(o, &held_out[c], &err) != 0) {
-      std::fprintf(stderr, "slipnav: demo: replay failed: %s\n", err.c_str());
-      return 1;
-    }
-    print_summary(held_out[c], o.out_dir);
+    if (!run_demo_chain(chains[c], train, streams[2], out, c == 0, elapsed, held_out[c])) return 1;
   }
   const replay::ReplaySummary& s = held_out[0];
   std::printf("slipnav demo: held-out slip X RMSE %.1f%% with pose source vo (the rover's own stereo VO; %llu of %llu "
@@ -309,24 +313,6 @@ int run_demo(const std::string& out, double duration, const std::string& scenari
               "terrain_overlay.png, slip_vs_truth.png, error_by_range.png, events.log, telemetry.csv\n",
               elapsed(), out.c_str());
   return s.heap_allocations_after_init == 0 ? 0 : 1;
-}
-
-Job declare_demo(CLI::App& cmd) {
-  struct Options {
-    std::string out = "out/demo";
-    double duration_s = 60.0;
-    std::string scenario = "mars-yard";
-    std::string terrain = "texton";
-  };
-  auto o = std::make_shared<Options>();
-  cmd.add_option("--out", o->out, "output directory (streams, models, held-out replay, plans)");
-  cmd.add_option("--duration-s", o->duration_s, "rover time per simulated traverse")->check(CLI::Range(1.0, 3600.0));
-  cmd.add_option("--scenario", o->scenario, "terrain of the three traverses")->check(one_of(sim::scenario_list()));
-  cmd.add_option("--terrain", o->terrain,
-                 "terrain classifier flown: the texton model, or the cascade (thesis ch. 5; docs/terrain.md: less "
-                 "accurate on the held-out traverse so far)")
-      ->check(one_of({"cascade", "texton"}));
-  return [o] { return run_demo(o->out, o->duration_s, o->scenario, o->terrain); };
 }
 
 }  // namespace slipnav::app

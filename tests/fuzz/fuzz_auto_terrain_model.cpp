@@ -29,7 +29,7 @@ void put_u32(std::uint8_t* p, std::uint32_t v) {
 void exercise(const AutoTerrainModel& m) {
   std::vector<float> h(static_cast<std::size_t>(m.feature_length), 0.25f);
   const double colour[3] = {0.3, 0.5, 0.7};
-  double x[kMaxAutoDims] = {};
+  double x[kMaxAutoInputDims] = {};
   project_features(m, h.data(), colour, x);
   ClassDistribution p;
   if (vision_posterior(m, x, p)) {
@@ -63,9 +63,14 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     check(why[0] != '\0');
     return 0;
   }
-  check(m->components >= 1 && m->components <= kMaxAutoComponents && m->dims >= 1 && m->dims <= kMaxAutoDims);
+  check(m->components >= 1 && m->components <= kMaxAutoComponents && m->dims >= 1);
   check(m->feature_length >= 1 && m->feature_length <= kMaxAutoFeatureLength);
-  check(m->histogram_dims + m->colour_dims == m->dims);
+  if (m->kind == kAutoFactor) {  // version 2: the full feature vector (+ colour), q latent dims
+    check(m->dims <= kMaxMfaDims && m->feature_length + m->colour_dims == m->dims);
+    check(m->latent_dims >= 1 && m->latent_dims <= kMaxLatentDims);
+  } else {
+    check(m->kind == kAutoGaussian && m->dims <= kMaxAutoDims && m->histogram_dims + m->colour_dims == m->dims);
+  }
   check(auto_model_bytes(*m) == file.size());
   std::vector<std::uint8_t> out(file.size() + 16);
   check(encode_auto_model(*m, out.data(), out.size()) == file.size());

@@ -135,6 +135,40 @@ bool auto_seed(const std::string& dir) {
   return write(dir + "/fuzz_auto_terrain_model/two-components.snat", 0, bytes.data(), bytes.size()) &&
          write(dir + "/fuzz_auto_terrain_model/two-components-fixcrc.snat", 1, bytes.data(), bytes.size());
 }
+// Version 2: two factor analysers (q = 2) over a 4-value feature vector + mean colour (D = 7).
+bool auto_factor_seed(const std::string& dir) {
+  auto m = std::make_unique<auto_terrain::AutoTerrainModel>();
+  m->kind = auto_terrain::kAutoFactor;
+  m->components = 2;
+  m->feature_length = 4;
+  m->colour_dims = 3;
+  m->dims = 7;
+  m->latent_dims = 2;
+  for (int r = 0; r < m->dims; ++r) {
+    m->input_offset[r] = 0.1 * r;
+    m->input_scale[r] = 1.0 + 0.25 * r;
+  }
+  for (int j = 0; j < 2; ++j) {
+    auto_terrain::AutoComponent& c = m->c[j];
+    auto_terrain::FactorComponent& f = m->f[j];
+    c.log_weight = std::log(0.5);
+    for (int r = 0; r < m->dims; ++r) {
+      f.mean[r] = j == 0 ? -1.0 : 1.0;
+      f.psi[r] = 0.5 + 0.1 * r;
+      f.loadings[r * 2 + 0] = 0.3 * (r % 3);
+      f.loadings[r * 2 + 1] = j == 0 ? 0.2 : -0.4;
+    }
+    c.theta[0] = 3.0;
+    c.theta[2] = 20.0 * j;
+    c.sigma_pct = 1.5;
+    c.pitch_lo_deg = -10.0;
+    c.pitch_hi_deg = 15.0;
+  }
+  std::vector<std::uint8_t> bytes(auto_terrain::auto_model_bytes(*m));
+  if (auto_terrain::encode_auto_model(*m, bytes.data(), bytes.size()) != bytes.size()) return false;
+  return write(dir + "/fuzz_auto_terrain_model/two-factor-analysers.snat", 0, bytes.data(), bytes.size()) &&
+         write(dir + "/fuzz_auto_terrain_model/two-factor-analysers-fixcrc.snat", 1, bytes.data(), bytes.size());
+}
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -143,7 +177,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   const std::string dir = argv[1];
-  if (!terrain_seed(dir) || !slip_seed(dir, 0) || !slip_seed(dir, 2) || !auto_seed(dir)) {
+  if (!terrain_seed(dir) || !slip_seed(dir, 0) || !slip_seed(dir, 2) || !auto_seed(dir) || !auto_factor_seed(dir)) {
     std::fprintf(stderr, "fuzz_seed_writer: failed (do %s/fuzz_terrain_model, fuzz_terrain_cascade, fuzz_slip_model and fuzz_auto_terrain_model exist?)\n", argv[1]);
     return 1;
   }

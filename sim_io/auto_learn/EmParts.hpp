@@ -1,0 +1,117 @@
+#pragma once
+// Pieces shared by the chapter-3 Gaussian EM (AutoEm.cpp) and the chapter-4 mixture of factor
+// analysers (AutoMfa.cpp): the slip curve fit, slip densities, k-means++ seeding, re-seeding of
+// emptied components, input validation. Ground only.
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Dense>
+
+#include "sim_io/auto_learn/AutoEm.hpp"
+#include "sim_io/sim/Prng.hpp"
+
+namespace slipnav::auto_learn::detail {
+
+constexpr double kLog2Pi = 1.8378770664093453;
+
+double slip_at(const EmComponent& c, double pitch_deg);
+double log_slip(const EmComponent& c, double pitch_deg, double slip_pct);
+// Weighted ridge least squares of the slip curve (cfg.ridge on the non-constant θ), residual σ and
+// the learned pitch range. With cfg.monotone the slope term and the three sigmoid weights are
+// constrained non-negative (f then never falls as the pitch grows): the exact constrained optimum,
+// found by solving the unconstrained problem on each of the 16 sets of free weights and keeping
+// the best feasible one.
+void fit_slip(const EmData& d, const Eigen::VectorXd& r, const EmConfig& cfg, EmComponent& c);
+// Hard k-means assignment (k-means++ seeds from rng, 30 Lloyd iterations) of the rows of pts.
+Eigen::MatrixXd kmeans_init(const Eigen::MatrixXd& pts, int k, sim::Rng& rng);
+// Components whose responsibility sum fell below cfg.min_examples_per_component get the
+// 2·min worst-explained examples (lowest best_logp). Returns how many were re-seeded.
+int reseed_empty(const EmConfig& cfg, const Eigen::VectorXd& best_logp, Eigen::MatrixXd& resp);
+// Bad input: message in err. max_dims bounds the feature dimension; need_full_rank asks for more
+// examples than dimensions (a full covariance), which a factor analyser does not need.
+bool validate(const EmData& d, const EmConfig& cfg, int max_dims, bool need_full_rank, std::string& err);
+// log N(x; μ, W Wᵀ + diag(ψ)) of a factor-analyser component (AutoMfa.cpp).
+double factor_log_density(const EmComponent& c, const Eigen::VectorXd& x);
+// Labels supervision: hard responsibilities (n x classes) from d.label and the sorted classes
+// present; false (err) with no class, too many, or a class of fewer than 2 examples.
+bool label_responsibilities(const EmData& d, Eigen::MatrixXd& resp, std::vector<int>& classes, std::string& err);
+
+// A restart's outcome, as both fits keep it (F: their fit struct with these members).
+template <class F>
+void take_fit(const F& f, EmResult& out) {
+  out.components = f.comps;
+  out.resp = f.resp;
+  out.log_likelihood = f.ll;
+  out.vision_log_likelihood = f.vision_ll;
+  out.predictive_log_likelihood = f.predictive_ll;
+  out.iterations = f.iterations;
+  out.converged = f.converged;
+  out.reseeded = f.reseeded;
+}
+
+// Seed points of a restart: pts, with the standardised slip appended on odd restarts with slip
+// supervision (half the restarts seed on vision and slip jointly).
+Eigen::MatrixXd seed_points(const EmData& d, const EmConfig& cfg, const Eigen::MatrixXd& pts, int restart);
+
+// The EM iterations of one restart, both fits: re-seed emptied components, step(slip weight)
+// (M-step then E-step; false on failure, f.why = step_failure), until the log-likelihood changes
+// by less than cfg.tolerance of itself at full slip weight. Slip supervision is brought in
+// gradually (weight it / anneal_iterations up to 1, then the thesis's model exactly): the
+// partition starts from what vision sees and the slip moves its boundaries, rather than the slip
+// alone carving components by slope range. False: the restart is abandoned (f.why says why).
+template <class F, class Step>
+bool iterate(const EmConfig& cfg, const char* step_failure, Eigen::VectorXd& best_logp, F& f, Step step) {
+  const bool slip = cfg.supervision == Supervision::Slip;
+  const auto weight_at = [&](int it) {
+    return slip ? std::min(1.0, static_cast<double>(it + 1) / std::max(1, cfg.anneal_iterations)) : 0.0;
+  };
+  double prev = -std::numeric_limits<double>::infinity();
+  for (int it = 0; it < cfg.max_iterations; ++it) {
+    const int r = reseed_empty(cfg, best_logp, f.resp);
+    f.reseeded += r;
+    f.why = "components kept emptying";
+    if (f.reseeded > cfg.max_reseeds) return false;
+    f.why = step_failure;
+    if (!step(weight_at(it))) return false;
+    f.iterations = it + 1;
+    f.why = "the log-likelihood is not finite";
+    if (!std::isfinite(f.ll)) return false;
+    if (r == 0 && weight_at(it) == (slip ? 1.0 : 0.0) && std::fabs(f.ll - prev) <= cfg.tolerance * std::fabs(f.ll)) {
+      f.converged = true;
+      break;
+    }
+    prev = f.ll;
+  }
+  return true;
+}
+
+// Runs cfg.restarts restarts (run(r) -> F) and keeps the winner: the highest log-likelihood of the
+// fitted model (None: vision), or with Slip the highest predictive log-likelihood (ties in the
+// joint likelihood are common: a split by slope range explains the slip as well as a split by
+// terrain, but vision cannot tell it). Every restart's figures go into out.
+template <class F, class Run>
+bool best_restart(const EmConfig& cfg, Run run, EmResult& out) {
+  F best;
+  std::string why;
+  const auto score = [&](const F& f) { return cfg.supervision == Supervision::Slip ? f.predictive_ll : f.ll; };
+  for (int r = 0; r < (cfg.restarts > 1 ? cfg.restarts : 1); ++r) {
+    F f = run(r);
+    ++out.restarts_run;
+    out.restart_log_likelihoods.push_back(f.ok ? f.ll : -std::numeric_limits<double>::infinity());
+    out.restart_predictive_log_likelihoods.push_back(f.ok ? f.predictive_ll : -std::numeric_limits<double>::infinity());
+    if (!f.ok && why.find(f.why) == std::string::npos) why += std::string(why.empty() ? "" : "; ") + f.why;
+    if (f.ok && (!best.ok || score(f) > score(best))) best = std::move(f);
+  }
+  if (!best.ok) {
+    out.error = "no restart converged to a usable model: " + why;
+    return false;
+  }
+  take_fit(best, out);
+  return true;
+}
+
+}  // namespace slipnav::auto_learn::detail
