@@ -154,5 +154,54 @@ TEST(CanBusMonitor, RefusesANegativeHoldAndDrainsAtMostItsShareAStep) {
   EXPECT_EQ(monitor.events_forwarded(), 40u);
 }
 
+// Every kind of bus event a backend reports reaches the event log under its own name: the log
+// replay's unsupported and backwards lines, and a transmit queue that refuses a frame.
+TEST(CanBusMonitor, EveryBusEventKindBecomesItsNamedEvent) {
+  const std::string log =
+      "(1.000000) can0 100#01\n"
+      "(1.000100) can0 101##0AABB\n"  // CAN FD: unsupported
+      "(0.999000) can0 103#03\n";     // time backwards
+  CanLogReplayBus replay;
+  ASSERT_EQ(replay.open_memory(log.data(), log.size()), Status::Ok);
+  SimClock clock(0);
+  EventLog events;
+  TelemetryTable telemetry;
+  Topology topology(clock, events, telemetry);
+  LoopbackCanBus bus(&clock);
+  ASSERT_EQ(bus.set_tx_limit(1), Status::Ok);
+  CanBusMonitor log_monitor("log", replay);
+  CanBusMonitor bus_monitor("can0", bus, 1);
+  ASSERT_EQ(topology.add(log_monitor), Status::Ok);
+  ASSERT_EQ(topology.add(bus_monitor), Status::Ok);
+  ASSERT_EQ(topology.init_all(8192), Status::Ok);
+  CanFrame frame;
+  frame.id = 0x100;
+  frame.dlc = 1;
+  EXPECT_EQ(bus.send(frame), Status::Ok);
+  EXPECT_NE(bus.send(frame), Status::Ok);  // the one-frame transmit log is full
+  CanFrame out;
+  while (replay.receive(out, 2000000000LL) == Status::Ok) {
+  }
+  WorkBudget budget;
+  CycleContext ctx;
+  ctx.budget = &budget;
+  log_monitor.step(ctx);
+  bus_monitor.step(ctx);
+  int unsupported = 0, backwards = 0, tx_dropped = 0;
+  Event e;
+  while (events.pop(e)) {
+    unsupported += e.code == log_monitor.event_id(can_monitor_event::kLogUnsupported) ? 1 : 0;
+    backwards += e.code == log_monitor.event_id(can_monitor_event::kLogTimeBackwards) ? 1 : 0;
+    if (e.code == bus_monitor.event_id(can_monitor_event::kTxDropped)) {
+      ++tx_dropped;
+      EXPECT_EQ(e.args[2], 1);  // the bus index
+    }
+  }
+  EXPECT_EQ(unsupported, 1);
+  EXPECT_EQ(backwards, 1);
+  EXPECT_EQ(tx_dropped, 1);
+  EXPECT_EQ(telemetry.channel(telemetry.find("can0.tx_dropped")).value, 1.0);
+}
+
 }  // namespace
 }  // namespace slipnav
