@@ -52,6 +52,12 @@ class PatchClassifier {
     return 0;
   }
   virtual std::uint32_t last_cost_units() const { return 0; }
+  // The most the next classify() may use (a reporting classifier that can decide more cheaply
+  // skips work that would not fit: the cascade then decides at its last cheap stage). 0: no limit.
+  virtual void limit_next_cost_units(std::uint32_t units) { (void)units; }
+  // The last decision was taken early (a cheap stage of the cascade): a nearer, larger view may
+  // change it, so the index looks again when one exists, whatever the confidence.
+  virtual bool last_provisional() const { return false; }
 };
 
 }  // namespace slipnav

@@ -9,7 +9,7 @@ slipnav_add_gtest(NAME test_noheap_perception SOURCES test_noheap_perception.cpp
 
 # Instruction budgets of one sliced cycle (label timing; tests/timing/callgrind-budget.sh).
 # Measured (release, gcc): insert 2025 points 387,658 (~190/point); slopes 300 cells 273,327
-# (~910/cell); projection 500 cells 129,680 (~260/cell); classification 19,988 px of patches
+# (~910/cell); projection 500 cells 129,680 (~260/cell; the probe now projects 504 cells, 42 units at 12 cells a unit); classification 19,988 px of patches
 # 1,484,984 (~74/px incl. bilinear cut + stand-in histogram). Budgets are those +-25-30%.
 if(SLIPNAV_BUILD_TESTS AND NOT SLIPNAV_UNIT_TESTS_ONLY)
   add_executable(timing_probe_perception timing_probe_perception.cpp)

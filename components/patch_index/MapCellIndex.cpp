@@ -22,7 +22,8 @@ Status MapCellIndex::on_init(const InitContext& ctx) {
     return Status::InvalidArgument;
   }
   if (config_.patch_channels != 1 && config_.patch_channels != 3) return Status::InvalidArgument;
-  if (!(config_.better_view_factor >= 1.0f)) return Status::InvalidArgument;
+  if (!(config_.better_view_factor >= 1.0f) || !(config_.provisional_view_factor >= 1.0f)) return Status::InvalidArgument;
+  if (config_.project_cells_per_unit < 1 || config_.scan_cells_per_unit < 1) return Status::InvalidArgument;
   cells_ = map_.cell_count();
   entries_ = ctx.arena->take<Entry>(static_cast<std::size_t>(cells_));
   patch_ = ctx.arena->take<std::uint8_t>(static_cast<std::size_t>(config_.patch_max_px) * config_.patch_max_px *
@@ -191,7 +192,10 @@ bool MapCellIndex::projection_step(WorkBudget& budget) {
       continue;
     }
     while (job_cursor_ < cells_) {
-      if (!budget.take(config_.project_cost_units)) return false;
+      if (job_cursor_ % static_cast<std::int32_t>(config_.project_cells_per_unit) == 0) {
+        if (!budget.take(1)) return false;
+        ++projection_units_;
+      }
       const std::int32_t cell = job_cursor_++;
       ++cells_projected_;
       float quad[8], area = 0, range = 0;
@@ -276,7 +280,17 @@ void MapCellIndex::charge_reported(WorkBudget& budget, std::uint32_t taken) {
   const std::uint32_t extra = used - taken;
   const std::uint32_t fit = extra < budget.remaining() ? extra : budget.remaining();
   budget.charge(extra);                 // work done is charged, past the limit too (overdraw)
+  patch_units_ += extra;
   cost_overflow_units_ += extra - fit;  // of which past the cycle's limit
+}
+
+bool MapCellIndex::take_scan(WorkBudget& budget) {
+  if (scan_count_ == 0) {
+    if (!budget.take(1)) return false;
+    ++scan_units_;
+  }
+  if (++scan_count_ >= config_.scan_cells_per_unit) scan_count_ = 0;
+  return true;
 }
 
 CellTerrainState MapCellIndex::classify_cell(std::int32_t cell, WorkBudget& budget) {
@@ -287,7 +301,9 @@ CellTerrainState MapCellIndex::classify_cell(std::int32_t cell, WorkBudget& budg
     return CellTerrainState::Obstacle;
   }
   const bool have = e.result.state == CellTerrainState::Classified;
-  if (have && e.result.classes.confidence >= config_.confidence_threshold) return CellTerrainState::Classified;
+  if (have && !e.result.provisional && e.result.classes.confidence >= config_.confidence_threshold) {
+    return CellTerrainState::Classified;
+  }
   // Candidates, best first (largest footprint, then closest); bounded by K.
   for (std::int32_t attempt = 0; attempt < config_.max_views_per_cell && e.n_obs > 0; ++attempt) {
     std::int32_t best = -1;
@@ -301,7 +317,8 @@ CellTerrainState MapCellIndex::classify_cell(std::int32_t cell, WorkBudget& budg
     if (best < 0) break;
     const CellObservation o = e.obs[best];
     if (have) {  // low confidence: only a clearly better, different view is worth a look
-      if (o.view == e.result.view || o.footprint_px2 < config_.better_view_factor * e.result.footprint_px2) {
+      const float factor = e.result.provisional ? config_.provisional_view_factor : config_.better_view_factor;
+      if (o.view == e.result.view || o.footprint_px2 < factor * e.result.footprint_px2) {
         return CellTerrainState::Classified;
       }
     }
@@ -313,10 +330,12 @@ CellTerrainState MapCellIndex::classify_cell(std::int32_t cell, WorkBudget& budg
     const std::uint32_t cost =
         least > 0 ? least + static_cast<std::uint32_t>(std::ceil(config_.cut_cost_units_per_pixel * static_cast<float>(pixels)))
                   : pixels + config_.patch_fixed_cost_units;
+    const std::uint32_t left = budget.remaining();
     if (!budget.take(cost)) {
       if (budget.used() != 0) return CellTerrainState::NeedsBudget;
       (void)budget.take(budget.remaining());  // a patch larger than a whole cycle runs alone
     }
+    patch_units_ += cost;
     ScopedImagePin pin(ring_, o.view);
     if (!ok(pin.status())) {  // overwritten since: drop the observation, try the next best
       ++stale_views_;
@@ -336,6 +355,7 @@ CellTerrainState MapCellIndex::classify_cell(std::int32_t cell, WorkBudget& budg
     cut_patch(pin.view().image, quad, side, channels);
     const ConstImageU8 patch(patch_, side, side, side * channels, channels);
     ClassDistribution classes;
+    if (least > 0) classifier_.limit_next_cost_units(left > cost ? left : cost);
     const Status st = classifier_.classify(patch, range, classes);
     if (least > 0) charge_reported(budget, least);
     ++patches_classified_;
@@ -364,6 +384,7 @@ CellTerrainState MapCellIndex::classify_cell(std::int32_t cell, WorkBudget& budg
     e.result.footprint_px2 = area;
     e.result.patch_px = side;
     e.result.looks = static_cast<std::uint16_t>(looks + 1);
+    e.result.provisional = classifier_.last_provisional();
     return CellTerrainState::Classified;
   }
   return have ? CellTerrainState::Classified : CellTerrainState::NoView;
@@ -456,6 +477,7 @@ bool MapCellIndex::nearest_step(WorkBudget& budget) {
     const std::int64_t gx = near_gx_ + near_order_[2 * near_cursor_];
     const std::int64_t gy = near_gy_ + near_order_[2 * near_cursor_ + 1];
     const std::int32_t cell = map_.index_of((static_cast<double>(gx) + 0.5) * h, (static_cast<double>(gy) + 0.5) * h);
+    if (!take_scan(budget)) return false;
     if (cell >= 0 && classify_cell(cell, budget) == CellTerrainState::NeedsBudget) return false;
     ++near_cursor_;
   }
@@ -470,6 +492,7 @@ bool MapCellIndex::region_step(WorkBudget& budget) {
   const std::int64_t total = (rgx1_ - rgx0_ + 1) * (rgy1_ - rgy0_ + 1);
   for (std::int64_t n = 0; n < total && region_active_; ++n) {
     const std::int32_t cell = map_.index_of((static_cast<double>(rgx_) + 0.5) * h, (static_cast<double>(rgy_) + 0.5) * h);
+    if (!take_scan(budget)) return false;
     if (cell >= 0) {
       if (classify_cell(cell, budget) == CellTerrainState::NeedsBudget) return false;
     }

@@ -17,11 +17,15 @@
 // confidence_threshold AND a better view exists (footprint >= better_view_factor x the cached
 // one); the new result then replaces the cached one. Obstacle cells (map flag), cells with no
 // valid view and cells outside the query region are never processed.
-// Work units (WorkBudget): projecting one cell of a new image costs project_cost_units; cutting
+// Work units (WorkBudget, 1 unit = 2,200 instructions): projecting a new image costs 1 unit per
+// project_cells_per_unit cells, a query 1 unit per scan_cells_per_unit cells looked at; cutting
 // and classifying a patch costs its pixel count (side^2) + patch_fixed_cost_units. A classifier
 // that reports its cost (the cascade) is charged the cut (cut_cost_units_per_pixel) + its least
-// cost before the patch runs, and the rest of what it reports using after (WorkBudget::charge:
-// past the limit too, so the cycle ends overdrawn; counted in cost_overflow_units). A patch
+// cost before the patch runs, told the most it may use (what is left of the cycle: the cascade
+// then skips a texton stage that would not fit), and charged the rest of what it reports using
+// after (WorkBudget::charge: past the limit too, so the cycle ends overdrawn; counted in
+// cost_overflow_units). A decision the classifier calls provisional (a cascade's early exit) is
+// looked at again whenever a better view exists, whatever its confidence. A patch
 // is never split: when the whole cycle's budget is smaller than one patch, the patch still runs
 // alone in a fresh cycle (size the budget for patch_max_px: FlightSystem refuses less).
 // Counters (accessors, telemetry channels "patch_index.*"): images_received, images_processed
@@ -62,13 +66,22 @@ struct MapCellIndexConfig {
   float near_m = 0.1f;                      // corners nearer than this to the camera: not visible
   float confidence_threshold = 0.6f;        // below: look again if a better view exists
   float better_view_factor = 1.5f;
-  std::uint32_t project_cost_units = 4;     // work units per cell projected for a new image
+  // The same for a provisional decision (a cascade's early exit, whatever its confidence): its
+  // re-looks are cheap, so a smaller gain in footprint is worth one.
+  float provisional_view_factor = 1.2f;
+  // Cells of a new image projected per work unit (a unit is 2,200 instructions): a projection and
+  // its record (four corners, shoelace, range, the cell's views) took 111 instructions a cell on
+  // average over a replay (timing.cost_model; ~260 where every cell has a height and is recorded).
+  std::uint32_t project_cells_per_unit = 12;
+  // Cells a query steps over (inside the map or not) per work unit: ~124 instructions each over a
+  // replay (the cell's index, its cached result and views, the re-projection before a patch).
+  std::uint32_t scan_cells_per_unit = 16;
   // Work units a patch costs beyond its pixels: the classifier's per-patch k-NN over its database,
   // in pixel-equivalents (≈ 290 measured for the demo's 3,600-histogram model; docs/resources.md).
   std::uint32_t patch_fixed_cost_units = 300;
   // A classifier that reports its own cost (PatchClassifier::min_cost_units() > 0, the cascade) is
-  // charged what it reports, plus the bilinear cut at this many units a pixel (≈ 60 instructions).
-  float cut_cost_units_per_pixel = 0.03f;
+  // charged what it reports, plus the bilinear cut at this many units a pixel.
+  float cut_cost_units_per_pixel = 0.04f;  // ~75 instructions a pixel measured (timing.cost_model)
 };
 
 struct CellObservation {
@@ -95,6 +108,7 @@ struct CellTerrain {
   float footprint_px2 = 0;
   std::int32_t patch_px = 0;  // side of the patch that was classified
   std::uint16_t looks = 0;    // classifications of this cell (1 + re-looks)
+  bool provisional = false;   // decided early (PatchClassifier::last_provisional()): look again from a better view
 };
 
 namespace patch_index_event {
@@ -156,6 +170,10 @@ class MapCellIndex final : public Component {
   std::uint64_t pending_drops() const { return pending_drops_; }
   // Units a cost-reporting classifier used beyond its cycle's limit (charged as overdraw).
   std::uint64_t cost_overflow_units() const { return cost_overflow_units_; }
+  // Units charged, by kind of work: projections of new images, patches (cut + classifier), scans.
+  std::uint64_t projection_units() const { return projection_units_; }
+  std::uint64_t patch_units() const { return patch_units_; }
+  std::uint64_t scan_units() const { return scan_units_; }
 
  protected:
   Status on_init(const InitContext& ctx) override;
@@ -187,6 +205,8 @@ class MapCellIndex final : public Component {
   CellTerrainState classify_cell(std::int32_t cell, WorkBudget& budget);
   // Charges what a cost-reporting classifier used beyond the `taken` units already charged.
   void charge_reported(WorkBudget& budget, std::uint32_t taken);
+  // One cell of a query looked at: false when the scan unit it needs does not fit.
+  bool take_scan(WorkBudget& budget);
   Status to_status(CellTerrainState s) const;
   void cut_patch(const ConstImageU8& image, const float quad[8], std::int32_t side, std::int32_t channels);
 
@@ -218,6 +238,8 @@ class MapCellIndex final : public Component {
   std::uint64_t pixels_classified_ = 0, footprint_pixels_ = 0, observations_recorded_ = 0, cells_projected_ = 0;
   std::uint64_t stale_views_ = 0, obstacle_skips_ = 0, relooks_ = 0, classifier_failures_ = 0, pending_drops_ = 0;
   std::uint64_t cost_overflow_units_ = 0;
+  std::uint64_t projection_units_ = 0, patch_units_ = 0, scan_units_ = 0;
+  std::uint32_t scan_count_ = 0;  // cells scanned since the last scan unit was charged
   ChannelId ch_received_ = kInvalidChannel, ch_processed_ = kInvalidChannel, ch_patches_ = kInvalidChannel,
             ch_cells_ = kInvalidChannel, ch_pixels_ = kInvalidChannel;
 };

@@ -27,7 +27,11 @@ void add_terrain_classes(MeanIntensityClassifier& c) {
 
 struct Rig {
   explicit Rig(const MapCellIndexConfig& icfg = MapCellIndexConfig{}, std::uint16_t slots = 16)
-      : ring(ring_config(slots)), index(map, ring, classifier, icfg) {
+      : Rig(nullptr, icfg, slots) {}
+  // The index over another classifier (a wrapper of the test's own) instead of the rig's.
+  explicit Rig(PatchClassifier& external) : Rig(&external, MapCellIndexConfig{}, 16) {}
+  Rig(PatchClassifier* external, const MapCellIndexConfig& icfg, std::uint16_t slots)
+      : ring(ring_config(slots)), index(map, ring, external != nullptr ? *external : classifier, icfg) {
     add_terrain_classes(classifier);
     EXPECT_EQ(h.init(map), Status::Ok);
     EXPECT_EQ(h.init(ring), Status::Ok);
@@ -218,6 +222,72 @@ TEST(MapCellIndex, LowConfidenceLooksAgainOnlyWhenABetterViewArrives) {
   EXPECT_EQ(r.index.patches_classified(), 2u);
 }
 
+// A reporting classifier that is always sure (confidence 1) and calls its decisions provisional or
+// not (a cascade's early exit or its texton stage); it keeps the cost limits it was told.
+class SureClassifier final : public PatchClassifier {
+ public:
+  SureClassifier(PatchClassifier& inner, bool provisional) : inner_(inner), provisional_(provisional) {}
+  Status classify(const ConstImageU8& patch, float range_m, ClassDistribution& out) override {
+    const Status s = inner_.classify(patch, range_m, out);
+    for (std::int32_t c = 0; c < out.class_count; ++c) out.p[c] = c == out.best ? 1.0f : 0.0f;
+    out.confidence = 1.0f;
+    limits[calls < 4 ? calls : 3] = limit_;
+    ++calls;
+    limit_ = 0;
+    return s;
+  }
+  std::int32_t class_count() const override { return inner_.class_count(); }
+  const char* class_name(std::int32_t c) const override { return inner_.class_name(c); }
+  std::uint32_t min_cost_units(std::int32_t pixels) const override { return 1u + static_cast<std::uint32_t>(pixels / 100); }
+  std::uint32_t last_cost_units() const override { return 5; }
+  void limit_next_cost_units(std::uint32_t units) override { limit_ = units; }
+  bool last_provisional() const override { return provisional_; }
+  std::uint32_t limits[4] = {};
+  int calls = 0;
+
+ private:
+  PatchClassifier& inner_;
+  bool provisional_;
+  std::uint32_t limit_ = 0;
+};
+
+// A confident decision is final unless the classifier called it provisional (a cascade's early
+// exit): then a better view is looked at whatever the confidence. The classifier is told the most
+// the patch may use: what is left of the cycle.
+TEST(MapCellIndex, ProvisionalDecisionsAreLookedAtAgainFromABetterView) {
+  const PinholeCamera cam = synth::camera(kW, kH, kHfov);
+  synth::PanoramaFrame far;
+  far.meta.camera = cam;
+  far.meta.camera_pose = synth::mast_camera(-2.5, 0.0, 1.5, 0.0, 0.35);
+  far.pixels = synth::render(far.meta.camera_pose, cam);
+  synth::PanoramaFrame near = far;
+  near.meta.camera_pose = synth::mast_camera(0.0, 0.0, 1.5, 0.0, 0.6);
+  near.pixels = synth::render(near.meta.camera_pose, cam);
+  for (const bool provisional : {false, true}) {
+    MeanIntensityClassifier inner;
+    add_terrain_classes(inner);
+    SureClassifier sure(inner, provisional);
+    Rig cr(sure);
+    cr.ground();
+    WorkBudget unlimited(0);
+    for (const synth::PanoramaFrame* f : {&far, &near}) {
+      ImageHandle hdl;
+      ASSERT_EQ(cr.ring.write(ConstImageU8(f->pixels.data(), kW, kH, kW, 1), f->meta, &hdl), Status::Ok);
+      ASSERT_EQ(cr.index.add_view(hdl), Status::Ok);
+      ASSERT_TRUE(cr.index.process(unlimited));
+      WorkBudget b(1000);
+      CellTerrain t;
+      ASSERT_EQ(cr.index.query(2.2, -1.0, b, t), Status::Ok);
+      EXPECT_EQ(t.provisional, provisional);
+      EXPECT_FLOAT_EQ(t.classes.confidence, 1.0f);
+    }
+    EXPECT_EQ(cr.index.relooks(), provisional ? 1u : 0u) << "provisional " << provisional;
+    EXPECT_EQ(sure.calls, provisional ? 2 : 1);
+    EXPECT_EQ(sure.limits[0], 1000u);  // a fresh cycle of 1000 units: all of it
+    EXPECT_EQ(cr.index.cached(cr.map.index_of(2.2, -1.0)).looks, provisional ? 2u : 1u);
+  }
+}
+
 TEST(MapCellIndex, OverwrittenImagesAreNotUsed) {
   Rig r(MapCellIndexConfig{}, 4);
   r.ground();
@@ -290,7 +360,7 @@ class CostReportingClassifier final : public PatchClassifier {
     const std::int32_t px = patch.width * patch.height;
     last_ = min_cost_units(px) + (out.best == 1 ? 60u : 0u);
     reported += last_;
-    cut += static_cast<std::uint64_t>(std::ceil(0.03f * static_cast<float>(px)));
+    cut += static_cast<std::uint64_t>(std::ceil(0.04f * static_cast<float>(px)));
     return s;
   }
   std::int32_t class_count() const override { return inner_.class_count(); }
@@ -308,21 +378,15 @@ TEST(MapCellIndex, ChargesTheUnitsAReportingClassifierUsed) {
   Rig plain;  // charged pixels + patch_fixed_cost_units a patch
   plain.ground();
   plain.publish_and_index(nine());
-  testing_support::InitHarness h{1 << 23};
-  ElevationMap map;
-  ImageRing ring(Rig::ring_config(16));
   MeanIntensityClassifier inner;
   add_terrain_classes(inner);
   CostReportingClassifier reporting(inner);
-  MapCellIndex index(map, ring, reporting);
-  ASSERT_EQ(h.init(map), Status::Ok);
-  ASSERT_EQ(h.init(ring), Status::Ok);
-  ASSERT_EQ(h.init(index), Status::Ok);
-  h.seal();
-  const auto pts = synth::plane_points(0, 0, 6.0, 3);
-  ASSERT_EQ(map.insert(pts.data(), pts.size(), Eigen::Vector3d(0, 0, 1.5)), Status::Ok);
+  Rig cr(reporting);
+  cr.ground();
+  ElevationMap& map = cr.map;
+  ImageRing& ring = cr.ring;
+  MapCellIndex& index = cr.index;
   WorkBudget unlimited(0);
-  ASSERT_TRUE(map.update_slopes(unlimited));
   for (const auto& f : nine()) {
     ImageHandle out;
     ASSERT_EQ(ring.write(ConstImageU8(f.pixels.data(), kW, kH, kW, 1), f.meta, &out), Status::Ok);
@@ -354,7 +418,8 @@ TEST(MapCellIndex, ChargesTheUnitsAReportingClassifierUsed) {
   }
   EXPECT_LT(cycles, 2000);
   // Every unit reported (and every cut) is charged, past a cycle's limit too.
-  EXPECT_EQ(charged, reporting.reported + reporting.cut);
+  EXPECT_EQ(charged, reporting.reported + reporting.cut + index.scan_units());
+  EXPECT_EQ(index.patch_units(), reporting.reported + reporting.cut);
   EXPECT_GT(index.cost_overflow_units(), 0u);  // rough patches outgrow the remaining budget
   ASSERT_TRUE(plain.index.process(unlimited));
   EXPECT_EQ(index.patches_classified(), plain.index.patches_classified());

@@ -77,9 +77,11 @@ int main(int argc, char** argv) {
     CALLGRIND_DUMP_STATS_AT("one-cycle");
     units = budget.used();
   } else if (std::strcmp(mode, "project") == 0) {
-    WorkBudget warm(2000);
+    // 42 units = 504 cells at project_cells_per_unit 12 (the budget below: ~260 instructions a cell
+    // here, where every cell has a height and is recorded).
+    WorkBudget warm(42);
     (void)index.process(warm);
-    WorkBudget budget(2000);
+    WorkBudget budget(42);
     CALLGRIND_ZERO_STATS;
     CALLGRIND_START_INSTRUMENTATION;
     (void)index.process(budget);

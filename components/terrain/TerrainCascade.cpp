@@ -377,6 +377,12 @@ Status CascadeClassifier::init(InitArena& arena, const TerrainCapacities& caps, 
   }
   cheap_.attach(plane, gray);
   meta_ = meta;
+  // Seed of the texton stage's cost estimate a pixel: kTextonSeedFactor x its declared cost on a
+  // 32 x 32 patch (what it counts is about 4x what it declares; the first patches must not
+  // overdraw the cycle before anything was counted: a seed at 1x overran tick 55 of a replay).
+  texton_units_per_pixel_ = kTextonSeedFactor *
+                            (meta.final_cost_fixed_units + meta.final_cost_units_per_pixel * 1024.0f) /
+                            static_cast<float>(1024 + kTextonFixedPixels);
   initialized_ = true;
   return Status::Ok;
 }
@@ -393,9 +399,22 @@ Status CascadeClassifier::init_from_file(InitArena& arena, const TerrainCapaciti
 float CascadeClassifier::stage_cost_units(std::int32_t stage, std::int32_t pixels) const {
   if (stage >= 0 && stage < meta_.stage_count) {
     const CascadeStage& s = meta_.stages[stage];
-    return s.cost_fixed_units + s.cost_units_per_pixel * static_cast<float>(pixels);
+    // Stage 0 also pays the patch's setup (gray plane, padding, the feature vector's copies).
+    const float setup = stage == 0 ? kSetupUnitsPerPixel * static_cast<float>(pixels) : 0.0f;
+    return s.cost_fixed_units + s.cost_units_per_pixel * static_cast<float>(pixels) + setup;
   }
   return meta_.final_cost_fixed_units + meta_.final_cost_units_per_pixel * static_cast<float>(pixels);
+}
+
+Status CascadeClassifier::leave_at(std::int32_t stage, float cost) {
+  last_cost_units_ = to_units(cost);
+  last_exit_stage_ = stage;
+  ++exits_[stage];
+  return Status::Ok;
+}
+
+float CascadeClassifier::texton_estimate_units(std::int32_t pixels) const {
+  return texton_units_per_pixel_ * static_cast<float>(pixels + kTextonFixedPixels);
 }
 
 std::uint32_t CascadeClassifier::min_cost_units(std::int32_t pixels) const {
@@ -418,26 +437,39 @@ Status CascadeClassifier::classify_band(const ConstImageU8& patch, std::int32_t 
     return begun;
   }
   const std::int32_t pixels = patch.width * patch.height;
+  const std::uint32_t limit = cost_limit_units_;
+  cost_limit_units_ = 0;  // one patch only
   float cost = 0.0f;
   for (std::int32_t s = 0; s < meta_.stage_count; ++s) {
     const CascadeStage& st = meta_.stages[s];
+    // A later cheap stage that would not fit the limit: the stage before decides.
+    if (s > 0 && limit > 0 && stop_after_stage < 0 && cost + stage_cost_units(s, pixels) > static_cast<float>(limit)) {
+      ++capped_;
+      return leave_at(s - 1, cost);
+    }
     (void)cheap_.compute(st.blocks);
     cost += stage_cost_units(s, pixels);
     stage_distribution(st, meta_.class_count, cheap_.vector(), out);
-    const bool leave = stop_after_stage >= 0 ? s == stop_after_stage : (1.0f - out.confidence) < st.threshold;
-    if (leave) {
-      last_cost_units_ = to_units(cost);
-      last_exit_stage_ = s;
-      ++exits_[s];
-      return Status::Ok;
+    bool leave = stop_after_stage >= 0 ? s == stop_after_stage : (1.0f - out.confidence) < st.threshold;
+    // The last cheap stage decides when the texton stage is not expected to fit the limit.
+    if (!leave && s == meta_.stage_count - 1 && limit > 0 &&
+        cost + texton_estimate_units(pixels) > static_cast<float>(limit)) {
+      leave = true;
+      ++capped_;
     }
+    if (leave) return leave_at(s, cost);
   }
   const Status st = final_.classify_band(patch, band, out);
   if (st != Status::Ok) {
     ++rejected_;
     return st;
   }
-  cost += stage_cost_units(meta_.stage_count, pixels);
+  // Charged what the texton stage counted it did (honest), not its declared cost.
+  const float texton = static_cast<float>(final_.counted_cost_units());
+  cost += texton;
+  // Upper envelope (up at once, down slowly): an under-estimate would overdraw the cycle.
+  const float rate = texton / static_cast<float>(pixels + kTextonFixedPixels);
+  texton_units_per_pixel_ = rate > texton_units_per_pixel_ ? rate : texton_units_per_pixel_ + (rate - texton_units_per_pixel_) / 32.0f;
   last_cost_units_ = to_units(cost);
   last_exit_stage_ = meta_.stage_count;
   ++exits_[meta_.stage_count];

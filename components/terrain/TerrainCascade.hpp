@@ -13,7 +13,12 @@
 //   kBlockTexture  LBP riu2 r = 1, 2 (20) + gradient magnitude / mean (8) of the gray patch, sqrt
 // Cost: every stage declares its work in the index's work units (1 unit = one pixel of the texton
 // stage, about 2.2 k instructions: what MapCellIndex charged per pixel before the cascade) as
-// fixed + per_pixel x pixels; last_cost_units() is the sum over the stages the last patch used.
+// fixed + per_pixel x pixels; last_cost_units() is the sum over the cheap stages the last patch used
+// plus, when it reached the texton stage, what that stage counted it did
+// (TerrainClassifier::counted_cost_units(): the declared texton cost under-states it about 4x).
+// With limit_next_cost_units(), a patch whose next stage is not expected to fit decides at the
+// stage before (a cheap stage's cost is declared, the texton stage's is estimated from what it
+// counted so far; counted in capped(); last_provisional() is then true as for any early exit).
 //
 // Model file (version 1, little-endian, byte by byte as TerrainModel):
 //   offset 0  "SNTC", u32 version, u32 payload bytes, u32 CRC-32 (IEEE) of the payload
@@ -53,6 +58,13 @@ constexpr std::uint32_t kAllCheapBlocks = kBlockMean | kBlockHist | kBlockTextur
 // Instructions a work unit stands for (the index's budget: FlightConfig::index_work ns per unit at
 // 1 instruction per ns); --cost-limit-instructions is converted with it.
 constexpr double kInstructionsPerUnit = 2200.0;
+// The texton stage's per-patch work (k-NN over its database) in pixel-equivalents, for its running
+// cost estimate: units ~ rate x (pixels + kTextonFixedPixels).
+constexpr std::int32_t kTextonFixedPixels = 256;
+constexpr float kTextonSeedFactor = 5.0f;
+// Work of a patch's setup before any stage (CheapFeatures::begin: gray plane and padding; the
+// stage vectors' copies), charged with stage 0: ~45 instructions a pixel measured (timing.cost_model).
+constexpr float kSetupUnitsPerPixel = 0.02f;
 
 // Feature count of a block mask (sum of its blocks) for gray (1) or colour (3) cheap features.
 std::int32_t cheap_length(std::uint32_t blocks, std::uint32_t channels);
@@ -147,6 +159,12 @@ class CascadeClassifier final : public PatchClassifier {
   std::int32_t class_count() const override { return final_.class_count(); }
   const char* class_name(std::int32_t c) const override { return final_.class_name(c); }
   std::uint32_t last_cost_units() const override { return last_cost_units_; }
+  void limit_next_cost_units(std::uint32_t units) override { cost_limit_units_ = units; }
+  bool last_provisional() const override { return last_exit_stage_ >= 0 && last_exit_stage_ < meta_.stage_count; }
+  // Patches whose texton stage was skipped because its expected cost did not fit the limit.
+  std::uint64_t capped() const { return capped_; }
+  // Expected units of the texton stage on a patch of `pixels` (what it has used so far a pixel).
+  float texton_estimate_units(std::int32_t pixels) const;
   // Stage 0's cost (at least 1 unit): what any patch costs.
   std::uint32_t min_cost_units(std::int32_t pixels) const override;
 
@@ -162,12 +180,21 @@ class CascadeClassifier final : public PatchClassifier {
   float stage_cost_units(std::int32_t stage, std::int32_t pixels) const;
 
  private:
+  // The patch leaves at `stage` (its distribution already in the caller's output) having cost `cost`.
+  Status leave_at(std::int32_t stage, float cost);
+
   CascadeMeta meta_;
   TerrainClassifier final_;
   CheapFeatures cheap_;
   std::uint64_t exits_[kMaxCheapStages + 1] = {};
   std::uint64_t rejected_ = 0;
   std::uint32_t last_cost_units_ = 0;
+  std::uint32_t cost_limit_units_ = 0;  // for the next classify() only; 0 = none
+  std::uint64_t capped_ = 0;
+  // Upper envelope of the texton stage's counted units a pixel (its k-NN included; rises at once,
+  // decays by 1/32 a patch), seeded from the model file's declared cost: the admission estimate
+  // for the cost limit.
+  float texton_units_per_pixel_ = 0.0f;
   std::int32_t last_exit_stage_ = -1;
   bool initialized_ = false;
 };

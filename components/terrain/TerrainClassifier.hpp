@@ -65,8 +65,9 @@ class TerrainClassifier final : public PatchClassifier {
   // The last classify()'s work in the index's units (kPatchUnitInstructions), from what it counted
   // (texton search: projections, lower bounds and distances evaluated per pixel; k-NN: chi-square
   // terms evaluated; the other feature blocks per pixel) at instruction costs calibrated by
-  // callgrind (docs/reliability.md). Deliberately not the PatchClassifier::last_cost_units()
-  // override yet: the MapCellIndex would charge it, and the flight schedule does not fit that.
+  // callgrind (docs/reliability.md). The cascade charges its texton stage this. Not the texton
+  // model's own PatchClassifier::last_cost_units() override: flown alone (no cheaper stage to
+  // fall back on) its large near patches would not fit the index's cycle (docs/reliability.md).
   std::uint32_t counted_cost_units() const { return last_work_units_; }
   std::uint64_t knn_terms() const { return knn_terms_; }
 

@@ -92,8 +92,12 @@ TEST(TerrainCascade, RiskRuleExitsAndCosts) {
     EXPECT_EQ(a.best, b.best);
     for (int k = 0; k < 3; ++k) EXPECT_EQ(a.p[k], b.p[k]);
     EXPECT_EQ(c.last_exit_stage(), 3);
-    // Every stage charged: sum of (fixed + per_pixel x pixels), rounded up.
-    const float all = 1.0f + 2.0f + 3.0f + (0.0625f + 0.125f + 0.1875f) * 576.0f + 300.0f + 576.0f;
+    EXPECT_FALSE(c.last_provisional());  // the texton stage's decision is final
+    // Every stage charged: the cheap ones (fixed + per_pixel x pixels), the texton stage what it
+    // counted (the same work as the texton model alone on this patch), rounded up.
+    ASSERT_GT(alone.counted_cost_units(), 0u);
+    const float all = 1.0f + 2.0f + 3.0f + (kSetupUnitsPerPixel + 0.0625f + 0.125f + 0.1875f) * 576.0f +
+                      static_cast<float>(alone.counted_cost_units());
     EXPECT_EQ(c.last_cost_units(), static_cast<std::uint32_t>(std::ceil(all)));
     for (int s = 0; s < 3; ++s) {  // each cheap stage alone (Table 5.1)
       ASSERT_EQ(c.classify_band(view(p, 24, 24), 0, a, s), Status::Ok);
@@ -114,7 +118,8 @@ TEST(TerrainCascade, RiskRuleExitsAndCosts) {
   ClassDistribution d;
   ASSERT_EQ(c1.classify(view(p, 10, 10), 3.0f, d), Status::Ok);
   EXPECT_EQ(c1.last_exit_stage(), 0);
-  EXPECT_EQ(c1.last_cost_units(), 8u);  // ceil(1 + 0.0625 x 100)
+  EXPECT_TRUE(c1.last_provisional());  // an early exit: a nearer view may change it
+  EXPECT_EQ(c1.last_cost_units(), 10u);  // ceil(1 + (0.0625 + 0.02 setup) x 100)
   EXPECT_TRUE(d.valid());
   // Bad input: counted, nothing charged.
   EXPECT_EQ(c1.classify(ConstImageU8(nullptr, 0, 0, 0, 1), 1.0f, d), Status::InvalidArgument);
@@ -145,12 +150,56 @@ TEST(TerrainCascade, LeavesAtTheFirstStageUnderItsThreshold) {
     }
     EXPECT_EQ(c.last_exit_stage(), expect) << "patch " << i;
     float cost = 0.0f;
-    for (int s = 0; s <= expect; ++s) cost += c.stage_cost_units(s, w * w);
+    for (int s = 0; s <= expect && s < 3; ++s) cost += c.stage_cost_units(s, w * w);
+    if (expect == 3) cost += static_cast<float>(c.final_stage().counted_cost_units());
     EXPECT_EQ(c.last_cost_units(), static_cast<std::uint32_t>(std::ceil(cost)));
     ++exits[expect];
   }
   for (int s = 0; s < 4; ++s) EXPECT_EQ(c.exits(s), static_cast<std::uint64_t>(exits[s]));
   EXPECT_GT(exits[1] + exits[2], 0);  // the test exercises more than one exit
+}
+
+// Told the most a patch may use, the cascade skips a texton stage not expected to fit and decides
+// at its last cheap stage (provisional, counted); with room enough the texton stage runs, and its
+// running cost estimate follows what it counted.
+TEST(TerrainCascade, CostLimitLeavesAtTheLastCheapStage) {
+  SyntheticCascade sc(0.0f, 0.0f, 0.0f);  // no cheap stage lets a patch go by its risk
+  InitArena arena;
+  TerrainCapacities caps;
+  ASSERT_TRUE(arena.reserve(CascadeClassifier::arena_bytes_max(caps, false)));
+  CascadeClassifier c;
+  ASSERT_EQ(c.init(arena, caps, sc.bytes.data(), sc.bytes.size()), Status::Ok);
+  const auto p = make_patch(1, 24, 24, 4242);
+  const float cheap = 1.0f + 2.0f + 3.0f + (kSetupUnitsPerPixel + 0.0625f + 0.125f + 0.1875f) * 576.0f;
+  ClassDistribution d;
+  c.limit_next_cost_units(static_cast<std::uint32_t>(cheap) + 50u);  // cheap stages fit, texton not
+  ASSERT_EQ(c.classify(view(p, 24, 24), 1.0f, d), Status::Ok);
+  EXPECT_EQ(c.last_exit_stage(), 2);
+  EXPECT_TRUE(c.last_provisional());
+  EXPECT_EQ(c.capped(), 1u);
+  EXPECT_EQ(c.last_cost_units(), static_cast<std::uint32_t>(std::ceil(cheap)));
+  EXPECT_TRUE(d.valid());
+  // A limit that the last cheap stage does not fit either: stage 1 decides (stages 0 and 1: 49 + 74 units).
+  c.limit_next_cost_units(130u);
+  ASSERT_EQ(c.classify(view(p, 24, 24), 1.0f, d), Status::Ok);
+  EXPECT_EQ(c.last_exit_stage(), 1);
+  EXPECT_EQ(c.last_cost_units(),
+            static_cast<std::uint32_t>(std::ceil(1.0f + 2.0f + (kSetupUnitsPerPixel + 0.0625f + 0.125f) * 576.0f)));
+  EXPECT_EQ(c.capped(), 2u);
+  // The limit held for that patch only: the next one, unlimited, reaches the texton stage.
+  ASSERT_EQ(c.classify(view(p, 24, 24), 1.0f, d), Status::Ok);
+  EXPECT_EQ(c.last_exit_stage(), 3);
+  EXPECT_EQ(c.capped(), 2u);
+  const std::uint32_t texton = c.final_stage().counted_cost_units();
+  // A generous limit: the texton stage runs.
+  c.limit_next_cost_units(100000u);
+  ASSERT_EQ(c.classify(view(p, 24, 24), 1.0f, d), Status::Ok);
+  EXPECT_EQ(c.last_exit_stage(), 3);
+  EXPECT_EQ(c.capped(), 2u);
+  // The estimate never under-states what the stage counted on a patch it has seen (upper envelope).
+  EXPECT_GE(c.texton_estimate_units(576), static_cast<float>(texton) - 1.0f);
+  for (int i = 0; i < 160; ++i) ASSERT_EQ(c.classify(view(p, 24, 24), 1.0f, d), Status::Ok);
+  EXPECT_NEAR(c.texton_estimate_units(576), static_cast<float>(texton), 0.05f * static_cast<float>(texton));
 }
 
 TEST(TerrainCascadeFile, RoundTrip) {

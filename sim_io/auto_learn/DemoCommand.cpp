@@ -30,7 +30,7 @@ struct DemoOptions {
   std::string out;
   double duration_s = 60.0;
   std::string scenario = "mars-yard";
-  std::string terrain = "texton";
+  std::string terrain = "cascade";
   bool no_labels = false;
   std::string method = "gmm";
   // The demo's 60 s traverses give about 35 training examples of two true classes: with 5
@@ -150,18 +150,20 @@ Job declare_demo(CLI::App& cmd) {
   auto* out = cmd.add_option("--out", o->out, "output directory (default out/demo, --no-labels: out/demo-no-labels)");
   cmd.add_option("--duration-s", o->duration_s, "rover time per simulated traverse")->check(CLI::Range(1.0, 3600.0));
   cmd.add_option("--scenario", o->scenario, "terrain of the three traverses")->check(one_of(sim::scenario_list()));
-  cmd.add_option("--terrain", o->terrain,
-                 "terrain classifier flown: the texton model, or the cascade (thesis ch. 5; docs/terrain.md: less "
-                 "accurate on the held-out traverse so far)")
-      ->check(one_of({"cascade", "texton"}));
+  auto* terrain = cmd.add_option("--terrain", o->terrain,
+                                 "terrain classifier flown: the cascade (thesis ch. 5, the default) or the texton "
+                                 "model alone (docs/terrain.md compares them); --no-labels: texton unless given "
+                                 "(its labelled reference, docs/slip.md §7, was measured with it)")
+                     ->check(one_of({"cascade", "texton"}));
   cmd.add_flag("--no-labels", o->no_labels,
                "terrain learned from the rover's own slip (learn-auto), no human label; printed next to the labelled "
                "demo's held-out figures");
   cmd.add_option("--method", o->method, "--no-labels: gmm (thesis ch. 3) or mfa (ch. 4)")->check(one_of({"gmm", "mfa"}));
   cmd.add_option("--components", o->components, "--no-labels: mixture components")->check(CLI::Range(1, 8));
-  return [o, out] {
+  return [o, out, terrain] {
     DemoOptions d = *o;
     if (out->count() == 0) d.out = d.no_labels ? "out/demo-no-labels" : "out/demo";
+    if (terrain->count() == 0 && d.no_labels) d.terrain = "texton";
     if (!d.no_labels) return run_demo(d.out, d.duration_s, d.scenario, d.terrain);
     return run_demo_no_labels(d);
   };

@@ -194,6 +194,27 @@ std::vector<std::uint8_t> train_cascade(const std::vector<TrainPatch>& patches, 
       fit.push_back(patches[i]);
     }
   }
+  if (fit.empty() || val.empty()) {  // few groups, all hashed to one side: every k-th group validates
+    fit.clear();
+    val.clear();
+    const double f = cc.validation_fraction > 0.0 ? cc.validation_fraction : 0.25;
+    const std::size_t every = static_cast<std::size_t>(std::max(2.0, std::round(1.0 / f)));
+    std::vector<std::string> keys(patches.size()), groups;  // groups in order of first appearance
+    for (std::size_t i = 0; i < patches.size(); ++i) {
+      keys[i] = patches[i].group.empty() ? std::to_string(i) : patches[i].group;
+      if (std::find(groups.begin(), groups.end(), keys[i]) == groups.end()) groups.push_back(keys[i]);
+    }
+    for (std::size_t i = 0; i < patches.size(); ++i) {
+      const auto gi = static_cast<std::size_t>(std::find(groups.begin(), groups.end(), keys[i]) - groups.begin());
+      // The last of each run of `every` groups validates; with fewer groups than that, the last one.
+      const bool v = groups.size() < every ? gi + 1 == groups.size() : gi % every == every - 1;
+      if (v) {
+        val.push_back(&patches[i]);
+      } else {
+        fit.push_back(patches[i]);
+      }
+    }
+  }
   if (fit.empty() || val.empty()) {
     set_err(err, "cascade: the validation split left no fitting or no validation patches");
     return {};

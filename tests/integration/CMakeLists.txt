@@ -7,10 +7,11 @@ add_test(NAME integration.reference_replay
   -P ${CMAKE_CURRENT_SOURCE_DIR}/check_reference_replay.cmake)
 set_tests_properties(integration.reference_replay PROPERTIES LABELS "integration;noheap" TIMEOUT 120)
 
-# Simulate → train → learn → held-out replay twice (label slow: about a minute or two).
+# Simulate → train → learn → held-out replay twice, then the demo's stream-pose chain for the held-out
+# floor (label slow: about 5-8 minutes).
 add_test(NAME integration.replay_end_to_end
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/replay_e2e.sh $<TARGET_FILE:slipnav> ${CMAKE_BINARY_DIR}/test-out/replay_e2e)
-set_tests_properties(integration.replay_end_to_end PROPERTIES LABELS "integration;noheap;slow" TIMEOUT 900)
+set_tests_properties(integration.replay_end_to_end PROPERTIES LABELS "integration;noheap;slow" TIMEOUT 1500)
 
 # `slipnav demo` (16 s traverses: the shortest in which the rover learns) twice into one folder:
 # identical files.

@@ -10,6 +10,7 @@
 set -euo pipefail
 slipnav=$1 out=$2
 rm -rf "$out"
+pids=()
 mkdir -p "$out/models"
 run() { echo "+ $*"; "$@" > "$out/last.log" 2>&1 || { cat "$out/last.log"; exit 1; }; tail -3 "$out/last.log"; }
 run "$slipnav" simulate --scenario mars-yard --seed 21 --out "$out/train" --duration-s 40
@@ -60,6 +61,43 @@ for s in (a, learn, insample):
 print("summary:", {k: a[k] for k in ("cycles", "images_received", "images_processed", "cells_classified",
       "terrain_accuracy", "predictions_scored", "slip_x_rmse_pct", "output_digest")}, "learn:", {k: learn[k] for k in ("examples_learned", "predictions_scored", "slip_x_rmse_pct")},
       "in-sample:", {k: insample[k] for k in ("predictions_scored", "slip_x_rmse_pct")})
+if fails:
+    print("FAIL:", "; ".join(fails)); sys.exit(1)
+PY
+# Held-out floor. The 25 s held-out traverse above scores no prediction: its rover drives over soil
+# and slopes the 40 s training traverse (sand) never taught (tried: held-out seeds 23, 25, 26 and a
+# second, soil, learning traverse: still 0). So the floor runs the chain make demo runs with the
+# stream's true poses: seeds 11 and 12 (60 s) to train the terrain cascade and learn slip from, 13
+# held out with the models frozen (about 4 minutes more, the three simulations in parallel).
+for s in 11 12 13; do
+  "$slipnav" simulate --scenario mars-yard --seed $s --out "$out/demo-$s" --duration-s 60 >"$out/sim-$s.log" 2>&1 &
+  pids+=($!)
+done
+for p in "${pids[@]}"; do wait "$p" || { cat "$out"/sim-*.log; echo "FAIL: simulate"; exit 1; }; done
+mkdir -p "$out/demo-models"
+run "$slipnav" train-sim-terrain --streams "$out/demo-11,$out/demo-12" --out "$out/demo-models/terrain.model" --cascade
+for s in 11 12; do
+  run "$slipnav" replay "$out/demo-$s" --out "$out/demo-learn-$s" --models "$out/demo-models" --save-models "$out/demo-models" --no-figures --no-progress
+done
+run "$slipnav" replay "$out/demo-13" --out "$out/demo-held" --models "$out/demo-models" --freeze --no-figures --no-progress
+python3 - "$out/demo-held/summary.json" <<'PY'
+import json, sys
+h = json.load(open(sys.argv[1]))
+print("held-out (demo chain, stream poses):", {k: h[k] for k in ("predictions_scored", "slip_x_rmse_pct", "terrain_accuracy",
+      "patches_classified", "deadline_overruns")})
+fails = []
+# Measured: 25 predictions scored at 6.0 % slip X RMSE (docs/reliability.md). Floor 15: the RMSE of
+# fewer predictions decides nothing (the README's VO figure moved from 16.6 % to 98.2 % over 1-29
+# of them), and losing 40 % of them means cells are classified too late to predict from afar (the
+# failure of the honest-charging tries, docs/reliability.md). RMSE 12 %: twice the measured figure,
+# still well under the 35 % the replays above allow and under the 17.3 % mean true slip X of the
+# traverse (predicting zero slip everywhere would score at least that).
+if h["predictions_scored"] < 15:
+    fails.append("held-out predictions scored %s < 15" % h["predictions_scored"])
+if h["slip_x_rmse_pct"] is None or h["slip_x_rmse_pct"] > 12.0:
+    fails.append("held-out slip X RMSE %s > 12 %%" % h["slip_x_rmse_pct"])
+if h["deadline_overruns"] != 0 or h["heap_allocations_after_init"] != 0:
+    fails.append("held-out overruns %s, heap %s" % (h["deadline_overruns"], h["heap_allocations_after_init"]))
 if fails:
     print("FAIL:", "; ".join(fails)); sys.exit(1)
 PY

@@ -12,8 +12,9 @@ command -v valgrind >/dev/null || { echo "cost_model: valgrind missing" >&2; exi
 rm -rf "$out"
 mkdir -p "$out/models"
 run() { "$@" >"$out/last.log" 2>&1 || { cat "$out/last.log"; exit 1; }; }
-run "$slipnav" simulate --scenario mars-yard --seed 5 --duration-s 8 --out "$out/sim"
-run "$slipnav" train-sim-terrain --streams "$out/sim" --out "$out/models/terrain.model"
+run "$slipnav" simulate --scenario mars-yard --seed 5 --duration-s 12 --out "$out/sim"
+# The classifier make demo flies: the chapter-5 cascade (its texton stage charged what it counted).
+run "$slipnav" train-sim-terrain --streams "$out/sim" --out "$out/models/terrain.model" --cascade
 valgrind --tool=callgrind --compress-strings=no --compress-pos=no --callgrind-out-file="$out/cg.out" \
   "$slipnav" replay "$out/sim" --out "$out/replay" --models "$out/models" --no-figures --no-progress \
   >"$out/replay.log" 2>"$out/valgrind.log" || { tail -20 "$out/valgrind.log"; echo "FAIL: replay under callgrind"; exit 1; }
@@ -59,9 +60,10 @@ def per_call(pattern):
     return fn_cost[hits[0]] / max(1, fn_calls[hits[0]])
 frames = summary.get("stereo_frames", 0)
 budgets = [
-    ("texton classifier, a patch", per_call(r"slipnav::terrain::TerrainClassifier::classify\(slipnav::ConstImageU8 const&, float, slipnav::ClassDistribution&\)"), 1.5e6, 2.6e6),
+    ("cascade classifier, a patch", per_call(r"slipnav::terrain::CascadeClassifier::classify\(slipnav::ConstImageU8 const&, float, slipnav::ClassDistribution&\)"), 2.4e4, 4.3e4),
+    ("its texton stage, a patch that reached it", per_call(r"slipnav::terrain::TerrainClassifier::classify_band\(slipnav::ConstImageU8 const&, int, slipnav::ClassDistribution&, .*\)"), 0.95e6, 1.65e6),
     ("reprojection, a row", per_call(r"slipnav::Reprojector::reproject_rows\(.*\)"), 7.5e3, 13.2e3),
-    ("SlipPredictionStage, a run", per_call(r"slipnav::SlipPredictionStage::on_step\(slipnav::CycleContext const&\)"), 1.75e5, 3.05e5),
+    ("SlipPredictionStage, a run", per_call(r"slipnav::SlipPredictionStage::on_step\(slipnav::CycleContext const&\)"), 2.35e5, 4.1e5),
     ("PerceptionStage, a stereo frame", cost.get("PerceptionStage", 0) / max(1, frames), 1.05e8, 1.8e8),
     ("FlightSystem::on_stereo_pair, a pair", per_call(r"slipnav::FlightSystem::on_stereo_pair\(.*\)"), 5.0e4, 8.7e4),
     ("flight tick with images (all members + scheduler)", per_call(r"slipnav::Scheduler::run_tick_now\(\)"), 2.4e6, 4.2e6),
@@ -74,6 +76,33 @@ for what, v, lo, hi in budgets:
     print(f"| {what} | {v:.0f} | {lo:.0f} | {hi:.0f} |")
     if not lo <= v <= hi:
         fails.append(f"{what}: {v:.0f} instructions outside [{lo:.0f}, {hi:.0f}]")
+# The index's charge by kind of work, each against the instructions of that work (so that an
+# over-charged part cannot hide an under-charged one, as the projection once hid the texton patch:
+# 60x over, 4x under, 1.00 together). Each must be charged at least 1/1.25 of what it took (issue
+# 13's tolerance: the parts are calibrated on this replay, the member as a whole must still be
+# charged all it took, above) and at most twice it.
+unit = 2200
+def incl(pattern):
+    hits = [f for f in fn_cost if re.fullmatch(pattern, f)]
+    return sum(fn_cost[f] for f in hits), len(hits)
+proj_ir, n1 = incl(r"slipnav::MapCellIndex::projection_step\(slipnav::WorkBudget&\)")
+patch_ir, n2 = incl(r"slipnav::terrain::CascadeClassifier::classify\(slipnav::ConstImageU8 const&, float, slipnav::ClassDistribution&\)")
+cut_ir, n3 = incl(r"slipnav::MapCellIndex::cut_patch\(.*\)")
+scan_ir = incl(r"slipnav::MapCellIndex::nearest_step\(slipnav::WorkBudget&\)")[0] + incl(r"slipnav::MapCellIndex::region_step\(slipnav::WorkBudget&\)")[0]
+# what a patch costs besides the classifier and the cut: its re-projection in classify_cell
+scan_ir -= patch_ir + cut_ir
+parts = [("index projection", proj_ir, summary["index_projection_units"] * unit),
+         ("index patches (cut + classifier)", patch_ir + cut_ir, summary["index_patch_units"] * unit),
+         ("index scans (cells looked at, re-projection of classified cells)", scan_ir, summary["index_scan_units"] * unit)]
+print("| index work | measured instructions | charged ns | measured / charged |")
+print("|---|---:|---:|---:|")
+for what, ir, charged in parts:
+    ratio = ir / charged if charged > 0 else float("inf")
+    print(f"| {what} | {ir} | {charged} | {ratio:.2f} |")
+    if not 0.5 <= ratio <= 1.25:
+        fails.append(f"{what}: {ir} instructions for {charged} ns charged ({ratio:.2f}x, outside [0.5, 1.25])")
+if min(n1, n2, n3) != 1:
+    fails.append("index functions not found in the profile")
 if summary["cycles"] < 500 or summary.get("images_received", 0) < 10:
     fails.append("the replay was too short to measure")
 if fails:
