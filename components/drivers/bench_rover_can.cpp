@@ -63,7 +63,7 @@ void BM_HandWrittenDecode(benchmark::State& state) {
   const auto& frames = mix();
   double sink = 0;
   std::uint64_t ok = 0;
-  for (auto _ : state) {
+  for ([[maybe_unused]] auto _ : state) {
     for (const CanFrame& f : frames) {
       switch (classify(f.id, f.extended)) {
         case MessageKind::WheelEncoderRb6:
@@ -118,10 +118,10 @@ void BM_GenericDbcDecode(benchmark::State& state) {
   std::unordered_map<std::uint32_t, const dbc::Message*> by_id;
   for (const auto& m : db.messages) by_id[m.id] = &m;
   const auto& frames = mix();
-  double values[16];
+  double values[16] = {};  // read as values[0] even for a message without signals
   double sink = 0;
   std::uint64_t ok = 0;
-  for (auto _ : state) {
+  for ([[maybe_unused]] auto _ : state) {
     for (const CanFrame& f : frames) {
       auto it = by_id.find(f.id);
       if (it == by_id.end() || f.extended || f.dlc != it->second->dlc) continue;
@@ -156,7 +156,7 @@ void BM_DriverPath(benchmark::State& state) {
     return;
   }
   std::int64_t base = 0;
-  for (auto _ : state) {
+  for ([[maybe_unused]] auto _ : state) {
     std::size_t i = 0;
     for (int k = 0; k < 100; ++k) {
       const std::int64_t t = k * 10000000LL;

@@ -142,9 +142,10 @@ TEST(DriverFaults, DuplicatesAreDiscardedAndDelaysTolerated) {
   rig->run(1000);
   const auto& fs = rig->bus.fault_stats();
   ASSERT_GT(fs.duplicated, 100u);
-  EXPECT_EQ(rig->sum(&WheelCounters::repeats) + rig->imu.counters().repeats, fs.duplicated);
+  const auto repeats = rig->sum(&WheelCounters::repeats) + rig->imu.counters().repeats;
+  EXPECT_EQ(repeats, fs.duplicated);
   std::printf("duplicated %llu, repeats discarded %llu\n", static_cast<unsigned long long>(fs.duplicated),
-              static_cast<unsigned long long>(rig->sum(&WheelCounters::repeats) + rig->imu.counters().repeats));
+              static_cast<unsigned long long>(repeats));
   EXPECT_EQ(rig->sum(&WheelCounters::lost) + rig->imu.counters().lost, 0u);
   EXPECT_EQ(rig->router.stats().malformed, 0u);
   EXPECT_EQ(rig->imu.counters().samples, 1000u);

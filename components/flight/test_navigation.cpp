@@ -101,8 +101,12 @@ struct Rig {
     h.seal();
     map.recentre(0.0, 0.0);
     std::vector<MapPoint> pts;
-    for (double y = -6.0; y < 6.0; y += 0.1) {
-      for (double x = -6.0; x < 6.0; x += 0.1) {
+    // Integer counters; the coordinates are accumulated as before (121 samples per axis: the
+    // accumulated -6 + 120 * 0.1 stays just below 6).
+    double y = -6.0;
+    for (int iy = 0; iy < 121; ++iy, y += 0.1) {
+      double x = -6.0;
+      for (int ix = 0; ix < 121; ++ix, x += 0.1) {
         pts.push_back({static_cast<float>(x + 0.05), static_cast<float>(y + 0.05),
                        static_cast<float>(ridge_height(x + 0.05, y + 0.05))});
       }
@@ -270,8 +274,12 @@ TEST(Navigation, GoalInsideAnObstacleStopsWithAnEvent) {
   Rig walled(true, 2.0, 0.0);
   // A 1 m block around the goal: the map flags it as a step (obstacle).
   std::vector<MapPoint> pts;
-  for (double y = -1.0; y < 1.0; y += 0.05) {
-    for (double x = 1.8; x < 2.2; x += 0.05) pts.push_back({static_cast<float>(x), static_cast<float>(y), 1.0f});
+  // Integer counters, coordinates accumulated as before: 40 rows; 9 columns (the accumulated
+  // 1.8 + 8 * 0.05 stays just below 2.2).
+  double y = -1.0;
+  for (int iy = 0; iy < 40; ++iy, y += 0.05) {
+    double x = 1.8;
+    for (int ix = 0; ix < 9; ++ix, x += 0.05) pts.push_back({static_cast<float>(x), static_cast<float>(y), 1.0f});
   }
   ASSERT_EQ(walled.map.insert(pts.data(), pts.size(), Eigen::Vector3d(0, 0, 1.5)), Status::Ok);
   WorkBudget unlimited;

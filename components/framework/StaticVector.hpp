@@ -75,6 +75,9 @@ class StaticVector {
     return std::launder(static_cast<const T*>(static_cast<const void*>(storage_))) + i;
   }
 
+  // bugprone-sizeof-expression false positive for pointer element types (StaticVector<const X*, N>):
+  // sizeof(T) is the element size wanted there, not a mistaken sizeof(pointer).
+  // NOLINTNEXTLINE(bugprone-sizeof-expression)
   alignas(T) unsigned char storage_[sizeof(T) * N];
   std::size_t size_ = 0;
 };

@@ -206,7 +206,8 @@ TEST(Lwpr, LearnsALinearFunctionIn1D) {
     const double x = rng.uniform(-1.0, 1.0);
     ASSERT_EQ(model.update(&x, 2.0 * x - 0.5), Status::Ok);
   }
-  for (double x = -0.9; x <= 0.9; x += 0.1) {
+  double x = -0.9;
+  for (int i = 0; i < 19; ++i, x += 0.1) {  // -0.9 .. 0.9 in 0.1 steps
     const LwprPrediction p = model.predict(&x);
     ASSERT_TRUE(p.valid);
     EXPECT_NEAR(p.value, 2.0 * x - 0.5, 0.02) << x;

@@ -31,8 +31,13 @@ std::vector<MapPoint> sample_surface(const std::function<double(double, double)>
                                      double half, int per_side, double noise_m, Lcg& rng) {
   std::vector<MapPoint> pts;
   const double step = 0.4 / per_side;
-  for (double y = cy - half + step / 2; y < cy + half; y += step) {
-    for (double x = cx - half + step / 2; x < cx + half; x += step) {
+  // Integer counters (cell centres c - half + (i + 0.5) * step < c + half: n = 2 * half / step,
+  // half a step of margin); the coordinates are accumulated as before.
+  const int n = static_cast<int>(std::lround(2.0 * half / step));
+  double y = cy - half + step / 2;
+  for (int iy = 0; iy < n; ++iy, y += step) {
+    double x = cx - half + step / 2;
+    for (int ix = 0; ix < n; ++ix, x += step) {
       const double jx = x + 0.3 * step * rng.next();
       const double jy = y + 0.3 * step * rng.next();
       pts.push_back({static_cast<float>(jx), static_cast<float>(jy),
@@ -90,8 +95,10 @@ TEST(ElevationMap, FifteenDegreePlaneGivesPitchAlongFallLineAndRollAcross) {
   const double slope = std::tan(15 * kDeg);
   f.fill(sample_surface([&](double x, double) { return slope * x; }, 0, 0, 6.0, 4, 0.005, rng));
   int checked = 0;
-  for (double y = -4.8; y <= 4.8; y += 0.8) {
-    for (double x = -4.8; x <= 4.8; x += 0.8) {
+  double y = -4.8;
+  for (int iy = 0; iy < 13; ++iy, y += 0.8) {  // -4.8 .. 4.8 in 0.8 steps
+    double x = -4.8;
+    for (int ix = 0; ix < 13; ++ix, x += 0.8) {
       const SlopeSample s0 = f.map.slope_at(x, y, 0.0);
       ASSERT_TRUE(s0.known) << x << "," << y;
       EXPECT_FALSE(s0.obstacle);

@@ -32,8 +32,11 @@ struct Gauss {
 
 std::vector<MapPoint> stereo_like_points(const sim::Terrain& t, double rx, double ry, double mast_m, Gauss& g) {
   std::vector<MapPoint> pts;
-  for (double cy = ry - 6.0 + 0.2; cy < ry + 6.0; cy += 0.4) {
-    for (double cx = rx - 6.0 + 0.2; cx < rx + 6.0; cx += 0.4) {
+  // 30 x 30 cell centres r - 5.8 .. r + 5.8 (integer counters, coordinates accumulated as before).
+  double cy = ry - 6.0 + 0.2;
+  for (int iy = 0; iy < 30; ++iy, cy += 0.4) {
+    double cx = rx - 6.0 + 0.2;
+    for (int ix = 0; ix < 30; ++ix, cx += 0.4) {
       const double r = std::hypot(cx - rx, cy - ry);
       if (r < 0.8) continue;  // under the mast: not seen
       const int n = static_cast<int>(std::fmin(60.0, std::fmax(3.0, 150.0 / (r * r))));

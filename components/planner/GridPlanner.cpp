@@ -14,6 +14,16 @@ double octile(std::int32_t x0, std::int32_t y0, std::int32_t x1, std::int32_t y1
   const double dy = std::abs(y1 - y0);
   return (dx > dy ? dx - dy : dy - dx) + kSqrt2 * (dx < dy ? dx : dy);
 }
+
+// Lethal, negative or NaN cell cost.
+bool blocked(const PlanQuery& q, std::int32_t idx) {
+  return !(q.cell_cost[idx] < q.lethal_cost) || !(q.cell_cost[idx] >= 0.0f);
+}
+
+// Heuristic: octile distance to the goal; 0 with exit costs (Dijkstra).
+double heuristic(const PlanQuery& q, std::int32_t x, std::int32_t y) {
+  return q.exit_cost != nullptr ? 0.0 : octile(x, y, q.goal.x, q.goal.y);
+}
 }  // namespace
 
 Status GridPlanner::init(InitArena& arena, std::int32_t max_cells) {
@@ -102,16 +112,13 @@ Status GridPlanner::plan(const PlanQuery& q, PlanResult& result) {
   auto inside = [&](GridCell c) { return c.x >= 0 && c.y >= 0 && c.x < q.width && c.y < q.height; };
   const bool exits = q.exit_cost != nullptr;
   if (!inside(q.start) || (!exits && !inside(q.goal))) return Status::InvalidArgument;
-  auto blocked = [&](std::int32_t idx) { return !(q.cell_cost[idx] < q.lethal_cost) || !(q.cell_cost[idx] >= 0.0f); };
   auto exit_of = [&](std::int32_t idx) {
     const float e = q.exit_cost[idx];
     return e >= 0.0f && e < q.lethal_cost ? static_cast<double>(e) : kInf;
   };
-  // Heuristic: octile distance to the goal; 0 with exit costs (Dijkstra).
-  auto heuristic = [&](std::int32_t x, std::int32_t y) { return exits ? 0.0 : octile(x, y, q.goal.x, q.goal.y); };
   const std::int32_t start = q.start.y * q.width + q.start.x;
   std::int32_t goal = exits ? -1 : q.goal.y * q.width + q.goal.x;
-  if (blocked(start) || (!exits && blocked(goal))) return Status::Empty;
+  if (blocked(q, start) || (!exits && blocked(q, goal))) return Status::Empty;
 
   for (std::int32_t i = 0; i < n; ++i) {
     g_[i] = kInf;
@@ -122,7 +129,7 @@ Status GridPlanner::plan(const PlanQuery& q, PlanResult& result) {
   }
   heap_size_ = 0;
   g_[start] = 0.0;
-  f_[start] = heuristic(q.start.x, q.start.y);
+  f_[start] = heuristic(q, q.start.x, q.start.y);
   heap_push_or_decrease(start);
 
   bool found = false;
@@ -145,34 +152,42 @@ Status GridPlanner::plan(const PlanQuery& q, PlanResult& result) {
       found = true;
       break;
     }
-    const std::int32_t cx = cur % q.width;
-    const std::int32_t cy = cur / q.width;
-    for (int k = 0; k < 8; ++k) {
-      const std::int32_t nx = cx + kMoveDx[k];
-      const std::int32_t ny = cy + kMoveDy[k];
-      if (nx < 0 || ny < 0 || nx >= q.width || ny >= q.height) continue;
-      const std::int32_t nb = ny * q.width + nx;
-      if (closed_[nb] || blocked(nb)) continue;
-      const bool diagonal = k >= 4;
-      if (diagonal && (blocked(cy * q.width + nx) || blocked(ny * q.width + cx))) continue;  // no corner cutting
-      const double step = diagonal ? kSqrt2 : 1.0;
-      double c = step * (1.0 + 0.5 * (static_cast<double>(q.cell_cost[cur]) + q.cell_cost[nb]));
-      if (q.directional_cost != nullptr) {
-        const float d = q.directional_cost[static_cast<std::size_t>(k) * static_cast<std::size_t>(n) + static_cast<std::size_t>(nb)];
-        if (!(d < q.lethal_cost) || !(d >= 0.0f)) continue;
-        c += step * static_cast<double>(d);
-      }
-      const double g = g_[cur] + c;
-      if (g < g_[nb]) {
-        g_[nb] = g;
-        f_[nb] = g + heuristic(nx, ny);
-        parent_[nb] = cur;
-        heap_push_or_decrease(nb);
-      }
-    }
+    relax_neighbours(q, cur, n);
   }
   if (!found) return Status::Empty;
+  write_path(q, goal, n, (exits ? best_exit : g_[goal]) * q.cell_m, result);
+  return Status::Ok;
+}
 
+void GridPlanner::relax_neighbours(const PlanQuery& q, std::int32_t cur, std::int32_t n) {
+  const std::int32_t cx = cur % q.width;
+  const std::int32_t cy = cur / q.width;
+  for (int k = 0; k < 8; ++k) {
+    const std::int32_t nx = cx + kMoveDx[k];
+    const std::int32_t ny = cy + kMoveDy[k];
+    if (nx < 0 || ny < 0 || nx >= q.width || ny >= q.height) continue;
+    const std::int32_t nb = ny * q.width + nx;
+    if (closed_[nb] || blocked(q, nb)) continue;
+    const bool diagonal = k >= 4;
+    if (diagonal && (blocked(q, cy * q.width + nx) || blocked(q, ny * q.width + cx))) continue;  // no corner cutting
+    const double step = diagonal ? kSqrt2 : 1.0;
+    double c = step * (1.0 + 0.5 * (static_cast<double>(q.cell_cost[cur]) + q.cell_cost[nb]));
+    if (q.directional_cost != nullptr) {
+      const float d = q.directional_cost[static_cast<std::size_t>(k) * static_cast<std::size_t>(n) + static_cast<std::size_t>(nb)];
+      if (!(d < q.lethal_cost) || !(d >= 0.0f)) continue;
+      c += step * static_cast<double>(d);
+    }
+    const double g = g_[cur] + c;
+    if (g < g_[nb]) {
+      g_[nb] = g;
+      f_[nb] = g + heuristic(q, nx, ny);
+      parent_[nb] = cur;
+      heap_push_or_decrease(nb);
+    }
+  }
+}
+
+void GridPlanner::write_path(const PlanQuery& q, std::int32_t goal, std::int32_t n, double cost, PlanResult& result) {
   // Walk back from the goal, then reverse in place. Bounded by n.
   std::int32_t len = 0;
   for (std::int32_t c = goal; c >= 0 && len < n; c = parent_[c]) {
@@ -192,10 +207,9 @@ Status GridPlanner::plan(const PlanQuery& q, PlanResult& result) {
   }
   result.cells = path_;
   result.length = len;
-  result.cost = (exits ? best_exit : g_[goal]) * q.cell_m;
+  result.cost = cost;
   result.goal = path_[len - 1];
   result.length_m = length * q.cell_m;
-  return Status::Ok;
 }
 
 }  // namespace slipnav

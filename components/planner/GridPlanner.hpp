@@ -63,6 +63,10 @@ class GridPlanner {
   bool heap_less(std::int32_t a, std::int32_t b) const;
   void heap_push_or_decrease(std::int32_t cell);
   std::int32_t heap_pop();
+  // plan()'s expansion of one closed cell: relax its 8 neighbours (no corner cutting).
+  void relax_neighbours(const PlanQuery& q, std::int32_t cur, std::int32_t n);
+  // plan()'s output: the parent chain from `goal`, reversed into path_, with its length and `cost`.
+  void write_path(const PlanQuery& q, std::int32_t goal, std::int32_t n, double cost, PlanResult& result);
   void sift_up(std::int32_t pos);
   void sift_down(std::int32_t pos);
   void heap_swap(std::int32_t i, std::int32_t j);

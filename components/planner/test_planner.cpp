@@ -10,8 +10,11 @@ namespace slipnav {
 namespace {
 
 struct Grid {
-  Grid(int w, int h) : width(w), height(h), cost(static_cast<std::size_t>(w * h), 0.0f) {}
-  float& at(int x, int y) { return cost[static_cast<std::size_t>(y * width + x)]; }
+  Grid(int w, int h) : width(w), height(h), cost(static_cast<std::size_t>(w) * static_cast<std::size_t>(h), 0.0f) {}
+  float& at(int x, int y) {
+    const int i = y * width + x;
+    return cost[static_cast<std::size_t>(i)];
+  }
   PlanQuery query(GridCell s, GridCell g) const {
     PlanQuery q;
     q.cell_cost = cost.data();
@@ -78,7 +81,8 @@ TEST_F(PlannerTest, DirectionalCostMakesUphillExpensiveButContourCheap) {
   for (int y = 0; y < 10; ++y) {
     for (int x = 8; x < 12; ++x) {
       for (int k = 0; k < 8; ++k) {
-        if (kMoveDx[k] > 0) dir[static_cast<std::size_t>(k * 240 + y * 20 + x)] = 40.0f;
+        const int i = k * 240 + y * 20 + x;
+        if (kMoveDx[k] > 0) dir[static_cast<std::size_t>(i)] = 40.0f;
       }
     }
   }
@@ -144,7 +148,10 @@ namespace slipnav {
 TEST_F(PlannerTest, ExitCostsPickTheCheapestEdgeCell) {
   Grid grid(20, 20);
   std::vector<float> exits(grid.cost.size(), 1.0e30f);
-  for (int y = 0; y < 20; ++y) exits[static_cast<std::size_t>(y * 20 + 19)] = static_cast<float>(std::abs(y - 10));
+  for (int y = 0; y < 20; ++y) {
+    const int i = y * 20 + 19;
+    exits[static_cast<std::size_t>(i)] = static_cast<float>(std::abs(y - 10));
+  }
   PlanQuery q = grid.query({0, 10}, {0, 0});  // goal ignored with exit costs
   q.exit_cost = exits.data();
   PlanResult r;

@@ -66,7 +66,7 @@ std::vector<SlipMeasurement> run(Harness& h, const Drive& d) {
   double px = 0, py = 0, yaw = 0;  // planar state in the slope plane
   double angles[kMaxWheels] = {};
   const std::int64_t dt_ns = 1000000;  // 1 ms integration, 10 ms wheel/IMU samples
-  const int frame_every = static_cast<int>(d.frame_period_s * 1000.0 + 0.5);
+  const int frame_every = static_cast<int>(std::lround(d.frame_period_s * 1000.0));
   const int total = frame_every * d.frames;
   const int delay_k = 10 * d.boundary_delay_samples;
   std::vector<std::pair<int, Pose3>> pending;  // (due step, pose)

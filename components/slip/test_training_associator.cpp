@@ -122,7 +122,8 @@ TEST(TrainingAssociatorNoHeap, RememberAndAssociateMakeNoAllocation) {
     for (int i = 0; i < 2000; ++i) {
       (void)f.a.remember(0.37 * i, 0.11 * i, dist(i % 3, 0.8f), 0.01 * (i % 10), 0.0, 4.0f, i);
       TrainingExample ex;
-      if (f.a.associate(step_at(0.37 * (i / 2), 0.11 * (i / 2), i + 1, 3.0), ex) == Status::Ok) ++paired;
+      const int lagged = i / 2;  // integer division on purpose: the step revisits cell i / 2
+      if (f.a.associate(step_at(0.37 * lagged, 0.11 * lagged, i + 1, 3.0), ex) == Status::Ok) ++paired;
     }
     allocations = count.allocations();
   }

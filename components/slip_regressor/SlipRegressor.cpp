@@ -239,7 +239,7 @@ Status SlipRegressor::decode(const std::uint8_t* data, std::size_t size) {
   error_[0] = '\0';
   if (size < kHeaderBytes + 4) {
     set_error("slip model refused: truncated (%lld bytes, the header alone needs %lld)", static_cast<long long>(size),
-              static_cast<long long>(kHeaderBytes + 4));
+              static_cast<long long>(kHeaderBytes) + 4);
     return Status::BadData;
   }
   ByteReader hr(data, kHeaderBytes);

@@ -76,7 +76,8 @@ TEST(SlipRegressor, LearnsPerClassCurvesAndRefusesUnseenSlopes) {
   train(h.reg, 6000, 1);
   double worst = 0.0;
   for (int c = 0; c < 2; ++c) {
-    for (double pitch = -2.0; pitch <= 16.0; pitch += 1.0) {
+    double pitch = -2.0;
+    for (int i = 0; i < 19; ++i, pitch += 1.0) {  // -2 .. 16 deg
       const SlipAxisPrediction p = h.reg.predict(c, pitch, 0.0, SlipAxis::X);
       ASSERT_TRUE(p.valid) << c << " " << pitch;
       worst = std::max(worst, std::fabs(p.slip_pct - truth_x(c, pitch)));
@@ -166,7 +167,8 @@ TEST(SlipRegressorModelFile, RoundTripsThroughAFileAndLoadsAtInit) {
   ASSERT_EQ(b.init_status, Status::Ok) << b.reg.last_error();
   EXPECT_EQ(b.reg.total_fields(), a.reg.total_fields());
   for (int k = 0; k < 2; ++k) {
-    for (double pitch = -6.0; pitch <= 20.0; pitch += 0.7) {
+    double pitch = -6.0;
+    for (int i = 0; i < 38; ++i, pitch += 0.7) {  // -6 .. 19.9 deg in 0.7 steps
       const SlipAxisPrediction pa = a.reg.predict(k, pitch, 1.0, SlipAxis::X);
       const SlipAxisPrediction pb = b.reg.predict(k, pitch, 1.0, SlipAxis::X);
       ASSERT_EQ(pa.valid, pb.valid);

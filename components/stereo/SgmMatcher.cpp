@@ -45,18 +45,19 @@ template <typename V>
 SLIPNAV_STEREO_INLINE V vmin(V a, V b) {
   return a < b ? a : b;
 }
-// Horizontal minimum by halving shuffles (log2(lanes) steps).
+// Horizontal minimum by halving shuffles (log2(lanes) steps). __builtin_shufflevector (GCC >= 12 and
+// clang) rather than GCC's __builtin_shuffle, so clang-tidy can parse this file.
 SLIPNAV_STEREO_INLINE std::int16_t hmin_v(v8s v) {
-  v = vmin<v8s>(v, __builtin_shuffle(v, v8s{4, 5, 6, 7, 0, 1, 2, 3}));
-  v = vmin<v8s>(v, __builtin_shuffle(v, v8s{2, 3, 0, 1, 2, 3, 0, 1}));
-  v = vmin<v8s>(v, __builtin_shuffle(v, v8s{1, 0, 1, 0, 1, 0, 1, 0}));
+  v = vmin<v8s>(v, __builtin_shufflevector(v, v, 4, 5, 6, 7, 0, 1, 2, 3));
+  v = vmin<v8s>(v, __builtin_shufflevector(v, v, 2, 3, 0, 1, 2, 3, 0, 1));
+  v = vmin<v8s>(v, __builtin_shufflevector(v, v, 1, 0, 1, 0, 1, 0, 1, 0));
   return v[0];
 }
 SLIPNAV_STEREO_INLINE std::int16_t hmin_v(v16s v) {
-  v = vmin<v16s>(v, __builtin_shuffle(v, v16s{8, 9, 10, 11, 12, 13, 14, 15, 0, 1, 2, 3, 4, 5, 6, 7}));
-  v = vmin<v16s>(v, __builtin_shuffle(v, v16s{4, 5, 6, 7, 0, 1, 2, 3, 4, 5, 6, 7, 0, 1, 2, 3}));
-  v = vmin<v16s>(v, __builtin_shuffle(v, v16s{2, 3, 0, 1, 2, 3, 0, 1, 2, 3, 0, 1, 2, 3, 0, 1}));
-  v = vmin<v16s>(v, __builtin_shuffle(v, v16s{1, 0, 1, 0, 1, 0, 1, 0, 1, 0, 1, 0, 1, 0, 1, 0}));
+  v = vmin<v16s>(v, __builtin_shufflevector(v, v, 8, 9, 10, 11, 12, 13, 14, 15, 0, 1, 2, 3, 4, 5, 6, 7));
+  v = vmin<v16s>(v, __builtin_shufflevector(v, v, 4, 5, 6, 7, 0, 1, 2, 3, 4, 5, 6, 7, 0, 1, 2, 3));
+  v = vmin<v16s>(v, __builtin_shufflevector(v, v, 2, 3, 0, 1, 2, 3, 0, 1, 2, 3, 0, 1, 2, 3, 0, 1));
+  v = vmin<v16s>(v, __builtin_shufflevector(v, v, 1, 0, 1, 0, 1, 0, 1, 0, 1, 0, 1, 0, 1, 0, 1, 0));
   return v[0];
 }
 template <typename V>
@@ -333,7 +334,7 @@ SLIPNAV_STEREO_INLINE void SgmMatcher::census_row(const ConstImageU8& img, std::
       dst[kHalfW + w + i] = src[w - 1];
     }
   }
-  std::memset(planes_, 0, static_cast<std::size_t>(8 * w));
+  std::memset(planes_, 0, 8 * static_cast<std::size_t>(w));
   const std::uint8_t* centre = pad_rows_ + static_cast<std::ptrdiff_t>(kHalfH) * pw + kHalfW;
   int bit = 0;
   for (std::int32_t dy = -kHalfH; dy <= kHalfH; ++dy) {

@@ -17,7 +17,7 @@ bool read_mat(const cv::FileStorage& fs, const char* key, int rows, int max_cols
   if (r <= 0 || c <= 0 || r * c > static_cast<long long>(rows) * max_cols) return false;
   cv::Mat m;
   node >> m;
-  if (m.empty() || m.total() > static_cast<std::size_t>(rows * max_cols) || m.total() < static_cast<std::size_t>(rows)) {
+  if (m.empty() || m.total() > static_cast<std::size_t>(rows) * static_cast<std::size_t>(max_cols) || m.total() < static_cast<std::size_t>(rows)) {
     return false;
   }
   m.convertTo(m, CV_64F);

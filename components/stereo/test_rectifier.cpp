@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 #include <string>
 #include <opencv2/calib3d.hpp>
@@ -214,7 +215,11 @@ TEST(StereoCalibrationFile, NegativeZeroLoadsAsZeroSoSaveLoadIsBitIdentical) {
   ASSERT_EQ(save_stereo_calibration(path.c_str(), back), Status::Ok);
   StereoCalibration again;
   ASSERT_EQ(load_stereo_calibration(path.c_str(), &again), Status::Ok);
-  EXPECT_EQ(std::memcmp(back.d1, again.d1, sizeof back.d1), 0);
+  // Value and sign (a -0.0 must stay -0.0) of every coefficient survive the second round trip.
+  for (std::size_t i = 0; i < std::size(back.d1); ++i) {
+    EXPECT_EQ(back.d1[i], again.d1[i]) << i;
+    EXPECT_EQ(std::signbit(back.d1[i]), std::signbit(again.d1[i])) << i;
+  }
   std::remove(path.c_str());
 }
 }  // namespace slipnav

@@ -32,7 +32,8 @@ std::vector<float> ground_disparity() {
       const double rz = (pose.q * ray).z();
       if (rz >= -1e-3) continue;  // sky
       const double depth = -kHeight / rz;
-      if (depth < 40) d[static_cast<std::size_t>(v * kW + u)] = static_cast<float>(kFx * kB / depth);
+      const int i = v * kW + u;
+      if (depth < 40) d[static_cast<std::size_t>(i)] = static_cast<float>(kFx * kB / depth);
     }
   return d;
 }

@@ -41,8 +41,9 @@ TEST(SgmMatcher, RecoversSyntheticDisparities) {
   double abs_err = 0;
   for (int y = 4; y < 116; ++y) {
     for (int x = 4; x < 156; ++x) {
-      const float t = p.truth[static_cast<std::size_t>(y * 160 + x)];
-      const float d = rig.disp[static_cast<std::size_t>(y * 160 + x)];
+      const auto i = static_cast<std::size_t>(y) * 160 + static_cast<std::size_t>(x);
+      const float t = p.truth[i];
+      const float d = rig.disp[i];
       if (t < 0) continue;
       ++known;
       if (d < 0) continue;
@@ -61,9 +62,10 @@ TEST(SgmMatcher, RecoversSyntheticDisparities) {
   int occluded = 0, rejected = 0;
   for (int y = 40; y < 80; ++y) {
     for (int x = 4; x < 156; ++x) {
-      if (p.truth[static_cast<std::size_t>(y * 160 + x)] >= 0) continue;
+      const auto i = static_cast<std::size_t>(y) * 160 + static_cast<std::size_t>(x);
+      if (p.truth[i] >= 0) continue;
       ++occluded;
-      if (rig.disp[static_cast<std::size_t>(y * 160 + x)] < 0) ++rejected;
+      if (rig.disp[i] < 0) ++rejected;
     }
   }
   ASSERT_GT(occluded, 0);

@@ -291,7 +291,8 @@ void lbp_block(const std::uint8_t* g, std::int32_t w, std::int32_t h, const Feat
       total += 1.0f;
     }
   }
-  normalise_block(next, lbp_bins(cfg.lbp), total * static_cast<float>(lbp_bins(cfg.lbp) / kLbpBinsPerRadius), cfg.w_lbp);
+  const int radii = lbp_bins(cfg.lbp) / kLbpBinsPerRadius;  // exact: 10 bins per LBP radius
+  normalise_block(next, lbp_bins(cfg.lbp), total * static_cast<float>(radii), cfg.w_lbp);
 }
 
 // The gradient block (magnitude relative to the mean grey level, steps 1 and optionally 2), into next.

@@ -44,7 +44,8 @@ TEST(TerrainRangeBand, ThesisBandsAndEdges) {
   EXPECT_EQ(m.band_of(40.0f), 4);
   EXPECT_EQ(m.band_of(NAN), 4);
   EXPECT_EQ(m.band_of(-1.0f), 4);
-  for (float r = 0.0f; r < 8.0f; r += 0.05f) EXPECT_EQ(m.band_of(r), range_band(r)) << r;
+  float r = 0.0f;
+  for (int i = 0; i < 160; ++i, r += 0.05f) EXPECT_EQ(m.band_of(r), range_band(r)) << r;  // 0 .. 7.95 m
 }
 
 TEST(TerrainChiSquare, KnownValuesAndProperties) {
@@ -115,6 +116,7 @@ TEST(TerrainKnn, EarlyTerminationMatchesBruteForce) {
       for (auto& v : query) v = r.range(0, 2) == 0 ? 0.0f : static_cast<float>(r.range(0, 100)) / 100.0f;
     }
     std::vector<std::pair<float, int>> all;
+    all.reserve(static_cast<std::size_t>(n));
     for (int i = 0; i < n; ++i) all.push_back({chi_square(query.data(), &db[i * len], len), i});
     std::stable_sort(all.begin(), all.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
     for (int k : {1, 7, 15}) {
@@ -487,6 +489,7 @@ TEST(TerrainNoHeap, ClassifyAfterInitAllocatesNothing) {
   ASSERT_EQ(c.init(arena, caps, m.bytes.data(), m.bytes.size()), Status::Ok);
   arena.seal();
   std::vector<std::vector<std::uint8_t>> patches;
+  patches.reserve(12);
   for (int i = 0; i < 12; ++i) patches.push_back(make_patch(i % 3, 16 + i * 4, 32, 300 + i));
   ClassDistribution grid[12];
   ClassDistribution voted[12];

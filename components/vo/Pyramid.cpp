@@ -289,7 +289,8 @@ std::uint32_t lk_cost_units(int levels, const LkParams& p) {
 }
 
 std::uint32_t lk_run_cost_units(int calls, int levels, std::int32_t iterations, const LkParams& p) {
-  const std::uint64_t win = static_cast<std::uint64_t>((2 * p.half_window + 1) * (2 * p.half_window + 1));
+  const int side = 2 * p.half_window + 1;
+  const std::uint64_t win = static_cast<std::uint64_t>(side) * static_cast<std::uint64_t>(side);
   const std::uint64_t n = static_cast<std::uint64_t>(calls) * static_cast<std::uint64_t>(levels) * win * 25u +
                           static_cast<std::uint64_t>(iterations < 0 ? 0 : iterations) * win * 14u;
   return static_cast<std::uint32_t>(n / 1000u + 1u);

@@ -451,6 +451,38 @@ void VisualOdometry::complete(FrameStatus status) {
   stage_ = Stage::Idle;
 }
 
+// The end of DetectStereo: the detected corners become the keyframe; the frame completes (first
+// frame of a segment, failed, or tracked).
+void VisualOdometry::end_detection() {
+  kf_features_ = n_;
+  const bool was_tracking = have_keyframe_;
+  have_keyframe_ = n_ >= config_.motion.min_inliers;
+  if (!was_tracking) {
+    // Start of a segment (first frame, after a failure or a textureless frame).
+    if (!have_keyframe_) {
+      if (out_.verdict == MotionVerdict::Ok) {
+        out_.verdict = MotionVerdict::TooFewPoints;
+        ++counters_.failures;
+        ++counters_.fail_by_verdict[static_cast<int>(MotionVerdict::TooFewPoints)];
+      }
+      n_ = 0;
+      complete(FrameStatus::Failed);
+      return;
+    }
+    if (out_.verdict == MotionVerdict::Ok) {
+      ++counters_.keyframes;
+      out_.keyframe = true;
+      complete(FrameStatus::FirstFrame);
+    } else {
+      ++counters_.keyframes;
+      out_.keyframe = true;
+      complete(FrameStatus::Failed);
+    }
+    return;
+  }
+  complete(FrameStatus::Ok);
+}
+
 bool VisualOdometry::run_slice(WorkBudget& budget) {
   if (pending_units_ > 0 && stage_ != Stage::Idle) {  // begin()'s input checks, with the first slice
     charge(budget, pending_units_);
@@ -531,33 +563,7 @@ bool VisualOdometry::run_slice(WorkBudget& budget) {
         bool relaxed = false;
         if (!relax_detection(budget, &relaxed)) return false;
         if (relaxed) break;  // too few corners: the weaker ones too, then stereo again
-        kf_features_ = n_;
-        const bool was_tracking = have_keyframe_;
-        have_keyframe_ = n_ >= config_.motion.min_inliers;
-        if (!was_tracking) {
-          // Start of a segment (first frame, after a failure or a textureless frame).
-          if (!have_keyframe_) {
-            if (out_.verdict == MotionVerdict::Ok) {
-              out_.verdict = MotionVerdict::TooFewPoints;
-              ++counters_.failures;
-              ++counters_.fail_by_verdict[static_cast<int>(MotionVerdict::TooFewPoints)];
-            }
-            n_ = 0;
-            complete(FrameStatus::Failed);
-            return true;
-          }
-          if (out_.verdict == MotionVerdict::Ok) {
-            ++counters_.keyframes;
-            out_.keyframe = true;
-            complete(FrameStatus::FirstFrame);
-          } else {
-            ++counters_.keyframes;
-            out_.keyframe = true;
-            complete(FrameStatus::Failed);
-          }
-          return true;
-        }
-        complete(FrameStatus::Ok);
+        end_detection();
         return true;
       }
       case Stage::Idle:

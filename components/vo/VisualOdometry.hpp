@@ -134,6 +134,7 @@ class VisualOdometry final : public SlicedJob {
   void fail(MotionVerdict why);
   void predict_guess(const Correspondence& c, float* gx, float* gy) const;
   void complete(FrameStatus status);
+  void end_detection();  // run_slice()'s DetectStereo end: keyframe and frame status
 
   VoConfig config_{};
   bool initialized_ = false;

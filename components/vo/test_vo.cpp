@@ -248,8 +248,9 @@ TEST(CoarseShift, FindsAKnownShiftOfATexture) {
   const int dx = -22, dy = 9;  // b(x + dx, y + dy) = a(x, y)
   for (std::int32_t y = 0; y < h; ++y) {
     for (std::int32_t x = 0; x < w; ++x) {
-      a[static_cast<std::size_t>(y * w + x)] = static_cast<std::uint8_t>(test::texture(x / 40.0, y / 40.0, 5));
-      b[static_cast<std::size_t>(y * w + x)] =
+      const auto i = static_cast<std::size_t>(y) * static_cast<std::size_t>(w) + static_cast<std::size_t>(x);
+      a[i] = static_cast<std::uint8_t>(test::texture(x / 40.0, y / 40.0, 5));
+      b[i] =
           static_cast<std::uint8_t>(test::texture((x - dx) / 40.0, (y - dy) / 40.0, 5));
     }
   }
@@ -279,7 +280,8 @@ TEST(CornerDetector, RelaxedPassAddsWeakCornersOnly) {
   for (std::int32_t y = 0; y < h; ++y) {
     for (std::int32_t x = 0; x < w; ++x) {
       const double t = test::texture(x / 60.0, y / 60.0, 7);  // 30..220
-      px[static_cast<std::size_t>(y * w + x)] = static_cast<std::uint8_t>(std::lround(128.0 + (t - 125.0) * kContrast));
+      const auto i = static_cast<std::size_t>(y) * static_cast<std::size_t>(w) + static_cast<std::size_t>(x);
+      px[i] = static_cast<std::uint8_t>(std::lround(128.0 + (t - 125.0) * kContrast));
     }
   }
   InitArena arena;

@@ -44,7 +44,7 @@ TEST(CountingAllocator, CountsEveryAllocatorEntryPoint) {
   void* r = std::realloc(nullptr, 32);
   void* a = aligned_alloc(64, 128);
   void* pm = nullptr;
-  ASSERT_EQ(posix_memalign(&pm, 64, 100), 0);
+  const int pm_rc = posix_memalign(&pm, 64, 100);  // checked after the frees: no early return leaking m, c, r
   void* ma = memalign(64, 100);
   void* va = valloc(100);
   void* pv = pvalloc(100);
@@ -53,6 +53,7 @@ TEST(CountingAllocator, CountsEveryAllocatorEntryPoint) {
     EXPECT_NE(p, nullptr);
     std::free(p);
   }
+  EXPECT_EQ(pm_rc, 0);
   EXPECT_EQ(counted, 8u);
 }
 
@@ -95,8 +96,8 @@ TEST(CountingAllocatorDeathTest, AbortSwitchStopsAtFirstAllocationWithBacktrace)
       {
         heap::set_abort_on_allocation(true);
         heap::arm_this_thread();
-        void* volatile p = std::malloc(64);
-        (void)p;
+        void* volatile p = std::malloc(64);  // aborts here
+        std::free(p);                        // reached only if the switch failed to abort
       },
       "heap allocation on an armed flight thread");
 }

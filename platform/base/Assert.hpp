@@ -31,15 +31,12 @@ struct AssertValue {
     if constexpr (std::is_same_v<T, bool>) {
       out.kind = Kind::Boolean;
       out.u = v ? 1 : 0;
-    } else if constexpr (std::is_enum_v<T>) {
+    } else if constexpr (std::is_enum_v<T> || (std::is_integral_v<T> && std::is_signed_v<T>)) {
       out.kind = Kind::Signed;
       out.s = static_cast<std::int64_t>(v);
     } else if constexpr (std::is_floating_point_v<T>) {
       out.kind = Kind::Floating;
       out.d = static_cast<double>(v);
-    } else if constexpr (std::is_integral_v<T> && std::is_signed_v<T>) {
-      out.kind = Kind::Signed;
-      out.s = static_cast<std::int64_t>(v);
     } else if constexpr (std::is_integral_v<T>) {
       out.kind = Kind::Unsigned;
       out.u = static_cast<std::uint64_t>(v);

@@ -210,7 +210,8 @@ TEST(PixelConvert, BayerRG8UniformColourRoundTrips) {
   std::vector<std::uint8_t> mosaic(static_cast<std::size_t>(w * h));
   for (int y = 0; y < h; ++y) {
     for (int x = 0; x < w; ++x) {
-      mosaic[static_cast<std::size_t>(y * w + x)] = (y % 2 == 0) ? (x % 2 == 0 ? R : G) : (x % 2 == 0 ? G : B);
+      const auto i = static_cast<std::size_t>(y) * static_cast<std::size_t>(w) + static_cast<std::size_t>(x);
+      mosaic[i] = (y % 2 == 0) ? (x % 2 == 0 ? R : G) : (x % 2 == 0 ? G : B);
     }
   }
   std::vector<std::uint8_t> bgr(static_cast<std::size_t>(3 * w * h));

@@ -68,7 +68,7 @@ bool reference_parse(const char* line, CanFrame& f, char* iface) {
 void BM_ParseCandump(benchmark::State& state) {
   const std::string& log = sample_log();
   std::uint64_t frames = 0;
-  for (auto _ : state) {
+  for ([[maybe_unused]] auto _ : state) {
     candump::CandumpReader reader;
     reader.reset(log.data(), log.size());
     candump::Record r;
@@ -85,7 +85,7 @@ void BM_ParseCandumpReference(benchmark::State& state) {
   const std::string& log = sample_log();
   std::uint64_t frames = 0;
   std::vector<char> line(256);
-  for (auto _ : state) {
+  for ([[maybe_unused]] auto _ : state) {
     const char* p = log.data();
     const char* end = p + log.size();
     while (p < end) {
@@ -117,7 +117,7 @@ void BM_FormatCandump(benchmark::State& state) {
   const std::vector<CanFrame> frames = sample_frames();
   char line[candump::kMaxLineChars];
   std::uint64_t n = 0;
-  for (auto _ : state) {
+  for ([[maybe_unused]] auto _ : state) {
     for (const CanFrame& f : frames) {
       benchmark::DoNotOptimize(candump::format_line(f, "can0", line, sizeof(line)));
       ++n;
@@ -131,7 +131,7 @@ void BM_FormatCandumpReference(benchmark::State& state) {
   const std::vector<CanFrame> frames = sample_frames();
   char line[candump::kMaxLineChars];
   std::uint64_t n = 0;
-  for (auto _ : state) {
+  for ([[maybe_unused]] auto _ : state) {
     for (const CanFrame& f : frames) {
       int k = std::snprintf(line, sizeof(line), "(%010lld.%06lld) %s ", static_cast<long long>(f.stamp_ns / 1000000000LL),
                             static_cast<long long>(f.stamp_ns % 1000000000LL / 1000), "can0");
@@ -152,7 +152,7 @@ void BM_LoopbackSendReceive(benchmark::State& state) {
   f.dlc = 8;
   CanFrame out, sent;
   std::uint64_t n = 0;
-  for (auto _ : state) {
+  for ([[maybe_unused]] auto _ : state) {
     (void)a.send(f);
     (void)a.pop_sent(sent);
     if (b.receive(out, 1) == Status::Ok) ++n;

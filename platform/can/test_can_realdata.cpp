@@ -32,7 +32,11 @@ std::vector<std::string> logs() {
   if (d == nullptr) return out;
   while (dirent* e = ::readdir(d)) {
     const std::string name = e->d_name;
-    if (name.size() > 4 && name.substr(name.size() - 4) == ".log") out.push_back(dir + "/" + name);
+    if (name.size() > 4 && name.substr(name.size() - 4) == ".log") {
+      out.push_back(dir);
+      out.back() += '/';
+      out.back() += name;
+    }
   }
   ::closedir(d);
   return out;

@@ -10,7 +10,7 @@ namespace slipnav::rover_can {
 namespace {
 
 #define SLIPNAV_MSG(name, id, dlc, tx, period, layout) \
-  MessageSpec { name, id, dlc, tx, period, layout, static_cast<std::uint8_t>(sizeof(layout) / sizeof(layout[0])) }
+  MessageSpec { name, id, dlc, tx, period, layout, static_cast<std::uint8_t>(sizeof(layout) / sizeof((layout)[0])) }
 
 // In id order (find_message relies on it).
 const MessageSpec kMessages[] = {

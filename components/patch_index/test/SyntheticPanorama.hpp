@@ -77,8 +77,13 @@ inline std::vector<std::uint8_t> render(const Pose3& pose, const PinholeCamera& 
 inline std::vector<MapPoint> plane_points(double cx, double cy, double half, int per_side, double ground_z = 0.0) {
   std::vector<MapPoint> pts;
   const double step = 0.4 / per_side;
-  for (double y = cy - half + step / 2; y < cy + half; y += step) {
-    for (double x = cx - half + step / 2; x < cx + half; x += step) {
+  // Integer counters (cell centres c - half + (i + 0.5) * step < c + half: n = 2 * half / step,
+  // half a step of margin); the coordinates are accumulated as before.
+  const int n = static_cast<int>(std::lround(2.0 * half / step));
+  double y = cy - half + step / 2;
+  for (int iy = 0; iy < n; ++iy, y += step) {
+    double x = cx - half + step / 2;
+    for (int ix = 0; ix < n; ++ix, x += step) {
       pts.push_back({static_cast<float>(x), static_cast<float>(y), static_cast<float>(ground_z)});
     }
   }
