@@ -408,17 +408,18 @@ SLIPNAV_STEREO_INLINE void SgmMatcher::cost_row(std::int32_t y) {
     std::memcpy(cost_, ring_[y % k], static_cast<std::size_t>(n) * sizeof(std::int16_t));
     return;
   }
-  const std::int16_t* rows[5];
-  for (std::int32_t j = -r; j <= r; ++j) {
+  // Ring row of image row y + j (clamped at the borders). Named rows rather than a rows[2r+1]
+  // array the analyzer cannot see filled (it reported rows[] as garbage).
+  auto row = [&](std::int32_t j) -> const std::int16_t* {
     std::int32_t yy = y + j;
     yy = yy < 0 ? 0 : (yy >= h_ ? h_ - 1 : yy);
-    rows[j + r] = ring_[yy % k];
-  }
+    return ring_[yy % k];
+  };
   if (r == 1) {
-    const std::int16_t *a = rows[0], *b = rows[1], *c = rows[2];
+    const std::int16_t *a = row(-1), *b = row(0), *c = row(1);
     for (std::ptrdiff_t i = 0; i < n; ++i) cost_[i] = static_cast<std::int16_t>(a[i] + b[i] + c[i]);
-  } else {
-    const std::int16_t *a = rows[0], *b = rows[1], *c = rows[2], *d = rows[3], *e = rows[4];
+  } else {  // r == 2 (cost_radius is 0, 1 or 2)
+    const std::int16_t *a = row(-2), *b = row(-1), *c = row(0), *d = row(1), *e = row(2);
     for (std::ptrdiff_t i = 0; i < n; ++i) cost_[i] = static_cast<std::int16_t>(a[i] + b[i] + c[i] + d[i] + e[i]);
   }
 }

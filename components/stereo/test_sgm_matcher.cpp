@@ -73,6 +73,19 @@ TEST(SgmMatcher, RecoversSyntheticDisparities) {
   EXPECT_EQ(rig.matcher.frames_completed(), 1u);
 }
 
+// Each cost box (cost_radius 0, 1, 2: 1, 3 or 5 ring rows summed) recovers the square and the background.
+TEST(SgmMatcher, EveryCostRadiusRecoversTheSyntheticPair) {
+  const test::SyntheticPair p = test::make_pair(160, 120, 8, 21, 50);
+  for (std::int32_t r = 0; r <= 2; ++r) {
+    SgmConfig c;
+    c.cost_radius = r;
+    Rig rig(160, 120, 32, c);
+    ASSERT_EQ(rig.matcher.match(view(p.left, 160, 120), view(p.right, 160, 120), 32, rig.out), Status::Ok) << r;
+    EXPECT_NEAR(rig.disp[60 * 160 + 80], 21.0f, 0.5f) << "cost_radius " << r;
+    EXPECT_NEAR(rig.disp[20 * 160 + 40], 8.0f, 0.5f) << "cost_radius " << r;
+  }
+}
+
 TEST(SgmMatcher, SlicedRunEqualsFullFrameAndRespectsBudget) {
   const test::SyntheticPair p = test::make_pair(96, 64, 5, 12, 30);
   Rig full(96, 64, 16), sliced(96, 64, 16);
