@@ -26,19 +26,38 @@ TEST(Assert, PassingChecksDoNotEvaluateTheirValues) {
   EXPECT_EQ(count(), 1);  // the values were there to be evaluated
 }
 
-TEST(AssertDeathTest, PrintsTheConditionAndEveryKindOfValue) {
+// One death statement a test: under qemu-user (the cross builds' tests) a second EXPECT_DEATH in
+// the same test crashed its child with SIGSEGV instead of running the statement.
+TEST(AssertDeathTest, PrintsSignedAndUnsignedIntegers) {
   GTEST_FLAG_SET(death_test_style, "threadsafe");
   const int index = -7;
   const std::size_t bound = 5;
   EXPECT_DEATH(SLIPNAV_ASSERT(index >= 0, index, bound),
                "assertion failed: index >= 0 \\[index = -7, bound = 5\\] at .*test_base.cpp:[0-9]+");
+}
+
+TEST(AssertDeathTest, PrintsFloatingPointValues) {
+  GTEST_FLAG_SET(death_test_style, "threadsafe");
   const double pitch_rad = 0.25;
   EXPECT_DEATH(SLIPNAV_ASSERT(pitch_rad < 0.1, pitch_rad), "pitch_rad < 0.1 \\[pitch_rad = 0.25\\]");
+}
+
+TEST(AssertDeathTest, PrintsBooleansAndSmallIntegers) {
+  GTEST_FLAG_SET(death_test_style, "threadsafe");
   const bool valid = false;
   const std::uint8_t mode = 3;
   EXPECT_DEATH(SLIPNAV_ASSERT(valid, valid, mode), "\\[valid = false, mode = 3\\]");
+}
+
+TEST(AssertDeathTest, PrintsPointers) {
+  GTEST_FLAG_SET(death_test_style, "threadsafe");
   const int* missing = nullptr;
   EXPECT_DEATH(SLIPNAV_ASSERT(missing != nullptr, missing), "\\[missing = ");
+}
+
+TEST(AssertDeathTest, PrintsTheConditionAloneWithoutValues) {
+  GTEST_FLAG_SET(death_test_style, "threadsafe");
+  const std::size_t bound = 5;
   EXPECT_DEATH(SLIPNAV_ASSERT(bound == 0), "assertion failed: bound == 0 at ");
 }
 
@@ -192,7 +211,11 @@ TEST(RingBufferDeathTest, ReadingPastTheKeptValuesIsAFault) {
   RingBuffer<int, 2> ring;
   ring.push(1);
   EXPECT_DEATH(static_cast<void>(ring[1]), "i < size_ \\[i = 1, size_ = 1\\]");
-  ring.clear();
+}
+
+TEST(RingBufferDeathTest, NewestOfAnEmptyRingIsAFault) {
+  GTEST_FLAG_SET(death_test_style, "threadsafe");
+  RingBuffer<int, 2> ring;
   EXPECT_DEATH(static_cast<void>(ring.newest()), "size_ > 0");
 }
 
