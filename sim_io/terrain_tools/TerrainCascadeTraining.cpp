@@ -215,6 +215,24 @@ std::vector<std::uint8_t> train_cascade(const std::vector<TrainPatch>& patches, 
       }
     }
   }
+  // A class whose every patch hashed into validation could not be trained at all (a short
+  // traverse: "class 'gravel' has no patches"): its patches fit instead (they are not validated).
+  for (std::size_t k = 0; k < val.size();) {
+    const std::int32_t cls = val[k]->class_id;
+    const bool fitted = std::any_of(fit.begin(), fit.end(), [cls](const TrainPatch& p) { return p.class_id == cls; });
+    if (fitted) {
+      ++k;
+      continue;
+    }
+    for (std::size_t j = k; j < val.size();) {
+      if (val[j]->class_id == cls) {
+        fit.push_back(*val[j]);
+        val.erase(val.begin() + static_cast<std::ptrdiff_t>(j));
+      } else {
+        ++j;
+      }
+    }
+  }
   if (fit.empty() || val.empty()) {
     set_err(err, "cascade: the validation split left no fitting or no validation patches");
     return {};
