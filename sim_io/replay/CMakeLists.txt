@@ -8,3 +8,4 @@ target_link_libraries(slipnav_replay PUBLIC slipnav_evaluation slipnav_auto_terr
   Threads::Threads)
 
 slipnav_add_gtest(NAME test_evaluation SOURCES test_evaluation.cpp LIBS slipnav_evaluation)
+slipnav_add_gtest(NAME test_sim_terrain_training SOURCES test_sim_terrain_training.cpp LIBS slipnav_replay)

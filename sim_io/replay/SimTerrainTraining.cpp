@@ -59,6 +59,16 @@ bool cut_cell_patch(const cv::Mat& img, const stream::StereoCalibration& cal, co
   return true;
 }
 
+std::string stream_split_id(const stream::StreamMeta& meta, const std::string& dir) {
+  // The cascade's validation split hashes this, so it must not depend on where the stream lies:
+  // a path made `slipnav demo --out A` and `--out B` fly different cascades.
+  if (!meta.scenario.empty()) return meta.scenario + "/seed" + std::to_string(meta.seed);
+  std::string d = dir;
+  while (d.size() > 1 && d.back() == '/') d.pop_back();
+  const std::size_t slash = d.find_last_of('/');
+  return slash == std::string::npos ? d : d.substr(slash + 1);
+}
+
 bool collect_sim_patches(const std::string& dir, const SimPatchOptions& opt, std::vector<std::string>& names,
                          std::vector<terrain_tools::TrainPatch>& out, std::string* err) {
   stream::StreamData data;
@@ -82,6 +92,7 @@ bool collect_sim_patches(const std::string& dir, const SimPatchOptions& opt, std
   }
   const stream::StereoCalibration& cal = data.calibration;
   const double cell = truth.slope_cell_m;
+  const std::string stream_id = stream_split_id(data.meta, dir);
   std::vector<std::vector<terrain_tools::TrainPatch>> per_class(names.size());
   for (std::size_t i = 0; i < data.images.size(); i += static_cast<std::size_t>(std::max(1, opt.image_stride))) {
     const stream::ImageEntry& e = data.images[i];
@@ -106,7 +117,7 @@ bool collect_sim_patches(const std::string& dir, const SimPatchOptions& opt, std
       if (!cut_cell_patch(img, cal, cam_from_world, c, cell, p.image)) continue;
       p.class_id = to_vocab[static_cast<std::size_t>(c.cls)];
       p.range_m = static_cast<float>(range);
-      p.group = dir + "#" + std::to_string(i / 20);  // blocks of 20 frames: the cascade's validation split
+      p.group = stream_id + "#" + std::to_string(i / 20);  // blocks of 20 frames: the cascade's validation split
       per_class[static_cast<std::size_t>(p.class_id)].push_back(std::move(p));
     }
   }

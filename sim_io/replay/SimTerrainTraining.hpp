@@ -30,6 +30,11 @@ struct SimPatchOptions {
   bool cascade = false;          // train a cascade (cheap stages before the texton model, thesis ch. 5)
 };
 
+// The name a stream's patches are grouped under for the cascade's validation split: the scenario and
+// seed from stream.yaml, or the folder's own name when there is no scenario. Never the path, so a
+// training gives the same model wherever the stream lies.
+std::string stream_split_id(const stream::StreamMeta& meta, const std::string& stream_dir);
+
 // Appends the patches of one stream. class_names: the vocabulary (empty: filled from the truth).
 bool collect_sim_patches(const std::string& stream_dir, const SimPatchOptions& options,
                          std::vector<std::string>& class_names, std::vector<terrain_tools::TrainPatch>& out,
