@@ -5,7 +5,7 @@
 //   reproject into the levelled rover frame), sliced across cycles by the work budget →
 //   ElevationMap (recentred on the rover, points mapped by the rover's yaw and position, fused in
 //   slices of insert_points_per_tick) →
-//   MapCellIndex.add_view(left image): the cells it sees now know where to cut their patch.
+//   the terrain index's ViewSink port (add_view(left image)): the cells it sees now know where to cut their patch.
 // Inputs: ImageRing (images with rover/camera poses), the IMU topic (gravity direction for levelling).
 // A pair arriving while a frame is in work waits (one pending pair; an older pending pair is
 // dropped and counted). Missing or stale gravity: levelled with the pose's attitude instead
@@ -17,7 +17,7 @@
 #include "components/image_ring/ImageRing.hpp"
 #include "components/interfaces/RoverState.hpp"
 #include "components/map/ElevationMap.hpp"
-#include "components/patch_index/MapCellIndex.hpp"
+#include "components/interfaces/TerrainIndex.hpp"
 #include "components/stereo/StereoPipeline.hpp"
 
 namespace slipnav {
@@ -46,7 +46,7 @@ constexpr std::uint8_t kFrameFailed = 0x03;    // args: stamp_ns, status
 
 class PerceptionStage final : public Component {
  public:
-  PerceptionStage(ImageRing& ring, ElevationMap& map, MapCellIndex& index, const Topic<ImuSample>& imu,
+  PerceptionStage(ImageRing& ring, ElevationMap& map, ViewSink& index, const Topic<ImuSample>& imu,
                   const PerceptionConfig& config)
       : Component("perception"), ring_(ring), map_(map), index_(index), imu_(imu), config_(config) {}
   std::size_t object_bytes() const override { return sizeof(*this); }
@@ -81,7 +81,7 @@ class PerceptionStage final : public Component {
 
   ImageRing& ring_;
   ElevationMap& map_;
-  MapCellIndex& index_;
+  ViewSink& index_;
   Subscription<ImuSample> imu_;
   PerceptionConfig config_;
   StereoPipeline stereo_;

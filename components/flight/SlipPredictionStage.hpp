@@ -15,7 +15,7 @@
 #include "components/interfaces/Navigation.hpp"
 #include "components/interfaces/PoseHistory.hpp"
 #include "components/map/ElevationMap.hpp"
-#include "components/patch_index/MapCellIndex.hpp"
+#include "components/interfaces/TerrainIndex.hpp"
 #include "components/slip/TrainingAssociator.hpp"
 #include "components/slip_map/SlipMap.hpp"
 #include "components/slip_map/SlipPredictor.hpp"
@@ -51,7 +51,7 @@ class SlipPredictionStage final : public Component, public CellEvidence {
  public:
   static constexpr std::size_t kRecordQueue = 4096;
 
-  SlipPredictionStage(const ElevationMap& map, MapCellIndex& index, const PoseHistory& poses, const SlipModel& model,
+  SlipPredictionStage(const ElevationMap& map, CellTerrainQuery& index, const PoseHistory& poses, const SlipModel& model,
                       TrainingAssociator& associator, const SlipPredictionConfig& config)
       : Component("slip_prediction"),
         map_(map),
@@ -80,7 +80,7 @@ class SlipPredictionStage final : public Component, public CellEvidence {
   ClassDistribution smoothed_classes(std::int32_t cell, const ClassDistribution& own) const;
 
   const ElevationMap& map_;
-  MapCellIndex& index_;
+  CellTerrainQuery& index_;
   const PoseHistory& poses_;
   const SlipModel& model_;
   TrainingAssociator& associator_;

@@ -33,15 +33,6 @@
 
 namespace slipnav {
 
-struct ImageHandle {
-  static constexpr std::uint16_t kNoSlot = 0xFFFF;
-  std::uint16_t slot = kNoSlot;
-  std::uint32_t generation = 0;
-  bool valid() const { return slot != kNoSlot && generation != 0; }
-  bool operator==(const ImageHandle& o) const { return slot == o.slot && generation == o.generation; }
-  bool operator!=(const ImageHandle& o) const { return !(*this == o); }
-};
-
 struct ImageMeta {
   std::int64_t stamp_ns = 0;
   Pose3 rover_pose;   // world <- rover at the exposure

@@ -5,6 +5,17 @@
 
 namespace slipnav {
 
+// One image of the ImageRing: its slot and the generation that slot had when the image was put
+// there (a later image in the slot makes the handle stale, and the ring refuses it).
+struct ImageHandle {
+  static constexpr std::uint16_t kNoSlot = 0xFFFF;
+  std::uint16_t slot = kNoSlot;
+  std::uint32_t generation = 0;
+  bool valid() const { return slot != kNoSlot && generation != 0; }
+  bool operator==(const ImageHandle& o) const { return slot == o.slot && generation == o.generation; }
+  bool operator!=(const ImageHandle& o) const { return !(*this == o); }
+};
+
 struct ImageU8 {
   std::uint8_t* data = nullptr;
   std::int32_t width = 0;

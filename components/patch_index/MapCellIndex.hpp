@@ -52,6 +52,7 @@
 #include "components/framework/Component.hpp"
 #include "components/image_ring/ImageRing.hpp"
 #include "components/interfaces/Terrain.hpp"
+#include "components/interfaces/TerrainIndex.hpp"
 #include "components/map/ElevationMap.hpp"
 #include "platform/base/RingBuffer.hpp"
 
@@ -90,34 +91,13 @@ struct CellObservation {
   float footprint_px2 = 0;
 };
 
-enum class CellTerrainState : std::uint8_t {
-  Unknown = 0,      // never asked / nothing yet
-  Classified,       // classes valid
-  NoView,           // no still-valid image sees the cell (or it has no height)
-  Obstacle,         // the map flags the cell: not processed
-  OutOfMap,
-  NeedsBudget,      // asked, but this cycle's budget is spent: ask again / keep processing
-  ClassifierFailed,
-};
-
-struct CellTerrain {
-  ClassDistribution classes;
-  CellTerrainState state = CellTerrainState::Unknown;
-  ImageHandle view;          // the image the classes came from
-  float range_m = 0;
-  float footprint_px2 = 0;
-  std::int32_t patch_px = 0;  // side of the patch that was classified
-  std::uint16_t looks = 0;    // classifications of this cell (1 + re-looks)
-  bool provisional = false;   // decided early (PatchClassifier::last_provisional()): look again from a better view
-};
-
 namespace patch_index_event {
 constexpr std::uint8_t kPendingFull = 0x01;      // args: slot, generation
 constexpr std::uint8_t kClassifierFailed = 0x02;  // args: cell, status
 constexpr std::uint8_t kStaleView = 0x03;         // args: slot, generation
 }  // namespace patch_index_event
 
-class MapCellIndex final : public Component {
+class MapCellIndex final : public Component, public ViewSink, public CellTerrainQuery {
  public:
   static constexpr std::int32_t kMaxViewsPerCell = 8;
   static constexpr std::size_t kMaxPendingViews = 32;
@@ -131,15 +111,15 @@ class MapCellIndex final : public Component {
 
   // Queues a newly arrived image for projection. CapacityExceeded (counted, event) when the queue
   // of pending images is full; InvalidArgument on an invalid handle.
-  Status add_view(const ImageHandle& handle);
+  Status add_view(const ImageHandle& handle) override;
   // Starts (or replaces) the region query: every cell whose centre lies in [x0, x1] x [y0, y1]
   // (world, m) is classified by process() as budget allows.
-  void query_region(double x0_m, double y0_m, double x1_m, double y1_m);
+  void query_region(double x0_m, double y0_m, double x1_m, double y1_m) override;
   // Starts (or replaces) a nearest-first query: every map cell in order of distance from (x, y)
   // (world, m; e.g. a point ahead of the rover, so that the cells it will drive over are known
   // first when the classification budget cannot cover the whole map). Replaces a region query.
-  void query_nearest(double x_m, double y_m);
-  bool region_active() const { return region_active_ || nearest_active_; }
+  void query_nearest(double x_m, double y_m) override;
+  bool region_active() const override { return region_active_ || nearest_active_; }
   // Sliced work: pending projections first, then the region query. Returns true when both are done.
   bool process(WorkBudget& budget);
   std::size_t pending_views() const { return pending_.size() + (job_active_ ? 1 : 0); }
@@ -150,7 +130,7 @@ class MapCellIndex final : public Component {
   Status query(double x_m, double y_m, WorkBudget& budget, CellTerrain& out);
   Status query_index(std::int32_t cell, WorkBudget& budget, CellTerrain& out);
   // The cached result, no work (state Unknown if the slot now holds another world cell).
-  CellTerrain cached(std::int32_t cell) const;
+  CellTerrain cached(std::int32_t cell) const override;
   std::int32_t observation_count(std::int32_t cell) const;
   const CellObservation* observations(std::int32_t cell) const;
 
