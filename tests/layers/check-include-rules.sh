@@ -5,7 +5,9 @@
 #   components/ includes platform/ and components/, never sim_io/ (its tests may);
 #   a quoted include names a file of this tree by its full path (platform/..., components/...,
 #   sim_io/..., tests/...) and that file exists;
-#   no CMakeLists.txt under platform/ links a target defined under components/ or sim_io/.
+#   no CMakeLists.txt under platform/ links a target defined under components/ or sim_io/;
+#   no member includes the terrain index (MapCellIndex) itself: it uses the index's ports, and only
+#   the topology (components/flight/FlightSystem) connects them.
 # Test code (test_*, bench_*, fuzz_*, *timing_probe*, anything in a test/ folder) may include
 # anything, except that tests of platform/ still include nothing above platform/.
 # Usage: check-include-rules.sh <source dir>. Exit 0 when clean, 1 with one line per violation.
@@ -39,6 +41,9 @@ done < <(printf '%s\n' "$files" | xargs awk '
       print where "platform/ includes \"" inc "\" (platform includes nothing above it)"
     if (FILENAME ~ /^components\// && !is_test(FILENAME) && inc ~ /^sim_io\//)
       print where "components/ includes \"" inc "\" (flight code never includes sim_io/)"
+    if (FILENAME ~ /^components\// && FILENAME !~ /^components\/(patch_index|flight\/FlightSystem)/ &&
+        !is_test(FILENAME) && inc == "components/patch_index/MapCellIndex.hpp")
+      print where "includes the terrain index itself (members use its ports, components/interfaces/TerrainIndex.hpp; only the topology connects it)"
   }')
 
 # CMake: platform targets link nothing defined above platform/.
