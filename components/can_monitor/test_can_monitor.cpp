@@ -12,24 +12,29 @@
 namespace slipnav {
 namespace {
 
-TEST(CanBusMonitor, TurnsBusEventsIntoFrameworkEvents) {
-  SimClock clock(0);
+// The clock, event log, telemetry and topology every test's monitors live in, and a step context.
+struct MonitorRig {
+  SimClock clock{0};
   EventLog events;
   TelemetryTable telemetry;
-  Topology topology(clock, events, telemetry);
-  LoopbackCanBus bus(&clock);
-  CanBusMonitor monitor("can0", bus, 3);
-  ASSERT_EQ(topology.add(monitor), Status::Ok);
-  ASSERT_EQ(topology.init_all(4096), Status::Ok);
-  bus.force_bus_off(5);
-  CycleContext ctx;
+  Topology topology{clock, events, telemetry};
   WorkBudget budget;
-  ctx.budget = &budget;
-  monitor.step(ctx);
+  CycleContext ctx;
+  MonitorRig() { ctx.budget = &budget; }
+};
+
+TEST(CanBusMonitor, TurnsBusEventsIntoFrameworkEvents) {
+  MonitorRig rig;
+  LoopbackCanBus bus(&rig.clock);
+  CanBusMonitor monitor("can0", bus, 3);
+  ASSERT_EQ(rig.topology.add(monitor), Status::Ok);
+  ASSERT_EQ(rig.topology.init_all(4096), Status::Ok);
+  bus.force_bus_off(5);
+  monitor.step(rig.ctx);
   EXPECT_EQ(monitor.events_forwarded(), 2u);
   Event e;
   bool saw_bus_off = false;
-  while (events.pop(e)) {
+  while (rig.events.pop(e)) {
     if (e.code == monitor.event_id(can_monitor_event::kStateChanged)) {
       saw_bus_off = true;
       EXPECT_EQ(e.severity, Severity::Error);
@@ -38,7 +43,7 @@ TEST(CanBusMonitor, TurnsBusEventsIntoFrameworkEvents) {
     }
   }
   EXPECT_TRUE(saw_bus_off);
-  EXPECT_NE(telemetry.find("can0.state"), kInvalidChannel);
+  EXPECT_NE(rig.telemetry.find("can0.state"), kInvalidChannel);
 }
 
 TEST(CanBusMonitor, DrainsReplayEventsWithoutHeap) {
@@ -47,25 +52,19 @@ TEST(CanBusMonitor, DrainsReplayEventsWithoutHeap) {
   for (int i = 0; i < 50; ++i) log += "(1." + std::to_string(100000 + i) + ") can0 123#00\nmalformed\n";
   CanLogReplayBus replay;
   ASSERT_EQ(replay.open_memory(log.data(), log.size()), Status::Ok);
-  SimClock clock(0);
-  EventLog events;
-  TelemetryTable telemetry;
-  Topology topology(clock, events, telemetry);
+  MonitorRig rig;
   CanBusMonitor monitor("replay", replay);
-  ASSERT_EQ(topology.add(monitor), Status::Ok);
-  ASSERT_EQ(topology.init_all(4096), Status::Ok);
-  WorkBudget budget;
-  CycleContext ctx;
-  ctx.budget = &budget;
+  ASSERT_EQ(rig.topology.add(monitor), Status::Ok);
+  ASSERT_EQ(rig.topology.init_all(4096), Status::Ok);
   std::uint64_t frames = 0;
   {
     heap::ScopedCount count;
     for (int step = 0; step < 300; ++step) {
-      clock.advance_ns(10000000);
+      rig.clock.advance_ns(10000000);
       CanFrame out;
-      while (replay.receive(out, clock.now_ns() + 2000000000LL) == Status::Ok) ++frames;
-      ctx.now_ns = clock.now_ns();
-      monitor.step(ctx);
+      while (replay.receive(out, rig.clock.now_ns() + 2000000000LL) == Status::Ok) ++frames;
+      rig.ctx.now_ns = rig.clock.now_ns();
+      monitor.step(rig.ctx);
     }
     EXPECT_EQ(count.allocations(), 0u);
   }
@@ -77,27 +76,21 @@ TEST(CanBusMonitor, DrainsReplayEventsWithoutHeap) {
 // the monitor degraded for the hold time after it, and a damaged bus keeps it degraded until it
 // is error-active again.
 TEST(CanBusMonitor, SeverityFollowsTheStateAndOverflowHoldsDegraded) {
-  SimClock clock(0);
-  EventLog events;
-  TelemetryTable telemetry;
-  Topology topology(clock, events, telemetry);
-  LoopbackCanBus bus(&clock);
+  MonitorRig rig;
+  LoopbackCanBus bus(&rig.clock);
   constexpr std::int64_t kHoldNs = 500000000;
   CanBusMonitor monitor("can0", bus, 0, kHoldNs);
-  ASSERT_EQ(topology.add(monitor), Status::Ok);
-  ASSERT_EQ(topology.init_all(4096), Status::Ok);
+  ASSERT_EQ(rig.topology.add(monitor), Status::Ok);
+  ASSERT_EQ(rig.topology.init_all(4096), Status::Ok);
   ASSERT_TRUE(monitor.event_table().valid());
-  WorkBudget budget;
-  CycleContext ctx;
-  ctx.budget = &budget;
   auto step_at = [&](std::int64_t t_ns) {
-    ctx.now_ns = t_ns;
-    monitor.step(ctx);
+    rig.ctx.now_ns = t_ns;
+    monitor.step(rig.ctx);
   };
   auto severity_of_state_change = [&](std::int64_t state) {
     Event e;
     int found = -1;
-    while (events.pop(e)) {
+    while (rig.events.pop(e)) {
       if (e.code == monitor.event_id(can_monitor_event::kStateChanged) && e.args[0] == state) {
         found = static_cast<int>(e.severity);
       }
@@ -124,33 +117,27 @@ TEST(CanBusMonitor, SeverityFollowsTheStateAndOverflowHoldsDegraded) {
   EXPECT_TRUE(monitor.degraded());
   step_at(10000 + kHoldNs);
   EXPECT_FALSE(monitor.degraded());
-  const ChannelId degraded = telemetry.find("can0.degraded");
+  const ChannelId degraded = rig.telemetry.find("can0.degraded");
   ASSERT_NE(degraded, kInvalidChannel);
-  EXPECT_EQ(telemetry.channel(degraded).value, 0.0);
-  EXPECT_EQ(telemetry.channel(telemetry.find("can0.rx_dropped")).value, 1.0);
+  EXPECT_EQ(rig.telemetry.channel(degraded).value, 0.0);
+  EXPECT_EQ(rig.telemetry.channel(rig.telemetry.find("can0.rx_dropped")).value, 1.0);
 }
 
 TEST(CanBusMonitor, RefusesANegativeHoldAndDrainsAtMostItsShareAStep) {
-  SimClock clock(0);
-  EventLog events;
-  TelemetryTable telemetry;
-  Topology topology(clock, events, telemetry);
-  LoopbackCanBus bus(&clock);
+  MonitorRig rig;
+  LoopbackCanBus bus(&rig.clock);
   CanBusMonitor bad("bad", bus, 0, -1);
-  ASSERT_EQ(topology.add(bad), Status::Ok);
-  EXPECT_NE(topology.init_all(4096), Status::Ok);
+  ASSERT_EQ(rig.topology.add(bad), Status::Ok);
+  EXPECT_NE(rig.topology.init_all(4096), Status::Ok);
 
-  Topology second(clock, events, telemetry);
+  MonitorRig second;
   CanBusMonitor monitor("can1", bus);
-  ASSERT_EQ(second.add(monitor), Status::Ok);
-  ASSERT_EQ(second.init_all(4096), Status::Ok);
+  ASSERT_EQ(second.topology.add(monitor), Status::Ok);
+  ASSERT_EQ(second.topology.init_all(4096), Status::Ok);
   for (int i = 0; i < 40; ++i) bus.inject_error_frame(can_err::kProtocol, 0, i);  // 40 error-frame events
-  WorkBudget budget;
-  CycleContext ctx;
-  ctx.budget = &budget;
-  monitor.step(ctx);
+  monitor.step(second.ctx);
   EXPECT_EQ(monitor.events_forwarded(), static_cast<std::uint64_t>(CanBusMonitor::kMaxEventsPerStep));
-  monitor.step(ctx);
+  monitor.step(second.ctx);
   EXPECT_EQ(monitor.events_forwarded(), 40u);
 }
 
@@ -163,17 +150,14 @@ TEST(CanBusMonitor, EveryBusEventKindBecomesItsNamedEvent) {
       "(0.999000) can0 103#03\n";     // time backwards
   CanLogReplayBus replay;
   ASSERT_EQ(replay.open_memory(log.data(), log.size()), Status::Ok);
-  SimClock clock(0);
-  EventLog events;
-  TelemetryTable telemetry;
-  Topology topology(clock, events, telemetry);
-  LoopbackCanBus bus(&clock);
+  MonitorRig rig;
+  LoopbackCanBus bus(&rig.clock);
   ASSERT_EQ(bus.set_tx_limit(1), Status::Ok);
   CanBusMonitor log_monitor("log", replay);
   CanBusMonitor bus_monitor("can0", bus, 1);
-  ASSERT_EQ(topology.add(log_monitor), Status::Ok);
-  ASSERT_EQ(topology.add(bus_monitor), Status::Ok);
-  ASSERT_EQ(topology.init_all(8192), Status::Ok);
+  ASSERT_EQ(rig.topology.add(log_monitor), Status::Ok);
+  ASSERT_EQ(rig.topology.add(bus_monitor), Status::Ok);
+  ASSERT_EQ(rig.topology.init_all(8192), Status::Ok);
   CanFrame frame;
   frame.id = 0x100;
   frame.dlc = 1;
@@ -182,14 +166,11 @@ TEST(CanBusMonitor, EveryBusEventKindBecomesItsNamedEvent) {
   CanFrame out;
   while (replay.receive(out, 2000000000LL) == Status::Ok) {
   }
-  WorkBudget budget;
-  CycleContext ctx;
-  ctx.budget = &budget;
-  log_monitor.step(ctx);
-  bus_monitor.step(ctx);
+  log_monitor.step(rig.ctx);
+  bus_monitor.step(rig.ctx);
   int unsupported = 0, backwards = 0, tx_dropped = 0;
   Event e;
-  while (events.pop(e)) {
+  while (rig.events.pop(e)) {
     unsupported += e.code == log_monitor.event_id(can_monitor_event::kLogUnsupported) ? 1 : 0;
     backwards += e.code == log_monitor.event_id(can_monitor_event::kLogTimeBackwards) ? 1 : 0;
     if (e.code == bus_monitor.event_id(can_monitor_event::kTxDropped)) {
@@ -200,7 +181,7 @@ TEST(CanBusMonitor, EveryBusEventKindBecomesItsNamedEvent) {
   EXPECT_EQ(unsupported, 1);
   EXPECT_EQ(backwards, 1);
   EXPECT_EQ(tx_dropped, 1);
-  EXPECT_EQ(telemetry.channel(telemetry.find("can0.tx_dropped")).value, 1.0);
+  EXPECT_EQ(rig.telemetry.channel(rig.telemetry.find("can0.tx_dropped")).value, 1.0);
 }
 
 }  // namespace
