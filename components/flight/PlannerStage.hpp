@@ -49,8 +49,9 @@ struct PlannerConfig {
   // the roll across the move, so that answer is a lower bound for the move's slip: the move costs
   // the larger of its slip cost and no_answer_cost, and is lethal when the bound is. One work unit
   // a question. {0}: no_answer_cost alone (the rule before).
-  static constexpr int kBoundSteps = 4;
-  double no_answer_bound_factors[kBoundSteps] = {1.0, 0.75, 0.5, 0.25};
+  static constexpr int kBoundSteps = kNoAnswerBoundSteps;
+  double no_answer_bound_factors[kBoundSteps] = {kNoAnswerBoundFactors[0], kNoAnswerBoundFactors[1],
+                                                 kNoAnswerBoundFactors[2], kNoAnswerBoundFactors[3]};
   TraversalCostConfig cost{};
   SlipPredictorConfig predictor{};
 };

@@ -35,6 +35,13 @@ struct TraversalCostConfig {
   SlipCostConfig slip{};
 };
 
+// The uphill bound of a "no valid answer" move (PlannerConfig::no_answer_bound_factors, which
+// starts from these; docs/planning.md "The uphill bound"): the model is asked again at the move's
+// pitch times each factor with no roll; the first answer's slip cost is a lower bound. Shared with
+// the ground tool plan-eval so both price a no-answer move by the same rule.
+constexpr int kNoAnswerBoundSteps = 4;
+constexpr double kNoAnswerBoundFactors[kNoAnswerBoundSteps] = {1.0, 0.75, 0.5, 0.25};
+
 // Geometric cost of a cell from its plane gradient (dz/dx, dz/dy). kLethalCost when not traversable.
 float geometric_cost(const TraversalCostConfig& config, bool slope_known, bool obstacle, double gx, double gy);
 

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "components/planner/GridPlanner.hpp"
+#include "components/planner/TraversalCost.hpp"
 #include "components/slip_map/SlipMap.hpp"
 #include "components/slip_regressor/SlipRegressor.hpp"
 #include "components/terrain/TerrainClassifier.hpp"
@@ -105,7 +106,27 @@ int run_plan_eval(const PlanEvalOptions& o, std::string* report, std::string* er
   // priced like a 40% slip.
   cost_cfg.unknown_cost = o.unknown_slip_cost;
   cost_model.set_config(cost_cfg);
-  std::uint64_t unknown_moves = 0, moves = 0;
+  std::uint64_t unknown_moves = 0, moves = 0, bounded_moves = 0;
+  // The first valid answer at pitch x kNoAnswerBoundFactors[i], no roll, as a slip cost; -1: none
+  // (or a downhill/level move: no bound).
+  auto no_answer_bound = [&](double pitch, double roll, int sim_class) -> float {
+    const int m = sim_class >= 0 && static_cast<std::size_t>(sim_class) < sim_to_model.size()
+                      ? sim_to_model[static_cast<std::size_t>(sim_class)]
+                      : -1;
+    if (m < 0 || !(pitch > 0.0)) return -1.0f;
+    for (int i = 0; i < kNoAnswerBoundSteps; ++i) {
+      const double f = kNoAnswerBoundFactors[i];
+      if (f == 1.0 && roll == 0.0) continue;  // the question already asked
+      const SlipAxisPrediction a = regressor->predict(m, pitch * f * kDeg, 0.0, SlipAxis::X);
+      if (!a.valid) continue;
+      SlipPrediction b;
+      b.known = true;
+      b.slip_pct[0] = a.slip_pct;
+      b.sigma_pct[0] = a.sigma_pct;
+      return cost_model.cost_of(b);
+    }
+    return -1.0f;
+  };
   for (int j = 0; j < h; ++j) {
     for (int i = 0; i < w; ++i) {
       const std::size_t idx = static_cast<std::size_t>(j) * static_cast<std::size_t>(w) + static_cast<std::size_t>(i);
@@ -138,8 +159,18 @@ int run_plan_eval(const PlanEvalOptions& o, std::string* report, std::string* er
           p.slip_pct[0] = s.x;
         }
         ++moves;
-        if (!p.known) ++unknown_moves;
-        slip_dir[static_cast<std::size_t>(k) * n + idx] = cost_model.cost_of(p);
+        float c = cost_model.cost_of(p);
+        if (!p.known) {
+          ++unknown_moves;
+          // The flight planner's rule (TraversalCost.hpp, PlannerStage): an uphill move without a
+          // valid answer costs at least the answer at a gentler pitch without roll.
+          const float bound = learned ? no_answer_bound(pitch, roll, cls[idx]) : -1.0f;
+          if (bound >= 0.0f) {
+            ++bounded_moves;
+            c = std::max(c, bound);
+          }
+        }
+        slip_dir[static_cast<std::size_t>(k) * n + idx] = c;
       }
     }
   }
@@ -215,6 +246,7 @@ int run_plan_eval(const PlanEvalOptions& o, std::string* report, std::string* er
       .add("seed", static_cast<std::uint64_t>(o.seed))
       .add("slip_model", learned ? "learned (" + o.models_dir + "/slip.model)" : "oracle (simulator curves)")
       .add("unknown_slip_fraction", moves ? static_cast<double>(unknown_moves) / static_cast<double>(moves) : 0.0)
+      .add("unknown_slip_bounded_fraction", moves ? static_cast<double>(bounded_moves) / static_cast<double>(moves) : 0.0)
       .add("stuck_rule", "true slip >= " + std::to_string(static_cast<int>(o.stuck_slip_pct)) + "% for >= " +
                              std::to_string(o.stuck_distance_m) + " m")
       .add_raw("geometric_only", to_json(geo_score, plan_cost[0], paths[0].size()))

@@ -24,7 +24,9 @@ struct PlanEvalOptions {
   // traversable with a mild penalty (one extra cell length per 30 degrees), steeper ones lethal.
   double max_slope_deg = 30.0;
   double slope_cost_per_deg = 1.0 / 30.0;
-  double unknown_slip_cost = 2.0;  // cost of a move whose slip the model cannot answer
+  // Cost of a move whose slip the model cannot answer; an uphill one costs at least the answer at
+  // a gentler pitch without roll (the flight planner's rule, kNoAnswerBoundFactors).
+  double unknown_slip_cost = 2.0;
 };
 
 int run_plan_eval(const PlanEvalOptions& options, std::string* report, std::string* err);
