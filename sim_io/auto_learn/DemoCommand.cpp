@@ -36,6 +36,7 @@ struct DemoOptions {
   // The demo's 60 s traverses give about 35 training examples of two true classes: with 5
   // components EM keeps emptying them (docs/slip.md §7), 3 fit.
   int components = 3;
+  double closed_loop_s = 0;  // the closed-loop drives' rover-time limit (0: the scenario's default)
 };
 
 bool simulate_three(const DemoOptions& o, const std::function<double()>& elapsed, std::vector<std::string>& streams) {
@@ -160,11 +161,15 @@ Job declare_demo(CLI::App& cmd) {
                "demo's held-out figures");
   cmd.add_option("--method", o->method, "--no-labels: gmm (thesis ch. 3) or mfa (ch. 4)")->check(one_of({"gmm", "mfa"}));
   cmd.add_option("--components", o->components, "--no-labels: mixture components")->check(CLI::Range(1, 8));
+  cmd.add_option("--closed-loop-s", o->closed_loop_s,
+                 "rover-time limit of the closed-loop drives on sandy-slope (0: the scenario's default, long enough "
+                 "to reach its goal)")
+      ->check(CLI::Range(0.0, 3600.0));
   return [o, out, terrain] {
     DemoOptions d = *o;
     if (out->count() == 0) d.out = d.no_labels ? "out/demo-no-labels" : "out/demo";
     if (terrain->count() == 0 && d.no_labels) d.terrain = "texton";
-    if (!d.no_labels) return run_demo(d.out, d.duration_s, d.scenario, d.terrain);
+    if (!d.no_labels) return run_demo(d.out, d.duration_s, d.scenario, d.terrain, d.closed_loop_s);
     return run_demo_no_labels(d);
   };
 }

@@ -172,8 +172,10 @@ bool run_demo_chain(const DemoChain& ch, const std::vector<std::string>& train, 
 // truth, learn slip online by replaying the training streams, then replay the held-out traverse
 // with the models frozen and write its figures and summary into out/demo/. The rover's poses come
 // from its own stereo VO (pose source vo); the same chain with the stream's true poses runs
-// beside it (models-stream/, held-out-stream/) as the bound.
-int run_demo(const std::string& out, double duration, const std::string& scenario, const std::string& terrain_kind) {
+// beside it (models-stream/, held-out-stream/) as the bound. Last, the closed loop: the flight
+// software drives the simulated rover on a sandy-slope seed with those models (closed-loop-*/).
+int run_demo(const std::string& out, double duration, const std::string& scenario, const std::string& terrain_kind,
+             double closed_loop_s) {
   // A second run into the same folder must give the same answer as the first: nothing the last run
   // left (above all its learned models, which the learning replays would start from) survives. The
   // demo owns these sub-folders; the held-out replay clears its own files in OUT itself.
@@ -305,12 +307,22 @@ int run_demo(const std::string& out, double duration, const std::string& scenari
     std::printf("slipnav demo: planning over the TRUE terrain (ground tool), slip model %s: %s -> %s/plan.png\n",
                 pr.label, prep.c_str(), po2.out_dir.c_str());
   }
-  std::printf("slipnav demo: closed loop (the rover's own perception, planner and CAN drive commands): "
-              "docs/planning.md; try: slipnav sitl --scenario sandy-slope --seed 2 --models %s/models-after-slope "
-              "--out out/sitl\n",
-              out.c_str());
+  // The closed loop: the flight software's own planner on what the rover perceived, with the
+  // models learned above (plan-eval's figures above use the true terrain).
+  DemoClosedLoop loops[kDemoClosedLoopDrives];
+  if (!run_demo_closed_loop(out, out + "/models-after-slope", closed_loop_s, elapsed, loops)) return 1;
+  std::printf("slipnav demo: closed loop on sandy-slope seed %u (the rover's own map, classes and slip model; "
+              "docs/planning.md has 10 seeds):",
+              kDemoClosedLoopSeed);
+  for (const DemoClosedLoop& l : loops) {
+    std::printf(" %s %s in %.1f s (%.1f m, mean slip X %.1f%%);", l.planner.c_str(),
+                l.summary.reached_goal ? "reached the goal" : (l.summary.stuck ? "stuck" : "did not reach the goal"),
+                l.summary.time_s, l.summary.distance_m, l.summary.mean_slip_x_pct);
+  }
+  std::printf("\n");
   std::printf("slipnav demo: done in %.0f s. Results in %s/: summary.json, slip_predictions.csv, slip_map.png, "
-              "terrain_overlay.png, slip_vs_truth.png, error_by_range.png, events.log, telemetry.csv\n",
+              "terrain_overlay.png, slip_vs_truth.png, error_by_range.png, events.log, telemetry.csv, "
+              "closed-loop-*/ (summary.json, path.png)\n",
               elapsed(), out.c_str());
   return s.heap_allocations_after_init == 0 ? 0 : 1;
 }

@@ -249,8 +249,9 @@ int run_sitl(const SitlOptions& o, SitlSummary* out_summary, std::string* err) {
   sys->scheduler().start(kStartNs);
   // VO: the rover is told where it starts, nothing after that (as replay).
   if (pose_mode == PoseSourceMode::Vo) sys->set_start_pose(rov.true_pose(kStartNs));
-  heap::reset_counts_for_tests();
-  const std::uint64_t heap_before = heap::armed_allocations_total();
+  // Counted for this thread only (the flight side runs on it): drives may run side by side
+  // (`make demo` flies two), and a process-wide count would mix them.
+  const std::uint64_t heap_before = heap::this_thread_allocations();
   std::int64_t k = 0;
   for (; k <= n_ticks; ++k) {
     const std::int64_t t = sys->scheduler().next_tick_ns();
@@ -358,7 +359,7 @@ int run_sitl(const SitlOptions& o, SitlSummary* out_summary, std::string* err) {
       break;
     }
   }
-  const std::uint64_t heap_after = heap::armed_allocations_total() - heap_before;
+  const std::uint64_t heap_after = heap::this_thread_allocations() - heap_before;
   ground::drain_events(sys->events(), sys->topology(), events_file);
   std::fclose(events_file);
   std::fclose(steps);

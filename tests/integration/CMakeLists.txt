@@ -17,7 +17,7 @@ set_tests_properties(integration.replay_end_to_end PROPERTIES LABELS "integratio
 # identical files.
 add_test(NAME integration.demo_rerun
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/demo_rerun.sh $<TARGET_FILE:slipnav> ${CMAKE_BINARY_DIR}/test-out/demo_rerun 16)
-set_tests_properties(integration.demo_rerun PROPERTIES LABELS "integration" TIMEOUT 600)
+set_tests_properties(integration.demo_rerun PROPERTIES LABELS "integration" TIMEOUT 1200)
 
 # Closed loop (`slipnav sitl`): one short drive per planner (geometric: stuck on the sand ridge;
 # slip-aware with the simulator's curves: reaches a goal beside it), a re-run byte-identical, bad

@@ -2,7 +2,7 @@
 # Re-runs give the same answer: the demo's whole pipeline (`slipnav demo`, short traverses) twice
 # into the same folder. The second run must not start from anything the first left there (its
 # learned models above all): every file of the two runs must be byte-identical (sha256), the
-# summary's output_digest included.
+# summary's output_digest included, and the closed-loop drives (checked below, as measured).
 #   demo_rerun.sh SLIPNAV OUT_DIR [DURATION_S]
 set -euo pipefail
 slipnav=$1 out=$2 duration=${3:-16}
@@ -20,6 +20,7 @@ done
 # first run would change nothing and the check could not fail.
 learned=$(sed -nE 's/.*"examples_learned": *([0-9]+).*/\1/p' "$out/demo/train-replay-1/summary.json")
 [[ ${learned:-0} -gt 0 ]] || { echo "FAIL: the first learning replay learned nothing (duration $duration s too short)"; exit 1; }
+"$(dirname "$0")/demo_closed_loop_check.sh" "$out/demo"
 if ! diff "$out/manifest1.txt" "$out/manifest2.txt"; then
   echo "FAIL: the second run into the same folder differs from the first (files above)"
   exit 1
