@@ -3,7 +3,8 @@
 //   slipnav vo-eval --kitti DIR --out OUT     (KITTI odometry layout)
 //   slipnav vo-eval --stream DIR --out OUT    (a simulated slipnav stream with truth/)
 // Writes OUT/metrics.json, OUT/trajectory.tum (ours), trajectory_opencv_reference.tum,
-// trajectory_truth.tum and OUT/trajectory.png (top view of both over the truth).
+// trajectory_truth.tum, OUT/trajectory.png (top view of both over the truth) and OUT/frames.csv
+// (our VO frame by frame).
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -96,6 +97,42 @@ bool write_figure(const std::string& path, const voeval::VoDataset& ds, const st
   return report::write_plot(path, spec, series);
 }
 
+const char* status_name(vo::FrameStatus s) {
+  switch (s) {
+    case vo::FrameStatus::Ok: return "ok";
+    case vo::FrameStatus::FirstFrame: return "first_frame";
+    case vo::FrameStatus::Failed: return "failed";
+    case vo::FrameStatus::Rejected: return "rejected";
+  }
+  return "?";
+}
+
+// frames.csv: our VO frame by frame (status, why, how many tracks) beside the frame-to-frame
+// translation of our estimate and of the truth, so a failure or a bad frame can be found.
+bool write_frames(const std::string& path, const voeval::VoRunResult& ours, const std::vector<PoseSample>& est,
+                  const std::vector<PoseSample>& truth) {
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  if (f == nullptr) return false;
+  std::fprintf(f, "frame,t_s,status,verdict,reject,tracked,inliers,features,keyframe,coarse_searches,"
+                  "relaxed_detections,step_m,true_step_m,step_error_m\n");
+  for (std::size_t i = 0; i < ours.frames.size() && i < est.size() && i < truth.size(); ++i) {
+    const voeval::VoFrameRecord& r = ours.frames[i];
+    double step = 0, true_step = 0, err = 0;
+    if (i > 0) {
+      const Eigen::Vector3d d_est = est[i - 1].r.transpose() * (est[i].t - est[i - 1].t);
+      const Eigen::Vector3d d_true = truth[i - 1].r.transpose() * (truth[i].t - truth[i - 1].t);
+      step = d_est.norm();
+      true_step = d_true.norm();
+      err = (d_est - d_true).norm();
+    }
+    std::fprintf(f, "%zu,%.3f,%s,%s,%s,%d,%d,%d,%d,%llu,%llu,%.4f,%.4f,%.4f\n", i, truth[i].t_s,
+                 status_name(r.status), vo::to_string(r.verdict), vo::to_string(r.reject), r.tracked, r.inliers,
+                 r.features, r.keyframe ? 1 : 0, static_cast<unsigned long long>(r.coarse_searches),
+                 static_cast<unsigned long long>(r.relaxed_detections), step, true_step, err);
+  }
+  return std::fclose(f) == 0;
+}
+
 struct VoEvalOptions {
   std::string kitti, stream, out;
 };
@@ -149,7 +186,8 @@ int vo_eval(const VoEvalOptions& o) {
       .add("time_ratio_slipnav_over_reference", ref.ms_per_frame > 0 ? ours.ms_per_frame / ref.ms_per_frame : 0.0);
   const bool written = m.write(out + "/metrics.json") && voeval::write_tum(out + "/trajectory.tum", ours_w) &&
                        voeval::write_tum(out + "/trajectory_opencv_reference.tum", ref_w) &&
-                       voeval::write_tum(out + "/trajectory_truth.tum", ds.truth);
+                       voeval::write_tum(out + "/trajectory_truth.tum", ds.truth) &&
+                       write_frames(out + "/frames.csv", ours, ours_w, ds.truth);
   const std::vector<report::Series> series = {top_series(ds.truth, ds.top_view_xz, "truth", 7),
                                               top_series(ours_w, ds.top_view_xz, "slipnav", 0),
                                               top_series(ref_w, ds.top_view_xz, "opencv_reference", 1)};

@@ -63,6 +63,17 @@ bool run_both(VoDataset& ds, VoRunResult* ours, VoRunResult* ref, std::string* e
     // Frames without a measured pose keep the engine's bridged chain (counted as failures).
     if (o.status != vo::FrameStatus::Rejected) last = sample_of(o, ds.truth[i].t_s);
     if (i > 0 && o.status != vo::FrameStatus::Ok) ++ours->failures;
+    VoFrameRecord rec;
+    rec.status = o.status;
+    rec.verdict = o.verdict;
+    rec.reject = o.reject;
+    rec.tracked = o.tracked;
+    rec.inliers = o.inliers;
+    rec.features = o.features;
+    rec.keyframe = o.keyframe;
+    rec.coarse_searches = vo.counters().coarse_searches;
+    rec.relaxed_detections = vo.counters().relaxed_detections;
+    ours->frames.push_back(rec);
     inliers += o.inliers;
     last.t_s = ds.truth[i].t_s;
     ours->poses.push_back(last);
