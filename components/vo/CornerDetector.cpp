@@ -124,8 +124,11 @@ std::int32_t CornerDetector::select(Corner* out, std::int32_t capacity, bool rel
   const float g = (relaxed ? config_.relaxed_gradient : config_.min_gradient) * 8.0f;  // Sobel scale
   for (std::int32_t c = 0; c < cells_x_ * cells_y_; ++c) candidate_count_[c] &= 0xF0;  // lists from scratch
   const float floor_score = 9.0f * g * g;
-  const float threshold = best_score_ * config_.quality_level > floor_score ? best_score_ * config_.quality_level
-                                                                           : floor_score;
+  // The relative threshold keeps the strong corners of a textured image; the relaxed pass (too few
+  // of them) takes every corner above the noise floor, however strong the image's best one (a few
+  // rocks on the horizon put 1 % of the best far above the ground's texture).
+  const float relative = relaxed ? 0.0f : best_score_ * config_.quality_level;
+  const float threshold = relative > floor_score ? relative : floor_score;
   const std::int32_t w = image_.width, h = image_.height;
   // Local 3x3 maxima into their cell's best-first candidate list.
   for (std::int32_t y = 1; y < h - 1; ++y) {

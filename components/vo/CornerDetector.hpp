@@ -18,7 +18,7 @@ struct CornerConfig {
   std::int32_t cell_px = 32;         // grid cell side
   std::int32_t per_cell = 4;         // features a cell may hold (tracked ones included)
   std::int32_t min_distance_px = 8;  // between features
-  float quality_level = 0.01f;       // score >= quality_level x the image's best score
+  float quality_level = 0.01f;       // score >= quality_level x the image's best score (not in the relaxed pass)
   // Absolute floor: the smaller eigenvalue must show a gradient of at least this many grey levels a
   // pixel in both directions (~6 sigma of the simulator's sensor noise, sigma 2, through Sobel).
   float min_gradient = 3.0f;

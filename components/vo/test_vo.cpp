@@ -309,6 +309,43 @@ TEST(CornerDetector, RelaxedPassAddsWeakCornersOnly) {
   }
 }
 
+// The same low-contrast ground with a few high-contrast "rocks" in one corner (as on the horizon
+// of mars-yard 12): 1 % of the rocks' best score lies far above the ground's texture, so the
+// relaxed pass must take the ground's corners by the noise floor alone, not by the image's best.
+TEST(CornerDetector, RelaxedPassIsNotCappedByAFewStrongCorners) {
+  const std::int32_t w = 320, h = 240;
+  const double kContrast = 0.35;
+  std::vector<std::uint8_t> px(static_cast<std::size_t>(w * h));
+  for (std::int32_t y = 0; y < h; ++y) {
+    for (std::int32_t x = 0; x < w; ++x) {
+      const double t = test::texture(x / 60.0, y / 60.0, 7);
+      const auto i = static_cast<std::size_t>(y) * static_cast<std::size_t>(w) + static_cast<std::size_t>(x);
+      px[i] = static_cast<std::uint8_t>(std::lround(128.0 + (t - 125.0) * kContrast));
+      // Rocks: a black and white checkerboard of 6 px squares in the top right 48x24 px.
+      if (x >= w - 56 && x < w - 8 && y >= 8 && y < 32) px[i] = ((x / 6 + y / 6) % 2 == 0) ? 10 : 245;
+    }
+  }
+  InitArena arena;
+  ASSERT_TRUE(arena.reserve(4u << 20));
+  CornerConfig cfg;
+  cfg.cell_px = 32;
+  cfg.per_cell = 4;
+  CornerDetector det;
+  ASSERT_TRUE(det.init(arena, w, h, cfg));
+  const ConstImageU8 im(px.data(), w, h, w, 1);
+  std::vector<Corner> strong(400), weak(400);
+  ASSERT_TRUE(det.begin(im));
+  while (!det.run_rows(16)) {
+  }
+  const std::int32_t n_strong = det.select(strong.data(), 400);
+  const std::int32_t n_weak = det.select(weak.data(), 400, true);
+  std::int32_t strong_on_ground = 0, weak_on_ground = 0;
+  for (std::int32_t i = 0; i < n_strong; ++i) strong_on_ground += strong[static_cast<std::size_t>(i)].y >= 40 ? 1 : 0;
+  for (std::int32_t i = 0; i < n_weak; ++i) weak_on_ground += weak[static_cast<std::size_t>(i)].y >= 40 ? 1 : 0;
+  EXPECT_LT(strong_on_ground, 5);  // 1 % of the rocks' best: the ground's corners are not strong
+  EXPECT_GT(weak_on_ground, 40);   // the relaxed floor finds them all the same
+}
+
 TEST(VisualOdometry, RefusesABadConfiguration) {
   InitArena arena;
   ASSERT_TRUE(arena.reserve(64u << 10));
