@@ -45,7 +45,7 @@ TEST(TerrainCheapFeatures, BlocksHaveTheirMeaning) {
   EXPECT_NEAR(f[1], 0.0, 1e-6);                // no spread
   EXPECT_NEAR(f[2 + (128 >> 4)], 1.0, 1e-6);   // every pixel in one histogram bin
   double sq = 0.0;
-  for (int i = 0; i < kGrayHistBins; ++i) sq += f[static_cast<std::size_t>(2 + i)] * f[static_cast<std::size_t>(2 + i)];
+  for (std::size_t i = 2; i < 2 + static_cast<std::size_t>(kGrayHistBins); ++i) sq += f[i] * f[i];
   EXPECT_NEAR(sq, 1.0, 1e-5);  // sqrt of fractions: unit norm
   // A colour patch: B, G, R means; 64-bin joint histogram; gray data refused for colour features.
   std::vector<std::uint8_t> bgr(8 * 8 * 3);
@@ -67,7 +67,8 @@ TEST(TerrainCheapFeatures, BlocksHaveTheirMeaning) {
   std::vector<std::uint8_t> tiny = make_patch(1, 4, 4, 9);
   f = cheap_of(tiny, 4, 4, kAllCheapBlocks);
   double lbp = 0.0;
-  for (int i = 0; i < 20; ++i) lbp += f[static_cast<std::size_t>(2 + kGrayHistBins + i)] * f[static_cast<std::size_t>(2 + kGrayHistBins + i)];
+  const std::size_t lbp0 = 2 + static_cast<std::size_t>(kGrayHistBins);
+  for (std::size_t i = lbp0; i < lbp0 + 20; ++i) lbp += f[i] * f[i];
   EXPECT_NEAR(lbp, 1.0, 1e-5);
 }
 
@@ -216,8 +217,8 @@ TEST(TerrainCascadeFile, RoundTrip) {
   for (int s = 0; s < 3; ++s) {
     EXPECT_EQ(m.stages[s].blocks, sc.meta.stages[s].blocks);
     EXPECT_EQ(m.stages[s].threshold, sc.meta.stages[s].threshold);
-    EXPECT_EQ(std::memcmp(m.stages[s].weight, sc.meta.stages[s].weight, sizeof(float) * 3 * m.stages[s].length), 0);
-    EXPECT_EQ(std::memcmp(m.stages[s].bias, sc.meta.stages[s].bias, sizeof(float) * 3), 0);
+    for (std::int32_t i = 0; i < 3 * m.stages[s].length; ++i) EXPECT_EQ(m.stages[s].weight[i], sc.meta.stages[s].weight[i]);
+    for (int i = 0; i < 3; ++i) EXPECT_EQ(m.stages[s].bias[i], sc.meta.stages[s].bias[i]);
   }
   EXPECT_EQ(init_status(sc.bytes), Status::Ok);
   EXPECT_TRUE(is_cascade_image(sc.bytes.data(), sc.bytes.size()));
@@ -303,6 +304,7 @@ TEST(TerrainCascadeNoHeap, ClassifyAfterInitAllocatesNothing) {
   ASSERT_EQ(c.init(arena, caps, sc.bytes.data(), sc.bytes.size()), Status::Ok);
   arena.seal();
   std::vector<std::vector<std::uint8_t>> patches;
+  patches.reserve(12);
   for (int i = 0; i < 12; ++i) patches.push_back(make_patch(i % 3, 4 + i * 4, 4 + i * 4, 300 + i));
   ClassDistribution d[12];
   std::uint64_t allocations = 0;
