@@ -255,8 +255,10 @@ void MapCellIndex::cut_patch(const ConstImageU8& image, const float quad[8], std
       std::int32_t x = static_cast<std::int32_t>(uc), y = static_cast<std::int32_t>(vc);
       if (x > xmax) x = xmax;
       if (y > ymax) y = ymax;
-      const std::uint32_t wx = static_cast<std::uint32_t>((uc - static_cast<float>(x)) * 256.0f + 0.5f);
-      const std::uint32_t wy = static_cast<std::uint32_t>((vc - static_cast<float>(y)) * 256.0f + 0.5f);
+      // Weights in [0, 256], rounded half up in integers: (floor(2 w) + 1) / 2 (a libm lroundf here
+      // cost ~55 instructions a pixel, timing.cost_model).
+      const std::uint32_t wx = (static_cast<std::uint32_t>((uc - static_cast<float>(x)) * 512.0f) + 1u) >> 1;
+      const std::uint32_t wy = (static_cast<std::uint32_t>((vc - static_cast<float>(y)) * 512.0f) + 1u) >> 1;
       const std::uint8_t* p0 = image.row(y) + x * ic;
       const std::uint8_t* p1 = p0 + dy;
       std::uint32_t px[3] = {0, 0, 0};
@@ -377,7 +379,8 @@ CellTerrainState MapCellIndex::classify_cell(std::int32_t cell, WorkBudget& budg
       ++cells_classified_;
     }
     const std::uint16_t looks = e.result.looks;
-    e.result.classes = classes;
+    if (!have) e.fused_weight = 0;  // a failed or absent earlier result is not evidence
+    store_decision(e, classes, area);
     e.result.state = CellTerrainState::Classified;
     e.result.view = o.view;
     e.result.range_m = range;
@@ -388,6 +391,29 @@ CellTerrainState MapCellIndex::classify_cell(std::int32_t cell, WorkBudget& budg
     return CellTerrainState::Classified;
   }
   return have ? CellTerrainState::Classified : CellTerrainState::NoView;
+}
+
+void MapCellIndex::store_decision(Entry& e, const ClassDistribution& classes, float area) const {
+  if (config_.fusion == MapCellIndexConfig::ViewFusion::Replace) {
+    e.result.classes = classes;
+    return;
+  }
+  const float w = area > 1.0f ? area : 1.0f;
+  const std::int32_t n = classes.class_count < kMaxTerrainClasses ? classes.class_count : kMaxTerrainClasses;
+  if (e.fused_weight <= 0.0f) {
+    for (float& v : e.fused_sum) v = 0.0f;
+  }
+  e.fused_weight += w;
+  ClassDistribution fused;
+  fused.class_count = n;
+  const float inv = 1.0f / e.fused_weight;
+  for (std::int32_t c = 0; c < n; ++c) {
+    e.fused_sum[c] += w * classes.p[c];
+    fused.p[c] = e.fused_sum[c] * inv;
+    if (fused.best == kNoClass || fused.p[c] > fused.p[fused.best]) fused.best = c;  // ties: lowest index
+  }
+  fused.confidence = fused.best == kNoClass ? 0.0f : fused.p[fused.best];
+  e.result.classes = fused;
 }
 
 Status MapCellIndex::to_status(CellTerrainState s) const {

@@ -15,7 +15,8 @@
 // view's range (the classifier picks its range band), and caches the ClassDistribution, its
 // confidence and the view. A cached cell is looked at again only when its confidence is below
 // confidence_threshold AND a better view exists (footprint >= better_view_factor x the cached
-// one); the new result then replaces the cached one. Obstacle cells (map flag), cells with no
+// one); the new result then replaces the cached one (or, with ViewFusion::Fuse, joins it: the
+// footprint-weighted mean of the views' distributions). Obstacle cells (map flag), cells with no
 // valid view and cells outside the query region are never processed.
 // Work units (WorkBudget, 1 unit = 2,200 instructions): projecting a new image costs 1 unit per
 // project_cells_per_unit cells, a query 1 unit per scan_cells_per_unit cells looked at; cutting
@@ -25,8 +26,8 @@
 // then skips a texton stage that would not fit), and charged the rest of what it reports using
 // after (WorkBudget::charge: past the limit too, so the cycle ends overdrawn; counted in
 // cost_overflow_units). A decision the classifier calls provisional (a cascade's early exit) is
-// looked at again whenever a better view exists, whatever its confidence. A patch
-// is never split: when the whole cycle's budget is smaller than one patch, the patch still runs
+// looked at again whenever a view at least provisional_view_factor x as large exists, whatever its
+// confidence. A patch is never split: when the whole cycle's budget is smaller than one patch, the patch still runs
 // alone in a fresh cycle (size the budget for patch_max_px: FlightSystem refuses less).
 // Counters (accessors, telemetry channels "patch_index.*"): images_received, images_processed
 // (distinct images any of whose pixels were classified), patches_classified, cells_classified
@@ -68,8 +69,19 @@ struct MapCellIndexConfig {
   float confidence_threshold = 0.6f;        // below: look again if a better view exists
   float better_view_factor = 1.5f;
   // The same for a provisional decision (a cascade's early exit, whatever its confidence): its
-  // re-looks are cheap, so a smaller gain in footprint is worth one.
-  float provisional_view_factor = 1.2f;
+  // re-looks are cheap, so every new view at least as large as the decision's is classified (each
+  // frame is classified, as in the thesis), and the newest replaces the older decision. 1.0 was
+  // chosen over 1.05, 1.1 and 1.2 on a training-side traverse (mars-yard seed 14: 86.6 % against
+  // 86.4 % at 1.2, 2.9x the patches; docs/terrain.md "Flown in the demo").
+  float provisional_view_factor = 1.0f;
+  // How a re-look's decision joins the cell's: Replace keeps the newest (largest-footprint) view's
+  // distribution alone; Fuse keeps the footprint-weighted mean of every view's distribution
+  // (weight: footprint area in pixels, so a view twice as near counts about four times as much),
+  // so a re-look adds evidence instead of overwriting the earlier ones. Replace was the more
+  // accurate on the training-side traverse (86.6 % against 85.9 % at the same 1.0 factor): far
+  // views are the worse ones, and they dilute the nearest (docs/terrain.md).
+  enum class ViewFusion : std::uint8_t { Replace, Fuse };
+  ViewFusion fusion = ViewFusion::Replace;
   // Cells of a new image projected per work unit (a unit is 2,200 instructions): a projection and
   // its record (four corners, shoelace, range, the cell's views) took 111 instructions a cell on
   // average over a replay (timing.cost_model; ~260 where every cell has a height and is recorded).
@@ -82,7 +94,9 @@ struct MapCellIndexConfig {
   std::uint32_t patch_fixed_cost_units = 300;
   // A classifier that reports its own cost (PatchClassifier::min_cost_units() > 0, the cascade) is
   // charged what it reports, plus the bilinear cut at this many units a pixel.
-  float cut_cost_units_per_pixel = 0.04f;  // ~75 instructions a pixel measured (timing.cost_model)
+  // ~75 instructions a pixel measured on large patches, ~120 with many small far ones (per-row
+  // work); cut + classifier together charged 1.01x their instructions (timing.cost_model).
+  float cut_cost_units_per_pixel = 0.04f;
 };
 
 struct CellObservation {
@@ -166,6 +180,8 @@ class MapCellIndex final : public Component, public ViewSink, public CellTerrain
     std::uint8_t n_obs = 0;
     CellObservation obs[kMaxViewsPerCell];
     CellTerrain result;
+    float fused_sum[kMaxTerrainClasses] = {};  // sum of weight x p over the fused views (Fuse only)
+    float fused_weight = 0;                    // sum of their weights (footprint px^2)
   };
   // Projection of one cell's footprint into a view.
   struct Projector {
@@ -188,6 +204,8 @@ class MapCellIndex final : public Component, public ViewSink, public CellTerrain
   // One cell of a query looked at: false when the scan unit it needs does not fit.
   bool take_scan(WorkBudget& budget);
   Status to_status(CellTerrainState s) const;
+  // Stores a new decision of the cell from a view of footprint `area` (Replace or Fuse).
+  void store_decision(Entry& e, const ClassDistribution& classes, float area) const;
   void cut_patch(const ConstImageU8& image, const float quad[8], std::int32_t side, std::int32_t channels);
 
   const ElevationMap& map_;

@@ -173,6 +173,7 @@ TEST(MapCellIndex, ObstacleCellsAreNeverProcessed) {
   r.ground();
   // A 0.5 m rock in one cell.
   std::vector<MapPoint> rock;
+  rock.reserve(20);
   for (int k = 0; k < 20; ++k) rock.push_back({2.61f + 0.01f * k, 1.01f + 0.005f * k, 0.5f});
   ASSERT_EQ(r.map.insert(rock.data(), rock.size(), Eigen::Vector3d(0, 0, 1.5)), Status::Ok);
   WorkBudget unlimited(0);
@@ -222,6 +223,18 @@ TEST(MapCellIndex, LowConfidenceLooksAgainOnlyWhenABetterViewArrives) {
   EXPECT_EQ(r.index.patches_classified(), 2u);
 }
 
+// Two views of the cell at (2.2, -1.0): from 2.5 m behind the origin, then from the origin (a
+// footprint more than 1.5x larger).
+void far_and_near(synth::PanoramaFrame& far, synth::PanoramaFrame& near) {
+  const PinholeCamera cam = synth::camera(kW, kH, kHfov);
+  far.meta.camera = cam;
+  far.meta.camera_pose = synth::mast_camera(-2.5, 0.0, 1.5, 0.0, 0.35);
+  far.pixels = synth::render(far.meta.camera_pose, cam);
+  near = far;
+  near.meta.camera_pose = synth::mast_camera(0.0, 0.0, 1.5, 0.0, 0.6);
+  near.pixels = synth::render(near.meta.camera_pose, cam);
+}
+
 // A reporting classifier that is always sure (confidence 1) and calls its decisions provisional or
 // not (a cascade's early exit or its texton stage); it keeps the cost limits it was told.
 class SureClassifier final : public PatchClassifier {
@@ -255,14 +268,8 @@ class SureClassifier final : public PatchClassifier {
 // exit): then a better view is looked at whatever the confidence. The classifier is told the most
 // the patch may use: what is left of the cycle.
 TEST(MapCellIndex, ProvisionalDecisionsAreLookedAtAgainFromABetterView) {
-  const PinholeCamera cam = synth::camera(kW, kH, kHfov);
-  synth::PanoramaFrame far;
-  far.meta.camera = cam;
-  far.meta.camera_pose = synth::mast_camera(-2.5, 0.0, 1.5, 0.0, 0.35);
-  far.pixels = synth::render(far.meta.camera_pose, cam);
-  synth::PanoramaFrame near = far;
-  near.meta.camera_pose = synth::mast_camera(0.0, 0.0, 1.5, 0.0, 0.6);
-  near.pixels = synth::render(near.meta.camera_pose, cam);
+  synth::PanoramaFrame far, near;
+  far_and_near(far, near);
   for (const bool provisional : {false, true}) {
     MeanIntensityClassifier inner;
     add_terrain_classes(inner);
@@ -285,6 +292,70 @@ TEST(MapCellIndex, ProvisionalDecisionsAreLookedAtAgainFromABetterView) {
     EXPECT_EQ(sure.calls, provisional ? 2 : 1);
     EXPECT_EQ(sure.limits[0], 1000u);  // a fresh cycle of 1000 units: all of it
     EXPECT_EQ(cr.index.cached(cr.map.index_of(2.2, -1.0)).looks, provisional ? 2u : 1u);
+  }
+}
+
+// A classifier whose answers are scripted call by call (provisional, as a cascade's early exit).
+class ScriptedClassifier final : public PatchClassifier {
+ public:
+  ScriptedClassifier(PatchClassifier& inner, const float (*p)[2]) : inner_(inner), p_(p) {}
+  Status classify(const ConstImageU8& patch, float range_m, ClassDistribution& out) override {
+    const Status s = inner_.classify(patch, range_m, out);
+    out.p[0] = p_[calls][0];
+    out.p[1] = p_[calls][1];
+    out.best = out.p[1] > out.p[0] ? 1 : 0;
+    out.confidence = out.p[out.best];
+    ++calls;
+    return s;
+  }
+  std::int32_t class_count() const override { return inner_.class_count(); }
+  const char* class_name(std::int32_t c) const override { return inner_.class_name(c); }
+  bool last_provisional() const override { return true; }
+  int calls = 0;
+
+ private:
+  PatchClassifier& inner_;
+  const float (*p_)[2];
+};
+
+// Fuse: the cell's distribution is the footprint-weighted mean of its views' decisions (a re-look
+// adds evidence); Replace keeps the newest view's alone.
+TEST(MapCellIndex, ReLooksFuseTheViewsWeightedByFootprint) {
+  synth::PanoramaFrame far, near;
+  far_and_near(far, near);
+  const float script[2][2] = {{0.9f, 0.1f}, {0.3f, 0.7f}};
+  for (const auto mode : {MapCellIndexConfig::ViewFusion::Fuse, MapCellIndexConfig::ViewFusion::Replace}) {
+    MeanIntensityClassifier inner;
+    add_terrain_classes(inner);
+    ScriptedClassifier scripted(inner, script);
+    MapCellIndexConfig cfg;
+    cfg.fusion = mode;
+    Rig cr(&scripted, cfg, 16);
+    cr.ground();
+    WorkBudget unlimited(0);
+    float area[2] = {0, 0};
+    CellTerrain t;
+    for (int k = 0; k < 2; ++k) {
+      const synth::PanoramaFrame& f = k == 0 ? far : near;
+      ImageHandle hdl;
+      ASSERT_EQ(cr.ring.write(ConstImageU8(f.pixels.data(), kW, kH, kW, 1), f.meta, &hdl), Status::Ok);
+      ASSERT_EQ(cr.index.add_view(hdl), Status::Ok);
+      ASSERT_TRUE(cr.index.process(unlimited));
+      ASSERT_EQ(cr.index.query(2.2, -1.0, unlimited, t), Status::Ok);
+      area[k] = t.footprint_px2;
+    }
+    ASSERT_EQ(scripted.calls, 2);
+    ASSERT_GT(area[1], 1.2f * area[0]);
+    if (mode == MapCellIndexConfig::ViewFusion::Fuse) {
+      const float p0 = (area[0] * 0.9f + area[1] * 0.3f) / (area[0] + area[1]);
+      EXPECT_NEAR(t.classes.p[0], p0, 1e-5f);
+      EXPECT_NEAR(t.classes.p[1], 1.0f - p0, 1e-5f);
+      EXPECT_EQ(t.classes.best, p0 > 0.5f ? 0 : 1);
+      EXPECT_NEAR(t.classes.confidence, std::max(p0, 1.0f - p0), 1e-5f);
+    } else {
+      EXPECT_FLOAT_EQ(t.classes.p[0], 0.3f);
+      EXPECT_EQ(t.classes.best, 1);
+    }
   }
 }
 

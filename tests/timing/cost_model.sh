@@ -67,7 +67,10 @@ def per_call(pattern):
     return fn_cost[hits[0]] / max(1, fn_calls[hits[0]])
 frames = summary.get("stereo_frames", 0)
 budgets = [
-    ("cascade classifier, a patch", per_call(r"slipnav::terrain::CascadeClassifier::classify\(slipnav::ConstImageU8 const&, float, slipnav::ClassDistribution&\)"), 2.4e4, 4.3e4),
+    # Wide below: the mean follows the mix of patch sizes. Since a provisional cell is classified
+    # again from every new view at least as large (MapCellIndexConfig::provisional_view_factor
+    # 1.0), many more small far patches: 21.1 k a patch (2,650 patches), 31.6 k before (960).
+    ("cascade classifier, a patch", per_call(r"slipnav::terrain::CascadeClassifier::classify\(slipnav::ConstImageU8 const&, float, slipnav::ClassDistribution&\)"), 1.5e4, 4.3e4),
     # Wide: which patches reach the texton stage (near and large, or far and small) depends on the
     # cascade's learned thresholds, i.e. on its validation split
     # (0.55 M a patch on one split of the same traverse; the old band was set around ~1.27 M on another). It still catches the stage skipped or run on every pixel twice.
