@@ -18,6 +18,14 @@ void say(char* why, std::size_t len, const char* msg) {
   if (why != nullptr && len > 0) std::snprintf(why, len, "auto terrain model: %s", msg);
 }
 
+// Every refusal of decode_auto_model and load_auto_model: the message, and an empty model (components = 0) whatever
+// the caller's object held before, so a refused file never leaves a half-decoded model behind.
+Status refuse(AutoTerrainModel& m, char* why, std::size_t why_len, const char* msg, Status s = Status::BadData) {
+  m.components = 0;
+  say(why, why_len, msg);
+  return s;
+}
+
 bool sizes_valid(std::int64_t k, std::int64_t d, std::int64_t l, std::int64_t h, std::int64_t c) {
   return k >= 1 && k <= kMaxAutoComponents && l >= 1 && l <= kMaxAutoFeatureLength && h >= 0 &&
          h <= kMaxHistogramDims && (c == 0 || c == 3) && d == h + c && d >= 1 && d <= kMaxAutoDims;
@@ -276,8 +284,7 @@ std::size_t encode_factor(const AutoTerrainModel& m, std::uint8_t* out, std::siz
 Status decode_factor(ByteReader& p, std::uint32_t payload, AutoTerrainModel& m, char* why, std::size_t why_len) {
   const std::int64_t k = p.u32(), d = p.u32(), l = p.u32(), col = p.u32(), q = p.u32();
   if (!factor_sizes_valid(k, d, l, col, q) || factor_payload_bytes(k, d, q) != payload) {
-    say(why, why_len, "sizes out of range or inconsistent with the payload");
-    return Status::BadData;
+    return refuse(m, why, why_len, "sizes out of range or inconsistent with the payload");
   }
   m.kind = kAutoFactor;
   m.components = static_cast<std::int32_t>(k);
@@ -301,9 +308,7 @@ Status decode_factor(ByteReader& p, std::uint32_t payload, AutoTerrainModel& m, 
     finite = slip_part_valid(c) && finite;
   }
   if (!finite || !factor_prepare(m)) {
-    m.components = 0;
-    say(why, why_len, "non-finite values, a non-positive noise variance psi or sigma");
-    return Status::BadData;
+    return refuse(m, why, why_len, "non-finite values, a non-positive noise variance psi or sigma");
   }
   return Status::Ok;
 }
@@ -339,13 +344,9 @@ std::size_t encode_auto_model(const AutoTerrainModel& m, std::uint8_t* out, std:
 
 Status decode_auto_model(const std::uint8_t* bytes, std::size_t n, AutoTerrainModel& m, char* why,
                          std::size_t why_len) {
-  if (bytes == nullptr || n < kAutoHeaderBytes + 20) {
-    say(why, why_len, "truncated (shorter than its header)");
-    return Status::BadData;
-  }
+  if (bytes == nullptr || n < kAutoHeaderBytes + 20) return refuse(m, why, why_len, "truncated (shorter than its header)");
   if (bytes[0] != 'S' || bytes[1] != 'N' || bytes[2] != 'A' || bytes[3] != 'T') {
-    say(why, why_len, "not an auto terrain model file (magic)");
-    return Status::BadData;
+    return refuse(m, why, why_len, "not an auto terrain model file (magic)");
   }
   ByteReader p(bytes + 4, n - 4);
   const std::uint32_t version = p.u32(), payload = p.u32(), crc = p.u32();
@@ -353,27 +354,23 @@ Status decode_auto_model(const std::uint8_t* bytes, std::size_t n, AutoTerrainMo
     char msg[96];
     std::snprintf(msg, sizeof msg, "version %u, this software reads versions %u and %u", version, kAutoModelVersion,
                   kAutoModelVersionFactor);
-    say(why, why_len, msg);
-    return Status::VersionMismatch;
+    return refuse(m, why, why_len, msg, Status::VersionMismatch);
   }
   if (static_cast<std::size_t>(payload) + kAutoHeaderBytes != n) {
-    say(why, why_len, "truncated (file size differs from its header)");
-    return Status::BadData;
+    return refuse(m, why, why_len, "truncated (file size differs from its header)");
   }
   const std::uint32_t computed = crc32_ieee(bytes + kAutoHeaderBytes, payload);
   if (computed != crc) {
     char msg[96];
     std::snprintf(msg, sizeof msg, "checksum mismatch (stored %08x, computed %08x)", crc, computed);
-    say(why, why_len, msg);
-    return Status::ChecksumMismatch;
+    return refuse(m, why, why_len, msg, Status::ChecksumMismatch);
   }
   m.kind = kAutoGaussian;
   m.latent_dims = 0;
   if (version == kAutoModelVersionFactor) return decode_factor(p, payload, m, why, why_len);
   const std::int64_t k = p.u32(), d = p.u32(), l = p.u32(), h = p.u32(), col = p.u32();
   if (!sizes_valid(k, d, l, h, col) || payload_bytes(k, d, l, h) != payload) {
-    say(why, why_len, "sizes out of range or inconsistent with the payload");
-    return Status::BadData;
+    return refuse(m, why, why_len, "sizes out of range or inconsistent with the payload");
   }
   m.components = static_cast<std::int32_t>(k);
   m.dims = static_cast<std::int32_t>(d);
@@ -396,9 +393,7 @@ Status decode_auto_model(const std::uint8_t* bytes, std::size_t n, AutoTerrainMo
     components_ok = components_ok && component_valid(c, m.dims);
   }
   if (!finite || !components_ok) {
-    m.components = 0;
-    say(why, why_len, "non-finite values, a non-positive covariance factor or sigma");
-    return Status::BadData;
+    return refuse(m, why, why_len, "non-finite values, a non-positive covariance factor or sigma");
   }
   return Status::Ok;
 }
@@ -407,19 +402,16 @@ Status load_auto_model(const char* path, std::uint8_t* buf, std::size_t capacity
                        std::size_t why_len) {
   std::FILE* f = path != nullptr ? std::fopen(path, "rb") : nullptr;
   if (f == nullptr) {
-    say(why, why_len, "cannot open the file");
-    return Status::IoError;
+    return refuse(m, why, why_len, "cannot open the file", Status::IoError);
   }
   const std::size_t n = std::fread(buf, 1, capacity, f);
   const bool more = n == capacity && std::fgetc(f) != EOF;
   const bool read_error = std::ferror(f) != 0;
   if (std::fclose(f) != 0 || read_error) {
-    say(why, why_len, "read error");
-    return Status::IoError;
+    return refuse(m, why, why_len, "read error", Status::IoError);
   }
   if (more) {
-    say(why, why_len, "larger than the largest model this software accepts");
-    return Status::CapacityExceeded;
+    return refuse(m, why, why_len, "larger than the largest model this software accepts", Status::CapacityExceeded);
   }
   return decode_auto_model(buf, n, m, why, why_len);
 }

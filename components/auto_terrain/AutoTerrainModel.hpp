@@ -21,7 +21,8 @@
 //            per component: f64 log_weight, mean[d], chol[d][d] (lower, row-major), theta[5],
 //            sigma, lo, hi
 // Decoding refuses (Status + message): short or size-inconsistent files, a wrong magic or version,
-// a CRC mismatch, out-of-range sizes, non-finite values, a non-positive Cholesky diagonal or σ.
+// a CRC mismatch, out-of-range sizes, non-finite values, a non-positive Cholesky diagonal or σ;
+// a refused file (or one load_auto_model cannot read) leaves the model empty (components = 0).
 // Version 2 (kind kAutoFactor, thesis chapter 4): a mixture of factor analysers over the full
 // feature vector. x (dims D = L + colour_dims) is x_r = input_scale_r · (v_r − input_offset_r) with
 // v = (h_1..h_L, mean B, G, R); component j is N(x; μ_j, W_j W_jᵀ + Ψ_j), W_j the D x q loadings,

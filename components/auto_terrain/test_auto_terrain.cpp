@@ -3,10 +3,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "components/auto_terrain/AutoTerrain.hpp"
+#include "components/terrain/test/TerrainTestModel.hpp"
 #include "platform/alloc/CountingAllocator.hpp"
 
 namespace slipnav::auto_terrain {
@@ -297,6 +300,166 @@ TEST(AutoTerrainNoHeap, FactorModelDecodeProjectPosteriorAllocateNothing) {
   EXPECT_EQ(allocations, 0u);
   EXPECT_GT(sum, 0.0);
   EXPECT_LT(sum, 1e9);
+}
+
+// The flight classifier over a real (synthetic) texton classifier: a 1-D model whose projection is
+// the difference of the mean feature vectors of "smooth" (class 0) and "speckle" (class 1) patches,
+// centred and scaled so the two means land at x = -1 and +1; components N(-1, 0.5²), N(+1, 0.5²).
+struct ClassifierRig {
+  terrain::SyntheticModel texton;
+  InitArena arena;
+  terrain::TerrainClassifier features;
+  std::unique_ptr<AutoTerrainModel> model = std::make_unique<AutoTerrainModel>();
+
+  ClassifierRig() {
+    terrain::TerrainCapacities caps;
+    caps.max_patch_width = 48;
+    caps.max_patch_height = 48;
+    EXPECT_TRUE(arena.reserve(terrain::TerrainClassifier::arena_bytes(caps, texton.meta)));
+    EXPECT_EQ(features.init(arena, caps, texton.bytes.data(), texton.bytes.size()), Status::Ok);
+    const int L = features.meta().feature_length;
+    std::vector<double> mean[2] = {std::vector<double>(static_cast<std::size_t>(L), 0.0),
+                                   std::vector<double>(static_cast<std::size_t>(L), 0.0)};
+    for (int cls = 0; cls < 2; ++cls) {
+      for (int i = 0; i < 6; ++i) {
+        const auto p = terrain::make_patch(cls, 32, 32, 500 + 10 * i + cls);
+        ClassDistribution d;
+        EXPECT_EQ(features.classify(terrain::view(p, 32, 32), 1.5f, d), Status::Ok);
+        for (int k = 0; k < L; ++k) mean[cls][static_cast<std::size_t>(k)] += features.last_features()[k] / 6.0;
+      }
+    }
+    double norm2 = 0;
+    for (int k = 0; k < L; ++k) {
+      const double v = mean[1][static_cast<std::size_t>(k)] - mean[0][static_cast<std::size_t>(k)];
+      model->projection[k] = v;
+      model->feature_mean[k] = 0.5 * (mean[0][static_cast<std::size_t>(k)] + mean[1][static_cast<std::size_t>(k)]);
+      norm2 += v * v;
+    }
+    model->components = 2;
+    model->dims = 1;
+    model->feature_length = L;
+    model->histogram_dims = 1;
+    model->colour_dims = 0;
+    model->scale[0] = 2.0 / norm2;
+    for (int j = 0; j < 2; ++j) {
+      model->c[j].log_weight = std::log(0.5);
+      model->c[j].mean[0] = j == 0 ? -1.0 : 1.0;
+      model->c[j].chol[0] = 0.5;
+      model->c[j].theta[0] = 3.0 + 10.0 * j;
+      model->c[j].pitch_lo_deg = -10;
+      model->c[j].pitch_hi_deg = 20;
+    }
+  }
+};
+
+TEST(AutoTerrainClassifier, AnswersThePosteriorOfTheModelOverTheTextonFeatures) {
+  ClassifierRig rig;
+  AutoTerrainClassifier auto_cls(rig.features, *rig.model);
+  ASSERT_EQ(auto_cls.check(), Status::Ok);
+  EXPECT_EQ(auto_cls.class_count(), 2);
+  EXPECT_STREQ(auto_cls.class_name(1), "speckle");  // the terrain.model's names (learn-auto: auto-0 ..)
+  EXPECT_STREQ(auto_cls.class_name(5), "auto");     // beyond them
+  int right = 0;
+  for (int i = 0; i < 20; ++i) {
+    const int cls = i % 2;
+    const auto p = terrain::make_patch(cls, 32, 32, 7000 + i);
+    ClassDistribution d;
+    ASSERT_EQ(auto_cls.classify(terrain::view(p, 32, 32), 2.0f, d), Status::Ok);
+    EXPECT_EQ(d.class_count, 2);
+    EXPECT_NEAR(d.p[0] + d.p[1], 1.0, 1e-5);
+    right += d.best == cls ? 1 : 0;
+  }
+  EXPECT_GE(right, 18) << "held-out patches put in their own component";
+  EXPECT_EQ(auto_cls.rejected(), 0u);
+}
+
+TEST(AutoTerrainClassifier, RefusesMismatchedModelsAndCountsRejectedPatches) {
+  ClassifierRig rig;
+  terrain::TerrainClassifier uninitialised;
+  EXPECT_EQ(AutoTerrainClassifier(uninitialised, *rig.model).check(), Status::NotInitialized);
+  auto empty = std::make_unique<AutoTerrainModel>();
+  EXPECT_EQ(AutoTerrainClassifier(rig.features, *empty).check(), Status::NotInitialized);
+  rig.model->feature_length += 1;  // a model trained over another dictionary
+  EXPECT_EQ(AutoTerrainClassifier(rig.features, *rig.model).check(), Status::InvalidArgument);
+  rig.model->feature_length -= 1;
+  AutoTerrainClassifier auto_cls(rig.features, *rig.model);
+  ASSERT_EQ(auto_cls.check(), Status::Ok);
+  // A patch larger than the classifier's capacity: its status is passed on, counted, nothing answered.
+  const auto big = terrain::make_patch(0, 64, 64, 3);
+  ClassDistribution d;
+  d.best = 1;
+  EXPECT_NE(auto_cls.classify(terrain::view(big, 64, 64), 2.0f, d), Status::Ok);
+  EXPECT_EQ(auto_cls.rejected(), 1u);
+  EXPECT_EQ(d.class_count, 0);
+  // A model whose projection yields no finite x: BadData, counted, never a NaN distribution.
+  rig.model->scale[0] = NAN;
+  const auto p = terrain::make_patch(1, 32, 32, 11);
+  EXPECT_EQ(auto_cls.classify(terrain::view(p, 32, 32), 2.0f, d), Status::BadData);
+  EXPECT_EQ(auto_cls.rejected(), 2u);
+  EXPECT_EQ(d.class_count, 0);
+}
+
+TEST(AutoTerrainModel, LoadReadsAGoodFileAndRefusesMissingOversizedAndDamagedOnes) {
+  const std::vector<std::uint8_t> bytes = encode(*two_components());
+  const std::string dir = ::testing::TempDir();
+  const auto write = [&](const std::string& name, const std::vector<std::uint8_t>& b) {
+    const std::string path = dir + "/" + name;
+    std::FILE* f = std::fopen(path.c_str(), "wb");
+    EXPECT_NE(f, nullptr);
+    if (f != nullptr) {
+      EXPECT_EQ(std::fwrite(b.data(), 1, b.size(), f), b.size());
+      EXPECT_EQ(std::fclose(f), 0);
+    }
+    return path;
+  };
+  std::vector<std::uint8_t> buf(bytes.size());
+  auto m = std::make_unique<AutoTerrainModel>();
+  char why[160] = {};
+  const std::string good = write("auto_good.model", bytes);
+  ASSERT_EQ(load_auto_model(good.c_str(), buf.data(), buf.size(), *m, why, sizeof why), Status::Ok) << why;
+  EXPECT_EQ(m->components, 2);
+  EXPECT_EQ(encode(*m), bytes);
+  EXPECT_EQ(load_auto_model((dir + "/no_such.model").c_str(), buf.data(), buf.size(), *m, why, sizeof why),
+            Status::IoError);
+  EXPECT_NE(std::string(why).find("cannot open"), std::string::npos) << why;
+  EXPECT_EQ(m->components, 0);  // a refusal leaves no model behind
+  EXPECT_EQ(load_auto_model(nullptr, buf.data(), buf.size(), *m, why, sizeof why), Status::IoError);
+  // One byte more than the buffer holds: refused, not decoded from its first part.
+  std::vector<std::uint8_t> longer = bytes;
+  longer.push_back(0);
+  const std::string too_long = write("auto_long.model", longer);
+  EXPECT_EQ(load_auto_model(too_long.c_str(), buf.data(), buf.size(), *m, why, sizeof why), Status::CapacityExceeded);
+  EXPECT_NE(std::string(why).find("larger than"), std::string::npos) << why;
+  ASSERT_EQ(load_auto_model(good.c_str(), buf.data(), buf.size(), *m, why, sizeof why), Status::Ok) << why;
+  std::vector<std::uint8_t> damaged = bytes;
+  damaged[damaged.size() - 3] ^= 0x01;
+  const std::string bad = write("auto_bad.model", damaged);
+  EXPECT_EQ(load_auto_model(bad.c_str(), buf.data(), buf.size(), *m, why, sizeof why), Status::ChecksumMismatch);
+  EXPECT_EQ(m->components, 0);
+  const std::string cut = write("auto_cut.model", std::vector<std::uint8_t>(bytes.begin(), bytes.begin() + 10));
+  ASSERT_EQ(load_auto_model(good.c_str(), buf.data(), buf.size(), *m, why, sizeof why), Status::Ok) << why;
+  EXPECT_EQ(load_auto_model(cut.c_str(), buf.data(), buf.size(), *m, why, sizeof why), Status::BadData);
+  EXPECT_EQ(m->components, 0);
+}
+
+TEST(AutoTerrainNoHeap, ClassifierAllocatesNothing) {
+  ASSERT_TRUE(heap::counting_works());
+  ClassifierRig rig;
+  AutoTerrainClassifier auto_cls(rig.features, *rig.model);
+  ASSERT_EQ(auto_cls.check(), Status::Ok);
+  const auto p = terrain::make_patch(1, 32, 32, 99);
+  std::uint64_t allocations = 0;
+  int ok = 0;
+  {
+    heap::ScopedCount count;
+    for (int i = 0; i < 20; ++i) {
+      ClassDistribution d;
+      ok += auto_cls.classify(terrain::view(p, 32, 32), 2.0f, d) == Status::Ok ? 1 : 0;
+    }
+    allocations = count.allocations();
+  }
+  EXPECT_EQ(allocations, 0u);
+  EXPECT_EQ(ok, 20);
 }
 
 }  // namespace

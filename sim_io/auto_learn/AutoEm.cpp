@@ -196,13 +196,7 @@ bool fit_labels(const EmData& d, const EmConfig& cfg, EmResult& out) {
   const Eigen::MatrixXd hard = f.resp;
   e_step(d, 1.0, f, best);
   f.predictive_ll = predictive_ll(d, f);
-  f.resp = hard;
-  f.iterations = 1;
-  f.converged = true;
-  detail::take_fit(f, out);
-  out.restarts_run = 1;
-  out.label_classes = classes;
-  return true;
+  return detail::finish_labels(f, hard, 1, classes, out);
 }
 
 }  // namespace

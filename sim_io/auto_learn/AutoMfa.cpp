@@ -211,13 +211,7 @@ bool fit_labels(const EmData& d, const EmConfig& cfg, const Pca& p, EmResult& ou
     out.error = "a labelled class's factor analyser is not finite";
     return false;
   }
-  f.resp = hard;
-  f.iterations = std::max(1, cfg.label_iterations);
-  f.converged = true;
-  detail::take_fit(f, out);
-  out.restarts_run = 1;
-  out.label_classes = classes;
-  return true;
+  return detail::finish_labels(f, hard, std::max(1, cfg.label_iterations), classes, out);
 }
 
 }  // namespace

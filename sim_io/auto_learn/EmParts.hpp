@@ -53,6 +53,19 @@ void take_fit(const F& f, EmResult& out) {
   out.reseeded = f.reseeded;
 }
 
+// The end of a labelled fit, both kinds: the responsibilities go back to the true labels' (hard:
+// the E-step that preceded only filled in the likelihoods), one restart, converged by definition.
+template <class F>
+bool finish_labels(F& f, const Eigen::MatrixXd& hard, int iterations, const std::vector<int>& classes, EmResult& out) {
+  f.resp = hard;
+  f.iterations = iterations;
+  f.converged = true;
+  take_fit(f, out);
+  out.restarts_run = 1;
+  out.label_classes = classes;
+  return true;
+}
+
 // Seed points of a restart: pts, with the standardised slip appended on odd restarts with slip
 // supervision (half the restarts seed on vision and slip jointly).
 Eigen::MatrixXd seed_points(const EmData& d, const EmConfig& cfg, const Eigen::MatrixXd& pts, int restart);
