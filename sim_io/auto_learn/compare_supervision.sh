@@ -1,13 +1,14 @@
 #!/bin/sh
 # The figures of docs/slip.md §7: learn-auto with each supervision (and method) on one scenario, over seed sets.
-# Usage: compare_supervision.sh SLIPNAV OUT SCENARIO K_AUTO DURATION_S "TRAIN_SEEDS/TEST_SEEDS ..." ["gmm mfa"]
+# Usage: compare_supervision.sh SLIPNAV OUT SCENARIO K_AUTO DURATION_S "TRAIN_SEEDS/TEST_SEEDS ..." ["gmm mfa"] ["LEARN_AUTO_ARGS"]
 #   e.g. compare_supervision.sh build/host/bin/slipnav out/cmp auto-supervision 3 180 "101,102/201 111,112/211" "gmm mfa"
 # Each seed is its own terrain (make_scenario(name, seed)); test seeds never train. Prints one
 # line per (seed set, method, supervision): held-out replay slip X RMSE, pairs, terrain agreement,
 # per-example RMSE and the k-NN / LWPR baselines on the same examples. A figure that is null in
-# metrics.json (no scored pair, no held-out example) prints as "null".
+# metrics.json (no scored pair, no held-out example) prints as "null". LEARN_AUTO_ARGS (e.g.
+# "--no-replay") go to every learn-auto run.
 set -eu
-SLIPNAV=$1; OUT=$2; SCEN=$3; K=$4; DUR=$5; SETS=$6; METHODS=${7:-gmm}
+SLIPNAV=$1; OUT=$2; SCEN=$3; K=$4; DUR=$5; SETS=$6; METHODS=${7:-gmm}; EXTRA=${8:-}
 mkdir -p "$OUT/streams"
 sim() {  # simulate once per seed
   d="$OUT/streams/$SCEN-$1"
@@ -23,7 +24,7 @@ for set in $SETS; do
     for sup in none slip labels; do
       m="$OUT/$SCEN-$(echo "$set" | tr /, _-)-$method-$sup"
       "$SLIPNAV" learn-auto --streams "$train" --test "$test" --out "$m" --components "$K" --supervision "$sup" \
-        --method "$method" --seed 1 >"$m.log" 2>&1 || { echo "$SCEN $set $method $sup FAILED (see $m.log)"; continue; }
+        --method "$method" --seed 1 $EXTRA >"$m.log" 2>&1 || { echo "$SCEN $set $method $sup FAILED (see $m.log)"; continue; }
       /usr/bin/python3 - "$m/metrics.json" "$SCEN" "$set" "$method" "$sup" <<'PY'
 import json, sys
 j = json.load(open(sys.argv[1]))

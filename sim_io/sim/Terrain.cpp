@@ -359,20 +359,31 @@ bool make_scenario(const std::string& name, std::uint64_t seed, Scenario& s) {
     return true;
   }
   if (name == "auto-supervision") {
-    // Gravel gets soil's slip curve (slips alike). Classes lie in eight warped 45° sectors around
-    // the loop's centre (each class twice), so every traverse crosses all four.
+    // Gravel gets soil's slip curve (slips alike). Classes lie in 24 warped 15° sectors around the
+    // loop's centre (each class six times, shuffled in every run of four), about 1.4 m of route
+    // each: a class's patches fall on the climbs, tops and descents of the hills alike, so every
+    // class is driven over the same slopes and its slip differs from a look-alike's at the same
+    // slope. (With eight 45° sectors each class sat on one or two hillsides: loose-sand only uphill,
+    // crusted-sand only downhill, and slope alone explained the slip; docs/slip.md §7.)
+    constexpr int kSectors = 24;
     for (const char* c : {"soil", "loose-sand", "crusted-sand", "gravel"}) t.classes.push_back(make_class(c));
     t.classes[3].slip = t.classes[0].slip;
     loop_waypoints(s, rng, 0, 0, 5.5, 8);
     natural_terrain(s, rng, seed, 1.2, true, {0.25, 0.25, 0.25, 0.25}, -1);  // gentler than mars-yard
     const double turn = rng.uniform(0, 2 * kPi);
+    std::uint8_t order[kSectors];
+    for (int g = 0; g < kSectors; g += 4) {  // each run of four sectors: the four classes, shuffled
+      std::uint8_t p[4] = {0, 1, 2, 3};
+      for (int k = 3; k > 0; --k) std::swap(p[k], p[std::min(k, static_cast<int>(rng.uniform() * (k + 1)))]);
+      for (int k = 0; k < 4; ++k) order[g + k] = p[k];
+    }
     for (int j = 0; j < t.ny; ++j) {
       for (int i = 0; i < t.nx; ++i) {
         const double x = t.origin_x + (i + 0.5) * t.res_m, y = t.origin_y + (j + 0.5) * t.res_m;
-        double a = std::atan2(y, x) + turn + 0.35 * fbm(x, y, 3.0, 3, seed * 31 + 5);
+        double a = std::atan2(y, x) + turn + 0.35 * fbm(x, y, 3.0, 3, seed * 31 + 5) / 3.0;
         a = std::fmod(std::fmod(a, 2 * kPi) + 2 * kPi, 2 * kPi);
-        const int sector = std::min(7, static_cast<int>(a / (kPi / 4)));
-        t.cls[static_cast<std::size_t>(j) * t.nx + i] = static_cast<std::uint8_t>(sector % 4);
+        const int sector = std::min(kSectors - 1, static_cast<int>(a / (2 * kPi / kSectors)));
+        t.cls[static_cast<std::size_t>(j) * t.nx + i] = order[sector];
       }
     }
     s.speed_mps = 0.2;

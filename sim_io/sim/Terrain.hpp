@@ -70,7 +70,8 @@ double fbm(double x, double y, double cell_m, int octaves, std::uint64_t salt);
 // sand texture, crusted-sand with a faint red cast) but slip very differently; soil and gravel
 // look nothing alike but slip alike (gravel carries soil's slip curve). Vision alone groups the
 // two sands and splits soil from gravel; the rover's slip says the opposite. The classes lie in
-// eight sectors around the route's centre, so every traverse crosses all four.
+// 24 shuffled sectors around the route's centre (about 1.4 m of route each), so every traverse
+// crosses each class several times, on climbs and descents alike.
 bool make_scenario(const std::string& name, std::uint64_t seed, Scenario& out);
 const char* scenario_names();              // for usage text
 std::vector<std::string> scenario_list();  // the same names, for the command line's choices

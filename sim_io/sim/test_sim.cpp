@@ -351,3 +351,46 @@ TEST(Scenario, AutoSupervisionLookAlikesSlipDifferently) {
   }
   for (int i = 0; i < 4; ++i) EXPECT_GT(seen[static_cast<std::size_t>(i)], 5) << sc.terrain.classes[static_cast<std::size_t>(i)].name;
 }
+
+// The look-alikes must be driven over the same slopes, or slope alone explains their slip and
+// neither vision, slip nor labels can matter (docs/slip.md §7: with eight sectors each class sat
+// on one or two hillsides). Along the first half of the waypoint loop (what a 90 s traverse
+// drives), per seed: every class appears in at least two separate stretches, and the up-slopes
+// under the two sands overlap by at least 4° (the steepest 80 % of each one's samples).
+TEST(Scenario, AutoSupervisionClassesShareTheSlopes) {
+  constexpr double kDeg = 180.0 / 3.14159265358979323846;
+  for (std::uint64_t seed : {3u, 7u, 11u}) {
+    sim::Scenario sc;
+    ASSERT_TRUE(sim::make_scenario("auto-supervision", seed, sc));
+    const std::size_t n = sc.waypoints_x.size();
+    std::vector<int> stretches(4, 0);
+    std::vector<std::vector<double>> up(4);
+    int last = -1;
+    for (std::size_t w = 0; w < n / 2; ++w) {
+      const double x0 = sc.waypoints_x[w], y0 = sc.waypoints_y[w];
+      const double dx = sc.waypoints_x[(w + 1) % n] - x0, dy = sc.waypoints_y[(w + 1) % n] - y0;
+      const double len = std::hypot(dx, dy);
+      for (int s = 0; s < static_cast<int>(len / 0.1); ++s) {
+        const double x = x0 + 0.1 * s * dx / len, y = y0 + 0.1 * s * dy / len;
+        const int c = sc.terrain.class_at(x, y);
+        if (c != last) ++stretches[static_cast<std::size_t>(c)];
+        last = c;
+        double gx = 0, gy = 0;
+        sc.terrain.gradient(x, y, 0.3, gx, gy);
+        up[static_cast<std::size_t>(c)].push_back(std::atan((gx * dx + gy * dy) / len) * kDeg);
+      }
+    }
+    for (int c = 0; c < 4; ++c) EXPECT_GE(stretches[static_cast<std::size_t>(c)], 2) << "seed " << seed << " class " << c;
+    const auto band = [&](int c, double& lo, double& hi) {
+      std::vector<double> v = up[static_cast<std::size_t>(c)];
+      std::sort(v.begin(), v.end());
+      lo = v.empty() ? 0 : v[v.size() / 10];
+      hi = v.empty() ? 0 : v[v.size() - 1 - v.size() / 10];
+    };
+    double lo1 = 0, hi1 = 0, lo2 = 0, hi2 = 0;
+    band(1, lo1, hi1);
+    band(2, lo2, hi2);
+    EXPECT_GE(std::min(hi1, hi2) - std::max(lo1, lo2), 4.0)
+        << "seed " << seed << ": loose-sand " << lo1 << ".." << hi1 << ", crusted-sand " << lo2 << ".." << hi2;
+  }
+}
