@@ -118,6 +118,9 @@ fails = []
 if not g["stuck"]: fails.append("the geometric path was expected to get stuck on this scenario")
 if s["stuck"]: fails.append("the slip-aware path with the learned model got stuck")
 if not s["mean_true_slip_pct"] <= 0.5 * g["mean_true_slip_pct"]: fails.append("slip-aware mean slip not below half the geometric")
+# No-answer uphill moves are priced by the flight rule (at least the answer at a gentler pitch,
+# TraversalCost.hpp kNoAnswerBoundFactors), not 2.0 flat: some are bounded (9.3 % with the demo's models).
+if not m.get("unknown_slip_bounded_fraction", 0) > 0: fails.append("no no-answer move bounded by the flight rule")
 if fails:
     print("FAIL:", "; ".join(fails)); sys.exit(1)
 PY
