@@ -403,7 +403,7 @@ TEST(AutoTerrainModel, LoadReadsAGoodFileAndRefusesMissingOversizedAndDamagedOne
   const std::vector<std::uint8_t> bytes = encode(*two_components());
   const std::string dir = ::testing::TempDir();
   const auto write = [&](const std::string& name, const std::vector<std::uint8_t>& b) {
-    const std::string path = dir + "/" + name;
+    std::string path = dir + "/" + name;
     std::FILE* f = std::fopen(path.c_str(), "wb");
     EXPECT_NE(f, nullptr);
     if (f != nullptr) {
