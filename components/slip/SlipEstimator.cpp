@@ -117,27 +117,46 @@ Status SlipEstimator::on_wheels(const WheelState& w) {
 
 Status SlipEstimator::on_imu(const ImuSample& imu) {
   if (!imu.valid) return Status::Ok;  // the driver says so; nothing to average
-  if (!std::isfinite(imu.pitch_rad) || !std::isfinite(imu.roll_rad)) {
+  if (!std::isfinite(imu.pitch_rad) || !std::isfinite(imu.roll_rad) ||
+      (!imu_history_.empty() && imu.stamp_ns <= imu_history_.newest().stamp_ns)) {
     bad_input(2, imu.stamp_ns);
     return Status::BadData;
   }
-  if (started_) {
-    imu_pitch_sum_ += imu.pitch_rad;
-    imu_roll_sum_ += imu.roll_rad;
-    ++imu_count_;
-  }
+  imu_history_.push(Attitude{imu.stamp_ns, imu.pitch_rad, imu.roll_rad});
   return Status::Ok;
 }
 
-void SlipEstimator::integrate_command_to(std::int64_t stamp_ns) {
-  if (!started_) return;
-  const std::int64_t from = command_since_ns_ > start_pose_.stamp_ns ? command_since_ns_ : start_pose_.stamp_ns;
-  if (stamp_ns > from && command_.valid) {
-    const double dt = static_cast<double>(stamp_ns - from) * 1e-9;
-    cmd_forward_m_ += command_.forward_mps * dt;
-    cmd_yaw_rad_ += command_.yaw_rate_rad_s * dt;
+void SlipEstimator::commanded_between(std::int64_t from_ns, std::int64_t to_ns, double& forward_m,
+                                      double& yaw_rad) const {
+  forward_m = yaw_rad = 0.0;
+  const std::size_t n = command_history_.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const DriveCommand& c = command_history_[i];
+    const std::int64_t a = c.stamp_ns > from_ns ? c.stamp_ns : from_ns;
+    const std::int64_t next = i + 1 < n ? command_history_[i + 1].stamp_ns : to_ns;
+    const std::int64_t b = next < to_ns ? next : to_ns;
+    if (b <= a || !c.valid) continue;
+    const double dt = static_cast<double>(b - a) * 1e-9;
+    forward_m += c.forward_mps * dt;
+    yaw_rad += c.yaw_rate_rad_s * dt;
   }
-  if (stamp_ns > command_since_ns_) command_since_ns_ = stamp_ns;
+}
+
+bool SlipEstimator::imu_attitude_between(std::int64_t from_ns, std::int64_t to_ns, double& pitch_rad,
+                                         double& roll_rad) const {
+  double pitch_sum = 0.0, roll_sum = 0.0;
+  std::uint32_t count = 0;
+  for (std::size_t i = 0; i < imu_history_.size(); ++i) {
+    const Attitude& a = imu_history_[i];
+    if (a.stamp_ns <= from_ns || a.stamp_ns > to_ns) continue;
+    pitch_sum += a.pitch_rad;
+    roll_sum += a.roll_rad;
+    ++count;
+  }
+  if (count == 0) return false;
+  pitch_rad = pitch_sum / count;
+  roll_rad = roll_sum / count;
+  return true;
 }
 
 Status SlipEstimator::on_command(const DriveCommand& cmd) {
@@ -145,19 +164,15 @@ Status SlipEstimator::on_command(const DriveCommand& cmd) {
     bad_input(3, cmd.stamp_ns);
     return Status::BadData;
   }
-  if (cmd.stamp_ns < command_since_ns_) {
+  if (cmd.stamp_ns < last_boundary_ns_ ||
+      (!command_history_.empty() && cmd.stamp_ns < command_history_.newest().stamp_ns)) {
     bad_input(3, cmd.stamp_ns);
     return Status::BadData;
   }
-  integrate_command_to(cmd.stamp_ns);
-  command_ = cmd;
-  command_since_ns_ = cmd.stamp_ns;
+  command_history_.push(cmd);
   return Status::Ok;
 }
 
-// Wheel angles at stamp: interpolated between the two kept samples that bracket it, the newest
-// sample when the stamp is after it (within max_wheel_age_ns), else false (older than the history,
-// or a gap longer than max_wheel_age_ns around it).
 bool SlipEstimator::wheels_at(std::int64_t stamp_ns, WheelState& out) const {
   const std::size_t n = wheel_history_.size();
   if (n == 0) return false;
@@ -188,21 +203,19 @@ Status SlipEstimator::on_step_boundary(const Pose3& pose) {
   const bool wheels_ok = wheels_at(pose.stamp_ns, wheels_end);
   Status result = Status::Empty;
   if (started_) {
-    integrate_command_to(pose.stamp_ns);
+    double cmd_forward_m = 0.0, cmd_yaw_rad = 0.0;
+    commanded_between(start_pose_.stamp_ns, pose.stamp_ns, cmd_forward_m, cmd_yaw_rad);
     SlipMeasurement m;
     m.start_ns = start_pose_.stamp_ns;
     m.end_ns = pose.stamp_ns;
-    m.commanded_forward_m = cmd_forward_m_;
+    m.commanded_forward_m = cmd_forward_m;
     m.x_world_m = pose.t.x();
     m.y_world_m = pose.t.y();
-    if (imu_count_ > 0) {
-      m.pitch_rad = imu_pitch_sum_ / imu_count_;
-      m.roll_rad = imu_roll_sum_ / imu_count_;
-    } else {
+    if (!imu_attitude_between(start_pose_.stamp_ns, pose.stamp_ns, m.pitch_rad, m.roll_rad)) {
       pose_attitude(pose, m.pitch_rad, m.roll_rad);
     }
     PlanarMotion predicted;
-    if (std::fabs(cmd_forward_m_) < config_.min_forward_m) {
+    if (std::fabs(cmd_forward_m) < config_.min_forward_m) {
       ++dropped_no_motion_;
       emit(Severity::Debug, slip_event::kStepDropped, 1, m.start_ns, m.end_ns);
     } else if (!start_wheels_ok_ || !wheels_ok) {
@@ -215,13 +228,13 @@ Status SlipEstimator::on_step_boundary(const Pose3& pose) {
       result = Status::BadData;
     } else {
       const PlanarMotion actual = pose_motion(start_pose_, pose);
-      const double inv_f = 100.0 / cmd_forward_m_;
+      const double inv_f = 100.0 / cmd_forward_m;
       m.slip_pct[0] = (predicted.dx_m - actual.dx_m) * inv_f;
       m.slip_pct[1] = (predicted.dy_m - actual.dy_m) * inv_f;
       const double dyaw_err = predicted.dyaw_rad - actual.dyaw_rad;
       if (config_.yaw_normalisation == SlipEstimatorConfig::YawNormalisation::CommandedYaw &&
-          std::fabs(cmd_yaw_rad_) >= config_.min_yaw_command_rad) {
-        m.slip_pct[2] = dyaw_err / cmd_yaw_rad_ * 100.0;
+          std::fabs(cmd_yaw_rad) >= config_.min_yaw_command_rad) {
+        m.slip_pct[2] = dyaw_err / cmd_yaw_rad * 100.0;
       } else {
         m.slip_pct[2] = dyaw_err * inv_f;
       }
@@ -248,11 +261,7 @@ Status SlipEstimator::on_step_boundary(const Pose3& pose) {
   start_pose_ = pose;
   start_wheels_ = wheels_end;
   start_wheels_ok_ = wheels_ok;
-  cmd_forward_m_ = 0.0;
-  cmd_yaw_rad_ = 0.0;
-  if (command_since_ns_ < pose.stamp_ns) command_since_ns_ = pose.stamp_ns;
-  imu_pitch_sum_ = imu_roll_sum_ = 0.0;
-  imu_count_ = 0;
+  last_boundary_ns_ = pose.stamp_ns;
   return result;
 }
 

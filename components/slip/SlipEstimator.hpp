@@ -93,7 +93,12 @@ class SlipEstimator final : public Component {
 
  private:
   bool wheels_at(std::int64_t stamp_ns, WheelState& out) const;
-  void integrate_command_to(std::int64_t stamp_ns);
+  // The commanded forward distance and yaw over [from, to] from the command history (each command
+  // holds until the next one's stamp), and the mean IMU attitude of the samples stamped in
+  // (from, to]: by stamp, not by when the boundary is handled, which with VO poses is a varying
+  // tick or more after the boundary's stamp (commands and samples after it have arrived by then).
+  void commanded_between(std::int64_t from_ns, std::int64_t to_ns, double& forward_m, double& yaw_rad) const;
+  bool imu_attitude_between(std::int64_t from_ns, std::int64_t to_ns, double& pitch_rad, double& roll_rad) const;
   void bad_input(std::int64_t what, std::int64_t stamp_ns);
   void take_inputs();
   void end_due_steps(std::int64_t now_ns);
@@ -109,12 +114,18 @@ class SlipEstimator final : public Component {
   Pose3 start_pose_{};
   WheelState start_wheels_{};
   bool start_wheels_ok_ = false;
-  DriveCommand command_{};
-  std::int64_t command_since_ns_ = 0;
-  double cmd_forward_m_ = 0.0;
-  double cmd_yaw_rad_ = 0.0;
-  double imu_pitch_sum_ = 0.0, imu_roll_sum_ = 0.0;
-  std::uint32_t imu_count_ = 0;
+  // Commands and IMU samples by stamp, long enough to cover a boundary handled up to 1 s after its
+  // stamp (the estimator waits at most that long for wheel data): commands at up to 50 Hz, the
+  // IMU at 100 Hz, for the step (<= 1 s at the camera's rate) plus that second.
+  static constexpr std::size_t kCommandHistory = 128;
+  static constexpr std::size_t kImuHistory = 256;
+  struct Attitude {
+    std::int64_t stamp_ns = 0;
+    double pitch_rad = 0, roll_rad = 0;
+  };
+  RingBuffer<DriveCommand, kCommandHistory> command_history_;
+  RingBuffer<Attitude, kImuHistory> imu_history_;
+  std::int64_t last_boundary_ns_ = 0;  // a command stamped before it comes too late (bad input)
   // Outputs.
   RingBuffer<SlipMeasurement, kMaxAverage> recent_;
   RecordChannel<SlipMeasurement, kQueue> queue_;

@@ -44,6 +44,11 @@ struct Drive {
   // The boundary (pose) reaches the estimator this many 10 ms wheel samples after its stamp, as on
   // the rover where VO poses and CAN arrive with different latencies.
   int boundary_delay_samples = 0;
+  // Commanded speed alternates by +-this every 100 ms command (and the IMU's pitch ramps by
+  // pitch_ramp_rad_s): what a step integrates then depends on exactly which commands and samples
+  // fall inside it.
+  double command_wobble_mps = 0.0;
+  double pitch_ramp_rad_s = 0.0;
 };
 
 double inclination(const Drive& d, int i) {
@@ -75,7 +80,7 @@ std::vector<SlipMeasurement> run(Harness& h, const Drive& d) {
     if (k % 100 == 0) {
       DriveCommand c;
       c.stamp_ns = t;
-      c.forward_mps = d.v;
+      c.forward_mps = d.v + ((k / 100) % 2 == 0 ? d.command_wobble_mps : -d.command_wobble_mps);
       c.yaw_rate_rad_s = d.omega;
       c.valid = true;
       EXPECT_EQ(h.est.on_command(c), Status::Ok);
@@ -94,7 +99,7 @@ std::vector<SlipMeasurement> run(Harness& h, const Drive& d) {
       EXPECT_EQ(h.est.on_wheels(w), Status::Ok);
       ImuSample imu;
       imu.stamp_ns = t;
-      imu.pitch_rad = d.pitch_rad;
+      imu.pitch_rad = d.pitch_rad + d.pitch_ramp_rad_s * static_cast<double>(t) * 1e-9;
       imu.valid = true;
       EXPECT_EQ(h.est.on_imu(imu), Status::Ok);
     }
@@ -180,6 +185,35 @@ TEST(SlipEstimator, LateBoundariesInterpolateInTheWheelHistory) {
   d.boundary_delay_samples = 40;
   EXPECT_TRUE(run(h, d).empty());
   EXPECT_GE(h.est.steps_dropped_wheels(), 7u);
+}
+
+// A VO pose reaches the estimator a varying tick or more after its stamp, when commands and IMU
+// samples stamped after the boundary have already arrived: the step still integrates the commands
+// and averages the IMU by stamp, so a late boundary gives the prompt one's measurement (socketcan
+// run vs replay with VO poses: commanded 0.12 / 0.08 m on alternate steps for 0.10, and slip off
+// by 2.6 pp median, when the step took whatever had arrived when it was handled).
+TEST(SlipEstimator, LateBoundariesIntegrateCommandsAndImuByStamp) {
+  SlipEstimatorConfig c;
+  c.rover = diff_drive();
+  Drive d;
+  d.model = c.rover;
+  d.slip_x = 0.30;
+  d.command_wobble_mps = 0.05;
+  d.pitch_ramp_rad_s = 0.02;
+  Harness prompt_h(c);
+  const auto prompt = run(prompt_h, d);
+  ASSERT_EQ(prompt.size(), 8u);
+  for (int delay : {3, 12, 25}) {  // 30, 120, 250 ms late
+    Harness h(c);
+    d.boundary_delay_samples = delay;
+    const auto late = run(h, d);
+    ASSERT_EQ(late.size(), prompt.size()) << delay;
+    for (std::size_t i = 0; i < late.size(); ++i) {
+      EXPECT_NEAR(late[i].commanded_forward_m, prompt[i].commanded_forward_m, 1e-12) << delay << " step " << i;
+      EXPECT_NEAR(late[i].slip_pct[0], prompt[i].slip_pct[0], 1e-9) << delay << " step " << i;
+      EXPECT_NEAR(late[i].pitch_rad, prompt[i].pitch_rad, 1e-12) << delay << " step " << i;
+    }
+  }
 }
 
 TEST(SlipEstimator, DifferentialDriveTurningRecoversAllAxes) {
