@@ -84,6 +84,7 @@ class FlightSystemProgram final : public FlightProgram {
   stream::StreamRecorder stream_recorder_;
   bool recording_ = false;
   bool learning_ = true;
+  PoseSourceMode pose_source_ = PoseSourceMode::Vo;
   std::string record_dir_;
   std::string startup_note_;
   std::FILE* predictions_csv_ = nullptr;
@@ -151,6 +152,7 @@ bool FlightSystemProgram::init(const OnboardContext& ctx, std::string& why) {
   }
   learning_ = cfg.models.learn_online;
   (void)parse_pose_source(cfg.pose.source.c_str(), &fc.pose_source);  // validated: vo | wheel | stream
+  pose_source_ = fc.pose_source;
   fc.learning = learning_;
 
   // CAN: SocketCAN, then (recording) every received frame to can.log, then the playback anchor.
@@ -426,9 +428,17 @@ void FlightSystemProgram::summarize(ground::JsonObject& j) const {
       .add("images_processed", s.index().images_processed())
       .add("cells_classified", s.index().cells_classified())
       .add("steps_measured", s.learning().steps_measured())
+      .add("steps_without_vo", s.learning().steps_without_vo())
       .add("examples_learned", s.learning().examples_learned())
       .add("learning", learning_)
-      .add("slip_model_fields", static_cast<std::uint64_t>(system_->regressor().total_fields()))
+      .add("pose_source", to_string(pose_source_));
+  if (pose_source_ != PoseSourceMode::Stream) {
+    j.add("vo_pairs_offered", s.vo().pairs_offered())
+        .add("vo_poses", s.vo().poses_vo())
+        .add("vo_poses_dead_reckoned", s.vo().poses_dead_reckoned())
+        .add("vo_failures", s.vo().engine().counters().failures);
+  }
+  j.add("slip_model_fields", static_cast<std::uint64_t>(system_->regressor().total_fields()))
       .add("slip_model_saved", slip_model_saved_)
       .add("predictions_logged", predictions_written_)
       .add("measured_steps_logged", steps_written_)

@@ -60,7 +60,12 @@ def main():
          "images published %s of %s" % (run["camera_pairs_published"], images))
     need(run["pairs_delivered"] == images, "pairs delivered %s of %s" % (run["pairs_delivered"], images))
     need(rec_images == images, "images recorded %s of %s" % (rec_images, images))
-    need(run["camera_poses_published"] == run["camera_poses_in_stream"], "poses published")
+    # The rover makes its own poses (pose.source vo): not one pose of pose.txt was handed to it, the
+    # VO posed the pairs, and both sides used the same source.
+    need(run["pose_source"] == replay["pose_source"] == "vo",
+         "pose sources: run %s, replay %s (both must be vo)" % (run["pose_source"], replay["pose_source"]))
+    need(run["camera_poses_published"] == 0, "%s poses of pose.txt published to the VO run" % run["camera_poses_published"])
+    need(run["vo_poses"] >= 0.9 * images, "VO posed %s of %s pairs" % (run["vo_poses"], images))
     # The replay stops at the stream's last stamp; the run drains, so it may finish one more frame.
     need(run["stereo_frames"] >= replay["stereo_frames"],
          "stereo frames %s (replay %s)" % (run["stereo_frames"], replay["stereo_frames"]))

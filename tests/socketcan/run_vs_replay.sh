@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # `slipnav run` on real SocketCAN against `slipnav replay` of the same stream (label socketcan).
 # Host side: simulate a traverse, train the terrain model on it, learn slip by replaying it, replay
-# it again with the model frozen (the reference). Guest side (user-mode-linux, vcan0): the onboard
+# it again with the model frozen (the reference); both replays take their poses from the VO. Guest side (user-mode-linux, vcan0): the onboard
 # program flies the same frozen models, its CAN played by canplayer from the stream's can.log and
-# its images and poses from the stream's directory (camera.source image_dir, sync first_can_frame).
+# its images from the stream's directory (camera.source image_dir, sync first_can_frame) and its
+# poses from its own VO (pose.source vo: of pose.txt only the start pose).
 # Asserts: no CAN frame lost (received = recorded = frames in the log, no kernel drops), every
 # image delivered and recorded, zero heap allocations after init, and slip predictions that agree
 # with the replay's (tolerances in compare_run_replay.py).
@@ -20,13 +21,14 @@ slipnav=$out/slipnav
 step() { echo "+ $*"; "$@" >"$out/last.log" 2>&1 || { cat "$out/last.log"; exit 1; }; tail -2 "$out/last.log"; }
 step "$slipnav" simulate --scenario mars-yard --seed 21 --out "$out/stream" --duration-s 40
 step "$slipnav" train-sim-terrain --streams "$out/stream" --out "$out/models/terrain.model"
-step "$slipnav" replay "$out/stream" --out "$out/learn" --models "$out/models" --save-models "$out/models" --no-figures --no-progress
-step "$slipnav" replay "$out/stream" --out "$out/replay" --models "$out/models" --freeze --no-figures --no-progress
+# Both sides fly the rover's own poses: stereo VO (wheels + IMU where it fails), told only where it starts.
+step "$slipnav" replay "$out/stream" --out "$out/learn" --models "$out/models" --save-models "$out/models" --no-figures --no-progress --pose-source vo
+step "$slipnav" replay "$out/stream" --out "$out/replay" --models "$out/models" --freeze --no-figures --no-progress --pose-source vo
 cat >"$out/rover.yaml" <<YAML
 can:
   interface: vcan0
 pose:
-  source: stream             # the replay above takes pose.txt too (VO on both sides: not yet)
+  source: vo                 # the replays above fly the VO too; pose.txt gives only the start pose
 camera:
   source: image_dir
   image_dir: $out/stream
