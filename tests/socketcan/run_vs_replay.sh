@@ -55,8 +55,17 @@ set -e
 [[ $rc -eq 0 ]] || { echo "FAIL: slipnav run in user-mode-linux exited $rc"; exit 1; }
 python3 "$here/compare_run_replay.py" "$out/stream" "$out/replay" "$out/guest/run"
 # The run's record directory is a stream: it replays on the ground without a single fault.
+# It holds no poses (the run made its own with the VO), so it is replayed with the VO too; it must
+# measure about as many steps as the replay of the stream did.
 "$slipnav" replay "$out/guest/run" --out "$out/replay-of-run" --models "$out/models" --freeze --no-figures \
-  --no-progress >"$out/replay-of-run.log" 2>&1 || { cat "$out/replay-of-run.log"; echo "FAIL: the recording does not replay"; exit 1; }
+  --no-progress --pose-source vo >"$out/replay-of-run.log" 2>&1 || { cat "$out/replay-of-run.log"; echo "FAIL: the recording does not replay"; exit 1; }
+python3 - "$out/replay/summary.json" "$out/replay-of-run/summary.json" <<'PY' || exit 1
+import json, sys
+ref, rec = (json.load(open(p)) for p in sys.argv[1:3])
+if rec["images_processed"] == 0 or rec["steps_measured"] < 0.9 * ref["steps_measured"]:
+    sys.exit("FAIL: the recording replays with %s images processed and %s steps measured (stream replay: %s, %s)"
+             % (rec["images_processed"], rec["steps_measured"], ref["images_processed"], ref["steps_measured"]))
+PY
 if grep -q "slipnav: replay:" "$out/replay-of-run.log"; then
   cat "$out/replay-of-run.log"; echo "FAIL: the recording replays with faults"; exit 1
 fi
