@@ -270,6 +270,28 @@ TEST(CoarseShift, FindsAKnownShiftOfATexture) {
   EXPECT_FALSE(coarse.estimate(ia, small, &sx, &sy));
 }
 
+// The normal pass (strong) and the relaxed pass (weak) of a 32 px / 4-a-cell detector over a
+// grey image.
+void strong_and_relaxed_corners(const std::vector<std::uint8_t>& px, std::int32_t w, std::int32_t h,
+                                std::vector<Corner>& strong, std::int32_t& n_strong, std::vector<Corner>& weak,
+                                std::int32_t& n_weak) {
+  InitArena arena;
+  ASSERT_TRUE(arena.reserve(4u << 20));
+  CornerConfig cfg;
+  cfg.cell_px = 32;
+  cfg.per_cell = 4;
+  CornerDetector det;
+  ASSERT_TRUE(det.init(arena, w, h, cfg));
+  const ConstImageU8 im(px.data(), w, h, w, 1);
+  strong.assign(400, Corner{});
+  weak.assign(400, Corner{});
+  ASSERT_TRUE(det.begin(im));
+  while (!det.run_rows(16)) {
+  }
+  n_strong = det.select(strong.data(), 400);
+  n_weak = det.select(weak.data(), 400, true);
+}
+
 // A low-contrast texture (like the simulator's sand): corners at the relaxed floor where the
 // normal one finds few; the relaxed pass adds only corners the first did not take, within the
 // cells' limits.
@@ -284,20 +306,9 @@ TEST(CornerDetector, RelaxedPassAddsWeakCornersOnly) {
       px[i] = static_cast<std::uint8_t>(std::lround(128.0 + (t - 125.0) * kContrast));
     }
   }
-  InitArena arena;
-  ASSERT_TRUE(arena.reserve(4u << 20));
-  CornerConfig cfg;
-  cfg.cell_px = 32;
-  cfg.per_cell = 4;
-  CornerDetector det;
-  ASSERT_TRUE(det.init(arena, w, h, cfg));
-  const ConstImageU8 im(px.data(), w, h, w, 1);
-  std::vector<Corner> strong(400), weak(400);
-  ASSERT_TRUE(det.begin(im));
-  while (!det.run_rows(16)) {
-  }
-  const std::int32_t n_strong = det.select(strong.data(), 400);
-  const std::int32_t n_weak = det.select(weak.data(), 400, true);
+  std::vector<Corner> strong, weak;
+  std::int32_t n_strong = 0, n_weak = 0;
+  ASSERT_NO_FATAL_FAILURE(strong_and_relaxed_corners(px, w, h, strong, n_strong, weak, n_weak));
   EXPECT_LT(n_strong, 20);
   EXPECT_GT(n_weak, 40);
   EXPECT_LE(n_strong + n_weak, 4 * 10 * 8);  // per_cell x cells
@@ -325,20 +336,9 @@ TEST(CornerDetector, RelaxedPassIsNotCappedByAFewStrongCorners) {
       if (x >= w - 56 && x < w - 8 && y >= 8 && y < 32) px[i] = ((x / 6 + y / 6) % 2 == 0) ? 10 : 245;
     }
   }
-  InitArena arena;
-  ASSERT_TRUE(arena.reserve(4u << 20));
-  CornerConfig cfg;
-  cfg.cell_px = 32;
-  cfg.per_cell = 4;
-  CornerDetector det;
-  ASSERT_TRUE(det.init(arena, w, h, cfg));
-  const ConstImageU8 im(px.data(), w, h, w, 1);
-  std::vector<Corner> strong(400), weak(400);
-  ASSERT_TRUE(det.begin(im));
-  while (!det.run_rows(16)) {
-  }
-  const std::int32_t n_strong = det.select(strong.data(), 400);
-  const std::int32_t n_weak = det.select(weak.data(), 400, true);
+  std::vector<Corner> strong, weak;
+  std::int32_t n_strong = 0, n_weak = 0;
+  ASSERT_NO_FATAL_FAILURE(strong_and_relaxed_corners(px, w, h, strong, n_strong, weak, n_weak));
   std::int32_t strong_on_ground = 0, weak_on_ground = 0;
   for (std::int32_t i = 0; i < n_strong; ++i) strong_on_ground += strong[static_cast<std::size_t>(i)].y >= 40 ? 1 : 0;
   for (std::int32_t i = 0; i < n_weak; ++i) weak_on_ground += weak[static_cast<std::size_t>(i)].y >= 40 ? 1 : 0;
