@@ -148,7 +148,7 @@ bool m_step(const EmData& d, const EmConfig& cfg, bool fit_slip_now, Fit& f) {
   for (std::size_t j = 0; j < f.comps.size(); ++j) {
     EmComponent& c = f.comps[j];
     const Eigen::VectorXd r = f.resp.col(static_cast<Eigen::Index>(j));
-    c.weight = std::max(r.sum() / static_cast<double>(n), 1e-12);
+    c.weight = std::max(detail::sum_of(r) / static_cast<double>(n), 1e-12);
     fit_vision(d, r, pooled, cfg.cov_prior_examples, c);
     if (fit_slip_now) fit_slip(d, r, cfg, c);
     f.gauss[j] = factor(c.cov, cfg.cov_floor);
@@ -574,9 +574,11 @@ Eigen::MatrixXd seed_points(const EmData& d, const EmConfig& cfg, const Eigen::M
   if (cfg.supervision == Supervision::Slip && restart % 2 == 1) {
     const Eigen::Index n = d.x.rows();
     const Eigen::VectorXd z = Eigen::Map<const Eigen::VectorXd>(d.slip_pct.data(), n);
-    const double sd = std::sqrt((z.array() - z.mean()).square().mean()) + 1e-9;
+    const double z_mean = detail::mean_of(z);
+    const Eigen::VectorXd centred = (z.array() - z_mean).matrix();
+    const double sd = std::sqrt(detail::mean_of(centred.cwiseAbs2())) + 1e-9;
     out.conservativeResize(n, pts.cols() + 1);
-    out.col(pts.cols()) = (z.array() - z.mean()) / sd;
+    out.col(pts.cols()) = centred / sd;
   }
   return out;
 }

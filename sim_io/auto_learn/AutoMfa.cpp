@@ -161,9 +161,8 @@ Pca pca(const Eigen::MatrixXd& x, int q) {
   Eigen::VectorXd var(keep);
   for (Eigen::Index k = 0; k < keep; ++k) {
     Eigen::VectorXd v = eig.eigenvectors().col(dd - 1 - k);
-    Eigen::Index top = 0;
-    v.cwiseAbs().maxCoeff(&top);
-    dirs.col(k) = v[top] < 0 ? Eigen::VectorXd(-v) : v;  // deterministic sign
+    detail::make_largest_entry_positive(v);
+    dirs.col(k) = v;
     var[k] = eig.eigenvalues()[dd - 1 - k];
   }
   p.dirs = dirs.leftCols(std::min<Eigen::Index>(q, keep));

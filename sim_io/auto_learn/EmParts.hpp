@@ -18,6 +18,26 @@ namespace slipnav::auto_learn::detail {
 
 constexpr double kLog2Pi = 1.8378770664093453;
 
+// Plain loops rather than Eigen's sum(), mean() and maxCoeff() on dynamic vectors: GCC 12 for armhf
+// inlines their read of the first element and, seeing the empty vector's null data, stops the build
+// with -Wnull-dereference. An empty vector sums to 0 and has no largest element (index 0, untouched).
+inline double sum_of(const Eigen::VectorXd& v) {
+  double total = 0.0;
+  for (Eigen::Index i = 0; i < v.size(); ++i) total += v[i];
+  return total;
+}
+inline double mean_of(const Eigen::VectorXd& v) {
+  return v.size() > 0 ? sum_of(v) / static_cast<double>(v.size()) : 0.0;
+}
+// Deterministic sign of an eigenvector: its largest-magnitude entry (the first of equals) is positive.
+inline void make_largest_entry_positive(Eigen::VectorXd& v) {
+  Eigen::Index top = 0;
+  for (Eigen::Index i = 1; i < v.size(); ++i) {
+    if (std::abs(v[i]) > std::abs(v[top])) top = i;
+  }
+  if (v.size() > 0 && v[top] < 0.0) v = -v;
+}
+
 double slip_at(const EmComponent& c, double pitch_deg);
 double log_slip(const EmComponent& c, double pitch_deg, double slip_pct);
 // Weighted ridge least squares of the slip curve (cfg.ridge on the non-constant θ), residual σ and

@@ -8,6 +8,7 @@
 #include "components/auto_terrain/AutoTerrain.hpp"
 #include "components/lwpr/Lwpr.hpp"
 #include "components/terrain/TerrainModel.hpp"
+#include "sim_io/auto_learn/EmParts.hpp"
 #include "sim_io/app/Dirs.hpp"
 #include "sim_io/ground/GroundWriters.hpp"
 #include "sim_io/replay/Replay.hpp"
@@ -93,10 +94,7 @@ void fit_projection(const std::vector<AutoExample>& ex, const LearnAutoOptions& 
   for (int k = 0; k < l; ++k) m.feature_mean[k] = mean[k];
   for (int r = 0; r < m.histogram_dims; ++r) {
     Eigen::VectorXd v = eig.eigenvectors().col(l - 1 - r);  // eigenvalues ascending
-    // Deterministic sign: the largest-magnitude loading is positive.
-    Eigen::Index top = 0;
-    v.cwiseAbs().maxCoeff(&top);
-    if (v[top] < 0) v = -v;
+    detail::make_largest_entry_positive(v);
     for (int k = 0; k < l; ++k) m.projection[static_cast<std::size_t>(r) * static_cast<std::size_t>(l) + static_cast<std::size_t>(k)] = v[k];
   }
   for (int r = 0; r < m.dims; ++r) {
