@@ -146,6 +146,7 @@ class FlightSystem final : private PosedPairSink {
   // Outputs (record channels: nothing is lost silently, overflow is counted).
   SlipPredictionStage::RecordOut& prediction_records() { return prediction_.records(); }
   SlipLearning::StepChannel& measured_steps() { return learning_.measured_steps(); }
+  VoStage::PoseRecords& vo_pose_records() { return vo_.pose_records(); }
   // Ground-side views, for summaries, figures and saving the learned model.
   const PoseHistory& poses() const { return poses_; }
   const SlipLearning& learning() const { return learning_; }

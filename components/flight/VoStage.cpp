@@ -287,6 +287,7 @@ void VoStage::finish(WorkBudget& budget) {
   last_wheels_ok_ = have_wheels;
   have_last_ = true;
   (void)poses_->push(pose);  // a full queue is counted by the PoseSource
+  (void)pose_records_.publish(pose);  // a full channel is counted there
   poses_->drain();           // the pose must be in the history before the pair is written
   charge(budget, copy_units(static_cast<std::size_t>(config_.width) * static_cast<std::size_t>(config_.height) *
                             static_cast<std::size_t>(config_.channels)));

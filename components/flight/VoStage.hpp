@@ -79,6 +79,12 @@ class VoStage final : public Component, public PoseBacking {
   std::size_t object_bytes() const override { return sizeof(*this); }
   EventTable event_table() const override;
 
+  // Every pose the stage makes (VO or dead-reckoned), for the ground writer: a run records them as
+  // its pose.txt. Dropped (and counted) when the writer falls kPoseRecords poses behind.
+  static constexpr std::size_t kPoseRecords = 256;
+  using PoseRecords = RecordChannel<Pose3, kPoseRecords>;
+  PoseRecords& pose_records() { return pose_records_; }
+
   // Wiring: where poses and posed pairs go.
   void connect(PoseSource& poses, PosedPairSink& sink);
   // The rover's pose at the start (the site frame's origin otherwise).
@@ -129,6 +135,7 @@ class VoStage final : public Component, public PoseBacking {
   Subscription<ImuSample> imu_;
   PoseSource* poses_ = nullptr;
   PosedPairSink* sink_ = nullptr;
+  PoseRecords pose_records_;
   vo::VisualOdometry vo_;
   Rectifier rectifier_;
   Slot slots_[2];

@@ -179,6 +179,15 @@ TEST(VoStage, PosesFromVoFollowTheMotionAndBadPairsAreDeadReckoned) {
   // Uncertainty grows faster while dead reckoning than under VO.
   EXPECT_GT(rig.stage->sigma_m(), 0.5 * kStepM);
   EXPECT_EQ(rig.poses.accepted(), 9u);
+  // The ground writer's copy (a run's pose.txt): every pose made, VO or dead-reckoned, in order.
+  Pose3 recorded;
+  for (std::size_t i = 0; i < rig.sink.poses.size(); ++i) {
+    ASSERT_TRUE(rig.stage->pose_records().pop(recorded)) << "pose record " << i << " missing";
+    EXPECT_EQ(recorded.stamp_ns, rig.sink.poses[i].stamp_ns) << "record " << i;
+    EXPECT_EQ(recorded.t.x(), rig.sink.poses[i].t.x()) << "record " << i;
+  }
+  EXPECT_FALSE(rig.stage->pose_records().pop(recorded)) << "a pose recorded that was not made";
+  EXPECT_EQ(rig.stage->pose_records().dropped(), 0u);
 }
 
 TEST(VoStage, OutOfOrderStampIsRefusedWithoutAPose) {

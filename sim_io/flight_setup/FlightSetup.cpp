@@ -130,9 +130,10 @@ void append_measured_step(std::string& out, const MeasuredStep& m, const terrain
   out += buf;
 }
 
-OutputDrain::OutputDrain(std::size_t max_records, std::size_t max_steps) {
+OutputDrain::OutputDrain(std::size_t max_records, std::size_t max_steps, std::size_t max_poses) {
   records_.reserve(max_records);
   steps_.reserve(max_steps);
+  vo_poses_.reserve(max_poses);
 }
 
 bool OutputDrain::drain(FlightSystem& system) {
@@ -140,12 +141,16 @@ bool OutputDrain::drain(FlightSystem& system) {
   while (records_.size() < records_.capacity() && system.prediction_records().pop(r)) records_.push_back(r);
   MeasuredStep m;
   while (steps_.size() < steps_.capacity() && system.measured_steps().pop(m)) steps_.push_back(m);
-  return records_.size() < records_.capacity() && steps_.size() < steps_.capacity();
+  Pose3 p;
+  while (vo_poses_.size() < vo_poses_.capacity() && system.vo_pose_records().pop(p)) vo_poses_.push_back(p);
+  return records_.size() < records_.capacity() && steps_.size() < steps_.capacity() &&
+         vo_poses_.size() < vo_poses_.capacity();
 }
 
 void OutputDrain::clear() {
   records_.clear();
   steps_.clear();
+  vo_poses_.clear();
 }
 
 std::string init_failure_message(FlightSystem& system, Status status) {

@@ -69,15 +69,18 @@ void append_measured_step(std::string& out, const MeasuredStep& m, const terrain
 // buffer leaves the rest in the channel for the next drain (and drain() returns false).
 class OutputDrain {
  public:
-  OutputDrain(std::size_t max_records, std::size_t max_steps);
+  OutputDrain(std::size_t max_records, std::size_t max_steps, std::size_t max_poses = 1024);
   bool drain(FlightSystem& system);
   const std::vector<PredictionRecord>& records() const { return records_; }
   const std::vector<MeasuredStep>& steps() const { return steps_; }
+  // The VoStage's poses (pose.source vo | wheel), oldest first.
+  const std::vector<Pose3>& vo_poses() const { return vo_poses_; }
   void clear();
 
  private:
   std::vector<PredictionRecord> records_;
   std::vector<MeasuredStep> steps_;
+  std::vector<Pose3> vo_poses_;
 };
 
 }  // namespace slipnav::setup

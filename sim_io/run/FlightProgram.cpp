@@ -82,6 +82,8 @@ class FlightSystemProgram final : public FlightProgram {
   WorkBudget camera_link_budget_{0};
   bool camera_stopped_ = false;
   stream::StreamRecorder stream_recorder_;
+  stream::PoseWriter own_pose_file_;  // pose.txt from the VoStage's poses (pose.source vo | wheel)
+  std::uint64_t pose_write_errors_ = 0;
   bool recording_ = false;
   bool learning_ = true;
   PoseSourceMode pose_source_ = PoseSourceMode::Vo;
@@ -241,7 +243,14 @@ bool FlightSystemProgram::open_outputs(const OnboardContext& ctx, std::string& w
   stream::StreamMeta meta;
   meta.source = camera_ ? "rover (image_dir playback)" : (aravis_ ? "rover (aravis gige vision)" : "rover");
   meta.start_ns = clock_.now_ns();
-  meta.pose_source = camera_ ? "playback" : "visual_odometry";
+  // pose.source vo | wheel: the recording's pose.txt is the rover's own poses (the VoStage's, written
+  // here from the flight thread's drain), not the camera's playback.
+  const bool own_poses = pose_source_ != PoseSourceMode::Stream;
+  if (own_poses) {
+    meta.pose_source = pose_source_ == PoseSourceMode::Vo ? "visual_odometry" : "wheel_odometry";
+  } else {
+    meta.pose_source = camera_ ? "playback" : "visual_odometry";
+  }
   meta.rover = rover_;
   meta.can_interface = iface_;
   meta.camera.rate_hz = aravis_ ? ctx.config.camera.frame_rate_hz : ctx.config.camera.rate_hz;
@@ -249,9 +258,14 @@ bool FlightSystemProgram::open_outputs(const OnboardContext& ctx, std::string& w
   meta.camera.height = handoff_.height();
   meta.camera.channels = handoff_.channels();
   stream_recorder_.set_external_can_log(true);
+  stream_recorder_.set_external_pose_file(own_poses);
   std::string err;
   if (!stream_recorder_.open(record_dir_, meta, calibration_, &err)) {
     why = "key 'record.out_dir': " + err;
+    return false;
+  }
+  if (own_poses && !own_pose_file_.open(record_dir_ + "/pose.txt", meta.pose_source)) {
+    why = "key 'record.out_dir': cannot write pose.txt in " + record_dir_;
     return false;
   }
   if (camera_) camera_->set_recorder(&stream_recorder_);
@@ -332,6 +346,9 @@ void FlightSystemProgram::write_outputs() {
     std::fflush(steps_csv_);
     steps_written_ += outputs_.steps().size();
   }
+  for (const Pose3& p : outputs_.vo_poses()) {
+    if (own_pose_file_.is_open() && !own_pose_file_.write(p)) ++pose_write_errors_;
+  }
   outputs_.clear();
 }
 
@@ -379,6 +396,7 @@ void FlightSystemProgram::on_stop(const OnboardContext& ctx) {
     (void)can_recorder_.close();
     stream_recorder_.meta().duration_ns = clock_.now_ns() - stream_recorder_.meta().start_ns;
     (void)stream_recorder_.close();
+    if (own_pose_file_.is_open() && !own_pose_file_.close()) ++pose_write_errors_;
     if (learning_) {
       slip_model_saved_ = system_->regressor().save((record_dir_ + "/slip.model").c_str()) == Status::Ok;
     }
@@ -436,6 +454,9 @@ void FlightSystemProgram::summarize(ground::JsonObject& j) const {
     j.add("vo_pairs_offered", s.vo().pairs_offered())
         .add("vo_poses", s.vo().poses_vo())
         .add("vo_poses_dead_reckoned", s.vo().poses_dead_reckoned())
+        .add("vo_poses_recorded", static_cast<std::uint64_t>(own_pose_file_.written()))
+        .add("vo_pose_records_dropped", s.vo_pose_records().dropped())
+        .add("vo_pose_write_errors", pose_write_errors_)
         .add("vo_failures", s.vo().engine().counters().failures);
   }
   j.add("slip_model_fields", static_cast<std::uint64_t>(system_->regressor().total_fields()))

@@ -620,14 +620,12 @@ bool StreamRecorder::open(const std::string& dir, const StreamMeta& meta, const 
   }
   if (!external_can_log_) can_ = std::fopen(stream_file(dir, "can.log").c_str(), "w");
   images_ = std::fopen(stream_file(dir, "images.csv").c_str(), "w");
-  pose_ = std::fopen(stream_file(dir, "pose.txt").c_str(), "w");
-  if ((can_ == nullptr && !external_can_log_) || images_ == nullptr || pose_ == nullptr) {
+  const bool pose_ok = external_pose_file_ || pose_.open(stream_file(dir, "pose.txt"), meta_.pose_source);
+  if ((can_ == nullptr && !external_can_log_) || images_ == nullptr || !pose_ok) {
     if (error) *error = "cannot create files in " + dir + ": " + std::strerror(errno);
     return false;
   }
   std::fprintf(images_, "stamp_ns,left,right\n");
-  std::fprintf(pose_, "# TUM trajectory, rover pose in world (source: %s)\n# t tx ty tz qx qy qz qw\n",
-               meta_.pose_source.c_str());
   open_ = true;
   ok_ = true;
   image_count_ = 0;
@@ -677,18 +675,43 @@ bool StreamRecorder::record_images(std::int64_t stamp_ns, const ConstImageU8& le
 }
 
 bool StreamRecorder::record_pose(const Pose3& pose) {
-  if (!open_) return false;
-  std::fprintf(pose_, "%s\n", format_tum_line(pose).c_str());
-  std::fflush(pose_);
+  if (!open_ || !pose_.write(pose)) return false;
   if (pose.stamp_ns > last_stamp_ns_) last_stamp_ns_ = pose.stamp_ns;
   return true;
+}
+
+bool PoseWriter::open(const std::string& path, const std::string& pose_source) {
+  if (file_ != nullptr) return false;
+  file_ = std::fopen(path.c_str(), "w");
+  if (file_ == nullptr) return false;
+  written_ = 0;
+  ok_ = std::fprintf(file_, "# TUM trajectory, rover pose in world (source: %s)\n# t tx ty tz qx qy qz qw\n",
+                     pose_source.c_str()) > 0;
+  return ok_;
+}
+
+bool PoseWriter::write(const Pose3& pose) {
+  if (file_ == nullptr) return false;
+  const bool good = std::fprintf(file_, "%s\n", format_tum_line(pose).c_str()) > 0 && std::fflush(file_) == 0;
+  ok_ = ok_ && good;
+  if (good) ++written_;
+  return good;
+}
+
+bool PoseWriter::close() {
+  if (file_ == nullptr) return ok_;
+  const bool good = std::ferror(file_) == 0 && ok_;
+  ok_ = std::fclose(file_) == 0 && good;
+  file_ = nullptr;
+  return ok_;
 }
 
 bool StreamRecorder::close() {
   if (!open_) return ok_;
   open_ = false;
   bool good = ok_;
-  for (std::FILE** f : {&can_, &images_, &pose_}) {
+  good = pose_.close() && good;
+  for (std::FILE** f : {&can_, &images_}) {
     if (*f != nullptr) {
       good = std::ferror(*f) == 0 && good;
       good = std::fclose(*f) == 0 && good;

@@ -49,6 +49,26 @@ std::string format_tum_line(const Pose3& pose);
 // Decodes a PNG into a caller-provided image (exact size and channel count required). I/O side.
 Status decode_png_into(const std::string& path, const ImageU8& dst, std::string* error);
 
+// PoseWriter: pose.txt (TUM, one line a pose, flushed) with its header naming the source.
+class PoseWriter {
+ public:
+  PoseWriter() = default;
+  ~PoseWriter() { (void)close(); }
+  PoseWriter(const PoseWriter&) = delete;
+  PoseWriter& operator=(const PoseWriter&) = delete;
+  bool open(const std::string& path, const std::string& pose_source);
+  bool write(const Pose3& pose);
+  // False when a write or the close failed.
+  bool close();
+  bool is_open() const { return file_ != nullptr; }
+  std::size_t written() const { return written_; }
+
+ private:
+  std::FILE* file_ = nullptr;
+  std::size_t written_ = 0;
+  bool ok_ = true;
+};
+
 // StreamRecorder: writes the format incrementally (used by the simulator and by the onboard run
 // mode's recording thread). Frames and poses must be recorded in time order per file.
 class StreamRecorder {
@@ -63,6 +83,9 @@ class StreamRecorder {
   // Before open(): can.log is written by someone else (e.g. a CanLogRecorder on the flight thread);
   // record_can() is then refused.
   void set_external_can_log(bool external) { external_can_log_ = external; }
+  // Before open(): pose.txt is written by someone else (e.g. the onboard run from its VO's poses, on
+  // its flight thread); record_pose() is then refused.
+  void set_external_pose_file(bool external) { external_pose_file_ = external; }
   bool record_can(const CanFrame& frame);
   // Images and poses reach the file line by line (flushed), CAN lines through stdio's buffer.
   bool record_images(std::int64_t stamp_ns, const ConstImageU8& left, const ConstImageU8& right);
@@ -80,7 +103,7 @@ class StreamRecorder {
   StreamMeta meta_;
   std::FILE* can_ = nullptr;
   std::FILE* images_ = nullptr;
-  std::FILE* pose_ = nullptr;
+  PoseWriter pose_;
   std::size_t image_count_ = 0;
   std::size_t can_count_ = 0;
   std::int64_t last_stamp_ns_ = 0;
@@ -88,6 +111,7 @@ class StreamRecorder {
   bool open_ = false;
   int png_compression_ = 3;
   bool external_can_log_ = false;
+  bool external_pose_file_ = false;
 };
 
 }  // namespace slipnav::stream

@@ -34,6 +34,34 @@ def load(path):
     return rows
 
 
+def read_tum(path):
+    """TUM lines "t tx ty tz qx qy qz qw" as (t_ns, x, y)."""
+    out = []
+    for line in open(path):
+        f = line.split()
+        if f and not f[0].startswith("#"):
+            sec, _, frac = f[0].partition(".")
+            out.append((int(sec) * 10**9 + int((frac + "000000000")[:9]), float(f[1]), float(f[2])))
+    return out
+
+
+def pose_error(own, truth):
+    """Distance of the last own pose from the truth at its stamp (linear in between), and the
+    distance the truth travelled up to it."""
+    if not own or len(truth) < 2:
+        return float("inf"), 0.0
+    t, x, y = own[-1]
+    dist = 0.0
+    for a, b in zip(truth, truth[1:]):
+        if b[0] >= t:
+            w = (t - a[0]) / max(1, b[0] - a[0])
+            tx, ty = a[1] + w * (b[1] - a[1]), a[2] + w * (b[2] - a[2])
+            dist += ((tx - a[1]) ** 2 + (ty - a[2]) ** 2) ** 0.5
+            return ((x - tx) ** 2 + (y - ty) ** 2) ** 0.5, dist
+        dist += ((b[1] - a[1]) ** 2 + (b[2] - a[2]) ** 2) ** 0.5
+    return float("inf"), dist
+
+
 def main():
     stream, replay_dir, run_dir = sys.argv[1:4]
     fails = []
@@ -66,6 +94,19 @@ def main():
          "pose sources: run %s, replay %s (both must be vo)" % (run["pose_source"], replay["pose_source"]))
     need(run["camera_poses_published"] == 0, "%s poses of pose.txt published to the VO run" % run["camera_poses_published"])
     need(run["vo_poses"] >= 0.9 * images, "VO posed %s of %s pairs" % (run["vo_poses"], images))
+    # The recording's pose.txt is the rover's own poses: one line for every pose the VO stage made
+    # (VO or dead-reckoned), none dropped, stamps increasing, and near the simulator's truth.
+    own = read_tum(run_dir + "/pose.txt")
+    made = run["vo_poses"] + run["vo_poses_dead_reckoned"]
+    need(len(own) == made == run["vo_poses_recorded"] and run["vo_pose_records_dropped"] == 0
+         and run["vo_pose_write_errors"] == 0,
+         "pose.txt of the run: %d poses, VO stage made %d, summary says %s recorded, %s dropped, %s write errors"
+         % (len(own), made, run["vo_poses_recorded"], run["vo_pose_records_dropped"], run["vo_pose_write_errors"]))
+    need(all(b[0] > a[0] for a, b in zip(own, own[1:])), "pose.txt of the run: stamps not increasing")
+    err_m, dist_m = pose_error(own, read_tum(stream + "/pose.txt"))
+    need(own and err_m <= 0.05 * max(dist_m, 1.0),
+         "recorded VO poses end %.2f m from the truth over %.1f m (more than 5 %%)" % (err_m, dist_m))
+    print("recorded VO poses: %d, last %.3f m from the truth after %.1f m" % (len(own), err_m, dist_m))
     # The replay stops at the stream's last stamp; the run drains, so it may finish one more frame.
     need(run["stereo_frames"] >= replay["stereo_frames"],
          "stereo frames %s (replay %s)" % (run["stereo_frames"], replay["stereo_frames"]))

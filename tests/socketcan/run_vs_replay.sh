@@ -55,8 +55,8 @@ set -e
 [[ $rc -eq 0 ]] || { echo "FAIL: slipnav run in user-mode-linux exited $rc"; exit 1; }
 python3 "$here/compare_run_replay.py" "$out/stream" "$out/replay" "$out/guest/run"
 # The run's record directory is a stream: it replays on the ground without a single fault.
-# It holds no poses (the run made its own with the VO), so it is replayed with the VO too; it must
-# measure about as many steps as the replay of the stream did.
+# Its pose.txt holds the run's own VO poses (checked above); it is replayed with the VO too, from
+# the first of them, and must measure about as many steps as the replay of the stream did.
 "$slipnav" replay "$out/guest/run" --out "$out/replay-of-run" --models "$out/models" --freeze --no-figures \
   --no-progress --pose-source vo >"$out/replay-of-run.log" 2>&1 || { cat "$out/replay-of-run.log"; echo "FAIL: the recording does not replay"; exit 1; }
 python3 - "$out/replay/summary.json" "$out/replay-of-run/summary.json" <<'PY' || exit 1
