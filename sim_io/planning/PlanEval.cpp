@@ -32,10 +32,20 @@ constexpr double kDeg = 180.0 / kPi;
 constexpr float kLethal = 1.0e30f;
 
 struct PathScore {
+  bool no_path = false;  // the planner found no route (every one crosses a lethal move)
   double length_m = 0, mean_slip_pct = 0, max_slip_pct = 0, slip_loss_m = 0, time_s = 0;
   bool stuck = false;
   double stuck_at_m = -1;
 };
+
+// One variant's line of the report: the driven path's figures, or that there was no path.
+std::string describe(const PathScore& s) {
+  if (s.no_path) return "no path (every route crosses a lethal cell or move)";
+  char b[160];
+  std::snprintf(b, sizeof(b), "%.1f m, mean slip %.1f%%, time %.0f s, %s", s.length_m, s.mean_slip_pct, s.time_s,
+                s.stuck ? "stuck" : "ok");
+  return b;
+}
 
 bool file_exists(const std::string& p) {
   struct stat st {};
@@ -105,6 +115,7 @@ int run_plan_eval(const PlanEvalOptions& o, std::string* report, std::string* er
   // Unknown slip (no regressor has seen such a slope on that terrain) is a risk, not a free pass:
   // priced like a 40% slip.
   cost_cfg.unknown_cost = o.unknown_slip_cost;
+  cost_cfg.lethal_slip_pct = o.lethal_slip_pct;
   cost_model.set_config(cost_cfg);
   std::uint64_t unknown_moves = 0, moves = 0, bounded_moves = 0;
   // The first valid answer at pitch x kNoAnswerBoundFactors[i], no roll, as a slip cost; -1: none
@@ -139,9 +150,8 @@ int run_plan_eval(const PlanEvalOptions& o, std::string* report, std::string* er
       const double slope_deg = std::atan(std::hypot(gx, gy)) * kDeg;
       geo[idx] = !t.inside(x, y) || slope_deg > o.max_slope_deg ? kLethal : static_cast<float>(slope_deg * o.slope_cost_per_deg);
       for (int k = 0; k < 8; ++k) {
-        const double hd = std::atan2(kMoveDy[k], kMoveDx[k]);
-        const double pitch = std::atan(gx * std::cos(hd) + gy * std::sin(hd));
-        const double roll = std::atan(-gx * std::sin(hd) + gy * std::cos(hd));
+        double pitch = 0, roll = 0;
+        slope_along(gx, gy, move_heading_rad(k), pitch, roll);
         SlipPrediction p;
         if (learned) {
           const int m = cls[idx] >= 0 && static_cast<std::size_t>(cls[idx]) < sim_to_model.size()
@@ -191,11 +201,18 @@ int run_plan_eval(const PlanEvalOptions& o, std::string* report, std::string* er
   q.lethal_cost = kLethal;
   std::vector<GridCell> paths[2];
   double plan_cost[2] = {0, 0};
+  bool no_path[2] = {false, false};
   for (int v = 0; v < 2; ++v) {
     q.directional_cost = v == 1 ? slip_dir.data() : nullptr;
     PlanResult r;
     const Status s = planner.plan(q, r);
-    if (s != Status::Ok) return fail(std::string("no path (") + (v ? "slip-aware" : "geometric") + "): " + to_string(s));
+    // Empty: no route avoids the lethal cells/moves, an answer of the planner (reported); any other
+    // refusal is a fault of this tool's query.
+    if (s == Status::Empty) {
+      no_path[v] = true;
+      continue;
+    }
+    if (s != Status::Ok) return fail(std::string("planner (") + (v ? "slip-aware" : "geometric") + "): " + to_string(s));
     paths[v].assign(r.cells, r.cells + r.length);
     plan_cost[v] = r.cost;
   }
@@ -208,9 +225,8 @@ int run_plan_eval(const PlanEvalOptions& o, std::string* report, std::string* er
       const double dx = (path[k].x - path[k - 1].x) * o.cell_m, dy = (path[k].y - path[k - 1].y) * o.cell_m;
       const double d = std::hypot(dx, dy), hd = std::atan2(dy, dx);
       const std::size_t idx = static_cast<std::size_t>(path[k].y) * static_cast<std::size_t>(w) + static_cast<std::size_t>(path[k].x);
-      const double gx = gxv[idx], gy = gyv[idx];
-      const double pitch = std::atan(gx * std::cos(hd) + gy * std::sin(hd));
-      const double roll = std::atan(-gx * std::sin(hd) + gy * std::cos(hd));
+      double pitch = 0, roll = 0;
+      slope_along(gxv[idx], gyv[idx], hd, pitch, roll);
       const double s = sim::model_slip(t.classes[static_cast<std::size_t>(cls[idx])].slip, pitch, roll).x;
       ps.length_m += d;
       slip_weighted += d * s;
@@ -226,10 +242,14 @@ int run_plan_eval(const PlanEvalOptions& o, std::string* report, std::string* er
     ps.mean_slip_pct = ps.length_m > 0 ? slip_weighted / ps.length_m : 0;
     return ps;
   };
-  const PathScore geo_score = drive(paths[0]), slip_score = drive(paths[1]);
+  PathScore geo_score = drive(paths[0]), slip_score = drive(paths[1]);
+  geo_score.no_path = no_path[0];
+  slip_score.no_path = no_path[1];
 
   auto to_json = [](const PathScore& s, double cost, std::size_t cells) {
     ground::JsonObject j;
+    j.add("no_path", s.no_path);
+    if (s.no_path) return j.str(4);  // nothing was driven: no length, slip or time to report
     j.add("length_m", s.length_m)
         .add("mean_true_slip_pct", s.mean_slip_pct)
         .add("max_true_slip_pct", s.max_slip_pct)
@@ -274,12 +294,21 @@ int run_plan_eval(const PlanEvalOptions& o, std::string* report, std::string* er
     }
   }
   char line[256];
-  std::snprintf(line, sizeof(line), "red: geometry only, %.1f m, mean true slip %.0f%%, %s", geo_score.length_m,
-                geo_score.mean_slip_pct, geo_score.stuck ? "STUCK" : "not stuck");
+  if (geo_score.no_path) {
+    std::snprintf(line, sizeof(line), "red: geometry only: NO PATH (every route crosses a lethal cell)");
+  } else {
+    std::snprintf(line, sizeof(line), "red: geometry only, %.1f m, mean true slip %.0f%%, %s", geo_score.length_m,
+                  geo_score.mean_slip_pct, geo_score.stuck ? "STUCK" : "not stuck");
+  }
   cv::putText(img, line, {8, h * ppc + 25}, cv::FONT_HERSHEY_SIMPLEX, 0.5, path_colour[0], 1, cv::LINE_AA);
-  std::snprintf(line, sizeof(line), "green: geometry + slip, %.1f m, mean true slip %.0f%%, %s (%s model)",
-                slip_score.length_m, slip_score.mean_slip_pct, slip_score.stuck ? "STUCK" : "not stuck",
-                learned ? "learned" : "oracle");
+  if (slip_score.no_path) {
+    std::snprintf(line, sizeof(line), "green: geometry + slip: NO PATH (every route crosses a lethal move, %s model)",
+                  learned ? "learned" : "oracle");
+  } else {
+    std::snprintf(line, sizeof(line), "green: geometry + slip, %.1f m, mean true slip %.0f%%, %s (%s model)",
+                  slip_score.length_m, slip_score.mean_slip_pct, slip_score.stuck ? "STUCK" : "not stuck",
+                  learned ? "learned" : "oracle");
+  }
   cv::putText(img, line, {8, h * ppc + 50}, cv::FONT_HERSHEY_SIMPLEX, 0.5, path_colour[1], 1, cv::LINE_AA);
   cv::putText(img, "terrain: soil brown, sand yellow, gravel grey; darker = steeper", {8, h * ppc + 72},
               cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(40, 40, 40), 1, cv::LINE_AA);
@@ -287,16 +316,7 @@ int run_plan_eval(const PlanEvalOptions& o, std::string* report, std::string* er
     cv::imwrite(o.out_dir + "/plan.png", img);
   } catch (const cv::Exception&) {
   }
-  if (report) {
-    char b[512];
-    std::snprintf(b, sizeof(b),
-                  "geometric: %.1f m, mean slip %.1f%%, time %.0f s, %s | slip-aware: %.1f m, mean slip %.1f%%, time "
-                  "%.0f s, %s",
-                  geo_score.length_m, geo_score.mean_slip_pct, geo_score.time_s, geo_score.stuck ? "stuck" : "ok",
-                  slip_score.length_m, slip_score.mean_slip_pct, slip_score.time_s,
-                  slip_score.stuck ? "stuck" : "ok");
-    *report = b;
-  }
+  if (report) *report = "geometric: " + describe(geo_score) + " | slip-aware: " + describe(slip_score);
   return 0;
 }
 
@@ -310,6 +330,7 @@ Job declare_plan_eval(CLI::App& cmd) {
   cmd.add_option("--seed", o->seed, "scenario seed");
   cmd.add_option("--out", o->out_dir, "output directory: metrics.json, plan.png");
   cmd.add_option("--models", o->models_dir, "slip.model + terrain.model to plan with (empty: the simulator's curves)");
+  cmd.add_option("--lethal-slip-pct", o->lethal_slip_pct, "a move whose slip + sigma exceeds this is never made");
   return [o] {
     std::string report, err;
     if (planning::run_plan_eval(*o, &report, &err) != 0) {

@@ -4,6 +4,9 @@
 // geometric cost only, and geometric + slip cost from a slip model — then drive both paths in the
 // simulator's ground truth (true class, true slope along the path, the simulator's slip curves)
 // and report length, accumulated true slip, time and whether the rover got stuck.
+// "No path" is a result, not a failure: when the planner prices every route lethal (e.g. a learned
+// model that answers lethal slip across the whole slope) that variant is reported with
+// "no_path": true in metrics.json and "no path" in the report, and the run still succeeds.
 // Slip model: the learned SlipRegressor of a models directory (the demo's, trained from
 // experience on other traverses), applied to the cells' true class and slopes (perception is
 // scored separately by replay); without models, the simulator's own curves (an oracle bound).
@@ -27,6 +30,8 @@ struct PlanEvalOptions {
   // Cost of a move whose slip the model cannot answer; an uphill one costs at least the answer at
   // a gentler pitch without roll (the flight planner's rule, kNoAnswerBoundFactors).
   double unknown_slip_cost = 2.0;
+  // A move whose pessimistic slip (slip + sigma) exceeds this is lethal (SlipCostConfig's rule).
+  double lethal_slip_pct = 60.0;
 };
 
 int run_plan_eval(const PlanEvalOptions& options, std::string* report, std::string* err);

@@ -112,6 +112,10 @@ python3 - "$out/plan/metrics.json" <<'PY'
 import json, sys
 m = json.load(open(sys.argv[1]))
 g, s = m["geometric_only"], m["slip_aware"]
+# "no path" is a result plan-eval reports (no length, slip or time then), but not the one expected here.
+for name, v in (("geometric", g), ("slip-aware", s)):
+    if v["no_path"]:
+        print("FAIL: plan-eval found no %s path" % name); sys.exit(1)
 print("planning: geometric", {k: g[k] for k in ("length_m", "mean_true_slip_pct", "stuck")},
       "slip-aware (learned after the slope)", {k: s[k] for k in ("length_m", "mean_true_slip_pct", "stuck")})
 fails = []
