@@ -183,6 +183,37 @@ TEST(Navigation, SlipAwarePlannerGoesAroundTheSandSlopeGeometricGoesOver) {
   EXPECT_EQ(geo.follower->stop_reason(), StopReason::None);
 }
 
+// Directional slip: one sand cell on the 25-degree ridge face (rising along +x), priced for each
+// of the 8 move headings from its plane gradient. Straight up it (pitch 25 deg: 100 %) the move is
+// lethal; across it (pitch 0, roll 25 deg) or down it the same cell is cheap (FakeSlip: slip grows
+// with the uphill pitch only), and the diagonal uphill moves lie between.
+TEST(Navigation, DirectionalSlipDiffersForUphillAndCrossSlopeMovesOnTheSameCell) {
+  Rig r(true);
+  r.run(100);
+  ASSERT_EQ(r.planner->state(), PlanState::Following);
+  const std::int32_t n = r.planner->window_cells();
+  const double h = r.map.cell_m();
+  const auto ix = static_cast<std::int32_t>(std::floor(3.1 / h) - static_cast<double>(r.map.origin_gx()));
+  const auto iy = static_cast<std::int32_t>(std::floor(0.1 / h) - static_cast<double>(r.map.origin_gy()));
+  ASSERT_TRUE(ix > 0 && iy > 0 && ix < n && iy < n);
+  const auto cells = static_cast<std::size_t>(n) * static_cast<std::size_t>(n);
+  auto cost = [&](int k) { return r.planner->directional_costs()[static_cast<std::size_t>(k) * cells +
+                                                                 static_cast<std::size_t>(iy * n + ix)]; };
+  auto move = [](int dx, int dy) {
+    for (int k = 0; k < 8; ++k) {
+      if (kMoveDx[k] == dx && kMoveDy[k] == dy) return k;
+    }
+    return -1;
+  };
+  EXPECT_GE(cost(move(1, 0)), kLethalCost);   // uphill: 100 % predicted
+  EXPECT_LT(cost(move(0, 1)), 0.1f);          // along the contour: 0 % (+ sigma)
+  EXPECT_LT(cost(move(0, -1)), 0.1f);
+  EXPECT_LT(cost(move(-1, 0)), 0.1f);         // downhill
+  // Diagonal uphill: pitch atan(tan 25 / sqrt 2) = 18.3 deg, 73 % + sigma: lethal too (> 60 %).
+  EXPECT_GE(cost(move(1, 1)), kLethalCost);
+  EXPECT_LT(cost(move(-1, 1)), 0.1f);         // diagonal downhill
+}
+
 // A learned model without an answer for the 25-degree sand ridge (it learned up to 15 degrees):
 // "no valid answer" alone (2.0) is cheaper than the detour and the planner goes over; the answer
 // at a gentler pitch (12.5 degrees: 62.5 %, lethal) bounds the ridge's slip from below and the

@@ -1,5 +1,6 @@
 #pragma once
 // Slip quantities shared by the estimator, the associator, the regressors and the predictor.
+#include <cmath>
 #include <cstdint>
 
 #include "components/interfaces/Terrain.hpp"
@@ -31,6 +32,18 @@ struct TrainingExample {
   double pitch_rad = 0.0, roll_rad = 0.0;  // slopes the map held for the cell when it was seen
   double slip_pct[kSlipAxes] = {0, 0, 0};
 };
+
+// Slip depends on the slope along the direction of travel: the pitch (along heading_rad, > 0 uphill)
+// and roll (across it, > 0 rising to the left) of a plane gradient (dz/dx, dz/dy). One rule for what
+// the slip model is asked (the planner: each of its 8 move headings; plan-eval) and, with
+// directional learning, taught (the heading a step was driven on), as the simulator's truth reads
+// the slope at the rover's yaw.
+inline void slope_along(double gx, double gy, double heading_rad, double& pitch_rad, double& roll_rad) {
+  const double c = std::cos(heading_rad);
+  const double s = std::sin(heading_rad);
+  pitch_rad = std::atan(gx * c + gy * s);
+  roll_rad = std::atan(-gx * s + gy * c);
+}
 
 // A prediction for one map cell along a query heading.
 struct SlipPrediction {

@@ -18,13 +18,6 @@ float geometric_cost(const TraversalCostConfig& config, bool slope_known, bool o
   return static_cast<float>(slope_deg * config.slope_cost_per_deg);
 }
 
-void slope_along(double gx, double gy, double heading_rad, double& pitch_rad, double& roll_rad) {
-  const double c = std::cos(heading_rad);
-  const double s = std::sin(heading_rad);
-  pitch_rad = std::atan(gx * c + gy * s);
-  roll_rad = std::atan(-gx * s + gy * c);
-}
-
 double move_heading_rad(int k) {
   if (k < 0 || k >= 8) return 0.0;
   return std::atan2(static_cast<double>(kMoveDy[k]), static_cast<double>(kMoveDx[k]));

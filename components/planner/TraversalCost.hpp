@@ -20,6 +20,7 @@
 // pessimistic predicted slip exceeds lethal_slip_pct.
 #include <cstdint>
 
+#include "components/interfaces/Slip.hpp"
 #include "components/slip_map/SlipMap.hpp"
 
 namespace slipnav {
@@ -45,8 +46,8 @@ constexpr double kNoAnswerBoundFactors[kNoAnswerBoundSteps] = {1.0, 0.75, 0.5, 0
 // Geometric cost of a cell from its plane gradient (dz/dx, dz/dy). kLethalCost when not traversable.
 float geometric_cost(const TraversalCostConfig& config, bool slope_known, bool obstacle, double gx, double gy);
 
-// Pitch (along) and roll (across) of the plane gradient for a heading (radians).
-void slope_along(double gx, double gy, double heading_rad, double& pitch_rad, double& roll_rad);
+// Pitch (along) and roll (across) of the plane gradient for a heading: slope_along
+// (components/interfaces/Slip.hpp, shared with the learning side).
 
 // Heading (radians) of GridPlanner move k (kMoveDx/kMoveDy).
 double move_heading_rad(int k);
