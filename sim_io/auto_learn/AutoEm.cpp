@@ -158,7 +158,8 @@ bool m_step(const EmData& d, const EmConfig& cfg, bool fit_slip_now, Fit& f) {
   return true;
 }
 
-Fit run_restart(const EmData& d, const EmConfig& cfg, int restart, sim::Rng& rng) {
+Fit run_restart(const EmData& d, const EmConfig& all, int restart, sim::Rng& rng) {
+  const EmConfig cfg = detail::restart_config(all, restart);
   const bool slip = cfg.supervision == Supervision::Slip;
   const Eigen::Index n = d.x.rows();
   Fit f;
@@ -569,17 +570,40 @@ bool validate(const EmData& d, const EmConfig& cfg, int max_dims, bool need_full
   return true;
 }
 
+Start start_of(const EmConfig& cfg, int restart) {
+  if (cfg.supervision != Supervision::Slip) return Start::Vision;
+  if (cfg.residual_starts && restart % 4 == 2) return Start::VisionResidual;
+  if (cfg.residual_starts && restart % 4 == 3) return Start::Residual;
+  return restart % 2 == 1 ? Start::VisionSlip : Start::Vision;
+}
+
+EmConfig restart_config(const EmConfig& cfg, int restart) {
+  EmConfig c = cfg;
+  const Start s = start_of(cfg, restart);
+  if (s == Start::VisionResidual || s == Start::Residual) c.anneal_iterations = 1;
+  return c;
+}
+
 Eigen::MatrixXd seed_points(const EmData& d, const EmConfig& cfg, const Eigen::MatrixXd& pts, int restart) {
-  Eigen::MatrixXd out = pts;
-  if (cfg.supervision == Supervision::Slip && restart % 2 == 1) {
-    const Eigen::Index n = d.x.rows();
-    const Eigen::VectorXd z = Eigen::Map<const Eigen::VectorXd>(d.slip_pct.data(), n);
-    const double z_mean = detail::mean_of(z);
-    const Eigen::VectorXd centred = (z.array() - z_mean).matrix();
-    const double sd = std::sqrt(detail::mean_of(centred.cwiseAbs2())) + 1e-9;
-    out.conservativeResize(n, pts.cols() + 1);
-    out.col(pts.cols()) = centred / sd;
+  const Start start = start_of(cfg, restart);
+  if (start == Start::Vision) return pts;
+  const Eigen::Index n = d.x.rows();
+  Eigen::VectorXd z = Eigen::Map<const Eigen::VectorXd>(d.slip_pct.data(), n);
+  double scale = 1.0;
+  if (start != Start::VisionSlip) {
+    // What the slope does not explain: the residual of one curve fitted to every example.
+    EmComponent all;
+    fit_slip(d, Eigen::VectorXd::Ones(n), cfg, all);
+    for (Eigen::Index i = 0; i < n; ++i) z[i] -= slip_at(all, d.pitch_deg[static_cast<std::size_t>(i)]);
+    scale = cfg.residual_seed_weight > 0 ? cfg.residual_seed_weight : std::sqrt(static_cast<double>(pts.cols()));
   }
+  const Eigen::VectorXd centred = (z.array() - detail::mean_of(z)).matrix();
+  const double sd = std::sqrt(detail::mean_of(centred.cwiseAbs2())) + 1e-9;
+  const Eigen::VectorXd col = scale * centred / sd;
+  if (start == Start::Residual) return col;
+  Eigen::MatrixXd out = pts;
+  out.conservativeResize(n, pts.cols() + 1);
+  out.col(pts.cols()) = col;
   return out;
 }
 

@@ -8,10 +8,12 @@
 // weighted residual variance for σ_j². Supervision::None clusters on vision alone and fits the
 // slip curves afterwards with the vision responsibilities; Supervision::Labels takes r_ij from the
 // true labels (the human-label baseline). Several restarts (k-means++ seeding from a splitmix64
-// seed: deterministic). With slip the slip term's weight ramps up to 1 over the first
-// anneal_iterations (a continuation from the vision partition), and the winning restart is the one
-// that best predicts the training slip from vision alone (predictive log-likelihood); without
-// slip the best final log-likelihood wins.
+// seed: deterministic). With slip the vision starts ramp the slip term's weight up to 1 over the
+// first anneal_iterations (a continuation from the vision partition), the residual starts
+// (EmConfig::residual_starts) run at full weight from a clustering of what one slip curve leaves
+// unexplained, and the winning restart is the one that best predicts the training slip from
+// vision alone (predictive log-likelihood; EmConfig::select); without slip the best final
+// log-likelihood wins.
 // Regularisation (documented in docs/slip.md): covariance + cov_floor·I (features standardised
 // to unit spread); σ_j ≥ min_sigma_pct; ridge λ on the non-constant θ; a component whose weight
 // falls below min_component_examples is re-seeded at the worst-explained example (counted), at most
@@ -52,6 +54,14 @@ struct EmConfig {
   int min_examples_per_component = 5;
   int max_reseeds = 20;
   int anneal_iterations = 20;  // Slip: the slip term's weight ramps 1/20 .. 1 over these
+  // Slip: restarts 2 and 3 of every four start from the slip left over by one curve for all
+  // examples (residual) instead of vision alone, at full slip weight (no anneal): 2 seeds on
+  // vision and the residual jointly, 3 on the residual alone (docs/slip.md §7).
+  bool residual_starts = false;
+  double residual_seed_weight = 0;  // residual's scale in the joint seed (0: sqrt(d), as all of vision)
+  // Slip: the winning restart. Predictive: the best training-slip prediction from vision alone;
+  // Joint: the highest joint (vision + slip) log-likelihood of the training data.
+  enum class Select { Predictive, Joint } select = Select::Predictive;
   bool monotone = false;       // slip curve non-decreasing in pitch (fit_mfa sets it: chapter 4)
   int latent_dims = 2;         // fit_mfa: q, latent dimensions per factor analyser
   double psi_floor = 0.05;     // fit_mfa: noise variance floor on the standardised features

@@ -173,7 +173,8 @@ Pca pca(const Eigen::MatrixXd& x, int q) {
   return p;
 }
 
-MFit run_restart(const EmData& d, const EmConfig& cfg, const Pca& p, int restart, sim::Rng& rng) {
+MFit run_restart(const EmData& d, const EmConfig& all, const Pca& p, int restart, sim::Rng& rng) {
+  const EmConfig cfg = detail::restart_config(all, restart);
   const bool slip = cfg.supervision == Supervision::Slip;
   const Eigen::Index n = d.x.rows();
   MFit f;

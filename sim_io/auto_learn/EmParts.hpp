@@ -86,8 +86,16 @@ bool finish_labels(F& f, const Eigen::MatrixXd& hard, int iterations, const std:
   return true;
 }
 
-// Seed points of a restart: pts, with the standardised slip appended on odd restarts with slip
-// supervision (half the restarts seed on vision and slip jointly).
+// Which start a restart takes. Vision: k-means on pts (the visual features); VisionSlip: pts with
+// the standardised slip appended; VisionResidual: pts with the standardised residual of one slip
+// curve for every example appended (weight cfg.residual_seed_weight); Residual: that residual
+// alone. The residual starts (cfg.residual_starts, Slip only: restarts 2 and 3 of every four) run
+// at full slip weight from the first iteration.
+enum class Start { Vision, VisionSlip, VisionResidual, Residual };
+Start start_of(const EmConfig& cfg, int restart);
+// The restart's own configuration: no anneal for the residual starts.
+EmConfig restart_config(const EmConfig& cfg, int restart);
+// Seed points of a restart (start_of).
 Eigen::MatrixXd seed_points(const EmData& d, const EmConfig& cfg, const Eigen::MatrixXd& pts, int restart);
 
 // The EM iterations of one restart, both fits: re-seed emptied components, step(slip weight)
@@ -130,7 +138,8 @@ template <class F, class Run>
 bool best_restart(const EmConfig& cfg, Run run, EmResult& out) {
   F best;
   std::string why;
-  const auto score = [&](const F& f) { return cfg.supervision == Supervision::Slip ? f.predictive_ll : f.ll; };
+  const bool predictive = cfg.supervision == Supervision::Slip && cfg.select == EmConfig::Select::Predictive;
+  const auto score = [&](const F& f) { return predictive ? f.predictive_ll : f.ll; };
   for (int r = 0; r < (cfg.restarts > 1 ? cfg.restarts : 1); ++r) {
     F f = run(r);
     ++out.restarts_run;

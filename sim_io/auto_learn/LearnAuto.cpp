@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <limits>
 #include <memory>
 #include <opencv2/imgcodecs.hpp>
 
@@ -165,6 +167,40 @@ EmData make_data(const std::vector<AutoExample>& ex, const auto_terrain::AutoTer
     d.label.push_back(ex[i].true_class);
   }
   return d;
+}
+
+// MODELDIR/examples.csv: what the EM saw (the reduced features), for analysis outside the
+// program: split, x_0..x_{d-1}, pitch, slip X, true class (scoring only).
+bool write_examples_csv(const EmData& train, const EmData& test, const std::string& path) {
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  if (f == nullptr) return false;
+  std::fprintf(f, "split");
+  for (Eigen::Index r = 0; r < train.x.cols(); ++r) std::fprintf(f, ",x%d", static_cast<int>(r));
+  std::fprintf(f, ",pitch_deg,slip_x_pct,true_class\n");
+  for (const EmData* d : {&train, &test}) {
+    for (Eigen::Index i = 0; i < d->x.rows(); ++i) {
+      std::fprintf(f, "%s", d == &train ? "train" : "test");
+      for (Eigen::Index r = 0; r < d->x.cols(); ++r) std::fprintf(f, ",%.9g", d->x(i, r));
+      const std::size_t u = static_cast<std::size_t>(i);
+      std::fprintf(f, ",%.9g,%.9g,%d\n", d->pitch_deg[u], d->slip_pct[u], d->label[u]);
+    }
+  }
+  return std::fclose(f) == 0;
+}
+
+// MODELDIR/example_predictions.csv: per held-out example the predicted slip X (empty: not
+// answered), so that models answering different examples can be compared on the common ones.
+bool write_example_predictions(const std::vector<AutoExample>& test, const std::vector<double>& pred,
+                               const std::string& path) {
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  if (f == nullptr) return false;
+  std::fprintf(f, "example,pitch_deg,slip_x_pct,true_class,predicted_slip_x_pct\n");
+  for (std::size_t i = 0; i < test.size(); ++i) {
+    std::fprintf(f, "%zu,%.9g,%.9g,%d,", i, test[i].pitch_deg, test[i].slip_x_pct, test[i].true_class);
+    if (std::isfinite(pred[i])) std::fprintf(f, "%.9g", pred[i]);
+    std::fprintf(f, "\n");
+  }
+  return std::fclose(f) == 0;
 }
 
 // terrain.model: the dictionary with its k-NN database replaced by the training examples' feature
@@ -433,6 +469,10 @@ bool learn_auto(const LearnAutoOptions& o, LearnAutoReport& rep, std::string* er
   auto reduced = std::make_unique<auto_terrain::AutoTerrainModel>();
   fit_projection(train, o, *reduced);
   const EmData rtrain = make_data(train, *reduced), rtest = make_data(test, *reduced);
+  if (!write_examples_csv(rtrain, rtest, o.out_dir + "/examples.csv")) {
+    if (err) *err = "cannot write " + o.out_dir + "/examples.csv";
+    return false;
+  }
   auto model = std::make_unique<auto_terrain::AutoTerrainModel>();
   if (mfa) {
     if (!fit_factor_input(train, o, *model, err)) return false;
@@ -463,7 +503,7 @@ bool learn_auto(const LearnAutoOptions& o, LearnAutoReport& rep, std::string* er
   if (!write_terrain_model(dict, train, rep.fit, names, o.out_dir + "/terrain.model", err)) return false;
 
   // Held-out examples: vision-only prediction Σ_j P(j|x) f(y; θ_j) with the flight model's functions.
-  std::vector<double> ex_err;
+  std::vector<double> ex_err, ex_pred(test.size(), std::numeric_limits<double>::quiet_NaN());
   const auto_terrain::AutoSlipModel slip_model(*model);
   for (std::size_t i = 0; i < test.size(); ++i) {
     double x[auto_terrain::kMaxAutoInputDims];
@@ -480,9 +520,14 @@ bool learn_auto(const LearnAutoOptions& o, LearnAutoReport& rep, std::string* er
       mass += p.p[j];
     }
     if (mass < 0.5) continue;
+    ex_pred[i] = mean / mass;
     ex_err.push_back(mean / mass - test[i].slip_x_pct);
   }
   rep.example_slip_x_rmse_pct = rmse(ex_err);
+  if (!write_example_predictions(test, ex_pred, o.out_dir + "/example_predictions.csv")) {
+    if (err) *err = "cannot write " + o.out_dir + "/example_predictions.csv";
+    return false;
+  }
   std::size_t lwpr_answers = 0;
   if (!test.empty()) {
     rep.knn3_slip_x_rmse_pct = knn3_rmse(rtrain, rtest);
@@ -547,6 +592,8 @@ bool learn_auto(const LearnAutoOptions& o, LearnAutoReport& rep, std::string* er
       .add("iterations", rep.fit.iterations)
       .add("converged", rep.fit.converged)
       .add("restarts", rep.fit.restarts_run)
+      .add("residual_starts", o.em.residual_starts)
+      .add("select", o.em.select == EmConfig::Select::Joint ? "joint" : "predictive")
       .add_raw("restart_log_likelihoods", json_number_array(rep.fit.restart_log_likelihoods))
       .add_raw("restart_predictive_log_likelihoods", json_number_array(rep.fit.restart_predictive_log_likelihoods))
       .add("components_reseeded", rep.fit.reseeded)

@@ -1,5 +1,6 @@
 // `slipnav learn-auto --streams A,B,... --out MODELDIR --components K --supervision none|slip|labels
-//  [--method gmm|mfa] [--latent-dims Q] [--psi-floor F] [--test C,D] [--seed N] [--restarts R] [--histogram-dims H] [--textons T] [--no-replay]`
+//  [--method gmm|mfa] [--latent-dims Q] [--psi-floor F] [--test C,D] [--seed N] [--restarts R] [--histogram-dims H] [--textons T] [--no-replay]
+//  [--residual-starts 0|1] [--residual-seed-weight W] [--select predictive|joint] [--anneal-iterations N]`
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -30,7 +31,7 @@ std::vector<std::string> comma_list(const std::string& s) {
 
 Job declare_learn_auto(CLI::App& cmd) {
   struct Options {
-    std::string streams, test, supervision = "slip";
+    std::string streams, test, supervision = "slip", select = "predictive";
     bool no_replay = false;
     auto_learn::LearnAutoOptions learn;
   };
@@ -50,6 +51,16 @@ Job declare_learn_auto(CLI::App& cmd) {
       ->check(CLI::Range(1e-6, 10.0));
   cmd.add_option("--seed", o->learn.em.seed, "EM restarts' seed");
   cmd.add_option("--restarts", o->learn.em.restarts, "EM restarts")->check(CLI::Range(1, 1000));
+  cmd.add_option("--anneal-iterations", o->learn.em.anneal_iterations,
+                 "slip: iterations over which the slip term's weight ramps up to 1 (vision starts)")
+      ->check(CLI::Range(1, 1000));
+  cmd.add_option("--residual-starts", o->learn.em.residual_starts,
+                 "slip: half the restarts start from one curve's slip residual, unannealed (1) or none (0)");
+  cmd.add_option("--residual-seed-weight", o->learn.em.residual_seed_weight,
+                 "slip: the residual's scale in the joint vision+residual seed (0: sqrt of the feature dimension)")
+      ->check(CLI::Range(0.0, 100.0));
+  cmd.add_option("--select", o->select, "slip: winning restart by predictive (vision-only) or joint likelihood")
+      ->check(one_of({"predictive", "joint"}));
   cmd.add_option("--cov-prior", o->learn.em.cov_prior_examples,
                  "covariance shrinkage toward the pooled covariance, in examples (0: none)")
       ->check(CLI::Range(0.0, 1e6));
@@ -63,6 +74,7 @@ Job declare_learn_auto(CLI::App& cmd) {
     l.test_streams = comma_list(o->test);
     l.replay_test = !o->no_replay;
     (void)auto_learn::parse_supervision(o->supervision, l.em.supervision);
+    l.em.select = o->select == "joint" ? auto_learn::EmConfig::Select::Joint : auto_learn::EmConfig::Select::Predictive;
     auto_learn::LearnAutoReport rep;
     std::string err;
     if (!auto_learn::learn_auto(l, rep, &err)) {

@@ -26,9 +26,9 @@ double truth_slip(int cls, double pitch) {
   }
 }
 
-EmData make(std::uint64_t seed, int per_class) {
+EmData make(std::uint64_t seed, int per_class, double look_alike_gap = 0.6) {
   sim::Rng rng(seed);
-  const double cx[4][2] = {{0.0, 0.0}, {0.6, 0.0}, {-4.0, 3.0}, {4.0, 3.0}};
+  const double cx[4][2] = {{0.0, 0.0}, {look_alike_gap, 0.0}, {-4.0, 3.0}, {4.0, 3.0}};
   EmData d;
   d.x.resize(4 * per_class, 2);
   for (int c = 0; c < 4; ++c) {
@@ -91,6 +91,47 @@ TEST(AutoEm, SlipSupervisionSeparatesLookAlikesAndMergesSlipAlikes) {
   // Terrain agreement (Hungarian) on the training examples: slip supervision recovers the classes.
   std::printf("agreement: none %.3f, slip %.3f\n", agreement(none, train), agreement(slip, train));
   EXPECT_GT(agreement(slip, train), agreement(none, train) + 0.1);
+}
+
+// The thesis's K = 3 case (as the auto-supervision scenario): three components for four terrains,
+// where vision alone groups {0 + 1} {2} {3} and the slip says {0} {1} {2 + 3}. Started from vision's
+// clustering and annealed, EM with slip stays in vision's partition (the same model as without
+// slip); the starts from the residual of one slip curve for every example find the slip's.
+int majority_component(const EmResult& r, const EmData& d, int cls) {
+  std::vector<double> mass(r.components.size(), 0.0);
+  for (Eigen::Index i = 0; i < d.x.rows(); ++i) {
+    if (d.label[static_cast<std::size_t>(i)] != cls) continue;
+    for (Eigen::Index j = 0; j < r.resp.cols(); ++j) mass[static_cast<std::size_t>(j)] += r.resp(i, j);
+  }
+  return static_cast<int>(std::max_element(mass.begin(), mass.end()) - mass.begin());
+}
+
+TEST(AutoEm, ResidualStartsFindTheSlipPartitionVisionStartsMiss) {
+  const EmData train = make(11, 60), test = make(12, 200);
+  EmConfig c;
+  c.components = 3;
+  c.supervision = Supervision::None;
+  EmResult none, vision_starts, residual_starts;
+  ASSERT_TRUE(fit_em(train, c, none)) << none.error;
+  c.supervision = Supervision::Slip;
+  c.residual_starts = false;
+  ASSERT_TRUE(fit_em(train, c, vision_starts)) << vision_starts.error;
+  c.residual_starts = true;
+  ASSERT_TRUE(fit_em(train, c, residual_starts)) << residual_starts.error;
+  const double r_none = heldout_rmse(none, test), r_vision = heldout_rmse(vision_starts, test),
+               r_residual = heldout_rmse(residual_starts, test);
+  std::printf("K = 3 held-out RMSE: none %.2f, slip from vision starts %.2f, with residual starts %.2f\n", r_none,
+              r_vision, r_residual);
+  EXPECT_NEAR(r_vision, r_none, 0.05);  // stays in vision's partition
+  EXPECT_LT(r_residual, 0.85 * r_none) << r_residual << " vs " << r_none;
+  // The look-alikes 0 and 1 apart, the slip-alikes 2 and 3 together.
+  EXPECT_NE(majority_component(residual_starts, train, 0), majority_component(residual_starts, train, 1));
+  EXPECT_EQ(majority_component(residual_starts, train, 2), majority_component(residual_starts, train, 3));
+  EXPECT_EQ(majority_component(vision_starts, train, 0), majority_component(vision_starts, train, 1));
+  // The winner is a residual start (restarts 2 and 3 of every four).
+  const auto& p = residual_starts.restart_predictive_log_likelihoods;
+  const int winner = static_cast<int>(std::max_element(p.begin(), p.end()) - p.begin());
+  EXPECT_GE(winner % 4, 2) << winner;
 }
 
 TEST(AutoEm, SameSeedSameModelAndRestartsAreReported) {
