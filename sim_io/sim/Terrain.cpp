@@ -55,6 +55,7 @@ SoilParams soil(const char* name, double phi, double c, double K, double n = 1.0
 
 constexpr double kWheelLoadN = 30.0 * 9.81 / 6.0;
 constexpr double kContactM2 = 0.10 * 0.05;
+constexpr double kAutoSupervisionMaxSlopeDeg = 15.0;  // auto-supervision: steepest slope (make_scenario)
 
 // The class table. Granular classes take docs/science.md §8's published parameters; the others are
 // documented stand-ins (see docs/formats.md).
@@ -200,7 +201,7 @@ void loop_waypoints(Scenario& s, Rng& rng, double cx, double cy, double radius, 
 }
 
 void natural_terrain(Scenario& s, Rng& rng, std::uint64_t seed, double hill_amp_max, bool crater,
-                     const std::vector<double>& weights, int rock_class) {
+                     const std::vector<double>& weights, int rock_class, double max_slope_deg = 28.0) {
   Terrain& t = s.terrain;
   // Features are placed on the route (waypoints made first) so a traverse meets slopes: hills beside
   // waypoints 1, 3 and 5, the crater rim across the leg towards waypoint 2; more hills elsewhere.
@@ -241,7 +242,8 @@ void natural_terrain(Scenario& s, Rng& rng, std::uint64_t seed, double hill_amp_
     }
   }
   // Keep the rover-scale slopes within the range: scale the relief so the steepest slope
-  // (over 0.6 m, the rover's footprint) is at most 28 degrees.
+  // (over 0.6 m, the rover's footprint) is at most max_slope_deg (28 degrees unless the scenario
+  // says otherwise).
   double max_grad = 0;
   for (int j = 6; j < t.ny - 6; j += 2) {
     for (int i = 6; i < t.nx - 6; i += 2) {
@@ -251,7 +253,7 @@ void natural_terrain(Scenario& s, Rng& rng, std::uint64_t seed, double hill_amp_
       max_grad = std::max(max_grad, std::hypot(gx, gy));
     }
   }
-  const double limit = std::tan(28.0 * kPi / 180.0);
+  const double limit = std::tan(max_slope_deg * kPi / 180.0);
   if (max_grad > limit) {
     const float k = static_cast<float>(limit / max_grad);
     for (float& h : t.height) h *= k;
@@ -369,7 +371,11 @@ bool make_scenario(const std::string& name, std::uint64_t seed, Scenario& s) {
     for (const char* c : {"soil", "loose-sand", "crusted-sand", "gravel"}) t.classes.push_back(make_class(c));
     t.classes[3].slip = t.classes[0].slip;
     loop_waypoints(s, rng, 0, 0, 5.5, 8);
-    natural_terrain(s, rng, seed, 1.2, true, {0.25, 0.25, 0.25, 0.25}, -1);  // gentler than mars-yard
+    // Gentler than mars-yard, and no slope over 15°: beyond it loose sand stalls (64-100 % slip,
+    // ALGORITHMS.md §9: 91 % at 20°), the steep stretch of a held-out traverse lies beyond every
+    // class's training slopes, and one curve for every terrain then beats the true classes from
+    // the truth alone (docs/slip.md §7), so no supervision can matter.
+    natural_terrain(s, rng, seed, 1.2, true, {0.25, 0.25, 0.25, 0.25}, -1, kAutoSupervisionMaxSlopeDeg);
     const double turn = rng.uniform(0, 2 * kPi);
     std::uint8_t order[kSectors];
     for (int g = 0; g < kSectors; g += 4) {  // each run of four sectors: the four classes, shuffled

@@ -352,11 +352,40 @@ TEST(Scenario, AutoSupervisionLookAlikesSlipDifferently) {
   for (int i = 0; i < 4; ++i) EXPECT_GT(seen[static_cast<std::size_t>(i)], 5) << sc.terrain.classes[static_cast<std::size_t>(i)].name;
 }
 
+// No slope on the auto-supervision terrain steeper than 15° (over the rover's 0.6 m footprint):
+// beyond it loose sand stalls, and the held-out traverse's steep stretches lay outside every
+// class's training slopes, so one curve beat the true classes (docs/slip.md §7). mars-yard keeps
+// its 28° relief.
+TEST(Scenario, AutoSupervisionSlopesStayBelowFifteenDegrees) {
+  constexpr double kDeg = 180.0 / 3.14159265358979323846;
+  for (const char* name : {"auto-supervision", "mars-yard"}) {
+    for (std::uint64_t seed : {3u, 7u, 11u}) {
+      sim::Scenario sc;
+      ASSERT_TRUE(sim::make_scenario(name, seed, sc));
+      const sim::Terrain& t = sc.terrain;
+      double steepest = 0;
+      for (double y = t.origin_y + 0.5; y < t.origin_y + t.size_y() - 0.5; y += 0.1) {
+        for (double x = t.origin_x + 0.5; x < t.origin_x + t.size_x() - 0.5; x += 0.1) {
+          double gx = 0, gy = 0;
+          t.gradient(x, y, 0.3, gx, gy);
+          steepest = std::max(steepest, std::atan(std::hypot(gx, gy)) * kDeg);
+        }
+      }
+      if (std::string(name) == "auto-supervision") {
+        EXPECT_LE(steepest, 15.2) << "seed " << seed;
+      } else {
+        EXPECT_GT(steepest, 20.0) << "seed " << seed;  // unchanged: up to 28°
+      }
+    }
+  }
+}
+
 // The look-alikes must be driven over the same slopes, or slope alone explains their slip and
 // neither vision, slip nor labels can matter (docs/slip.md §7: with eight sectors each class sat
 // on one or two hillsides). Along the first half of the waypoint loop (what a 90 s traverse
 // drives), per seed: every class appears in at least two separate stretches, and the up-slopes
-// under the two sands overlap by at least 4° (the steepest 80 % of each one's samples).
+// under the two sands overlap by at least 2° (the middle 80 % of each one's samples; 4° before the
+// relief was capped at 15°, when the bands were about twice as wide).
 TEST(Scenario, AutoSupervisionClassesShareTheSlopes) {
   constexpr double kDeg = 180.0 / 3.14159265358979323846;
   for (std::uint64_t seed : {3u, 7u, 11u}) {
@@ -390,7 +419,7 @@ TEST(Scenario, AutoSupervisionClassesShareTheSlopes) {
     double lo1 = 0, hi1 = 0, lo2 = 0, hi2 = 0;
     band(1, lo1, hi1);
     band(2, lo2, hi2);
-    EXPECT_GE(std::min(hi1, hi2) - std::max(lo1, lo2), 4.0)
+    EXPECT_GE(std::min(hi1, hi2) - std::max(lo1, lo2), 2.0)
         << "seed " << seed << ": loose-sand " << lo1 << ".." << hi1 << ", crusted-sand " << lo2 << ".." << hi2;
   }
 }
