@@ -44,7 +44,21 @@ class RateGroup {
   Status add(Component& component, std::int64_t budget_ns, std::uint32_t work_units = 0,
              std::int64_t ns_per_unit = 0, std::int64_t fixed_ns = 0);
 
-  bool due(std::uint64_t tick) const { return divider_ != 0 && tick % divider_ == offset_; }
+  // Also runs on the ticks t with bit (t % period) of mask set (period 1..32; e.g. the odd ticks
+  // no other group uses). Only before the group is added to a scheduler.
+  Status also_on(std::uint32_t period, std::uint32_t mask) {
+    if (period == 0 || period > 32) return Status::InvalidArgument;
+    extra_period_ = period;
+    extra_mask_ = mask;
+    return Status::Ok;
+  }
+  bool due(std::uint64_t tick) const {
+    if (divider_ == 0) return false;
+    if (tick % divider_ == offset_) return true;
+    return extra_period_ != 0 && ((extra_mask_ >> (tick % extra_period_)) & 1u) != 0;
+  }
+  std::uint32_t extra_period() const { return extra_period_; }
+  std::uint32_t extra_mask() const { return extra_mask_; }
   const char* name() const { return name_; }
   std::uint32_t divider() const { return divider_; }
   std::uint32_t offset() const { return offset_; }
@@ -71,6 +85,8 @@ class RateGroup {
   const char* name_;
   std::uint32_t divider_;
   std::uint32_t offset_;
+  std::uint32_t extra_period_ = 0;
+  std::uint32_t extra_mask_ = 0;
   StaticVector<Member, kMaxMembers> members_;
   std::uint64_t cycles_ = 0;
   std::int64_t max_cycle_ns_ = 0;

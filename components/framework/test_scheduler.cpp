@@ -202,6 +202,22 @@ TEST(Scheduler, RateGroupsRunAtDividersOffsetsAndInMemberOrder) {
   EXPECT_EQ(scheduler.deadline_overruns(), 0u);
 }
 
+// A group also due on extra ticks (FlightSystem: the index on the free odd ticks 1, 11, 13, 17
+// mod 20 when its classifier is charged by estimate): its own offset and the mask's ticks.
+TEST(Scheduler, RateGroupAlsoRunsOnTheTicksOfItsExtraMask) {
+  RateGroup index("10Hz-index", 10, 5);
+  EXPECT_EQ(index.also_on(0, 1u), Status::InvalidArgument);
+  EXPECT_EQ(index.also_on(33, 1u), Status::InvalidArgument);
+  std::uint32_t before = 0;
+  for (std::uint64_t t = 0; t < 20; ++t) before |= index.due(t) ? 1u << t : 0u;
+  EXPECT_EQ(before, (1u << 5) | (1u << 15));
+  ASSERT_EQ(index.also_on(20, (1u << 1) | (1u << 11) | (1u << 13) | (1u << 17)), Status::Ok);
+  std::uint32_t after = 0;
+  for (std::uint64_t t = 40; t < 60; ++t) after |= index.due(t) ? 1u << (t - 40) : 0u;
+  EXPECT_EQ(after, (1u << 1) | (1u << 5) | (1u << 11) | (1u << 13) | (1u << 15) | (1u << 17));
+  EXPECT_EQ(index.extra_period(), 20u);
+}
+
 TEST(Scheduler, DetectsCycleSlipAndMemberOverBudgetDeterministically) {
   SimClock clock(0);
   EventLog events;
