@@ -151,6 +151,11 @@ Status FlightSystem::build_topology() {
       }
     }
   }
+  // A classifier charged by its estimate (the texton model flown alone: a near patch is most of
+  // a run, docs/reliability.md) also gets the odd ticks no other 5/10 Hz group uses: 1, 11, 13
+  // and 17 mod 20 (slopes 3, predict 7, plan 9 and 19, the index's own 5 and 15; VO even).
+  constexpr std::uint32_t kFreeOddTicks = (1u << 1) | (1u << 11) | (1u << 13) | (1u << 17);
+  if (s == Status::Ok && index_.classifier_estimates_cost()) s = groups_[kIndex].also_on(20, kFreeOddTicks);
   for (int g = 0; g < kGroups && s == Status::Ok; ++g) {
     if (g == kPlan && !nav) continue;  // the planner's group exists only when it flies
     if (g == kVo && config_.pose_source == PoseSourceMode::Stream) continue;  // no member

@@ -210,7 +210,7 @@ class FlightSystem final : private PosedPairSink {
   RateGroup groups_[kGroups] = {
       {"100Hz", 1, 0},       {"50Hz-vo", 2, 0},  // even ticks
       {"perception", 1, 0}, {"5Hz-map", 20, 3},
-      {"10Hz-index", 10, 5},  // ticks 5 and 15 mod 20
+      {"10Hz-index", 10, 5},  // ticks 5 and 15 mod 20 (+ 1, 11, 13, 17: a classifier charged by estimate)
       {"5Hz-predict", 20, 7}, {"1Hz", 100, 50},
       {"10Hz-plan", 10, 9},  // ticks 9 and 19 mod 20 (navigation only)
   };

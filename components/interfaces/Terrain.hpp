@@ -52,6 +52,16 @@ class PatchClassifier {
     return 0;
   }
   virtual std::uint32_t last_cost_units() const { return 0; }
+  // A classifier whose cost is known only after it ran and that has no cheaper stage to decide
+  // at (the texton model flown alone) estimates what a patch of `pixels` at `range_m` will cost
+  // (an upper envelope of what it counted before, per range band); the caller admits the patch
+  // on the estimate, cuts it smaller when even a whole cycle cannot hold it, and settles on
+  // last_cost_units() after. 0: no estimate (min_cost_units() or the caller's own figure).
+  virtual std::uint32_t estimate_cost_units(std::int32_t pixels, float range_m) const {
+    (void)pixels;
+    (void)range_m;
+    return 0;
+  }
   // The most the next classify() may use (a reporting classifier that can decide more cheaply
   // skips work that would not fit: the cascade then decides at its last cheap stage). 0: no limit.
   virtual void limit_next_cost_units(std::uint32_t units) { (void)units; }

@@ -286,6 +286,73 @@ void MapCellIndex::charge_reported(WorkBudget& budget, std::uint32_t taken) {
   cost_overflow_units_ += extra - fit;  // of which past the cycle's limit
 }
 
+std::uint32_t MapCellIndex::cut_units(std::int32_t side) const {
+  return static_cast<std::uint32_t>(std::ceil(config_.cut_cost_units_per_pixel * static_cast<float>(side * side)));
+}
+
+MapCellIndex::Admit MapCellIndex::admit_patch(float area, float range_m, WorkBudget& budget, PatchAdmission& a) {
+  std::int32_t side = static_cast<std::int32_t>(std::lround(std::sqrt(static_cast<double>(area))));
+  if (side < config_.patch_min_px) side = config_.patch_min_px;
+  if (side > config_.patch_max_px) side = config_.patch_max_px;
+  a.least = classifier_.min_cost_units(side * side);
+  a.estimate = a.least > 0 ? 0u : classifier_.estimate_cost_units(side * side, range_m);
+  if (a.estimate > 0 && budget.limit() != 0) {
+    // Cut smaller until the estimate fits the cycle's share (bounded: one step a pixel of side).
+    const double cap = static_cast<double>(config_.estimated_patch_cycle_fraction) * budget.limit();
+    while (side > config_.patch_min_px && static_cast<double>(a.estimate + cut_units(side)) > cap) {
+      --side;
+      a.estimate = classifier_.estimate_cost_units(side * side, range_m);
+    }
+  }
+  a.side = side;
+  if (a.estimate > 0 && budget.limit() != 0 && a.estimate + cut_units(side) > budget.limit()) return Admit::TooCostly;
+  const std::uint32_t pixels = static_cast<std::uint32_t>(side * side);
+  if (a.least > 0) {
+    a.cost = a.least + cut_units(side);
+  } else if (a.estimate > 0) {
+    a.cost = a.estimate + cut_units(side);
+  } else {
+    a.cost = pixels + config_.patch_fixed_cost_units;
+  }
+  a.left = budget.remaining();
+  if (!budget.take(a.cost)) {
+    if (budget.used() != 0) return Admit::Wait;
+    (void)budget.take(budget.remaining());  // a patch larger than a whole cycle runs alone
+  }
+  patch_units_ += a.cost;
+  return Admit::Admitted;
+}
+
+bool MapCellIndex::readmit_at_range(WorkBudget& budget, PatchAdmission& a, float range_m) {
+  if (a.estimate == 0) return true;
+  const std::uint32_t again = classifier_.estimate_cost_units(a.side * a.side, range_m);
+  if (again <= a.estimate) return true;
+  const std::uint32_t more = again - a.estimate;
+  if (!budget.take(more)) {
+    // Waiting helps only when a fresh cycle holds it (else it would wait for ever): then charge.
+    if (budget.limit() == 0 || a.cost + more <= budget.limit()) return false;
+    budget.charge(more);
+  }
+  a.estimate = again;
+  a.cost += more;
+  patch_units_ += more;
+  return true;
+}
+
+void MapCellIndex::settle_estimate(WorkBudget& budget, const PatchAdmission& a, bool ran) {
+  if (a.estimate == 0) return;
+  const std::uint32_t actual = ran ? classifier_.last_cost_units() + cut_units(a.side) : 0u;
+  if (actual > a.cost) {
+    const std::uint32_t extra = actual - a.cost;
+    const std::uint32_t fit = extra < budget.remaining() ? extra : budget.remaining();
+    cost_overflow_units_ += extra - fit;  // past the cycle's limit
+    patch_units_ += extra;
+  } else {
+    patch_units_ -= a.cost - actual;
+  }
+  budget.settle(a.cost, actual);
+}
+
 bool MapCellIndex::take_scan(WorkBudget& budget) {
   if (scan_count_ == 0) {
     if (!budget.take(1)) return false;
@@ -324,42 +391,40 @@ CellTerrainState MapCellIndex::classify_cell(std::int32_t cell, WorkBudget& budg
         return CellTerrainState::Classified;
       }
     }
-    std::int32_t side = static_cast<std::int32_t>(std::lround(std::sqrt(static_cast<double>(o.footprint_px2))));
-    if (side < config_.patch_min_px) side = config_.patch_min_px;
-    if (side > config_.patch_max_px) side = config_.patch_max_px;
+    PatchAdmission a;
+    const Admit admitted = admit_patch(o.footprint_px2, o.range_m, budget, a);
+    if (admitted == Admit::Wait) return CellTerrainState::NeedsBudget;
+    if (admitted == Admit::TooCostly) {
+      ++costly_skips_;
+      return have ? CellTerrainState::Classified : CellTerrainState::NoView;
+    }
+    const std::int32_t side = a.side;
     const std::uint32_t pixels = static_cast<std::uint32_t>(side * side);
-    const std::uint32_t least = classifier_.min_cost_units(side * side);
-    const std::uint32_t cost =
-        least > 0 ? least + static_cast<std::uint32_t>(std::ceil(config_.cut_cost_units_per_pixel * static_cast<float>(pixels)))
-                  : pixels + config_.patch_fixed_cost_units;
-    const std::uint32_t left = budget.remaining();
-    if (!budget.take(cost)) {
-      if (budget.used() != 0) return CellTerrainState::NeedsBudget;
-      (void)budget.take(budget.remaining());  // a patch larger than a whole cycle runs alone
-    }
-    patch_units_ += cost;
     ScopedImagePin pin(ring_, o.view);
-    if (!ok(pin.status())) {  // overwritten since: drop the observation, try the next best
-      ++stale_views_;
+    Projector p;
+    float quad[8], area = 0, range = 0;
+    if (ok(pin.status())) setup_projector(*pin.view().meta, pin.view().image.width, pin.view().image.height, p);
+    // Overwritten since, or its height changed (no longer fully visible): drop the observation,
+    // try the next best.
+    if (!ok(pin.status()) || !project(p, cell, quad, area, range)) {
+      if (!ok(pin.status())) ++stale_views_;
+      settle_estimate(budget, a, false);
       e.obs[best] = e.obs[e.n_obs - 1];
       --e.n_obs;
       continue;
     }
-    Projector p;
-    setup_projector(*pin.view().meta, pin.view().image.width, pin.view().image.height, p);
-    float quad[8], area = 0, range = 0;
-    if (!project(p, cell, quad, area, range)) {  // height changed: no longer fully visible
-      e.obs[best] = e.obs[e.n_obs - 1];
-      --e.n_obs;
-      continue;
+    if (!readmit_at_range(budget, a, range)) {
+      settle_estimate(budget, a, false);
+      return CellTerrainState::NeedsBudget;
     }
     const std::int32_t channels = config_.patch_channels;
     cut_patch(pin.view().image, quad, side, channels);
     const ConstImageU8 patch(patch_, side, side, side * channels, channels);
     ClassDistribution classes;
-    if (least > 0) classifier_.limit_next_cost_units(left > cost ? left : cost);
+    if (a.least > 0) classifier_.limit_next_cost_units(a.left > a.cost ? a.left : a.cost);
     const Status st = classifier_.classify(patch, range, classes);
-    if (least > 0) charge_reported(budget, least);
+    if (a.least > 0) charge_reported(budget, a.least);
+    settle_estimate(budget, a, true);
     ++patches_classified_;
     pixels_classified_ += pixels;
     footprint_pixels_ += static_cast<std::uint64_t>(area);

@@ -27,7 +27,10 @@
 // after (WorkBudget::charge: past the limit too, so the cycle ends overdrawn; counted in
 // cost_overflow_units). A decision the classifier calls provisional (a cascade's early exit) is
 // looked at again whenever a view at least provisional_view_factor x as large exists, whatever its
-// confidence. A patch is never split: when the whole cycle's budget is smaller than one patch, the patch still runs
+// confidence. A classifier that estimates its cost (the texton model flown alone) is admitted on
+// its estimate + the cut, the patch cut smaller until that fits estimated_patch_cycle_fraction of
+// a cycle (a view whose smallest patch does not fit a whole cycle is not used: costly_skips), the
+// estimate re-taken at the re-projected range, and settled on what it reports using after. A patch is never split: when the whole cycle's budget is smaller than one patch, the patch still runs
 // alone in a fresh cycle (size the budget for patch_max_px: FlightSystem refuses less).
 // Counters (accessors, telemetry channels "patch_index.*"): images_received, images_processed
 // (distinct images any of whose pixels were classified), patches_classified, cells_classified
@@ -97,6 +100,13 @@ struct MapCellIndexConfig {
   // ~75 instructions a pixel measured on large patches, ~120 with many small far ones (per-row
   // work); cut + classifier together charged 1.01x their instructions (timing.cost_model).
   float cut_cost_units_per_pixel = 0.04f;
+  // A classifier that estimates its cost (PatchClassifier::estimate_cost_units() > 0, the texton
+  // model flown alone) is admitted on its estimate + the cut, and settled on what it reports
+  // after (WorkBudget::settle). Its near patches cost several cycles' worth (a 44 px patch
+  // ~9,000 units against a 2,270-unit run): the patch is cut smaller, down to patch_min_px,
+  // until its estimate fits this fraction of a whole cycle (the rest holds what the estimate,
+  // an envelope of the past, may miss).
+  float estimated_patch_cycle_fraction = 0.9f;
 };
 
 struct CellObservation {
@@ -122,6 +132,9 @@ class MapCellIndex final : public Component, public ViewSink, public CellTerrain
   std::size_t object_bytes() const override { return sizeof(*this); }
   EventTable event_table() const override;
   const MapCellIndexConfig& config() const { return config_; }
+  // The classifier estimates its cost (PatchClassifier::estimate_cost_units(): the texton model
+  // flown alone) and is admitted and settled on it.
+  bool classifier_estimates_cost() const { return classifier_.estimate_cost_units(1, 0.0f) > 0; }
 
   // Queues a newly arrived image for projection. CapacityExceeded (counted, event) when the queue
   // of pending images is full; InvalidArgument on an invalid handle.
@@ -164,6 +177,8 @@ class MapCellIndex final : public Component, public ViewSink, public CellTerrain
   std::uint64_t pending_drops() const { return pending_drops_; }
   // Units a cost-reporting classifier used beyond its cycle's limit (charged as overdraw).
   std::uint64_t cost_overflow_units() const { return cost_overflow_units_; }
+  // Views an estimating classifier could not afford even at patch_min_px (Admit::TooCostly).
+  std::uint64_t costly_skips() const { return costly_skips_; }
   // Units charged, by kind of work: projections of new images, patches (cut + classifier), scans.
   std::uint64_t projection_units() const { return projection_units_; }
   std::uint64_t patch_units() const { return patch_units_; }
@@ -199,6 +214,27 @@ class MapCellIndex final : public Component, public ViewSink, public CellTerrain
   bool region_step(WorkBudget& budget);
   bool nearest_step(WorkBudget& budget);
   CellTerrainState classify_cell(std::int32_t cell, WorkBudget& budget);
+  // A patch's side and the units taken for it before it runs.
+  struct PatchAdmission {
+    std::int32_t side = 0;
+    std::uint32_t cost = 0;      // taken: the classifier's least / estimated / declared cost + the cut
+    std::uint32_t least = 0;     // a reporting classifier's least cost (the cascade), else 0
+    std::uint32_t estimate = 0;  // an estimating classifier's estimate (the texton model), else 0
+    std::uint32_t left = 0;      // what was left of the cycle before
+  };
+  // Sizes the patch of a view of footprint `area` at `range_m` and takes its cost. Wait: it does
+  // not fit what is left of this cycle (and the cycle has already been used); TooCostly: an
+  // estimating classifier's smallest patch does not fit a whole cycle (a far band's large k-NN
+  // database): the view is not used (the cell waits for a nearer one).
+  enum class Admit : std::uint8_t { Admitted, Wait, TooCostly };
+  Admit admit_patch(float area, float range_m, WorkBudget& budget, PatchAdmission& a);
+  // The estimate again at the re-projected range (its band may differ from the recorded view's):
+  // takes the difference when it is more. False: it does not fit this cycle (wait for the next).
+  bool readmit_at_range(WorkBudget& budget, PatchAdmission& a, float range_m);
+  std::uint32_t cut_units(std::int32_t side) const;
+  // After the patch ran (or was dropped unrun: ran = false), replaces an estimate by what the
+  // classifier reported.
+  void settle_estimate(WorkBudget& budget, const PatchAdmission& a, bool ran);
   // Charges what a cost-reporting classifier used beyond the `taken` units already charged.
   void charge_reported(WorkBudget& budget, std::uint32_t taken);
   // One cell of a query looked at: false when the scan unit it needs does not fit.
@@ -235,7 +271,7 @@ class MapCellIndex final : public Component, public ViewSink, public CellTerrain
   std::uint64_t images_received_ = 0, images_processed_ = 0, patches_classified_ = 0, cells_classified_ = 0;
   std::uint64_t pixels_classified_ = 0, footprint_pixels_ = 0, observations_recorded_ = 0, cells_projected_ = 0;
   std::uint64_t stale_views_ = 0, obstacle_skips_ = 0, relooks_ = 0, classifier_failures_ = 0, pending_drops_ = 0;
-  std::uint64_t cost_overflow_units_ = 0;
+  std::uint64_t cost_overflow_units_ = 0, costly_skips_ = 0;
   std::uint64_t projection_units_ = 0, patch_units_ = 0, scan_units_ = 0;
   std::uint32_t scan_count_ = 0;  // cells scanned since the last scan unit was charged
   ChannelId ch_received_ = kInvalidChannel, ch_processed_ = kInvalidChannel, ch_patches_ = kInvalidChannel,

@@ -497,6 +497,85 @@ TEST(MapCellIndex, ChargesTheUnitsAReportingClassifierUsed) {
   for (std::int32_t i = 0; i < map.cell_count(); ++i) EXPECT_EQ(index.cached(i).classes.best, plain.index.cached(i).classes.best);
 }
 
+// A classifier that estimates its cost before it runs (as the texton model flown alone does):
+// 3 units a pixel + 10 estimated, 2 a pixel used; it records the largest patch it was given.
+class EstimatingClassifier final : public PatchClassifier {
+ public:
+  explicit EstimatingClassifier(PatchClassifier& inner) : inner_(inner) {}
+  Status classify(const ConstImageU8& patch, float range_m, ClassDistribution& out) override {
+    const std::int32_t px = patch.width * patch.height;
+    last_ = 2u * static_cast<std::uint32_t>(px);
+    reported += last_;
+    cut += static_cast<std::uint64_t>(std::ceil(0.04f * static_cast<float>(px)));
+    if (patch.width > largest_side) largest_side = patch.width;
+    return inner_.classify(patch, range_m, out);
+  }
+  std::int32_t class_count() const override { return inner_.class_count(); }
+  const char* class_name(std::int32_t c) const override { return inner_.class_name(c); }
+  std::uint32_t estimate_cost_units(std::int32_t pixels, float) const override {
+    return 10u + 3u * static_cast<std::uint32_t>(pixels);
+  }
+  std::uint32_t last_cost_units() const override { return last_; }
+  std::uint64_t reported = 0, cut = 0;
+  std::int32_t largest_side = 0;
+
+ private:
+  PatchClassifier& inner_;
+  std::uint32_t last_ = 0;
+};
+
+// Admitted on the estimate (cut smaller until it fits estimated_patch_cycle_fraction of a cycle),
+// settled on what the classifier used: every unit used is charged, none estimated but unused.
+TEST(MapCellIndex, AdmitsAnEstimatingClassifierOnItsEstimateAndSettlesOnItsCost) {
+  MeanIntensityClassifier inner;
+  add_terrain_classes(inner);
+  EstimatingClassifier unlimited_cls(inner);
+  Rig free_rig(unlimited_cls);
+  free_rig.ground();
+  free_rig.publish_and_index(nine());
+  EXPECT_TRUE(free_rig.index.classifier_estimates_cost());
+  free_rig.index.query_region(-6, -6, 6, 6);
+  WorkBudget unlimited(0);
+  ASSERT_TRUE(free_rig.index.process(unlimited));
+  const std::uint32_t limit = 1000;  // 0.9 of it: sides up to 17 px (10 + 3 x 289 + 12 cut = 889)
+  EXPECT_GT(unlimited_cls.largest_side, 17);  // without a limit, larger patches
+  EstimatingClassifier estimating(inner);
+  Rig est(estimating);
+  est.ground();
+  est.publish_and_index(nine());
+  est.index.query_region(-6, -6, 6, 6);
+  std::uint64_t charged = 0;
+  int cycles = 0;
+  for (bool done = false; !done && cycles < 2000; ++cycles) {
+    WorkBudget b(limit);
+    done = est.index.process(b);
+    EXPECT_LE(b.used(), limit);  // the estimate is above the use: never overdrawn
+    charged += b.used();
+  }
+  EXPECT_LT(cycles, 2000);
+  EXPECT_EQ(estimating.largest_side, 17);
+  EXPECT_EQ(est.index.patches_classified(), free_rig.index.patches_classified());
+  EXPECT_EQ(est.index.patch_units(), estimating.reported + estimating.cut);
+  EXPECT_EQ(charged, estimating.reported + estimating.cut + est.index.scan_units());
+  EXPECT_EQ(est.index.cost_overflow_units(), 0u);
+  EXPECT_EQ(est.index.costly_skips(), 0u);
+  // A cycle smaller than the smallest patch's estimate (10 + 3 x 16 + 1 cut = 59 units): no view
+  // is used, the query still ends (it does not wait for ever on one cell).
+  EstimatingClassifier dear(inner);
+  Rig tight(dear);
+  tight.ground();
+  tight.publish_and_index(nine());
+  tight.index.query_region(-6, -6, 6, 6);
+  int tcycles = 0;
+  for (bool done = false; !done && tcycles < 2000; ++tcycles) {
+    WorkBudget b(50);
+    done = tight.index.process(b);
+  }
+  EXPECT_LT(tcycles, 2000);
+  EXPECT_EQ(tight.index.patches_classified(), 0u);
+  EXPECT_GT(tight.index.costly_skips(), 0u);
+}
+
 // Nearest-first: with a budget for a few patches, the cells classified are the ones closest to the
 // asked point; run to the end it classifies what a whole-map region query does.
 TEST(MapCellIndex, NearestFirstQuerySpendsTheBudgetClosestToThePoint) {

@@ -1,5 +1,6 @@
 #include "components/terrain/TerrainClassifier.hpp"
 
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 
@@ -173,6 +174,47 @@ std::uint32_t TerrainClassifier::work_units(std::int32_t width, std::int32_t hei
   return units > 0xFFFFFFFFu ? 0xFFFFFFFFu : static_cast<std::uint32_t>(units);
 }
 
+namespace {
+
+// Texton pixels of a patch: those whose whole neighbourhood lies inside it.
+std::uint64_t texton_pixels(std::int32_t width, std::int32_t height) {
+  const std::int64_t border = 2 * kNbhdHalf;
+  const std::int64_t w = width > border ? width - border : 0;
+  const std::int64_t h = height > border ? height - border : 0;
+  return static_cast<std::uint64_t>(w * h);
+}
+
+}  // namespace
+
+std::uint32_t TerrainClassifier::estimate_cost_units(std::int32_t pixels, float range_m) const {
+  if (!initialized_ || pixels <= 0) return 0;
+  std::int32_t side = static_cast<std::int32_t>(std::sqrt(static_cast<double>(pixels)));
+  if ((side + 1) * (side + 1) <= pixels) ++side;  // sqrt rounded down on a perfect square
+  const std::int32_t band = meta_.band_of(range_m);
+  const std::int32_t src = band >= 0 && band < kRangeBands ? band_source_[band] : -1;
+  if (src < 0) return 0;
+  const double tpx = static_cast<double>(texton_pixels(side, side));
+  const double per_px = evals_seen_ >= kEnvelopeWarmupPatches ? evals_per_texton_px_max_
+                                                               : static_cast<double>(meta_.features.texton_count);
+  const std::uint64_t evals = static_cast<std::uint64_t>(std::ceil(per_px * tpx));
+  const std::uint64_t full_knn = static_cast<std::uint64_t>(meta_.band_n[src]) *
+                                 static_cast<std::uint64_t>(meta_.feature_length > 0 ? meta_.feature_length : 0);
+  const std::uint64_t terms = knn_seen_[src] >= kEnvelopeWarmupPatches ? knn_terms_max_[src] : full_knn;
+  return work_units(side, side, evals, terms);
+}
+
+void TerrainClassifier::update_envelopes(const ConstImageU8& patch, std::int32_t src, std::uint64_t evals,
+                                         std::uint64_t terms) {
+  const std::uint64_t tpx = texton_pixels(patch.width, patch.height);
+  if (tpx > 0) {
+    const double per_px = static_cast<double>(evals) / static_cast<double>(tpx);
+    if (per_px > evals_per_texton_px_max_) evals_per_texton_px_max_ = per_px;
+    if (evals_seen_ < kEnvelopeWarmupPatches) ++evals_seen_;
+  }
+  if (terms > knn_terms_max_[src]) knn_terms_max_[src] = terms;
+  if (knn_seen_[src] < kEnvelopeWarmupPatches) ++knn_seen_[src];
+}
+
 Status TerrainClassifier::classify(const ConstImageU8& patch, float range_m, ClassDistribution& out) {
   return classify_band(patch, meta_.band_of(range_m), out, SearchMode::Fast);
 }
@@ -201,6 +243,7 @@ Status TerrainClassifier::classify_band(const ConstImageU8& patch, std::int32_t 
   const std::uint64_t evals = distance_evals_ - evals_before;
   last_work_units_ = work_units(patch.width, patch.height, evals, terms);
   knn_terms_ += terms;
+  if (mode == SearchMode::Fast && src >= 0) update_envelopes(patch, src, evals, terms);
   if (ks != Status::Ok) {
     ++rejected_;
     return ks;

@@ -65,14 +65,23 @@ class TerrainClassifier final : public PatchClassifier {
   // The last classify()'s work in the index's units (kPatchUnitInstructions), from what it counted
   // (texton search: projections, lower bounds and distances evaluated per pixel; k-NN: chi-square
   // terms evaluated; the other feature blocks per pixel) at instruction costs calibrated by
-  // callgrind (docs/reliability.md). The cascade charges its texton stage this. Not the texton
-  // model's own PatchClassifier::last_cost_units() override: flown alone (no cheaper stage to
-  // fall back on) its large near patches would not fit the index's cycle (docs/reliability.md).
+  // callgrind (docs/reliability.md). The cascade charges its texton stage this; flown alone the
+  // model reports it as its PatchClassifier cost (last_cost_units()).
   std::uint32_t counted_cost_units() const { return last_work_units_; }
+  std::uint32_t last_cost_units() const override { return last_work_units_; }
+  // What a square patch of `pixels` at `range_m` will cost (units), by the same formula as
+  // counted_cost_units() on an upper envelope of the work counted so far: texton distance
+  // evaluations per texton pixel (the search does not depend on the band), k-NN chi-square terms
+  // per range band's database (they follow its size: one envelope for all bands under-estimated
+  // the larger ones, docs/reliability.md). Until kEnvelopeWarmupPatches patches (of the band)
+  // were seen, the full-search bound: every texton's distance, every term of every histogram
+  // (the envelope of a few patches under-estimated later ones by a cycle's slack). 0 before init.
+  std::uint32_t estimate_cost_units(std::int32_t pixels, float range_m) const override;
   std::uint64_t knn_terms() const { return knn_terms_; }
 
  private:
   std::uint32_t work_units(std::int32_t width, std::int32_t height, std::uint64_t evals, std::uint64_t knn_terms) const;
+  void update_envelopes(const ConstImageU8& patch, std::int32_t src, std::uint64_t evals, std::uint64_t terms);
   ModelMeta meta_;
   std::int16_t* textons_ = nullptr;
   double* basis_ = nullptr;
@@ -91,6 +100,13 @@ class TerrainClassifier final : public PatchClassifier {
   std::uint64_t distance_evals_ = 0;
   std::uint64_t knn_terms_ = 0;
   std::uint32_t last_work_units_ = 0;
+  // Envelopes of the fast search's counted work (estimate_cost_units()); deterministic: they
+  // follow the patches classified, in order.
+  static constexpr std::uint32_t kEnvelopeWarmupPatches = 8;
+  double evals_per_texton_px_max_ = 0;
+  std::uint32_t evals_seen_ = 0;
+  std::uint64_t knn_terms_max_[kRangeBands] = {};  // per database (band_source_)
+  std::uint32_t knn_seen_[kRangeBands] = {};
   bool initialized_ = false;
 };
 

@@ -450,6 +450,51 @@ TEST(TerrainClassifier, ClassifiesBandsFallbackAndBadInput) {
   EXPECT_EQ(c.init(arena, caps, m.bytes.data(), m.bytes.size()), Status::AlreadyInitialized);
 }
 
+// Flown alone, the index admits the texton model on estimate_cost_units(): the full-search bound
+// before a band's first patch, then an envelope of what it counted (texton evaluations per texton
+// pixel, shared; k-NN terms per band's database), never below what a patch already seen used.
+TEST(TerrainClassifier, EstimatesItsCostFromAnEnvelopeOfWhatItCounted) {
+  EXPECT_EQ(TerrainClassifier().estimate_cost_units(1024, 1.0f), 0u);  // not initialised
+  struct Rig {
+    SyntheticModel m;
+    InitArena arena;
+    TerrainClassifier c;
+  } r;
+  TerrainCapacities caps;
+  caps.max_patch_width = caps.max_patch_height = 48;
+  ASSERT_TRUE(r.arena.reserve(TerrainClassifier::arena_bytes(caps, r.m.meta)));
+  ASSERT_EQ(r.c.init(r.arena, caps, r.m.bytes.data(), r.m.bytes.size()), Status::Ok);
+  TerrainClassifier& c = r.c;
+  const std::uint32_t full_near = c.estimate_cost_units(32 * 32, 1.0f);
+  const std::uint32_t full_far = c.estimate_cost_units(32 * 32, 3.5f);
+  EXPECT_EQ(c.estimate_cost_units(32 * 32, 2.5f), full_near);  // band 1 falls back on band 0's database
+  std::uint32_t most = 0;
+  for (int i = 0; i < 12; ++i) {  // the first 8: the warm-up, at the full bound
+    const auto p = make_patch(i % 3, 32, 32, 4000 + i);
+    ClassDistribution d;
+    ASSERT_EQ(c.classify(view(p, 32, 32), 1.0f, d), Status::Ok);
+    EXPECT_EQ(c.last_cost_units(), c.counted_cost_units());
+    most = std::max(most, c.counted_cost_units());
+    EXPECT_GE(c.estimate_cost_units(32 * 32, 1.0f), most);  // the envelope holds every patch seen
+  }
+  EXPECT_LT(c.estimate_cost_units(32 * 32, 1.0f), full_near);  // the search prunes: below the bound
+  EXPECT_GT(c.estimate_cost_units(32 * 32, 1.0f), c.estimate_cost_units(16 * 16, 1.0f));
+  // Band 2's database has not been searched: its k-NN part is still the full bound, until 8
+  // patches of the band were (the warm-up).
+  const std::uint32_t far_before = c.estimate_cost_units(32 * 32, 3.5f);
+  EXPECT_LE(far_before, full_far);
+  for (int i = 0; i < 8; ++i) {
+    EXPECT_GE(c.estimate_cost_units(32 * 32, 3.5f), far_before);  // the texton envelope may still rise
+    const auto p = make_patch(i % 3, 32, 32, 4100 + i);
+    ClassDistribution d;
+    ASSERT_EQ(c.classify(view(p, 32, 32), 3.5f, d), Status::Ok);
+    EXPECT_GE(c.estimate_cost_units(32 * 32, 3.5f), c.counted_cost_units());
+  }
+  // Its envelope replaces the bound (no lower here: the synthetic band's database is too small
+  // for the early termination to save a unit).
+  EXPECT_LE(c.estimate_cost_units(32 * 32, 3.5f), full_far);
+}
+
 TEST(TerrainClassifier, InitFromFile) {
   SyntheticModel m;
   const std::string path = ::testing::TempDir() + "terrain_test.model";
