@@ -25,3 +25,8 @@ set_tests_properties(timing.reference_cycle_instructions timing.idle_tick_instru
 add_test(NAME timing.cost_model COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cost_model.sh $<TARGET_FILE:slipnav>
   ${CMAKE_BINARY_DIR}/test-out/cost_model)
 set_tests_properties(timing.cost_model PROPERTIES LABELS "timing" TIMEOUT 600)
+# The same with the texton model flown alone (no cascade): admitted on its estimate, charged what
+# it counted, and no deadline overrun.
+add_test(NAME timing.cost_model_texton COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cost_model.sh $<TARGET_FILE:slipnav>
+  ${CMAKE_BINARY_DIR}/test-out/cost_model_texton texton)
+set_tests_properties(timing.cost_model_texton PROPERTIES LABELS "timing" TIMEOUT 600)

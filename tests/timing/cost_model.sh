@@ -5,9 +5,13 @@
 # flight topology was charged less time (at 1 instruction per ns, the model's ~1 GIPS core) than
 # the instructions its on_step() really took, over the whole replay. A member with no mapping
 # to its class below fails too, so a new member cannot escape the check.
-#   cost_model.sh SLIPNAV OUT_DIR
+#   cost_model.sh SLIPNAV OUT_DIR [cascade|texton]
+# cascade (default): the classifier make demo flies, with the instruction budgets below; texton:
+# the texton model flown alone (`--terrain texton`, the reference replays), admitted on its
+# estimate and charged what it counted; its replay must also have no deadline overrun.
 set -euo pipefail
-slipnav=$1 out=$2
+slipnav=$1 out=$2 terrain=${3:-cascade}
+[[ $terrain == cascade || $terrain == texton ]] || { echo "cost_model: terrain must be cascade or texton" >&2; exit 2; }
 command -v valgrind >/dev/null || { echo "cost_model: valgrind missing" >&2; exit 1; }
 rm -rf "$out"
 mkdir -p "$out/models"
@@ -18,13 +22,15 @@ run "$slipnav" simulate --scenario mars-yard --seed 5 --duration-s 12 --out "$ou
 # stream path it is given (SimTerrainTraining's patch groups), so an absolute path made the
 # thresholds, and the instructions below, depend on where the checkout is (a clean clone at another
 # path failed the texton-stage budget).
-(cd "$out" && run "$slipnav" train-sim-terrain --streams sim --out models/terrain.model --cascade)
+cascade_flag=(); [[ $terrain == cascade ]] && cascade_flag=(--cascade)
+(cd "$out" && run "$slipnav" train-sim-terrain --streams sim --out models/terrain.model "${cascade_flag[@]}")
 valgrind --tool=callgrind --compress-strings=no --compress-pos=no --callgrind-out-file="$out/cg.out" \
   "$slipnav" replay "$out/sim" --out "$out/replay" --models "$out/models" --no-figures --no-progress \
   >"$out/replay.log" 2>"$out/valgrind.log" || { tail -20 "$out/valgrind.log"; echo "FAIL: replay under callgrind"; exit 1; }
-python3 - "$out/replay/summary.json" "$out/cg.out" "$(cd "$(dirname "$0")/../../toolchain" && pwd)" <<'PY'
+python3 - "$out/replay/summary.json" "$out/cg.out" "$(cd "$(dirname "$0")/../../toolchain" && pwd)" "$terrain" <<'PY'
 import json, re, sys
 sys.path.insert(0, sys.argv[3])
+texton = sys.argv[4] == "texton"
 from callgrind_costs import inclusive_costs, on_step_costs
 summary = json.load(open(sys.argv[1]))
 # Inclusive instructions of every function, and of every X::on_step, over the run.
@@ -66,7 +72,8 @@ def per_call(pattern):
         return None
     return fn_cost[hits[0]] / max(1, fn_calls[hits[0]])
 frames = summary.get("stereo_frames", 0)
-budgets = [
+# The budgets are the cascade's (what make demo flies), set on its replay: not checked for texton.
+budgets = [] if texton else [
     # Wide below: the mean follows the mix of patch sizes. Since a provisional cell is classified
     # again from every new view at least as large (MapCellIndexConfig::provisional_view_factor
     # 1.0), many more small far patches: 21.1 k a patch (2,650 patches), 31.6 k before (960).
@@ -99,7 +106,8 @@ def incl(pattern):
     hits = [f for f in fn_cost if re.fullmatch(pattern, f)]
     return sum(fn_cost[f] for f in hits), len(hits)
 proj_ir, n1 = incl(r"slipnav::MapCellIndex::projection_step\(slipnav::WorkBudget&\)")
-patch_ir, n2 = incl(r"slipnav::terrain::CascadeClassifier::classify\(slipnav::ConstImageU8 const&, float, slipnav::ClassDistribution&\)")
+flown = "TerrainClassifier" if texton else "CascadeClassifier"
+patch_ir, n2 = incl(r"slipnav::terrain::" + flown + r"::classify\(slipnav::ConstImageU8 const&, float, slipnav::ClassDistribution&\)")
 cut_ir, n3 = incl(r"slipnav::MapCellIndex::cut_patch\(.*\)")
 scan_ir = incl(r"slipnav::MapCellIndex::nearest_step\(slipnav::WorkBudget&\)")[0] + incl(r"slipnav::MapCellIndex::region_step\(slipnav::WorkBudget&\)")[0]
 # what a patch costs besides the classifier and the cut: its re-projection in classify_cell
@@ -118,6 +126,13 @@ if min(n1, n2, n3) != 1:
     fails.append("index functions not found in the profile")
 if summary["cycles"] < 500 or summary.get("images_received", 0) < 10:
     fails.append("the replay was too short to measure")
+if texton:
+    # Charged by its work, the texton model must still fit the schedule (its patches cut to fit a
+    # cycle, the free odd ticks): a replay with overruns fails.
+    print("texton alone: patches", summary["patches_classified"], "cells", summary["cells_classified"],
+          "deadline overruns", summary["deadline_overruns"])
+    if summary["deadline_overruns"] != 0:
+        fails.append(f"texton alone: {summary['deadline_overruns']} deadline overruns")
 if fails:
     print("FAIL:", "; ".join(fails))
     sys.exit(1)
