@@ -28,6 +28,8 @@ Status PlannerStage::on_init(const InitContext& ctx) {
   const auto cells = static_cast<std::size_t>(n_) * static_cast<std::size_t>(n_);
   Status s = planner_.init(*ctx.arena, n_ * n_);
   if (s != Status::Ok) return s;
+  s = memory_.init(*ctx.arena, config_.memory_side, config_.memory_cell_m);
+  if (s != Status::Ok) return s;
   cell_cost_ = ctx.arena->take<float>(cells);
   directional_ = ctx.arena->take<float>(8 * cells);
   exit_cost_ = ctx.arena->take<float>(cells);
@@ -155,6 +157,11 @@ void PlannerStage::cost_cell(std::int32_t cell) {
     if (is_goal || to_goal <= config_.goal_tolerance_m) exit = static_cast<float>(to_goal / h);
   } else if (ix == 0 || iy == 0 || ix == n_ - 1 || iy == n_ - 1) {
     double e = to_goal / h * (1.0 + config_.cost.unknown_cost);
+    double remembered_m = 0.0;
+    if (memory_.bound_near(cx, cy, remembered_m) && remembered_m / h > e) {
+      e = remembered_m / h;
+      ++exits_remembered_;
+    }
     if (has_exit_ && std::hypot(cx - exit_x_, cy - exit_y_) <= config_.commit_radius_m) e *= 1.0 - config_.commit_discount;
     exit = static_cast<float>(e);
   }
@@ -214,6 +221,7 @@ void PlannerStage::search(const CycleContext& ctx) {
     ++count;
   }
   path_.count = count;
+  remember(r);
   path_.cost = static_cast<float>(r.cost);
   path_.length_m = static_cast<float>(r.length_m);
   path_.reaches_goal = goal_inside_;
@@ -223,6 +231,17 @@ void PlannerStage::search(const CycleContext& ctx) {
   if (was_blocked) emit(planner_event::kPathFound, path_.plan_id, count, mm(r.length_m));
   publish(ch_cost_, r.cost);
   publish_state(PlanState::Following, ctx.now_ns);
+}
+
+// Every place on the path: its value rises to the cost still to go from there (CostToGoMemory).
+void PlannerStage::remember(const PlanResult& r) {
+  if (!memory_.enabled()) return;
+  const double h = map_.cell_m();
+  for (std::int32_t i = 0; i < r.length; ++i) {
+    const double x = (static_cast<double>(snap_gx_ + r.cells[i].x) + 0.5) * h;
+    const double y = (static_cast<double>(snap_gy_ + r.cells[i].y) + 0.5) * h;
+    (void)memory_.raise(x, y, r.cost - r.g_m[i]);  // false: non-finite, nothing remembered
+  }
 }
 
 void PlannerStage::on_step(const CycleContext& ctx) {

@@ -19,6 +19,7 @@
 #include "components/interfaces/Navigation.hpp"
 #include "components/interfaces/PoseHistory.hpp"
 #include "components/map/ElevationMap.hpp"
+#include "components/planner/CostToGoMemory.hpp"
 #include "components/planner/GridPlanner.hpp"
 #include "components/planner/TraversalCost.hpp"
 #include "components/slip_map/SlipPredictor.hpp"
@@ -37,6 +38,13 @@ struct PlannerConfig {
   // from one replan to the next.
   double commit_discount = 0.15;
   double commit_radius_m = 2.0;
+  // Cost-to-go memory (CostToGoMemory, LRTA*): every replan raises each place on its path to the
+  // cost still to go from there, in coarse cells of memory_cell_m on a torus of memory_side² slots; a
+  // window-edge exit on a remembered place costs at least what was found there, so a route tried
+  // and found expensive does not look cheap again once it has scrolled out of the window.
+  // memory_side 0 (the default until the multi-seed experiment has been run with it): no memory.
+  double memory_cell_m = 1.2;
+  std::int32_t memory_side = 0;
   // Progress monitor: a rover that has followed paths (or waited for one) for progress_window_s
   // replans (1 a second) and moved less than min_progress_m gives up (STOP, planner.no_progress):
   // stuck in sand, or dithering before a hazard whose far side it cannot see. 0 disables.
@@ -90,6 +98,8 @@ class PlannerStage final : public Component {
   const float* cell_costs() const { return cell_cost_; }
   const float* directional_costs() const { return directional_; }
   const float* exit_costs() const { return exit_cost_; }
+  const CostToGoMemory& memory() const { return memory_; }
+  std::uint64_t exits_remembered() const { return exits_remembered_; }  // exits priced by the memory
 
  protected:
   Status on_init(const InitContext& ctx) override;
@@ -102,6 +112,7 @@ class PlannerStage final : public Component {
   void cost_cell(std::int32_t cell);
   float move_slip_cost(const ClassDistribution& classes, double gx, double gy, int k);
   void search(const CycleContext& ctx);
+  void remember(const PlanResult& r);
   void publish_state(PlanState state, std::int64_t now_ns);
 
   const ElevationMap& map_;
@@ -110,6 +121,7 @@ class PlannerStage final : public Component {
   const SlipModel& model_;
   PlannerConfig config_;
   GridPlanner planner_;
+  CostToGoMemory memory_;
   std::int32_t n_ = 0;                 // window side (cells)
   float* cell_cost_ = nullptr;         // n × n geometric cost
   float* directional_ = nullptr;       // 8 × n × n slip cost per move heading
@@ -133,6 +145,7 @@ class PlannerStage final : public Component {
   std::uint64_t replans_ = 0, no_path_ = 0;
   std::uint64_t priced_known_ = 0, priced_lethal_ = 0, priced_no_answer_ = 0;
   std::uint64_t priced_bounded_ = 0, priced_bounded_lethal_ = 0;
+  std::uint64_t exits_remembered_ = 0;
   std::uint32_t extra_units_ = 0;  // bound questions of the cell just priced (charged by on_step)
   ChannelId ch_state_ = kInvalidChannel, ch_cost_ = kInvalidChannel;
 };

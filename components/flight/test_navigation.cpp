@@ -4,6 +4,7 @@
 // charged to the budget (a replan spans several runs), and no heap after init.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -371,6 +372,123 @@ TEST(Navigation, NoProgressGivesUpWithAnEvent) {
   EXPECT_EQ(r.count_events(*r.planner, planner_event::kNoProgress), 1u);
   EXPECT_FALSE(r.follower->commands().latest().valid);
   EXPECT_EQ(r.follower->stop_reason(), StopReason::NoPath);
+}
+
+// A box of sand ridges open to the west (rising east at x 2..4.5 for |y| < 11.5, rising north at
+// y 9..11.5 and south at y -9..-11.5 for x in -6..7; uphill sand is lethal), the rover inside it
+// at the origin, the goal 40 m east. The 12 m window sees one end of the box at a time: the rover
+// heads north, sees the north ridge and turns south; the north ridge scrolls out of the window
+// and is forgotten, the rover sees the south ridge and turns north again: without a memory it
+// goes back and forth for ever (the shape of dune-crossing seed 21, docs/planning.md). With the
+// cost-to-go memory the ends it left keep what they were found to cost and it leaves the box.
+namespace {
+double box_ridge(double u) {
+  const double t = std::tan(25.0 / kDeg);
+  if (u > 0.0 && u < 2.5) return u * t;
+  if (u >= 2.5 && u < 5.0) return (5.0 - u) * t;
+  return 0.0;
+}
+double box_height(double x, double y) {
+  double h = std::fabs(y) < 11.5 ? box_ridge(x - 2.0) : 0.0;
+  if (x > -6.0 && x < 7.0) h = std::max(h, std::max(box_ridge(y - 9.0), box_ridge(-9.0 - y)));
+  return h;
+}
+
+class AllSand final : public CellEvidence {
+ public:
+  bool evidence(std::int32_t cell, ClassDistribution& out) const override {
+    if (cell < 0) return false;
+    out = ClassDistribution{};
+    out.class_count = 2;
+    out.best = 1;
+    out.p[1] = 1.0f;
+    out.confidence = 1.0f;
+    return true;
+  }
+};
+
+struct BoxDrive {
+  explicit BoxDrive(std::int32_t memory_side) : map(Rig::map_config()) {
+    PlannerConfig pc;
+    pc.has_goal = true;
+    pc.goal_x_m = 40.0;
+    pc.goal_y_m = 0.0;
+    pc.memory_side = memory_side;
+    pc.progress_window_s = 0;  // the test watches the drive itself
+    planner = std::make_unique<PlannerStage>(map, evidence, pose, slip, pc);
+    EXPECT_EQ(h.init(map), Status::Ok);
+    EXPECT_EQ(h.init(*planner), Status::Ok);
+    h.seal();
+    see();
+  }
+  // Perfect perception of the window around the rover (it forgets what scrolls out).
+  void see() {
+    map.recentre(pose.pose.t.x(), pose.pose.t.y());
+    pts.clear();
+    for (int iy = 0; iy < 60; ++iy) {
+      for (int ix = 0; ix < 60; ++ix) {
+        const double x = std::floor(pose.pose.t.x()) - 6.0 + 0.1 + 0.2 * ix;
+        const double y = std::floor(pose.pose.t.y()) - 6.0 + 0.1 + 0.2 * iy;
+        pts.push_back({static_cast<float>(x), static_cast<float>(y), static_cast<float>(box_height(x, y))});
+      }
+    }
+    EXPECT_EQ(map.insert(pts.data(), pts.size(), Eigen::Vector3d(pose.pose.t.x(), pose.pose.t.y(), 1.5)), Status::Ok);
+    WorkBudget unlimited;
+    EXPECT_TRUE(map.update_slopes(unlimited));
+  }
+  // One second: the planner's ten runs, then the rover moves 1 m along the latest path.
+  void second() {
+    for (int k = 0; k < 100; ++k, ++tick) {
+      const std::int64_t now = static_cast<std::int64_t>(tick) * 10000000;
+      pose.pose.stamp_ns = now;
+      WorkBudget b(3000);
+      if (tick % 10 == 9) planner->step(CycleContext{tick, now, &b});
+    }
+    const PlannedPath& p = planner->latest_path();
+    double x = pose.pose.t.x(), y = pose.pose.t.y(), left = 1.0;
+    for (int i = 1; i < p.count && left > 0.0; ++i) {
+      const double d = std::hypot(p.x_m[i] - x, p.y_m[i] - y);
+      const double f = d > left ? left / d : 1.0;
+      x += (p.x_m[i] - x) * f;
+      y += (p.y_m[i] - y) * f;
+      left -= d * f;
+    }
+    if (std::fabs(y - pose.pose.t.y()) > 0.3) {
+      const int dir = y > pose.pose.t.y() ? 1 : -1;
+      if (dir != heading_y && heading_y != 0) ++reversals;
+      heading_y = dir;
+    }
+    pose.pose.t = Eigen::Vector3d(x, y, 0.0);
+    see();
+  }
+  bool in_box() const { return pose.pose.t.x() > -6.0 && std::fabs(pose.pose.t.y()) < 11.5; }
+  int heading_y = 0, reversals = 0;  // the sign of the last north-south move, its changes
+  std::uint64_t tick = 0;
+  FixedPose pose;
+  AllSand evidence;
+  FakeSlip slip;
+  testing_support::InitHarness h{8u << 20};
+  ElevationMap map;
+  std::unique_ptr<PlannerStage> planner;
+  std::vector<MapPoint> pts;
+};
+}  // namespace
+
+TEST(Navigation, CostToGoMemoryLeadsTheRoverOutOfABoxItSeesOneEndOfAtATime) {
+  BoxDrive forgetful(0);
+  for (int s = 0; s < 240; ++s) forgetful.second();
+  EXPECT_TRUE(forgetful.in_box());        // four minutes later still inside
+  EXPECT_GE(forgetful.reversals, 6);      // going back and forth
+  EXPECT_EQ(forgetful.planner->exits_remembered(), 0u);
+  BoxDrive remembering(64);
+  int out_s = -1;
+  for (int s = 0; s < 450 && out_s < 0; ++s) {
+    remembering.second();
+    if (!remembering.in_box()) out_s = s;
+  }
+  EXPECT_GE(out_s, 0);
+  EXPECT_GT(remembering.planner->exits_remembered(), 0u);
+  EXPECT_EQ(remembering.planner->state(), PlanState::Following);
 }
 
 TEST(Navigation, NoHeapAfterInit) {

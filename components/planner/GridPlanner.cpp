@@ -37,8 +37,9 @@ Status GridPlanner::init(InitArena& arena, std::int32_t max_cells) {
   heap_pos_ = arena.take<std::int32_t>(n);
   closed_ = arena.take<std::uint8_t>(n);
   path_ = arena.take<GridCell>(n);
+  path_g_ = arena.take<double>(n);
   if (g_ == nullptr || f_ == nullptr || parent_ == nullptr || heap_ == nullptr || heap_pos_ == nullptr ||
-      closed_ == nullptr || path_ == nullptr) {
+      closed_ == nullptr || path_ == nullptr || path_g_ == nullptr) {
     return Status::CapacityExceeded;
   }
   max_cells_ = max_cells;
@@ -200,12 +201,14 @@ void GridPlanner::write_path(const PlanQuery& q, std::int32_t goal, std::int32_t
     path_[i] = path_[len - 1 - i];
     path_[len - 1 - i] = t;
   }
+  for (std::int32_t i = 0; i < len; ++i) path_g_[i] = g_[path_[i].y * q.width + path_[i].x] * q.cell_m;
   double length = 0.0;
   for (std::int32_t i = 1; i < len; ++i) {
     const bool diag = path_[i].x != path_[i - 1].x && path_[i].y != path_[i - 1].y;
     length += diag ? kSqrt2 : 1.0;
   }
   result.cells = path_;
+  result.g_m = path_g_;
   result.length = len;
   result.cost = cost;
   result.goal = path_[len - 1];

@@ -46,6 +46,7 @@ constexpr std::int32_t kMoveDy[8] = {0, 0, 1, -1, 1, -1, 1, -1};
 
 struct PlanResult {
   GridCell* cells = nullptr;  // the path from start to goal (points into the planner's buffer)
+  const double* g_m = nullptr;  // per path cell: the cost from the start to it (as cost, metres-equivalent)
   std::int32_t length = 0;    // number of cells in the path
   double cost = 0.0;          // accumulated cost
   double length_m = 0.0;      // geometric length
@@ -79,6 +80,7 @@ class GridPlanner {
   std::int32_t* heap_pos_ = nullptr;  // cell → position in heap, -1 not in heap
   std::uint8_t* closed_ = nullptr;
   GridCell* path_ = nullptr;
+  double* path_g_ = nullptr;
   std::int32_t heap_size_ = 0;
 };
 

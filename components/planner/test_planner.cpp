@@ -1,8 +1,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <vector>
 
+#include "components/planner/CostToGoMemory.hpp"
 #include "components/planner/GridPlanner.hpp"
 #include "platform/alloc/CountingAllocator.hpp"
 
@@ -170,6 +172,46 @@ TEST_F(PlannerTest, ExitCostsPickTheCheapestEdgeCell) {
   EXPECT_LE(r.cost, 0.4 * (std::hypot(10.0, 8.0) * 1.5 + 9 + 8) + 1e-9);
   for (int y = 0; y < 20; ++y) grid.at(10, y) = 1.0e30f;  // closed wall: no exit reachable
   EXPECT_EQ(planner.plan(q, r), Status::Empty);
+}
+
+// The cost-to-go memory: a place's value only rises; a place aliasing onto a slot replaces it;
+// bound_near gives the values around less the distance; disabled or bad input remembers nothing.
+TEST(CostToGoMemory, ValuesRiseAliasesReplaceAndNeighboursBound) {
+  InitArena arena;
+  ASSERT_TRUE(arena.reserve(1 << 20));
+  CostToGoMemory off;
+  ASSERT_EQ(off.init(arena, 0, 1.2), Status::Ok);
+  double v = -1.0;
+  EXPECT_FALSE(off.raise(0.0, 0.0, 5.0));
+  EXPECT_FALSE(off.lookup(0.0, 0.0, v));
+  CostToGoMemory bad;
+  EXPECT_EQ(bad.init(arena, 8, 0.0), Status::InvalidArgument);
+  CostToGoMemory m;
+  ASSERT_EQ(m.init(arena, 8, 1.2), Status::Ok);
+  EXPECT_FALSE(m.lookup(0.5, 0.5, v));
+  EXPECT_TRUE(m.raise(0.5, 0.5, 10.0));
+  EXPECT_TRUE(m.raise(1.0, 1.0, 7.0));  // the same coarse cell, lower: kept at 10
+  ASSERT_TRUE(m.lookup(0.1, 1.1, v));
+  EXPECT_DOUBLE_EQ(v, 10.0);
+  EXPECT_TRUE(m.raise(0.2, 0.2, 12.0));
+  ASSERT_TRUE(m.lookup(0.5, 0.5, v));
+  EXPECT_DOUBLE_EQ(v, 12.0);
+  EXPECT_EQ(m.places(), 1u);
+  // bound_near from the next cell: 12 less the distance to the cell centre (0.6, 0.6).
+  ASSERT_TRUE(m.bound_near(1.8, 0.6, v));
+  EXPECT_NEAR(v, 12.0 - 1.2, 1e-6);
+  EXPECT_FALSE(m.bound_near(3.0, 0.6, v));  // two cells away: nothing
+  // 8 slots a side: the cell 8 cells east aliases onto the same slot and replaces it.
+  EXPECT_TRUE(m.raise(0.5 + 8 * 1.2, 0.5, 3.0));
+  EXPECT_FALSE(m.lookup(0.5, 0.5, v));
+  ASSERT_TRUE(m.lookup(0.5 + 8 * 1.2, 0.5, v));
+  EXPECT_DOUBLE_EQ(v, 3.0);
+  EXPECT_EQ(m.places(), 1u);
+  EXPECT_TRUE(m.raise(-0.5, -0.5, 1.0));  // negative coordinates: their own cell
+  EXPECT_EQ(m.places(), 2u);
+  EXPECT_FALSE(m.raise(std::nan(""), 0.0, 1.0));
+  EXPECT_FALSE(m.raise(0.0, 0.0, std::numeric_limits<double>::infinity()));
+  EXPECT_FALSE(m.lookup(1e300, 0.0, v));
 }
 
 }  // namespace slipnav

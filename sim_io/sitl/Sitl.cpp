@@ -67,6 +67,23 @@ struct Planned {
   std::vector<float> x, y;
 };
 
+// plans.csv: one row a replan (ground side, for diagnosis): when, where the rover truly was, what
+// the planner published (state, cost, length, where the path ends) and the path itself.
+constexpr const char* kPlansCsvHeader =
+    "t_s,plan_id,rover_x_m,rover_y_m,rover_yaw_rad,state,cost,length_m,reaches_goal,points,end_x_m,end_y_m,path_xy\n";
+
+void write_plan_row(std::FILE* f, double t_s, const sim::SimRover& rov, const PlannedPath& pp) {
+  const std::int32_t n = pp.count < 0 ? 0 : (pp.count > PlannedPath::kMaxPoints ? PlannedPath::kMaxPoints : pp.count);
+  const float ex = n > 0 ? pp.x_m[n - 1] : 0.0f, ey = n > 0 ? pp.y_m[n - 1] : 0.0f;
+  std::fprintf(f, "%.2f,%u,%.3f,%.3f,%.4f,%d,%.3f,%.3f,%d,%d,%.3f,%.3f,", t_s, pp.plan_id, rov.state().x, rov.state().y,
+               rov.state().yaw, static_cast<int>(pp.state), static_cast<double>(pp.cost), static_cast<double>(pp.length_m),
+               pp.reaches_goal ? 1 : 0, n, static_cast<double>(ex), static_cast<double>(ey));
+  for (std::int32_t i = 0; i < n; ++i) {
+    std::fprintf(f, "%s%.2f %.2f", i > 0 ? ";" : "", static_cast<double>(pp.x_m[i]), static_cast<double>(pp.y_m[i]));
+  }
+  std::fprintf(f, "\n");
+}
+
 // path.png: terrain classes shaded by slope over the area driven, planned paths (thin blue), the
 // driven path (thick: green reached, red otherwise), start and goal.
 void write_path_png(const std::string& path, const sim::Scenario& sc, const std::vector<double>& px,
@@ -179,6 +196,7 @@ int run_sitl(const SitlOptions& o, SitlSummary* out_summary, std::string* err) {
   fc.navigation.planner.goal_x_m = goal_x;
   fc.navigation.planner.goal_y_m = goal_y;
   fc.navigation.planner.use_slip = o.planner != "geometric";
+  fc.navigation.planner.memory_side = o.planner_memory ? 64 : 0;
   fc.navigation.follower.max_speed_mps = speed;
   if (o.planner == "oracle") fc.navigation.planner_model = &oracle;
 
@@ -223,8 +241,12 @@ int run_sitl(const SitlOptions& o, SitlSummary* out_summary, std::string* err) {
   }
   std::FILE* steps = std::fopen((truth_dir + "/steps.csv").c_str(), "w");
   std::FILE* events_file = std::fopen((o.out_dir + "/events.log").c_str(), "w");
-  if (steps == nullptr || events_file == nullptr) return fail(1, "cannot write truth/steps.csv or events.log");
+  std::FILE* plans_file = std::fopen((o.out_dir + "/plans.csv").c_str(), "w");
+  if (steps == nullptr || events_file == nullptr || plans_file == nullptr) {
+    return fail(1, "cannot write truth/steps.csv, events.log or plans.csv");
+  }
   std::fprintf(steps, "%s", sim::steps_csv_header());
+  std::fprintf(plans_file, "%s", kPlansCsvHeader);
 
   sim::SimRover rov(sc, rover, o.seed);
   sim::Rng img_noise(o.seed * 31 + 7);
@@ -298,6 +320,7 @@ int run_sitl(const SitlOptions& o, SitlSummary* out_summary, std::string* err) {
     drain.clear();
     ground::drain_events(sys->events(), sys->topology(), events_file);
     const PlannedPath& pp = sys->planner().latest_path();
+    if (pp.plan_id != plan_seen) write_plan_row(plans_file, static_cast<double>(k) * 0.01, rov, pp);
     if (pp.plan_id != plan_seen && pp.count > 0) {
       plans.push_back(Planned{std::vector<float>(pp.x_m, pp.x_m + pp.count), std::vector<float>(pp.y_m, pp.y_m + pp.count)});
     }
@@ -362,6 +385,7 @@ int run_sitl(const SitlOptions& o, SitlSummary* out_summary, std::string* err) {
   const std::uint64_t heap_after = heap::this_thread_allocations() - heap_before;
   ground::drain_events(sys->events(), sys->topology(), events_file);
   std::fclose(events_file);
+  std::fclose(plans_file);
   std::fclose(steps);
   rec.meta().duration_ns = k * kTickNs;
   if (!rec.close()) return fail(1, "failed to finish writing " + o.out_dir);
@@ -391,6 +415,7 @@ int run_sitl(const SitlOptions& o, SitlSummary* out_summary, std::string* err) {
       .add("planner", o.planner)
       .add("pose_source", o.pose_source)
       .add("learning", o.learn)
+      .add("planner_memory", o.planner_memory)
       .add("goal_x_m", goal_x)
       .add("goal_y_m", goal_y)
       .add("reached_goal", s.reached_goal)
@@ -408,6 +433,8 @@ int run_sitl(const SitlOptions& o, SitlSummary* out_summary, std::string* err) {
       .add("moves_slip_no_answer", sys->planner().moves_no_answer())
       .add("moves_slip_no_answer_bounded", sys->planner().moves_bounded())
       .add("moves_slip_no_answer_bounded_lethal", sys->planner().moves_bounded_lethal())
+      .add("exits_priced_by_memory", sys->planner().exits_remembered())
+      .add("memory_places", static_cast<std::uint64_t>(sys->planner().memory().places()))
       .add("deadline_overruns", s.deadline_overruns)
       .add("heap_allocations_after_init", s.heap_allocations_after_init)
       .add("heap_counting_active", heap::counting_works())

@@ -29,6 +29,7 @@ struct SitlOptions {
   std::string planner = "slip";  // geometric | slip | oracle (slip with the simulator's own curves)
   std::string pose_source = "stream";
   bool learn = false;            // learn slip online (else the models are frozen)
+  bool planner_memory = false;   // the planner's cost-to-go memory (PlannerConfig::memory_side)
   double camera_hz = 2.0;
   bool write_images = true;      // false: stereo pairs are rendered and flown but not stored
 };

@@ -44,6 +44,8 @@ Job declare_sitl(CLI::App& cmd) {
       ->check(one_of({"geometric", "slip", "oracle"}));
   cmd.add_option("--pose-source", c.pose_source, "rover pose: stream (the true pose) or vo (the rover's own stereo VO from its start pose)")->check(one_of({"stream", "vo"}));
   cmd.add_flag("--learn", c.learn, "learn slip online while driving (else the models are frozen)");
+  cmd.add_flag("--planner-memory", c.planner_memory,
+               "the planner remembers the cost to go found where it has been (LRTA*; docs/planning.md)");
   cmd.add_option("--save-models", c.save_models_dir, "write the learned slip.model here at the end (with --learn)");
   cmd.add_option("--camera-hz", c.camera_hz, "stereo pairs per second")->check(CLI::Range(0.2, 10.0));
   cmd.add_flag("--no-images", o->no_images, "fly the stereo pairs but do not store them in the stream");
