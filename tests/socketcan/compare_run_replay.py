@@ -45,6 +45,12 @@ def read_tum(path):
     return out
 
 
+def first_image_ns(d):
+    with open(d + "/images.csv") as f:
+        next(f)
+        return int(next(f).split(",")[0])
+
+
 def pose_error(own, truth):
     """Distance of the last own pose from the truth at its stamp (linear in between), and the
     distance the truth travelled up to it."""
@@ -103,7 +109,10 @@ def main():
          "pose.txt of the run: %d poses, VO stage made %d, summary says %s recorded, %s dropped, %s write errors"
          % (len(own), made, run["vo_poses_recorded"], run["vo_pose_records_dropped"], run["vo_pose_write_errors"]))
     need(all(b[0] > a[0] for a, b in zip(own, own[1:])), "pose.txt of the run: stamps not increasing")
-    err_m, dist_m = pose_error(own, read_tum(stream + "/pose.txt"))
+    # The run stamps on its own clock (the camera anchored to the first CAN frame): the images
+    # recorded against the stream's give the offset back to the truth's clock.
+    offset_ns = first_image_ns(run_dir) - first_image_ns(stream)
+    err_m, dist_m = pose_error([(t - offset_ns, x, y) for t, x, y in own], read_tum(stream + "/pose.txt"))
     need(own and err_m <= 0.05 * max(dist_m, 1.0),
          "recorded VO poses end %.2f m from the truth over %.1f m (more than 5 %%)" % (err_m, dist_m))
     print("recorded VO poses: %d, last %.3f m from the truth after %.1f m" % (len(own), err_m, dist_m))
