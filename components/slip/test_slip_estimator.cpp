@@ -61,6 +61,14 @@ double inclination(const Drive& d, int i) {
 }
 
 // Runs the drive through the estimator; returns the measurements.
+// A drive of the config's rover at 30 % forward slip.
+Drive slipping_drive(const SlipEstimatorConfig& c) {
+  Drive d;
+  d.model = c.rover;
+  d.slip_x = 0.30;
+  return d;
+}
+
 std::vector<SlipMeasurement> run(Harness& h, const Drive& d) {
   std::vector<SlipMeasurement> out;
   const int n = d.model.wheel_count;
@@ -146,9 +154,7 @@ TEST(SlipEstimator, DifferentialDriveStraightRecoversSlipX) {
   SlipEstimatorConfig c;
   c.rover = diff_drive();
   Harness h(c);
-  Drive d;
-  d.model = c.rover;
-  d.slip_x = 0.30;
+  Drive d = slipping_drive(c);
   const auto ms = run(h, d);
   ASSERT_EQ(ms.size(), 8u);
   for (const auto& m : ms) {
@@ -165,9 +171,7 @@ TEST(SlipEstimator, DifferentialDriveStraightRecoversSlipX) {
 TEST(SlipEstimator, LateBoundariesInterpolateInTheWheelHistory) {
   SlipEstimatorConfig c;
   c.rover = diff_drive();
-  Drive d;
-  d.model = c.rover;
-  d.slip_x = 0.30;
+  Drive d = slipping_drive(c);
   for (int delay : {1, 8, 25}) {  // 10, 80, 250 ms late (the history keeps 320 ms)
     Harness h(c);
     d.boundary_delay_samples = delay;
@@ -195,9 +199,7 @@ TEST(SlipEstimator, LateBoundariesInterpolateInTheWheelHistory) {
 TEST(SlipEstimator, LateBoundariesIntegrateCommandsAndImuByStamp) {
   SlipEstimatorConfig c;
   c.rover = diff_drive();
-  Drive d;
-  d.model = c.rover;
-  d.slip_x = 0.30;
+  Drive d = slipping_drive(c);
   d.command_wobble_mps = 0.05;
   d.pitch_ramp_rad_s = 0.02;
   Harness prompt_h(c);
