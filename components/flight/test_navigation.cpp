@@ -482,10 +482,17 @@ TEST(Navigation, CostToGoMemoryLeadsTheRoverOutOfABoxItSeesOneEndOfAtATime) {
   EXPECT_EQ(forgetful.planner->exits_remembered(), 0u);
   BoxDrive remembering(64);
   int out_s = -1;
-  for (int s = 0; s < 450 && out_s < 0; ++s) {
-    remembering.second();
-    if (!remembering.in_box()) out_s = s;
+  ASSERT_TRUE(heap::counting_works());
+  std::uint64_t allocations = 0;
+  {
+    heap::ScopedCount count;  // the memory's raise / bound_near on every replan allocate nothing
+    for (int s = 0; s < 450 && out_s < 0; ++s) {
+      remembering.second();
+      if (!remembering.in_box()) out_s = s;
+    }
+    allocations = count.allocations();
   }
+  EXPECT_EQ(allocations, 0u);
   EXPECT_GE(out_s, 0);
   EXPECT_GT(remembering.planner->exits_remembered(), 0u);
   EXPECT_EQ(remembering.planner->state(), PlanState::Following);

@@ -2,7 +2,8 @@
 add_library(slipnav_patch_index STATIC MapCellIndex.cpp)
 target_link_libraries(slipnav_patch_index PUBLIC slipnav_map slipnav_image_ring slipnav_framework slipnav_interfaces)
 
-slipnav_add_gtest(NAME test_map_cell_index SOURCES test_map_cell_index.cpp LIBS slipnav_patch_index LABELS "unit")
+slipnav_add_gtest(NAME test_map_cell_index SOURCES test_map_cell_index.cpp LIBS slipnav_patch_index slipnav_counting_alloc
+  LABELS "unit;noheap")
 # A full perception frame (map, ring, index, stand-in classifier) with the counting allocator armed.
 slipnav_add_gtest(NAME test_noheap_perception SOURCES test_noheap_perception.cpp
   LIBS slipnav_patch_index slipnav_counting_alloc LABELS "noheap")

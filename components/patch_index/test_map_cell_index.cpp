@@ -13,6 +13,7 @@
 #include "components/patch_index/MapCellIndex.hpp"
 #include "components/patch_index/test/MeanIntensityClassifier.hpp"
 #include "components/patch_index/test/SyntheticPanorama.hpp"
+#include "platform/alloc/CountingAllocator.hpp"
 
 namespace slipnav {
 namespace {
@@ -546,12 +547,19 @@ TEST(MapCellIndex, AdmitsAnEstimatingClassifierOnItsEstimateAndSettlesOnItsCost)
   est.index.query_region(-6, -6, 6, 6);
   std::uint64_t charged = 0;
   int cycles = 0;
-  for (bool done = false; !done && cycles < 2000; ++cycles) {
-    WorkBudget b(limit);
-    done = est.index.process(b);
-    EXPECT_LE(b.used(), limit);  // the estimate is above the use: never overdrawn
-    charged += b.used();
+  ASSERT_TRUE(heap::counting_works());
+  std::uint64_t allocations = 0;
+  {
+    heap::ScopedCount count;  // admission on the estimate and settling allocate nothing
+    for (bool done = false; !done && cycles < 2000; ++cycles) {
+      WorkBudget b(limit);
+      done = est.index.process(b);
+      EXPECT_LE(b.used(), limit);  // the estimate is above the use: never overdrawn
+      charged += b.used();
+    }
+    allocations = count.allocations();
   }
+  EXPECT_EQ(allocations, 0u);
   EXPECT_LT(cycles, 2000);
   EXPECT_EQ(estimating.largest_side, 17);
   EXPECT_EQ(est.index.patches_classified(), free_rig.index.patches_classified());

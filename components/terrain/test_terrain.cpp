@@ -539,13 +539,17 @@ TEST(TerrainNoHeap, ClassifyAfterInitAllocatesNothing) {
   ClassDistribution grid[12];
   ClassDistribution voted[12];
   std::uint64_t allocations = 0;
+  std::uint64_t estimated_units = 0, counted_units = 0;
   {
     heap::ScopedCount count;
     for (int rep = 0; rep < 5; ++rep) {
       for (int i = 0; i < 12; ++i) {
+        // The estimate before a patch and the count after it (charging by work) allocate nothing either.
+        estimated_units += c.estimate_cost_units((16 + i * 4) * 32, 0.5f * static_cast<float>(i));
         if (c.classify(view(patches[static_cast<std::size_t>(i)], 16 + i * 4, 32), 0.5f * static_cast<float>(i), grid[i]) != Status::Ok) {
           grid[i] = ClassDistribution{};
         }
+        counted_units += c.last_cost_units();
       }
       if (c.classify(ConstImageU8(nullptr, 0, 0, 0, 1), 1.0f, grid[0]) == Status::Ok) grid[0] = ClassDistribution{};
       if (neighbourhood_vote(grid, 4, 3, 1, 2.0f, voted) != Status::Ok) voted[0] = ClassDistribution{};
@@ -554,6 +558,8 @@ TEST(TerrainNoHeap, ClassifyAfterInitAllocatesNothing) {
   }
   EXPECT_EQ(allocations, 0u);
   EXPECT_GE(c.classified(), 55u);
+  EXPECT_GT(counted_units, 0u);
+  EXPECT_GE(estimated_units, counted_units / 2) << "estimates " << estimated_units << ", counted " << counted_units;
 }
 
 TEST(TerrainNeighbourhoodVote, OutlierFollowsItsNeighbours) {
