@@ -181,7 +181,7 @@ Status FlightSystem::init(std::size_t arena_bytes) {
   drive_publisher_.connect(config_.navigation.enabled ? follower_.commands() : drive_requests_);
   if (config_.pose_source != PoseSourceMode::Stream) {
     vo_.connect(poses_, *this);
-    learning_.set_backing(&vo_);
+    learning_.set_backing(&vo_, config_.max_step_slip_sigma_pct);
   }
   // A patch never splits across runs: the index's work budget must hold the largest one.
   const std::uint64_t largest_patch = static_cast<std::uint64_t>(config_.index.patch_max_px) *

@@ -89,6 +89,11 @@ struct FlightConfig {
   SlipPredictionConfig prediction{};
   SlipRegressorConfig regressor{};  // model_path: loaded at init when set
   bool learning = true;             // false: the regressors are frozen (held-out evaluation)
+  // A VO-backed step whose own uncertainty (the VO covariance over the step, as a share of the
+  // commanded distance) exceeds this is not learned from; <= 0: every backed step. Off by default:
+  // a 4 % limit refuses the worst-measured 7 % of steps but flips the demo's fragile closed loop
+  // (docs/vo.md "Weak steps").
+  double max_step_slip_sigma_pct = 0.0;
   // Another slip model in place of the LWPR regressor (e.g. terrain learned from automatic
   // supervision, components/auto_terrain); it must outlive the system. nullptr: the regressor.
   OnlineSlipModel* slip_model = nullptr;

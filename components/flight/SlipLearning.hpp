@@ -22,11 +22,13 @@ struct MeasuredStep {
   bool paired = false;       // an example was made from it
   bool learned = false;      // and the model learned it
   bool vo_backed = true;     // the step's motion was measured (VO or the stream), not dead reckoned
+  double vo_sigma_m = 0.0;   // the VO's own 1-sigma translation uncertainty over it (0: stream, < 0: not backed)
   TrainingExample example;   // valid when paired
 };
 
 namespace learning_event {
 constexpr std::uint8_t kStepWithoutVo = 0x01;  // args: start_ns, end_ns (not learned from)
+constexpr std::uint8_t kWeakVoStep = 0x02;     // args: start_ns, slip sigma (0.01 %) (not learned from)
 }  // namespace learning_event
 
 class SlipLearning final : public Component {
@@ -44,8 +46,14 @@ class SlipLearning final : public Component {
   void connect(MeasurementChannel& measurements) { measurements_ = &measurements; }
   // Steps the backing does not vouch for (dead-reckoned poses: wheels against wheels) are passed
   // on but never paired nor learned (counted, event). nullptr: every step is measured (stream).
-  void set_backing(const PoseBacking* backing) { backing_ = backing; }
+  // So are backed steps measured too loosely: the backing's own translation sigma over the step,
+  // divided by the commanded distance, above max_slip_sigma_pct (<= 0: no such limit).
+  void set_backing(const PoseBacking* backing, double max_slip_sigma_pct = 0.0) {
+    backing_ = backing;
+    max_slip_sigma_pct_ = max_slip_sigma_pct;
+  }
   std::uint64_t steps_without_vo() const { return without_vo_; }
+  std::uint64_t steps_weak_vo() const { return weak_vo_; }
   EventTable event_table() const override;
   void set_learning(bool on) { learning_ = on; }
   StepChannel& measured_steps() { return output_; }
@@ -63,8 +71,11 @@ class SlipLearning final : public Component {
   TrainingAssociator& associator_;
   OnlineSlipModel* model_;
   MeasurementChannel* measurements_ = nullptr;
+  bool too_weak(const SlipMeasurement& m, double sigma_m) const;
+
   const PoseBacking* backing_ = nullptr;
-  std::uint64_t without_vo_ = 0;
+  double max_slip_sigma_pct_ = 0.0;
+  std::uint64_t without_vo_ = 0, weak_vo_ = 0;
   bool learning_ = true;
   StepChannel output_;
   std::uint64_t measured_ = 0, paired_ = 0, learned_ = 0;

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <limits>
 
 #include "components/flight/PoseSource.hpp"
 #include "components/interfaces/GreyCopy.hpp"
@@ -241,6 +242,7 @@ void VoStage::finish(WorkBudget& budget) {
       // A new VO segment begins at the pose the rover has now (start or dead reckoned).
       segment_ = out->segment;
       have_segment_ = true;
+      chain_var_m2_ = 0.0;
       anchor_rover_ = pose;
       anchor_r_cam_ = out->r_world_cam;
       anchor_t_cam_ = out->t_world_cam;
@@ -281,6 +283,7 @@ void VoStage::finish(WorkBudget& budget) {
   f.stamp_ns = s.stamp_ns;
   f.vo = from_vo;
   f.segment = segment_;
+  if (from_vo) place_in_chain(*out, f);
   frames_.push(f);
   last_pose_ = pose;
   last_wheels_ = w;
@@ -316,14 +319,46 @@ void VoStage::on_step(const CycleContext& ctx) {
   }
 }
 
+void VoStage::place_in_chain(const vo::VoOutput& out, Frame& f) {
+  // A new segment's first frame is its origin; a keyframe's motion against the previous keyframe
+  // becomes a link of the chain (the frames after it are measured against it).
+  if (out.status == vo::FrameStatus::FirstFrame) return;
+  const double var_m2 = out.covariance.block<3, 3>(3, 3).trace();
+  if (!std::isfinite(var_m2) || var_m2 < 0.0) {
+    f.own_var_m2 = std::numeric_limits<double>::infinity();  // never backs a step
+    return;
+  }
+  if (out.keyframe) {
+    chain_var_m2_ += var_m2;
+    f.chain_var_m2 = chain_var_m2_;
+  } else {
+    f.chain_var_m2 = chain_var_m2_;
+    f.own_var_m2 = var_m2;
+  }
+}
+
+bool VoStage::find_backed(std::int64_t start_ns, std::int64_t end_ns, const Frame** a, const Frame** b) const {
+  *a = nullptr;
+  *b = nullptr;
+  for (std::size_t i = 0; i < frames_.size(); ++i) {
+    if (frames_[i].stamp_ns == start_ns) *a = &frames_[i];
+    if (frames_[i].stamp_ns == end_ns) *b = &frames_[i];
+  }
+  return *a != nullptr && *b != nullptr && (*a)->vo && (*b)->vo && (*a)->segment == (*b)->segment;
+}
+
 bool VoStage::backed(std::int64_t start_ns, std::int64_t end_ns) const {
   const Frame* a = nullptr;
   const Frame* b = nullptr;
-  for (std::size_t i = 0; i < frames_.size(); ++i) {
-    if (frames_[i].stamp_ns == start_ns) a = &frames_[i];
-    if (frames_[i].stamp_ns == end_ns) b = &frames_[i];
-  }
-  return a != nullptr && b != nullptr && a->vo && b->vo && a->segment == b->segment;
+  return find_backed(start_ns, end_ns, &a, &b);
+}
+
+double VoStage::step_sigma_m(std::int64_t start_ns, std::int64_t end_ns) const {
+  const Frame* a = nullptr;
+  const Frame* b = nullptr;
+  if (!find_backed(start_ns, end_ns, &a, &b)) return -1.0;
+  const double var_m2 = a->own_var_m2 + b->own_var_m2 + std::fabs(b->chain_var_m2 - a->chain_var_m2);
+  return std::sqrt(var_m2);
 }
 
 }  // namespace slipnav

@@ -17,7 +17,9 @@
 //     image ring and the slip estimator's step boundary).
 // A step [a, b] between two frames is VO-backed (PoseBacking) when both poses came from the VO in
 // the same segment: slip measured over any other step compares wheels with wheels and must not
-// be learned from. Limits: kBacking frames remembered; images up to the configured size.
+// be learned from; step_sigma_m says how well the VO itself thinks it measured that motion (its
+// covariance), so that a weak step can be refused by the learner. Limits: kBacking frames
+// remembered; images up to the configured size.
 // Allocation free after init.
 #include <cstdint>
 
@@ -96,6 +98,10 @@ class VoStage final : public Component, public PoseBacking {
   void offer(std::int64_t stamp_ns, const ConstImageU8& left, const ConstImageU8& right);
 
   bool backed(std::int64_t start_ns, std::int64_t end_ns) const override;
+  // The VO's own 1-sigma translation uncertainty of the motion between two backed frames (from
+  // each frame's covariance against its keyframe and the keyframe links between them); < 0 when
+  // the step is not backed.
+  double step_sigma_m(std::int64_t start_ns, std::int64_t end_ns) const override;
 
   const vo::VisualOdometry& engine() const { return vo_; }
   std::uint64_t pairs_offered() const { return offered_; }
@@ -121,6 +127,8 @@ class VoStage final : public Component, public PoseBacking {
     std::int64_t stamp_ns = 0;
     bool vo = false;
     std::uint32_t segment = 0;
+    double own_var_m2 = 0.0;    // VO translation variance of this frame against its keyframe
+    double chain_var_m2 = 0.0;  // variance of the keyframe links from the segment's start to it
   };
   void take_inputs();
   bool start_next(WorkBudget& budget);
@@ -128,6 +136,8 @@ class VoStage final : public Component, public PoseBacking {
   void finish(WorkBudget& budget);
   Pose3 dead_reckon(const WheelState& wheels, bool have_wheels) const;
   void level_with_imu(Pose3& pose) const;
+  void place_in_chain(const vo::VoOutput& out, Frame& f);
+  bool find_backed(std::int64_t start_ns, std::int64_t end_ns, const Frame** a, const Frame** b) const;
   ConstImageU8 view(const std::uint8_t* px, bool right) const;
 
   VoStageConfig config_;
@@ -156,6 +166,7 @@ class VoStage final : public Component, public PoseBacking {
   bool last_wheels_ok_ = false;
   std::uint32_t segment_ = 0;
   bool have_segment_ = false;
+  double chain_var_m2_ = 0.0;  // the current segment's keyframe links so far
   Pose3 anchor_rover_{};                 // world <- rover at the segment's first frame
   Eigen::Matrix3d anchor_r_cam_ = Eigen::Matrix3d::Identity();  // VO world <- camera there
   Eigen::Vector3d anchor_t_cam_ = Eigen::Vector3d::Zero();

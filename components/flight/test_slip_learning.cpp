@@ -1,6 +1,8 @@
 // SlipLearning over the LWPR regressor (RegressorSlipModel): measured steps on cells seen from afar
 // are paired with that evidence and learned, with the counting allocator armed (label noheap);
-// frozen, the same steps are paired but not learned.
+// frozen, the same steps are paired but not learned. A step the pose backing measured too loosely
+// (its sigma over the commanded distance above the limit) is passed on but neither paired nor
+// learned.
 #include <gtest/gtest.h>
 
 #include "components/flight/RegressorSlipModel.hpp"
@@ -22,11 +24,22 @@ ClassDistribution dist(int best, float p) {
 }
 
 struct LearnRun {
-  std::uint64_t allocations = 0, measured = 0, paired = 0, learned = 0, steps_out = 0;
+  std::uint64_t allocations = 0, measured = 0, paired = 0, learned = 0, steps_out = 0, weak = 0, without = 0;
+  std::uint64_t weak_events = 0;
 };
 
-// 40 cells seen from 4.5 m, then driven over: a step on each, slip growing with the pitch.
-LearnRun run_learning(bool frozen) {
+// A pose backing whose every third step (by end stamp) was measured to 1 cm, the others to 1 mm.
+class EveryThirdLoose final : public PoseBacking {
+ public:
+  bool backed(std::int64_t, std::int64_t) const override { return true; }
+  double step_sigma_m(std::int64_t, std::int64_t end_ns) const override {
+    return (end_ns / 100000000LL) % 3 == 0 ? 0.01 : 0.001;
+  }
+};
+
+// 40 cells seen from 4.5 m, then driven over: a step on each (0.1 m commanded), slip growing with
+// the pitch.
+LearnRun run_learning(bool frozen, const PoseBacking* backing = nullptr, double max_slip_sigma_pct = 0.0) {
   SimClock clock(0);
   EventLog events;
   TelemetryTable telemetry;
@@ -40,6 +53,7 @@ LearnRun run_learning(bool frozen) {
   SlipLearning learning(associator, &model);
   SlipLearning::MeasurementChannel measurements;
   learning.connect(measurements);
+  learning.set_backing(backing, max_slip_sigma_pct);
   EXPECT_EQ(topology.add(regressor), Status::Ok);
   EXPECT_EQ(topology.add(learning), Status::Ok);
   EXPECT_EQ(topology.init_all(8u << 20), Status::Ok);
@@ -58,6 +72,7 @@ LearnRun run_learning(bool frozen) {
     m.x_world_m = x;
     m.y_world_m = 0.0;
     m.slip_pct[0] = 5.0 + 100.0 * pitch;
+    m.commanded_forward_m = 0.1;
     EXPECT_TRUE(measurements.publish(m));
     ctx.tick = static_cast<std::uint64_t>(i);
     ctx.now_ns = m.end_ns;
@@ -70,6 +85,9 @@ LearnRun run_learning(bool frozen) {
   out.measured = learning.steps_measured();
   out.paired = learning.examples_paired();
   out.learned = learning.examples_learned();
+  out.weak = learning.steps_weak_vo();
+  out.without = learning.steps_without_vo();
+  out.weak_events = events.count_at_least(Severity::Info);
   return out;
 }
 
@@ -85,6 +103,23 @@ TEST(SlipLearning, LearnsPairedStepsWithoutHeapAndNotWhenFrozen) {
   EXPECT_EQ(frozen.allocations, 0u);
   EXPECT_EQ(frozen.paired, 40u);
   EXPECT_EQ(frozen.learned, 0u);
+}
+
+TEST(SlipLearning, StepsTheBackingMeasuredTooLooselyAreNotLearned) {
+  const EveryThirdLoose backing;
+  // 1 cm over 0.1 m is 10 % of the step: above a 4 % limit; 1 mm (1 %) is not.
+  const LearnRun limited = run_learning(false, &backing, 4.0);
+  EXPECT_EQ(limited.allocations, 0u);
+  EXPECT_EQ(limited.measured, 40u);
+  EXPECT_EQ(limited.steps_out, 40u) << "a refused step must still go out for the ground log";
+  EXPECT_EQ(limited.weak, 13u) << "end stamps 2.0 s + 0.1 s * i, every third a loose one";
+  EXPECT_EQ(limited.without, 0u);
+  EXPECT_EQ(limited.paired, 27u);
+  EXPECT_EQ(limited.learned, 27u);
+  EXPECT_EQ(limited.weak_events, 13u) << "one learning.weak_vo_step event a refused step";
+  const LearnRun unlimited = run_learning(false, &backing, 0.0);
+  EXPECT_EQ(unlimited.weak, 0u);
+  EXPECT_EQ(unlimited.learned, 40u);
 }
 
 }  // namespace

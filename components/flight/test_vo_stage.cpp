@@ -171,6 +171,15 @@ TEST(VoStage, PosesFromVoFollowTheMotionAndBadPairsAreDeadReckoned) {
   EXPECT_TRUE(rig.stage->backed(stamp[4], stamp[5]));
   EXPECT_FALSE(rig.stage->backed(stamp[5], stamp[6]));
   EXPECT_FALSE(rig.stage->backed(stamp[6], stamp[7]));
+  // The VO's own uncertainty over a backed step: from its covariance, a few mm on this scene;
+  // none (< 0) for a step it does not back.
+  for (int i : {0, 1, 4}) {
+    const double sigma_m = rig.stage->step_sigma_m(stamp[i], stamp[i + 1]);
+    EXPECT_GT(sigma_m, 1e-5) << "step " << i;
+    EXPECT_LT(sigma_m, 0.01) << "step " << i;
+  }
+  EXPECT_LT(rig.stage->step_sigma_m(stamp[2], stamp[3]), 0.0);
+  EXPECT_LT(rig.stage->step_sigma_m(stamp[5], stamp[6]), 0.0);
   const vo::VoCounters& c = rig.stage->engine().counters();
   EXPECT_EQ(c.reject_by_kind[static_cast<int>(vo::Reject::Black)], 1u);
   EXPECT_EQ(c.reject_by_kind[static_cast<int>(vo::Reject::Repeated)], 1u);

@@ -115,18 +115,18 @@ void append_prediction_fields(std::string& out, const PredictionFields& f, const
 
 const char* measured_steps_csv_header() {
   return "start_ns,end_ns,x_m,y_m,pitch_deg,roll_deg,slip_x_pct,slip_y_pct,slip_yaw_pct,commanded_m,paired,"
-         "learned,seen_range_m,seen_class,vo_backed\n";
+         "learned,seen_range_m,seen_class,vo_backed,vo_sigma_mm\n";
 }
 
 void append_measured_step(std::string& out, const MeasuredStep& m, const terrain::TerrainClassifier& classifier) {
   const SlipMeasurement& s = m.measurement;
   char buf[320];
-  std::snprintf(buf, sizeof(buf), "%" PRId64 ",%" PRId64 ",%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.4f,%d,%d,%.2f,%s,%d\n",
+  std::snprintf(buf, sizeof(buf), "%" PRId64 ",%" PRId64 ",%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.4f,%d,%d,%.2f,%s,%d,%.2f\n",
                 s.start_ns, s.end_ns, s.x_world_m, s.y_world_m, s.pitch_rad * kRadToDeg, s.roll_rad * kRadToDeg,
                 s.slip_pct[0], s.slip_pct[1], s.slip_pct[2], s.commanded_forward_m, m.paired ? 1 : 0, m.learned ? 1 : 0,
                 static_cast<double>(m.paired ? m.example.seen_range_m : 0.0f),
                 m.paired && m.example.classes.best >= 0 ? classifier.class_name(m.example.classes.best) : "",
-                m.vo_backed ? 1 : 0);
+                m.vo_backed ? 1 : 0, m.vo_sigma_m * 1000.0);
   out += buf;
 }
 

@@ -450,7 +450,8 @@ void add_counters(ground::JsonObject& j, const ReplayOptions& opt, const ReplayM
       .add("events", sys.events().emitted())
       .add("warnings_or_worse", sys.events().count_at_least(Severity::Warning))
       .add("pose_source", to_string(opt.pose_source))
-      .add("steps_without_vo", sys.learning().steps_without_vo());
+      .add("steps_without_vo", sys.learning().steps_without_vo())
+      .add("steps_weak_vo", sys.learning().steps_weak_vo());
 }
 
 void add_scores(ground::JsonObject& j, ReplaySummary& sum, const Scores& scores, bool has_truth) {
@@ -504,6 +505,7 @@ ReplaySummary summarise(FlightSystem& sys, const ReplayOutputs& out, const std::
   sum.examples_learned = sys.learning().examples_learned();
   sum.predictions_logged = out.records.size();
   sum.steps_without_vo = sys.learning().steps_without_vo();
+  sum.steps_weak_vo = sys.learning().steps_weak_vo();
   sum.output_digest = digest;
   return sum;
 }
@@ -576,6 +578,7 @@ int run_replay(const ReplayOptions& opt, ReplaySummary* out_summary, std::string
   if (file_exists(slip_model_in)) fc.regressor.model_path = slip_model_in.c_str();
   fc.learning = opt.learn;
   fc.pose_source = opt.pose_source;
+  fc.max_step_slip_sigma_pct = opt.max_step_slip_sigma_pct;
   fc.regressor.min_class_probability = opt.learn_min_class_p;
   if (!load_auto_terrain(opt.models_dir, models, fc, why)) return fail(why);
 

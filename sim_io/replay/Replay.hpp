@@ -28,6 +28,8 @@ struct ReplayOptions {
   // stream: pose.txt; vo: the rover's stereo VO (wheels + IMU when it fails), starting from
   // pose.txt's first pose; wheel: wheel odometry + IMU from there.
   PoseSourceMode pose_source = PoseSourceMode::Stream;
+  // FlightConfig::max_step_slip_sigma_pct: VO-backed steps measured more loosely are not learned.
+  double max_step_slip_sigma_pct = 0.0;
 };
 
 struct ReplaySummary {
@@ -37,6 +39,7 @@ struct ReplaySummary {
   double terrain_accuracy = -1, slip_x_rmse_pct = -1;
   double measured_slip_x_rmse_pct = -1;  // measured steps (learned-from) against the truth steps
   std::uint64_t steps_without_vo = 0;
+  std::uint64_t steps_weak_vo = 0;  // VO-backed, but measured too loosely to learn from
   std::uint64_t slip_pairs = 0;  // predictions scored against the slip measured on arrival
   std::string output_digest;
 };

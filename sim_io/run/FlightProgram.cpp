@@ -447,6 +447,7 @@ void FlightSystemProgram::summarize(ground::JsonObject& j) const {
       .add("cells_classified", s.index().cells_classified())
       .add("steps_measured", s.learning().steps_measured())
       .add("steps_without_vo", s.learning().steps_without_vo())
+      .add("steps_weak_vo", s.learning().steps_weak_vo())
       .add("examples_learned", s.learning().examples_learned())
       .add("learning", learning_)
       .add("pose_source", to_string(pose_source_));
