@@ -264,11 +264,10 @@ int run_demo(const std::string& out, double duration, const std::string& scenari
   }
   const replay::ReplaySummary& s = held_out[0];
   std::printf("slipnav demo: held-out slip X RMSE %.1f%% with pose source vo (the rover's own stereo VO; %llu of %llu "
-              "steps without a VO-backed pose, %llu measured too loosely by it; neither learned from), bound %.1f%% "
-              "with the stream's true poses; measured slip X against the truth: %.1f%% (vo), %.1f%% (stream)\n",
+              "steps without a VO-backed pose, not learned from), bound %.1f%% with the stream's true poses; measured "
+              "slip X against the truth: %.1f%% (vo), %.1f%% (stream)\n",
               held_out[0].slip_x_rmse_pct, static_cast<unsigned long long>(held_out[0].steps_without_vo),
-              static_cast<unsigned long long>(held_out[0].steps_measured),
-              static_cast<unsigned long long>(held_out[0].steps_weak_vo), held_out[1].slip_x_rmse_pct,
+              static_cast<unsigned long long>(held_out[0].steps_measured), held_out[1].slip_x_rmse_pct,
               held_out[0].measured_slip_x_rmse_pct, held_out[1].measured_slip_x_rmse_pct);
   // The rover's first minute on the sandy slope: it drives the direct route, measures its slip and
   // learns it (starting from the models above), then the planner is asked again.
