@@ -70,27 +70,39 @@ void finish(SlopeErrorBand& b) {
   b.rms_pitch_deg = std::sqrt(b.rms_pitch_deg / b.known);
   b.rms_roll_deg = std::sqrt(b.rms_roll_deg / b.known);
 }
+
+struct CellTruth {
+  double cx, cy;          // cell centre, m
+  double pitch, roll;     // true slopes at the heading, rad
+};
+
+// One cell into its range band and the total: counted when truth exists, scored when the map
+// knows its slope (and, with skip_obstacles, does not flag it).
+void score_cell(const ElevationMap& map, std::int32_t i, const CellTruth& t, double rover_x_m, double rover_y_m,
+                double heading_rad, bool skip_obstacles, SlopeScore& score) {
+  constexpr double kDeg = 57.29577951308232;
+  const float range = static_cast<float>(std::hypot(t.cx - rover_x_m, t.cy - rover_y_m));
+  SlopeErrorBand& b = score.band[range_band(range)];
+  ++b.cells;
+  ++score.all.cells;
+  if (skip_obstacles && map.slope(i).known && map.slope(i).obstacle) return;
+  const SlopeSample s = map.slope_sample(i, heading_rad);
+  if (!s.known) return;
+  const double ep = (s.pitch_rad - t.pitch) * kDeg, er = (s.roll_rad - t.roll) * kDeg;
+  add(b, ep, er);
+  add(score.all, ep, er);
+}
 }  // namespace
 
 SlopeScore score_slopes(const ElevationMap& map, const TruthHeightGrid& truth, double rover_x_m, double rover_y_m,
                         double heading_rad, bool skip_obstacles) {
   SlopeScore score;
-  constexpr double kDeg = 57.29577951308232;
   for (std::int32_t i = 0; i < map.cell_count(); ++i) {
     double tp, tr;
     if (!truth_slope(map, i, truth, heading_rad, tp, tr)) continue;
     double cx, cy;
     map.cell_centre(i, cx, cy);
-    const float range = static_cast<float>(std::hypot(cx - rover_x_m, cy - rover_y_m));
-    SlopeErrorBand& b = score.band[range_band(range)];
-    ++b.cells;
-    ++score.all.cells;
-    if (skip_obstacles && map.slope(i).known && map.slope(i).obstacle) continue;
-    const SlopeSample s = map.slope_sample(i, heading_rad);
-    if (!s.known) continue;
-    const double ep = (s.pitch_rad - tp) * kDeg, er = (s.roll_rad - tr) * kDeg;
-    add(b, ep, er);
-    add(score.all, ep, er);
+    score_cell(map, i, CellTruth{cx, cy, tp, tr}, rover_x_m, rover_y_m, heading_rad, skip_obstacles, score);
   }
   for (auto& b : score.band) finish(b);
   finish(score.all);
@@ -101,23 +113,13 @@ SlopeScore score_slopes_gradients(const ElevationMap& map, TruthGradientFn truth
                                   double rover_x_m, double rover_y_m, double heading_rad, bool skip_obstacles) {
   SlopeScore score;
   if (truth == nullptr) return score;
-  constexpr double kDeg = 57.29577951308232;
   const double ch = std::cos(heading_rad), sh = std::sin(heading_rad);
   for (std::int32_t i = 0; i < map.cell_count(); ++i) {
     double cx, cy, gx, gy;
     map.cell_centre(i, cx, cy);
     if (!truth(user, cx, cy, gx, gy)) continue;
     const double tp = std::atan(gx * ch + gy * sh), tr = std::atan(-gx * sh + gy * ch);
-    const float range = static_cast<float>(std::hypot(cx - rover_x_m, cy - rover_y_m));
-    SlopeErrorBand& b = score.band[range_band(range)];
-    ++b.cells;
-    ++score.all.cells;
-    if (skip_obstacles && map.slope(i).known && map.slope(i).obstacle) continue;
-    const SlopeSample s = map.slope_sample(i, heading_rad);
-    if (!s.known) continue;
-    const double ep = (s.pitch_rad - tp) * kDeg, er = (s.roll_rad - tr) * kDeg;
-    add(b, ep, er);
-    add(score.all, ep, er);
+    score_cell(map, i, CellTruth{cx, cy, tp, tr}, rover_x_m, rover_y_m, heading_rad, skip_obstacles, score);
   }
   for (auto& b : score.band) finish(b);
   finish(score.all);
