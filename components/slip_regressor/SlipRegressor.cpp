@@ -28,8 +28,11 @@ constexpr std::size_t kConfigBytes = 4 * 4 + 8;  // class_count, axis mask, assi
 void SlipRegressor::set_error(const char* fmt, ...) const {
   va_list args;
   va_start(args, fmt);
-  std::vsnprintf(error_, sizeof(error_), fmt, args);
+  // clang-analyzer-valist.Uninitialized is a false positive here: va_start above initialises it.
+  // NOLINTNEXTLINE(clang-analyzer-valist.Uninitialized)
+  const int written = std::vsnprintf(error_, sizeof(error_), fmt, args);
   va_end(args);
+  if (written < 0) std::snprintf(error_, sizeof(error_), "slip model refused (its message could not be formatted)");
 }
 
 Status SlipRegressor::on_init(const InitContext& ctx) {
