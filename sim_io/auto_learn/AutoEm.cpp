@@ -71,6 +71,7 @@ struct Fit {
   double ll = -std::numeric_limits<double>::infinity();
   double vision_ll = 0;
   double predictive_ll = -std::numeric_limits<double>::infinity();
+  double cv_ll = -std::numeric_limits<double>::infinity();  // Select::CrossValidated's score
   int iterations = 0;
   bool converged = false;
   int reseeded = 0;
@@ -158,15 +159,15 @@ bool m_step(const EmData& d, const EmConfig& cfg, bool fit_slip_now, Fit& f) {
   return true;
 }
 
-Fit run_restart(const EmData& d, const EmConfig& all, int restart, sim::Rng& rng) {
-  const EmConfig cfg = detail::restart_config(all, restart);
+// The EM of one restart from its initial hard responsibilities (the data's own k-means or class
+// start): iterations, then the final M- and E-step, the predictive log-likelihood.
+Fit run_from(const EmData& d, const EmConfig& cfg, const Eigen::MatrixXd& init) {
   const bool slip = cfg.supervision == Supervision::Slip;
-  const Eigen::Index n = d.x.rows();
   Fit f;
   f.comps.resize(static_cast<std::size_t>(cfg.components));
   f.gauss.resize(f.comps.size());
-  f.resp = kmeans_init(detail::seed_points(d, cfg, d.x, restart), cfg.components, rng);
-  Eigen::VectorXd best_logp = Eigen::VectorXd::Zero(n);
+  f.resp = init;
+  Eigen::VectorXd best_logp = Eigen::VectorXd::Zero(d.x.rows());
   const auto step = [&](double slip_weight) {
     if (!m_step(d, cfg, true, f)) return false;
     e_step(d, slip_weight, f, best_logp);
@@ -180,6 +181,72 @@ Fit run_restart(const EmData& d, const EmConfig& all, int restart, sim::Rng& rng
   f.why = "the log-likelihood is not finite";
   f.predictive_ll = predictive_ll(d, f);
   f.ok = std::isfinite(f.ll) && std::isfinite(f.predictive_ll);
+  return f;
+}
+
+// The examples of rows [lo, hi) (inside) or all the others (outside).
+EmData rows_of(const EmData& d, Eigen::Index lo, Eigen::Index hi, bool inside) {
+  EmData out;
+  std::vector<Eigen::Index> keep;
+  for (Eigen::Index i = 0; i < d.x.rows(); ++i) {
+    if ((i >= lo && i < hi) == inside) keep.push_back(i);
+  }
+  out.x.resize(static_cast<Eigen::Index>(keep.size()), d.x.cols());
+  for (std::size_t r = 0; r < keep.size(); ++r) {
+    const auto i = static_cast<std::size_t>(keep[r]);
+    out.x.row(static_cast<Eigen::Index>(r)) = d.x.row(keep[r]);
+    out.pitch_deg.push_back(d.pitch_deg[i]);
+    out.slip_pct.push_back(d.slip_pct[i]);
+    out.label.push_back(i < d.label.size() ? d.label[i] : -1);
+  }
+  return out;
+}
+
+Eigen::MatrixXd init_rows(const Eigen::MatrixXd& init, Eigen::Index lo, Eigen::Index hi) {
+  Eigen::MatrixXd out(init.rows() - (hi - lo), init.cols());
+  Eigen::Index r = 0;
+  for (Eigen::Index i = 0; i < init.rows(); ++i) {
+    if (i < lo || i >= hi) out.row(r++) = init.row(i);
+  }
+  return out;
+}
+
+// Σ over cv_folds contiguous blocks of the examples (stretches of traverse: neighbouring cells
+// slip alike, so an interleaved split would score a block with its neighbours' help) of the block's
+// predictive log-likelihood under the restart's start refitted on the other blocks. −inf when a
+// refit fails: the start is not trusted.
+double cross_validated_ll(const EmData& d, const EmConfig& cfg, const Eigen::MatrixXd& init) {
+  const Eigen::Index n = d.x.rows();
+  const int folds = std::clamp(cfg.cv_folds, 2, static_cast<int>(std::max<Eigen::Index>(2, n)));
+  double total = 0;
+  for (int k = 0; k < folds; ++k) {
+    const Eigen::Index lo = n * k / folds, hi = n * (k + 1) / folds;
+    if (hi <= lo) continue;
+    const Fit f = run_from(rows_of(d, lo, hi, false), cfg, init_rows(init, lo, hi));
+    if (!f.ok) return -std::numeric_limits<double>::infinity();
+    total += predictive_ll(rows_of(d, lo, hi, true), f);
+  }
+  return total;
+}
+
+Fit run_restart(const EmData& d, const EmConfig& all, int restart, sim::Rng& rng) {
+  const EmConfig cfg = detail::restart_config(all, restart);
+  Eigen::MatrixXd init;
+  std::string err;
+  if (!detail::start_responsibilities(d, cfg, d.x, restart, rng, init, err)) {
+    Fit f;
+    f.why = "the class start names a missing component";
+    return f;
+  }
+  Fit f = run_from(d, cfg, init);
+  if (f.ok && cfg.supervision == Supervision::Slip && cfg.select == EmConfig::Select::CrossValidated) {
+    // The optimum is what is chosen, so each fold refits from where the restart ended (its final
+    // responsibilities, full slip weight), not from its start: a start may reach another optimum
+    // on fewer examples.
+    EmConfig warm = cfg;
+    warm.anneal_iterations = 1;
+    f.cv_ll = cross_validated_ll(d, warm, f.resp);
+  }
   return f;
 }
 
@@ -225,6 +292,11 @@ bool fit_em(const EmData& d, const EmConfig& cfg, EmResult& out) {
   if (cfg.supervision == Supervision::Labels) c.components = 1;  // validated per class below
   if (!detail::validate(d, c, auto_terrain::kMaxAutoDims, true, out.error)) return false;
   if (cfg.supervision == Supervision::Labels) return fit_labels(d, cfg, out);
+  if (!cfg.start_classes.empty()) {  // the diagnostic class start: refused up front, not as a failed restart
+    sim::Rng probe(0);
+    Eigen::MatrixXd init;
+    if (!detail::start_responsibilities(d, cfg, d.x, 0, probe, init, out.error)) return false;
+  }
   sim::Rng rng(cfg.seed * 0x9E3779B97F4A7C15ull + 7);
   return detail::best_restart<Fit>(cfg, [&](int r) { return run_restart(d, cfg, r, rng); }, out);
 }
@@ -571,6 +643,7 @@ bool validate(const EmData& d, const EmConfig& cfg, int max_dims, bool need_full
 }
 
 Start start_of(const EmConfig& cfg, int restart) {
+  if (restart == 0 && !cfg.start_classes.empty() && cfg.supervision != Supervision::Labels) return Start::Classes;
   if (cfg.supervision != Supervision::Slip) return Start::Vision;
   if (cfg.residual_starts && restart % 4 == 2) return Start::VisionResidual;
   if (cfg.residual_starts && restart % 4 == 3) return Start::Residual;
@@ -580,8 +653,29 @@ Start start_of(const EmConfig& cfg, int restart) {
 EmConfig restart_config(const EmConfig& cfg, int restart) {
   EmConfig c = cfg;
   const Start s = start_of(cfg, restart);
-  if (s == Start::VisionResidual || s == Start::Residual) c.anneal_iterations = 1;
+  if (s == Start::VisionResidual || s == Start::Residual || s == Start::Classes) c.anneal_iterations = 1;
   return c;
+}
+
+bool start_responsibilities(const EmData& d, const EmConfig& cfg, const Eigen::MatrixXd& pts, int restart,
+                            sim::Rng& rng, Eigen::MatrixXd& resp, std::string& err) {
+  if (start_of(cfg, restart) != Start::Classes) {
+    resp = kmeans_init(seed_points(d, cfg, pts, restart), cfg.components, rng);
+    return true;
+  }
+  resp = Eigen::MatrixXd::Zero(d.x.rows(), cfg.components);
+  for (Eigen::Index i = 0; i < d.x.rows(); ++i) {
+    const int cls = static_cast<std::size_t>(i) < d.label.size() ? d.label[static_cast<std::size_t>(i)] : -1;
+    const int j = cls >= 0 && static_cast<std::size_t>(cls) < cfg.start_classes.size()
+                      ? cfg.start_classes[static_cast<std::size_t>(cls)]
+                      : -1;
+    if (j < 0 || j >= cfg.components) {
+      err = "example " + std::to_string(i) + " (class " + std::to_string(cls) + ") has no start component";
+      return false;
+    }
+    resp(i, j) = 1.0;
+  }
+  return true;
 }
 
 Eigen::MatrixXd seed_points(const EmData& d, const EmConfig& cfg, const Eigen::MatrixXd& pts, int restart) {

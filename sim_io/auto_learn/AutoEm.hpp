@@ -60,8 +60,15 @@ struct EmConfig {
   bool residual_starts = false;
   double residual_seed_weight = 0;  // residual's scale in the joint seed (0: sqrt(d), as all of vision)
   // Slip: the winning restart. Predictive: the best training-slip prediction from vision alone;
-  // Joint: the highest joint (vision + slip) log-likelihood of the training data.
-  enum class Select { Predictive, Joint } select = Select::Predictive;
+  // Joint: the highest joint (vision + slip) log-likelihood of the training data; CrossValidated:
+  // the best predictive log-likelihood of held-out training examples (cv_folds contiguous blocks
+  // of the examples, each predicted by the restart's start refitted without it; fit_em only).
+  enum class Select { Predictive, Joint, CrossValidated } select = Select::Predictive;
+  int cv_folds = 5;
+  // Diagnostic start (docs/slip.md §7): when not empty, restart 0 starts from the true classes,
+  // class c in component start_classes[c] (-1: that class's examples start nowhere: refused), at
+  // full slip weight. Tells a search problem (a better optimum EM never reaches) from a model one.
+  std::vector<int> start_classes;
   bool monotone = false;       // slip curve non-decreasing in pitch (fit_mfa sets it: chapter 4)
   int latent_dims = 2;         // fit_mfa: q, latent dimensions per factor analyser
   double psi_floor = 0.05;     // fit_mfa: noise variance floor on the standardised features
@@ -88,9 +95,11 @@ struct EmResult {
   int iterations = 0;              // of the winning restart
   bool converged = false;
   int restarts_run = 0;
+  int winner = -1;                 // index of the winning restart (labels: 0)
   int reseeded = 0;                // components re-seeded in the winning restart
   std::vector<double> restart_log_likelihoods;
   std::vector<double> restart_predictive_log_likelihoods;
+  std::vector<double> restart_cv_log_likelihoods;  // Select::CrossValidated: every restart's score
   std::vector<std::string> label_names;  // Labels: component j is true class label_classes[j]
   std::vector<int> label_classes;
   std::string error;

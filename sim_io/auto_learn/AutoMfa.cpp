@@ -50,6 +50,7 @@ struct MFit {
   Eigen::MatrixXd resp;
   double ll = -std::numeric_limits<double>::infinity(), vision_ll = 0;
   double predictive_ll = -std::numeric_limits<double>::infinity();
+  double cv_ll = -std::numeric_limits<double>::infinity();  // unused: fit_mfa refuses Select::CrossValidated
   int iterations = 0, reseeded = 0;
   bool converged = false, ok = false;
   const char* why = "not run";
@@ -179,7 +180,11 @@ MFit run_restart(const EmData& d, const EmConfig& all, const Pca& p, int restart
   const Eigen::Index n = d.x.rows();
   MFit f;
   f.comps.resize(static_cast<std::size_t>(cfg.components));
-  f.resp = detail::kmeans_init(detail::seed_points(d, cfg, p.scores3, restart), cfg.components, rng);
+  std::string err;
+  if (!detail::start_responsibilities(d, cfg, p.scores3, restart, rng, f.resp, err)) {
+    f.why = "the class start names a missing component";
+    return f;
+  }
   init_components(d, cfg, p.dirs, p.var, f);
   Eigen::VectorXd best_logp = Eigen::VectorXd::Zero(n);
   const auto step = [&](double slip_weight) { return m_step(d, cfg, f) && e_step(d, slip_weight, f, best_logp); };
@@ -230,6 +235,10 @@ bool fit_mfa(const EmData& d, const EmConfig& config, EmResult& out) {
   out = EmResult{};
   EmConfig cfg = config;
   cfg.monotone = true;  // chapter 4: slip does not fall as the up-slope grows
+  if (cfg.select == EmConfig::Select::CrossValidated) {
+    out.error = "cross-validated restart selection is for the Gaussian mixture (gmm) only";
+    return false;
+  }
   EmConfig v = cfg;
   if (cfg.supervision == Supervision::Labels) v.components = 1;  // validated per class
   if (!detail::validate(d, v, auto_terrain::kMaxMfaDims, false, out.error)) return false;

@@ -82,6 +82,7 @@ bool finish_labels(F& f, const Eigen::MatrixXd& hard, int iterations, const std:
   f.converged = true;
   take_fit(f, out);
   out.restarts_run = 1;
+  out.winner = 0;
   out.label_classes = classes;
   return true;
 }
@@ -91,12 +92,19 @@ bool finish_labels(F& f, const Eigen::MatrixXd& hard, int iterations, const std:
 // curve for every example appended (weight cfg.residual_seed_weight); Residual: that residual
 // alone. The residual starts (cfg.residual_starts, Slip only: restarts 2 and 3 of every four) run
 // at full slip weight from the first iteration.
-enum class Start { Vision, VisionSlip, VisionResidual, Residual };
+// Classes: the true classes grouped by cfg.start_classes (restart 0 only, a diagnostic), at full
+// slip weight.
+enum class Start { Vision, VisionSlip, VisionResidual, Residual, Classes };
 Start start_of(const EmConfig& cfg, int restart);
 // The restart's own configuration: no anneal for the residual starts.
 EmConfig restart_config(const EmConfig& cfg, int restart);
 // Seed points of a restart (start_of).
 Eigen::MatrixXd seed_points(const EmData& d, const EmConfig& cfg, const Eigen::MatrixXd& pts, int restart);
+// A restart's initial hard responsibilities: k-means on its seed points, or (Start::Classes) the
+// grouped true classes; false (err) when a class start names a component out of range or leaves
+// an example without one.
+bool start_responsibilities(const EmData& d, const EmConfig& cfg, const Eigen::MatrixXd& pts, int restart,
+                            sim::Rng& rng, Eigen::MatrixXd& resp, std::string& err);
 
 // The EM iterations of one restart, both fits: re-seed emptied components, step(slip weight)
 // (M-step then E-step; false on failure, f.why = step_failure), until the log-likelihood changes
@@ -138,15 +146,21 @@ template <class F, class Run>
 bool best_restart(const EmConfig& cfg, Run run, EmResult& out) {
   F best;
   std::string why;
-  const bool predictive = cfg.supervision == Supervision::Slip && cfg.select == EmConfig::Select::Predictive;
-  const auto score = [&](const F& f) { return predictive ? f.predictive_ll : f.ll; };
+  const bool slip = cfg.supervision == Supervision::Slip;
+  const bool predictive = slip && cfg.select == EmConfig::Select::Predictive;
+  const bool cv = slip && cfg.select == EmConfig::Select::CrossValidated;
+  const auto score = [&](const F& f) { return cv ? f.cv_ll : predictive ? f.predictive_ll : f.ll; };
   for (int r = 0; r < (cfg.restarts > 1 ? cfg.restarts : 1); ++r) {
     F f = run(r);
     ++out.restarts_run;
     out.restart_log_likelihoods.push_back(f.ok ? f.ll : -std::numeric_limits<double>::infinity());
     out.restart_predictive_log_likelihoods.push_back(f.ok ? f.predictive_ll : -std::numeric_limits<double>::infinity());
+    if (cv) out.restart_cv_log_likelihoods.push_back(f.ok ? f.cv_ll : -std::numeric_limits<double>::infinity());
     if (!f.ok && why.find(f.why) == std::string::npos) why += std::string(why.empty() ? "" : "; ") + f.why;
-    if (f.ok && (!best.ok || score(f) > score(best))) best = std::move(f);
+    if (f.ok && (!best.ok || score(f) > score(best))) {
+      best = std::move(f);
+      out.winner = r;
+    }
   }
   if (!best.ok) {
     out.error = "no restart converged to a usable model: " + why;

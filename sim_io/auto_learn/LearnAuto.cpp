@@ -421,6 +421,33 @@ bool collect_auto_examples(const std::string& dir, const ExampleOptions& opt, st
   return true;
 }
 
+namespace {
+
+// LearnAutoOptions::start_classes ("a+b,c,d") → component of each vocabulary class; false (err)
+// on an unknown name, a class named twice, or a class left out.
+bool parse_start_classes(const std::string& spec, const std::vector<std::string>& vocab, std::vector<int>& out,
+                         std::string* err) {
+  out.assign(vocab.size(), -1);
+  int component = 0;
+  std::size_t start = 0;
+  for (std::size_t guard = 0; guard <= spec.size(); ++guard) {
+    const std::size_t end = std::min(spec.find_first_of(",+", start), spec.size());
+    const std::string name = spec.substr(start, end - start);
+    const auto it = std::find(vocab.begin(), vocab.end(), name);
+    if (it == vocab.end() || out[static_cast<std::size_t>(it - vocab.begin())] >= 0) {
+      if (err) *err = "--start-classes: '" + name + "' is not a class of the training streams, or is named twice";
+      return false;
+    }
+    out[static_cast<std::size_t>(it - vocab.begin())] = component;
+    if (end >= spec.size()) break;
+    if (spec[end] == ',') ++component;
+    start = end + 1;
+  }
+  return true;
+}
+
+}  // namespace
+
 bool learn_auto(const LearnAutoOptions& o, LearnAutoReport& rep, std::string* err) {
   rep = LearnAutoReport{};
   const bool mfa = o.method == "mfa";
@@ -481,7 +508,9 @@ bool learn_auto(const LearnAutoOptions& o, LearnAutoReport& rep, std::string* er
   }
   const EmData dtrain = mfa ? make_data(train, *model) : rtrain;
   const EmData dtest = mfa ? make_data(test, *model) : rtest;
-  if (!(mfa ? fit_mfa(dtrain, o.em, rep.fit) : fit_em(dtrain, o.em, rep.fit))) {
+  EmConfig em = o.em;
+  if (!o.start_classes.empty() && !parse_start_classes(o.start_classes, vocab, em.start_classes, err)) return false;
+  if (!(mfa ? fit_mfa(dtrain, em, rep.fit) : fit_em(dtrain, em, rep.fit))) {
     if (err) *err = rep.fit.error;
     return false;
   }
@@ -592,10 +621,16 @@ bool learn_auto(const LearnAutoOptions& o, LearnAutoReport& rep, std::string* er
       .add("iterations", rep.fit.iterations)
       .add("converged", rep.fit.converged)
       .add("restarts", rep.fit.restarts_run)
+      .add("winning_restart", rep.fit.winner)
       .add("residual_starts", o.em.residual_starts)
-      .add("select", o.em.select == EmConfig::Select::Joint ? "joint" : "predictive")
+      .add("select", o.em.select == EmConfig::Select::Joint             ? "joint"
+                     : o.em.select == EmConfig::Select::CrossValidated ? "cv"
+                                                                       : "predictive")
+      .add("cv_folds", o.em.cv_folds)
+      .add("start_classes", o.start_classes)
       .add_raw("restart_log_likelihoods", json_number_array(rep.fit.restart_log_likelihoods))
       .add_raw("restart_predictive_log_likelihoods", json_number_array(rep.fit.restart_predictive_log_likelihoods))
+      .add_raw("restart_cv_log_likelihoods", json_number_array(rep.fit.restart_cv_log_likelihoods))
       .add("components_reseeded", rep.fit.reseeded)
       .add("seed", static_cast<std::uint64_t>(o.em.seed))
       .add("train_examples", static_cast<std::uint64_t>(train.size()))

@@ -58,6 +58,9 @@ struct LearnAutoOptions {
   bool replay_test = true;     // score held-out streams through the flight topology
   PoseSourceMode replay_pose_source = PoseSourceMode::Stream;  // of those replays (demo --no-labels: vo)
   ExampleOptions examples;
+  // Diagnostic (EmConfig::start_classes): "a+b,c,d": component 0 starts from true classes a and b,
+  // 1 from c, 2 from d; every class met in training must be named. Empty: no class start.
+  std::string start_classes;
 };
 
 struct LearnAutoReport {

@@ -1,6 +1,7 @@
 // `slipnav learn-auto --streams A,B,... --out MODELDIR --components K --supervision none|slip|labels
 //  [--method gmm|mfa] [--latent-dims Q] [--psi-floor F] [--test C,D] [--seed N] [--restarts R] [--histogram-dims H] [--textons T] [--no-replay]
-//  [--residual-starts 0|1] [--residual-seed-weight W] [--select predictive|joint] [--anneal-iterations N]`
+//  [--residual-starts 0|1] [--residual-seed-weight W] [--select predictive|joint|cv] [--cv-folds 5] [--anneal-iterations N]
+//  [--max-iterations N] [--start-classes a+b,c,d]`
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -59,8 +60,17 @@ Job declare_learn_auto(CLI::App& cmd) {
   cmd.add_option("--residual-seed-weight", o->learn.em.residual_seed_weight,
                  "slip: the residual's scale in the joint vision+residual seed (0: sqrt of the feature dimension)")
       ->check(CLI::Range(0.0, 100.0));
-  cmd.add_option("--select", o->select, "slip: winning restart by predictive (vision-only) or joint likelihood")
-      ->check(one_of({"predictive", "joint"}));
+  cmd.add_option("--select", o->select,
+                 "slip: winning restart by predictive (vision-only), joint, or cross-validated predictive likelihood "
+                 "(cv: held-out blocks of the training examples; gmm only)")
+      ->check(one_of({"predictive", "joint", "cv"}));
+  cmd.add_option("--cv-folds", o->learn.em.cv_folds, "--select cv: contiguous blocks of training examples")
+      ->check(CLI::Range(2, 20));
+  cmd.add_option("--max-iterations", o->learn.em.max_iterations, "EM iterations per restart (0: the start's own fit)")
+      ->check(CLI::Range(0, 10000));
+  cmd.add_option("--start-classes", o->learn.start_classes,
+                 "diagnostic: restart 0 starts from the true classes grouped into components, e.g. "
+                 "soil+gravel,loose-sand,crusted-sand (component per comma, classes joined by +)");
   cmd.add_option("--cov-prior", o->learn.em.cov_prior_examples,
                  "covariance shrinkage toward the pooled covariance, in examples (0: none)")
       ->check(CLI::Range(0.0, 1e6));
@@ -74,7 +84,9 @@ Job declare_learn_auto(CLI::App& cmd) {
     l.test_streams = comma_list(o->test);
     l.replay_test = !o->no_replay;
     (void)auto_learn::parse_supervision(o->supervision, l.em.supervision);
-    l.em.select = o->select == "joint" ? auto_learn::EmConfig::Select::Joint : auto_learn::EmConfig::Select::Predictive;
+    l.em.select = o->select == "joint" ? auto_learn::EmConfig::Select::Joint
+                  : o->select == "cv"  ? auto_learn::EmConfig::Select::CrossValidated
+                                       : auto_learn::EmConfig::Select::Predictive;
     auto_learn::LearnAutoReport rep;
     std::string err;
     if (!auto_learn::learn_auto(l, rep, &err)) {

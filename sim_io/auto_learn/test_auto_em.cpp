@@ -134,6 +134,94 @@ TEST(AutoEm, ResidualStartsFindTheSlipPartitionVisionStartsMiss) {
   EXPECT_GE(winner % 4, 2) << winner;
 }
 
+// The examples in a seeded random order: make() lists them class by class, and the
+// cross-validation's contiguous blocks (stretches of traverse on real streams) would then each
+// hold out most of one class.
+EmData shuffled(const EmData& d, std::uint64_t seed) {
+  std::vector<Eigen::Index> order(static_cast<std::size_t>(d.x.rows()));
+  std::iota(order.begin(), order.end(), Eigen::Index{0});
+  sim::Rng rng(seed);
+  for (std::size_t i = order.size(); i > 1; --i) {
+    std::swap(order[i - 1], order[static_cast<std::size_t>(rng.uniform() * static_cast<double>(i)) % i]);
+  }
+  EmData out;
+  out.x.resize(d.x.rows(), d.x.cols());
+  for (std::size_t r = 0; r < order.size(); ++r) {
+    const auto i = static_cast<std::size_t>(order[r]);
+    out.x.row(static_cast<Eigen::Index>(r)) = d.x.row(order[r]);
+    out.pitch_deg.push_back(d.pitch_deg[i]);
+    out.slip_pct.push_back(d.slip_pct[i]);
+    out.label.push_back(d.label[i]);
+  }
+  return out;
+}
+
+// Cross-validated selection (--select cv): every restart is scored on held-out blocks of the
+// training examples, each predicted by the restart's optimum refitted without it; the winner is
+// the best of those scores, and the score is a held-out one (below the training fit's).
+TEST(AutoEm, CrossValidatedSelectionPicksTheBestHeldOutScore) {
+  const EmData train = shuffled(make(11, 60), 5), test = make(12, 200);
+  EmConfig c;
+  c.components = 3;
+  c.supervision = Supervision::Slip;
+  c.residual_starts = true;
+  c.select = EmConfig::Select::CrossValidated;
+  EmResult cv, again, predictive;
+  ASSERT_TRUE(fit_em(train, c, cv)) << cv.error;
+  ASSERT_TRUE(fit_em(train, c, again)) << again.error;
+  c.select = EmConfig::Select::Predictive;
+  ASSERT_TRUE(fit_em(train, c, predictive)) << predictive.error;
+  const auto& s = cv.restart_cv_log_likelihoods;
+  ASSERT_EQ(s.size(), 8u);
+  EXPECT_TRUE(predictive.restart_cv_log_likelihoods.empty());
+  const auto winner = static_cast<std::size_t>(std::max_element(s.begin(), s.end()) - s.begin());
+  std::printf("cv winner %zu (score %.2f, training %.2f); predictive rule's winner training %.2f\n", winner, s[winner],
+              cv.restart_predictive_log_likelihoods[winner], predictive.predictive_log_likelihood);
+  EXPECT_EQ(cv.winner, static_cast<int>(winner));
+  EXPECT_EQ(cv.predictive_log_likelihood, cv.restart_predictive_log_likelihoods[winner]);
+  // Here the two rules pick different restarts (of the same partition: the same held-out figure).
+  EXPECT_NE(predictive.winner, cv.winner);
+  for (std::size_t r = 0; r < s.size(); ++r) {
+    EXPECT_TRUE(std::isfinite(s[r])) << r;
+    EXPECT_LT(s[r], cv.restart_predictive_log_likelihoods[r]) << r;  // held out: worse than the fit's own
+  }
+  EXPECT_EQ(again.restart_cv_log_likelihoods, s);  // deterministic
+  const double r_cv = heldout_rmse(cv, test), r_pred = heldout_rmse(predictive, test);
+  std::printf("K = 3 held-out RMSE: cv selection %.2f, predictive selection %.2f\n", r_cv, r_pred);
+  EXPECT_LT(r_cv, 1.05 * r_pred);
+  // Chapter 4's fit has no cross-validation: refused, not silently the other rule.
+  c.select = EmConfig::Select::CrossValidated;
+  EmResult mfa;
+  EXPECT_FALSE(fit_mfa(train, c, mfa));
+  EXPECT_NE(mfa.error.find("gmm"), std::string::npos) << mfa.error;
+}
+
+// The diagnostic class start (--start-classes): restart 0 begins at the true classes grouped into
+// components. With no iteration the fit is that partition's own model (every class in its
+// component); a grouping that leaves a class without a component is refused.
+TEST(AutoEm, ClassStartBeginsAtTheGroupedTrueClasses) {
+  const EmData d = make(21, 60);
+  EmConfig c;
+  c.components = 3;
+  c.supervision = Supervision::Slip;
+  c.restarts = 1;
+  c.max_iterations = 0;
+  c.start_classes = {0, 1, 2, 2};  // the slip's partition {0} {1} {2 + 3}
+  EmResult r;
+  ASSERT_TRUE(fit_em(d, c, r)) << r.error;
+  EXPECT_EQ(r.iterations, 0);
+  EXPECT_NE(majority_component(r, d, 0), majority_component(r, d, 1));
+  EXPECT_EQ(majority_component(r, d, 2), majority_component(r, d, 3));
+  EXPECT_EQ(majority_component(r, d, 0), 0);
+  EXPECT_EQ(majority_component(r, d, 1), 1);
+  EXPECT_EQ(majority_component(r, d, 2), 2);
+  c.start_classes = {0, 1, 2};  // class 3 starts nowhere
+  EXPECT_FALSE(fit_em(d, c, r));
+  EXPECT_NE(r.error.find("no start component"), std::string::npos) << r.error;
+  c.start_classes = {0, 1, 3, 2};  // component 3 of 3
+  EXPECT_FALSE(fit_em(d, c, r));
+}
+
 TEST(AutoEm, SameSeedSameModelAndRestartsAreReported) {
   const EmData d = make(3, 60);
   const EmResult a = fit(d, Supervision::Slip, 3, 5), b = fit(d, Supervision::Slip, 3, 5);
