@@ -26,6 +26,7 @@ Status Lwpr::validate(const LwprConfig& c) {
   const auto in01 = [](double v) { return v > 0.0 && v <= 1.0; };
   if (!in01(c.init_lambda) || !in01(c.final_lambda) || !in01(c.tau_lambda)) return Status::InvalidArgument;
   if (!finite_positive(c.init_s2)) return Status::InvalidArgument;
+  if (!(c.ridge >= 0.0) || !std::isfinite(c.ridge)) return Status::InvalidArgument;
   if (!(c.update_cutoff > 0.0 && c.update_cutoff < 1.0)) return Status::InvalidArgument;
   if (!(c.predict_cutoff > 0.0 && c.predict_cutoff < 1.0)) return Status::InvalidArgument;
   return Status::Ok;
@@ -119,7 +120,7 @@ void Lwpr::update_regression(LwprField& f, const double (*xres)[kLwprMaxInputs],
       f.ssxres[k][j] = lk * f.ssxres[k][j] + w * s[k] * xres[k][j];
       f.p[k][j] = f.ssxres[k][j] * inv_s2;
     }
-    f.beta[k] = f.ssyres[k] * inv_s2;
+    f.beta[k] = f.ssyres[k] / (f.sss2[k] + config_.ridge);
     ssp_add += s[k] * s[k] * inv_s2;
   }
   f.ssp = f.lambda[last] * f.ssp + w * w * ssp_add;
@@ -423,7 +424,8 @@ LwprPrediction Lwpr::predict_value(const double* x) const { return predict_impl<
 
 // ---- serialisation --------------------------------------------------------------------------
 // Record: u32 n_in, u32 n_reg, 15 f64 config values, u32 update_d, u32 field count, 4 u64 counters
-// (updates, created, pruned, refused), 2 f64 cutoffs (update, predict), then per field the f64 values in declaration order
+// (updates, created, pruned, refused), 2 f64 cutoffs (update, predict), f64 ridge (slip model file
+// version 2 on), then per field the f64 values in declaration order
 // (only the n_in / n_reg used entries), then i32 trustworthy.
 namespace {
 constexpr std::uint32_t kMaxFieldsInRecord = 1u << 20;
@@ -461,7 +463,7 @@ void for_each_field_value(int n, int R, Fn&& fn, LwprField& f) {
 std::size_t Lwpr::serialized_bytes(std::size_t fields) {
   const std::size_t n = kLwprMaxInputs, R = kLwprMaxProjections;
   const std::size_t per_field = 8 * (6 * n + 1 + R * (1 + 4 * n + 9) + 2) + 4;
-  return 4 * 4 + 8 * 17 + 8 * 4 + fields * per_field;
+  return 4 * 4 + 8 * 18 + 8 * 4 + fields * per_field;
 }
 
 void Lwpr::serialize(ByteWriter& out) const {
@@ -488,6 +490,7 @@ void Lwpr::serialize(ByteWriter& out) const {
   out.u64(refused_);
   out.f64(c.update_cutoff);
   out.f64(c.predict_cutoff);
+  out.f64(c.ridge);
   for (std::size_t i = 0; i < count_; ++i) {
     LwprField f = fields_[i];
     for_each_field_value(c.n_in, n_reg_, [&out](double& v) { out.f64(v); }, f);
@@ -521,6 +524,7 @@ Status Lwpr::deserialize(ByteReader& in) {
   const std::uint64_t refused = in.u64();
   c.update_cutoff = in.f64();
   c.predict_cutoff = in.f64();
+  c.ridge = in.f64();
   if (in.underflow()) return Status::BadData;
   if (c.n_in < 1 || c.n_in > kLwprMaxInputs) return Status::BadData;
   for (int j = c.n_in; j < kLwprMaxInputs; ++j) c.norm_in[j] = 1.0;

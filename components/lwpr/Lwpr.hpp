@@ -9,7 +9,8 @@
 // LWPR confidence bound; when no field qualifies the answer is explicitly invalid (no
 // extrapolation far from the data).
 // Learning (per sample): means, PLS statistics and the regression are updated with the field's
-// forgetting factor lambda (schedule lambda <- tau*lambda + final*(1 - tau)); D is adapted by
+// forgetting factor lambda (schedule lambda <- tau*lambda + final*(1 - tau)); each projection's
+// coefficient is shrunk by the ridge prior (LwprConfig::ridge, 0 by default); D is adapted by
 // stochastic gradient descent on the field's leave-one-out cost plus the penalty gamma*sum D^2
 // (learning rate alpha per dimension, halved when a step would exceed 10% of |M|; no meta
 // learning). A field is created at x when no activation exceeds w_gen (its metric copied from the
@@ -50,6 +51,13 @@ struct LwprConfig {
   double tau_lambda = 0.9999;
   double add_threshold = 0.5;   // unused (see header comment), kept for configuration files
   double init_s2 = 1e-10;       // initial SSs2 of each projection
+  // Ridge (shrinkage prior) on every projection's regression: beta_k = SSYres_k / (SSs2_k + ridge)
+  // in normalised units. It is (noise sd / prior slope sd)^2 of a Gaussian prior beta_k ~ N(0,
+  // prior^2) per unit-weight sample: a projection the inputs hardly vary along (SSs2_k << ridge:
+  // a second projection nearly collinear with the first) keeps a coefficient near 0 instead of
+  // fitting noise with a huge slope that explodes off the data line (docs/slip.md §3). 0 = the
+  // Edinburgh library (no prior).
+  double ridge = 0.0;
   double update_cutoff = 0.001; // fields with activation above this are updated
   double predict_cutoff = 0.001;  // fields above this (and trustworthy) answer; none -> invalid
   bool update_d = true;

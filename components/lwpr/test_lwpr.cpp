@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstdint>
 #include <vector>
 
@@ -192,6 +193,53 @@ TEST(Lwpr, SupportGuardSilencesFieldsOutsideTheirData) {
   EXPECT_FALSE(model.predict(off_axis).valid);
   model.set_support_guard(0.0, nullptr);  // off again
   EXPECT_TRUE(model.predict(off_axis).valid);
+}
+
+// A straight drive up a gentle slope, as the demo's minute on sandy-slope teaches the soil model:
+// 20 examples in one field, pitch rising 0 -> 1.5 deg, roll nearly constant, every cell paired
+// twice (the same slopes up to 0.001 deg: the first two examples the field regresses on), slip
+// 3 % + 0.5 %/deg of pitch with 2 % noise, independent of roll. The first projection's early
+// coefficient is the secant slope between two near-identical inputs (noise / 0.001 deg), its
+// residual poisons the second projection's statistics for good, and the answer off the data line
+// (or along it) is tens to a thousand percent. Returns the worst of |answer at roll -/+2 deg -
+// answer on the line| and |answer on the line - truth|, pitch 0..3 deg, in percent.
+double collinear_drive_worst_pct(double ridge, std::uint64_t seed) {
+  InitArena arena;
+  if (!arena.reserve(Lwpr::storage_bytes(20))) return 1e9;
+  LwprConfig c;  // SlipRegressor's scaling: degrees / 10, percent / 10
+  c.n_in = 2;
+  c.norm_in[0] = c.norm_in[1] = 10.0;
+  c.norm_out = 10.0;
+  c.predict_cutoff = 0.01;
+  c.ridge = ridge;
+  Lwpr model;
+  if (!ok(model.init(c, arena, 20))) return 1e9;
+  cross::Rng rng(seed);
+  for (int i = 0; i < 20; ++i) {
+    const double pitch = 0.15 * ((i + 1) / 2) + 1e-3 * rng.normal();
+    const double roll = 0.5 + (i % 2 ? 0.1 : 1e-3) * rng.normal();
+    const double x[2] = {pitch, roll};
+    if (!ok(model.update(x, 3.0 + 0.5 * pitch + 2.0 * rng.normal()))) return 1e9;
+  }
+  double worst = 0.0;
+  for (double pitch = 0.0; pitch <= 3.01; pitch += 1.0) {
+    const double on[2] = {pitch, 0.5}, left[2] = {pitch, -1.5}, right[2] = {pitch, 2.5};
+    const LwprPrediction p0 = model.predict(on), p1 = model.predict(left), p2 = model.predict(right);
+    if (!p0.valid || !p1.valid || !p2.valid) return 1e9;
+    worst = std::fmax(worst, std::fmax(std::fabs(p1.value - p0.value), std::fabs(p2.value - p0.value)));
+    worst = std::fmax(worst, std::fabs(p0.value - (3.0 + 0.5 * pitch)));
+  }
+  return worst;
+}
+
+TEST(Lwpr, RidgeKeepsNearCollinearProjectionsFromExtrapolating) {
+  constexpr double kSlipRidge = 9e-4;  // SlipRegressorConfig::default_lwpr()
+  int blown_without = 0;
+  for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+    if (collinear_drive_worst_pct(0.0, seed) > 10.0) ++blown_without;
+    EXPECT_LT(collinear_drive_worst_pct(kSlipRidge, seed), 8.0) << "seed " << seed;
+  }
+  EXPECT_GE(blown_without, 15) << "the drive no longer shows the instability the ridge is for";
 }
 
 TEST(Lwpr, LearnsALinearFunctionIn1D) {

@@ -31,7 +31,7 @@ constexpr std::uint8_t kExampleRejected = 0x03;  // args: reason (1 bad values, 
 }  // namespace slip_model_event
 
 constexpr std::uint32_t kSlipModelMagic = 0x52534E53u;  // "SNSR" as little-endian bytes
-constexpr std::uint32_t kSlipModelVersion = 1;
+constexpr std::uint32_t kSlipModelVersion = 2;  // 2: the LWPR record carries its ridge
 
 struct SlipRegressorConfig {
   enum class Assignment : std::uint8_t { WinnerTakeAll = 0, Weighted = 1 };
@@ -59,6 +59,11 @@ struct SlipRegressorConfig {
     c.init_d = 25.0;
     c.init_alpha = 50.0;
     c.predict_cutoff = 0.01;
+    // Ridge = (noise sd / prior slope sd)^2 in the scaled units: 3 % slip noise (the measured
+    // slip's error, docs/slip.md §1) and a prior slope of 10 % per degree (steeper than any slip
+    // curve the thesis shows), so (0.3 / 10)^2. A projection whose inputs vary by ~0.1 deg or
+    // less keeps its coefficient near zero (docs/slip.md §3).
+    c.ridge = 9e-4;
     return c;
   }
 };

@@ -204,11 +204,11 @@ TEST(SlipRegressorModelFile, EncodingIsByteOrderIndependent) {
   ASSERT_EQ(h.reg.learn_one(0, SlipAxis::Yaw, 4.0, -1.5, -3.25), Status::Ok);
   const std::vector<std::uint8_t> bytes = encode(h.reg);
   ASSERT_GE(bytes.size(), 16u);
-  const std::uint8_t head[12] = {'S', 'N', 'S', 'R', 1, 0, 0, 0,
+  const std::uint8_t head[12] = {'S', 'N', 'S', 'R', 2, 0, 0, 0,
                                  static_cast<std::uint8_t>((bytes.size() - 20) & 0xFF),
                                  static_cast<std::uint8_t>((bytes.size() - 20) >> 8), 0, 0};
   for (int i = 0; i < 12; ++i) EXPECT_EQ(bytes[i], head[i]) << i;
-  EXPECT_EQ(bytes.size(), 1252u);
+  EXPECT_EQ(bytes.size(), 1268u);
   EXPECT_EQ(crc32_ieee(bytes.data(), bytes.size()), 0x2144DF1Cu) << std::hex << crc32_ieee(bytes.data(), bytes.size());
   const std::uint8_t check[9] = {'1', '2', '3', '4', '5', '6', '7', '8', '9'};
   EXPECT_EQ(crc32_ieee(check, 9), 0xCBF43926u);
@@ -233,10 +233,11 @@ TEST(SlipRegressorModelFile, DamagedFilesAreRefusedWithAClearMessage) {
   EXPECT_EQ(b.reg.decode(flipped.data(), flipped.size()), Status::ChecksumMismatch);
   EXPECT_NE(std::string(b.reg.last_error()).find("checksum"), std::string::npos);
 
-  std::vector<std::uint8_t> v2 = good;
-  v2[4] = 2;
-  EXPECT_EQ(b.reg.decode(v2.data(), v2.size()), Status::VersionMismatch);
-  EXPECT_NE(std::string(b.reg.last_error()).find("version 2"), std::string::npos) << b.reg.last_error();
+  std::vector<std::uint8_t> v1 = good;  // a file of the version before the LWPR ridge
+  v1[4] = 1;
+  EXPECT_EQ(b.reg.decode(v1.data(), v1.size()), Status::VersionMismatch);
+  EXPECT_NE(std::string(b.reg.last_error()).find("version 1, this software reads version 2"), std::string::npos)
+      << b.reg.last_error();
 
   std::vector<std::uint8_t> magic = good;
   magic[0] = 'X';

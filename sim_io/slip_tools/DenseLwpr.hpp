@@ -167,7 +167,7 @@ class DenseLwpr {
     f.ssyres = f.lambda.cwiseProduct(f.ssyres) + w * yt.cwiseProduct(s);
     f.sxres = f.sxres * f.lambda.asDiagonal() + w * xres * s.asDiagonal();
     const Eigen::VectorXd inv_s2 = f.sss2.cwiseInverse();
-    f.beta = f.ssyres.cwiseProduct(inv_s2);
+    f.beta = f.ssyres.cwiseQuotient((f.sss2.array() + cfg_.ridge).matrix());  // LwprConfig::ridge
     f.p = f.sxres * inv_s2.asDiagonal();
     f.ssp = f.lambda(R_ - 1) * f.ssp + w * w * s.cwiseAbs2().cwiseProduct(inv_s2).sum();
     f.s = project(xmz, f.u, f.p);

@@ -247,6 +247,8 @@ Job declare_lwpr_eval(CLI::App& cmd) {
   cmd.add_option("--init-alpha", c.init_alpha, "learning rate of the distance metric")->check(CLI::PositiveNumber);
   cmd.add_option("--w-gen", c.w_gen, "activation below which a new field is made, in (0,1)")->check(open_interval(0.0, 1.0));
   cmd.add_option("--penalty", c.penalty, "distance-metric regularisation")->check(CLI::NonNegativeNumber);
+  cmd.add_option("--ridge", c.ridge, "shrinkage prior of every projection's regression (LwprConfig::ridge)")
+      ->check(CLI::NonNegativeNumber);
   cmd.add_option("--max-fields", o->max_fields, "receptive-field capacity")->check(CLI::Range(1, 1000000));
   cmd.add_option("--seed", o->seed, "data and shuffling seed")->check(CLI::NonNegativeNumber);
   return [o, &cmd] { return lwpr_eval(cmd, *o); };
