@@ -68,7 +68,7 @@ void SlipPredictionStage::visit(std::int32_t cell, const Pose3& rover, std::int6
     const ClassDistribution classes = smoothed_classes(cell, terrain.classes);
     (void)predict_cell_slip(classes, slope.pitch_rad, slope.roll_rad, model_, config_.predictor, prediction);
     const double range = std::hypot(cx - rover.t.x(), cy - rover.t.y());
-    (void)associator_.remember(cx, cy, classes, slope.pitch_rad, slope.roll_rad, static_cast<float>(range),
+    (void)associator_.remember(cx, cy, classes, slope.gradient_x, slope.gradient_y, static_cast<float>(range),
                                stamp_ns);
     // Log the cell's first prediction in each range band (for scoring by range).
     const std::uint64_t key = map_.cell_key(cell);

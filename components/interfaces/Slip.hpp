@@ -18,6 +18,7 @@ struct SlipMeasurement {
   double commanded_forward_m = 0;  // normaliser
   double x_world_m = 0, y_world_m = 0;  // where the step happened (end of step)
   double pitch_rad = 0, roll_rad = 0;   // rover attitude during the step (IMU)
+  double heading_rad = 0;               // rover yaw over the step (mean of its start and end poses)
   bool valid = false;
 };
 
@@ -29,15 +30,20 @@ struct TrainingExample {
   std::int32_t cell_x = 0, cell_y = 0;
   float seen_range_m = 0.0f;
   ClassDistribution classes{};
-  double pitch_rad = 0.0, roll_rad = 0.0;  // slopes the map held for the cell when it was seen
+  // The cell's plane gradient (dz/dx, dz/dy) the map held when it was seen, and the slopes along
+  // and across the heading the rover drove it on (from that gradient): what the planner asks the
+  // model for each move heading, and what the simulator's truth reads. Not the slopes at the
+  // heading the cell was seen from.
+  double gradient_x = 0.0, gradient_y = 0.0;
+  double pitch_rad = 0.0, roll_rad = 0.0;
   double slip_pct[kSlipAxes] = {0, 0, 0};
 };
 
 // Slip depends on the slope along the direction of travel: the pitch (along heading_rad, > 0 uphill)
 // and roll (across it, > 0 rising to the left) of a plane gradient (dz/dx, dz/dy). One rule for what
-// the slip model is asked (the planner: each of its 8 move headings; plan-eval) and, with
-// directional learning, taught (the heading a step was driven on), as the simulator's truth reads
-// the slope at the rover's yaw.
+// the slip model is taught (TrainingAssociator: the heading a step was driven on) and asked (the
+// planner: each of its 8 move headings; plan-eval), as the simulator's truth reads the slope at
+// the rover's yaw.
 inline void slope_along(double gx, double gy, double heading_rad, double& pitch_rad, double& roll_rad) {
   const double c = std::cos(heading_rad);
   const double s = std::sin(heading_rad);

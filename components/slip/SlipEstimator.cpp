@@ -211,6 +211,8 @@ Status SlipEstimator::on_step_boundary(const Pose3& pose) {
     m.commanded_forward_m = cmd_forward_m;
     m.x_world_m = pose.t.x();
     m.y_world_m = pose.t.y();
+    const double y0 = start_pose_.yaw_rad(), y1 = pose.yaw_rad();
+    m.heading_rad = std::atan2(std::sin(y0) + std::sin(y1), std::cos(y0) + std::cos(y1));
     if (!imu_attitude_between(start_pose_.stamp_ns, pose.stamp_ns, m.pitch_rad, m.roll_rad)) {
       pose_attitude(pose, m.pitch_rad, m.roll_rad);
     }

@@ -37,12 +37,12 @@ std::size_t TrainingAssociator::home(std::int64_t key) const {
   return static_cast<std::size_t>(z) & (capacity_ - 1);
 }
 
-Status TrainingAssociator::remember(double x, double y, const ClassDistribution& classes, double pitch_rad,
-                                    double roll_rad, float range_m, std::int64_t stamp_ns) {
+Status TrainingAssociator::remember(double x, double y, const ClassDistribution& classes, double gradient_x,
+                                    double gradient_y, float range_m, std::int64_t stamp_ns) {
   if (table_ == nullptr) return Status::NotInitialized;
   std::int32_t cx = 0, cy = 0;
   if (!cell_of(x, y, cx, cy) || !classes.valid() || classes.class_count > kMaxTerrainClasses ||
-      !std::isfinite(pitch_rad) || !std::isfinite(roll_rad) || !(range_m >= 0.0f)) {
+      !std::isfinite(gradient_x) || !std::isfinite(gradient_y) || !(range_m >= 0.0f)) {
     ++bad_;
     return Status::BadData;
   }
@@ -76,8 +76,8 @@ Status TrainingAssociator::remember(double x, double y, const ClassDistribution&
   target->stamp_ns = stamp_ns;
   target->range_m = range_m;
   target->classes = classes;
-  target->pitch_rad = pitch_rad;
-  target->roll_rad = roll_rad;
+  target->gradient_x = gradient_x;
+  target->gradient_y = gradient_y;
   ++remembered_;
   return Status::Ok;
 }
@@ -85,7 +85,7 @@ Status TrainingAssociator::remember(double x, double y, const ClassDistribution&
 Status TrainingAssociator::associate(const SlipMeasurement& step, TrainingExample& out) {
   if (table_ == nullptr) return Status::NotInitialized;
   std::int32_t cx = 0, cy = 0;
-  bool finite = step.valid && cell_of(step.x_world_m, step.y_world_m, cx, cy);
+  bool finite = step.valid && cell_of(step.x_world_m, step.y_world_m, cx, cy) && std::isfinite(step.heading_rad);
   for (int a = 0; a < kSlipAxes; ++a) finite = finite && std::isfinite(step.slip_pct[a]);
   if (!finite) {
     ++bad_;
@@ -104,8 +104,10 @@ Status TrainingAssociator::associate(const SlipMeasurement& step, TrainingExampl
     out.cell_y = cy;
     out.seen_range_m = e.range_m;
     out.classes = e.classes;
-    out.pitch_rad = e.pitch_rad;
-    out.roll_rad = e.roll_rad;
+    out.gradient_x = e.gradient_x;
+    out.gradient_y = e.gradient_y;
+    // The slopes along and across the heading driven, by the rule the planner asks its moves by.
+    slope_along(e.gradient_x, e.gradient_y, step.heading_rad, out.pitch_rad, out.roll_rad);
     for (int a = 0; a < kSlipAxes; ++a) out.slip_pct[a] = step.slip_pct[a];
     ++paired_;
     return Status::Ok;

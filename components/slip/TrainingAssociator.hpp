@@ -1,10 +1,12 @@
 #pragma once
 // TrainingAssociator: learning from the rover's own experience, without human labels (thesis
 // §2.6, docs/science.md §6). When the map sees a cell from a distance it stores, keyed by the world
-// cell, what the map held there at that time: the terrain class distribution and the slopes
-// (pitch along the rover's heading, roll across it). When the rover later drives over the cell
-// (its position at the end of a measured step), the stored evidence is paired with the slip
-// measured on that step: one TrainingExample for the SlipRegressor.
+// cell, what the map held there at that time: the terrain class distribution and the cell's plane
+// gradient (dz/dx, dz/dy: independent of the heading it was seen from). When the rover later drives
+// over the cell (its position at the end of a measured step), the stored evidence is paired with
+// the slip measured on that step: one TrainingExample for the SlipRegressor, its pitch and roll
+// those of the gradient along the heading the step was driven on (slip depends on the slope along
+// the direction of travel).
 // Policy: only observations made from at least min_range_m are stored (a cell seen from nearby is
 // not what the predictor will see); a newer such observation replaces an older one; entries older
 // than max_age_ns are treated as free. An entry may pair with several steps (each one a new slip
@@ -35,8 +37,8 @@ class TrainingAssociator {
 
   // Stores the map's evidence for the cell containing (x, y). Ok, Empty (too close: ignored),
   // CapacityExceeded (no free slot nearby: counted), BadData (non-finite / invalid classes).
-  Status remember(double x_world_m, double y_world_m, const ClassDistribution& classes, double pitch_rad,
-                  double roll_rad, float range_m, std::int64_t stamp_ns);
+  Status remember(double x_world_m, double y_world_m, const ClassDistribution& classes, double gradient_x,
+                  double gradient_y, float range_m, std::int64_t stamp_ns);
   // Pairs a valid measured step with the evidence of the cell under the rover. Ok (out filled),
   // Empty (nothing stored for that cell), BadData (invalid measurement).
   Status associate(const SlipMeasurement& step, TrainingExample& out);
@@ -56,7 +58,7 @@ class TrainingAssociator {
     bool occupied = false;
     float range_m = 0.0f;
     ClassDistribution classes{};
-    double pitch_rad = 0.0, roll_rad = 0.0;
+    double gradient_x = 0.0, gradient_y = 0.0;
   };
   bool cell_of(double x, double y, std::int32_t& cx, std::int32_t& cy) const;
   static std::int64_t key_of(std::int32_t cx, std::int32_t cy) {

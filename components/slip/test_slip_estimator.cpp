@@ -164,6 +164,7 @@ TEST(SlipEstimator, DifferentialDriveStraightRecoversSlipX) {
     EXPECT_NEAR(m.slip_pct[2], 0.0, 0.05);
     EXPECT_NEAR(m.commanded_forward_m, 0.1, 1e-9);
     EXPECT_EQ(m.end_ns - m.start_ns, 500000000);
+    EXPECT_NEAR(m.heading_rad, d.heading0, 1e-9);  // the heading driven (slopes along it are learned)
   }
   EXPECT_EQ(h.est.steps_measured(), 8u);
 }
@@ -245,6 +246,8 @@ TEST(SlipEstimator, DifferentialDriveTurningRecoversAllAxes) {
     EXPECT_NEAR(m.slip_pct[1], want_y, 0.01);
     EXPECT_NEAR(m.slip_pct[2], 25.0, 0.01);  // of the commanded yaw (0.1 rad per step)
   }
+  // The step's heading is the mean of its start and end yaw: it advances by the true turn a step.
+  for (std::size_t i = 1; i < ms.size(); ++i) EXPECT_NEAR(ms[i].heading_rad - ms[i - 1].heading_rad, r * T, 1e-6);
   // Default normalisation: per commanded forward distance, (0.1 - 0.075) rad / 0.1 m = 25 % rad/m
   // here too; with half the speed the two definitions part: 0.05 m per step -> 50 % rad/m.
   SlipEstimatorConfig c2;

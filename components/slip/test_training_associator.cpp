@@ -51,8 +51,10 @@ TEST(TrainingAssociator, PairsDistantEvidenceWithLaterSlip) {
   ASSERT_EQ(f.a.associate(step_at(4.35, 2.3, 5000000000, 12.0), ex), Status::Ok);
   EXPECT_EQ(ex.classes.best, 1);
   EXPECT_FLOAT_EQ(ex.classes.p[1], 0.8f);
-  EXPECT_DOUBLE_EQ(ex.pitch_rad, 0.1);
-  EXPECT_DOUBLE_EQ(ex.roll_rad, -0.02);
+  EXPECT_DOUBLE_EQ(ex.gradient_x, 0.1);
+  EXPECT_DOUBLE_EQ(ex.gradient_y, -0.02);
+  EXPECT_DOUBLE_EQ(ex.pitch_rad, std::atan(0.1));  // driven along +x (heading 0)
+  EXPECT_DOUBLE_EQ(ex.roll_rad, std::atan(-0.02));
   EXPECT_DOUBLE_EQ(ex.slip_pct[0], 12.0);
   EXPECT_DOUBLE_EQ(ex.slip_pct[2], -12.0);
   EXPECT_EQ(ex.seen_ns, 1000);
@@ -64,6 +66,35 @@ TEST(TrainingAssociator, PairsDistantEvidenceWithLaterSlip) {
   EXPECT_EQ(f.a.unmatched(), 1u);
 }
 
+// Slip depends on the slope along the direction of travel: the example's pitch and roll are the
+// stored gradient's along the heading the cell was driven on, whatever heading it was seen from.
+TEST(TrainingAssociator, SlopesAreThoseOfTheHeadingDriven) {
+  Fixture f;
+  // A cell rising 0.3 in +x (a 16.7 deg slope facing -x), seen from wherever.
+  ASSERT_EQ(f.a.remember(2.1, 2.1, dist(0, 0.9f), 0.3, 0.0, 5.0f, 1000), Status::Ok);
+  TrainingExample ex;
+  SlipMeasurement up = step_at(2.2, 2.2, 2000000000, 30.0);
+  up.heading_rad = 0.0;  // straight up
+  ASSERT_EQ(f.a.associate(up, ex), Status::Ok);
+  EXPECT_NEAR(ex.pitch_rad, std::atan(0.3), 1e-12);
+  EXPECT_NEAR(ex.roll_rad, 0.0, 1e-12);
+  SlipMeasurement across = step_at(2.2, 2.2, 3000000000, 5.0);
+  across.heading_rad = 1.5707963267948966;  // along the contour, the slope rising to the right
+  ASSERT_EQ(f.a.associate(across, ex), Status::Ok);
+  EXPECT_NEAR(ex.pitch_rad, 0.0, 1e-12);
+  EXPECT_NEAR(ex.roll_rad, -std::atan(0.3), 1e-12);
+  SlipMeasurement down = step_at(2.2, 2.2, 4000000000, -3.0);
+  down.heading_rad = 3.141592653589793;
+  ASSERT_EQ(f.a.associate(down, ex), Status::Ok);
+  EXPECT_NEAR(ex.pitch_rad, -std::atan(0.3), 1e-12);
+  EXPECT_DOUBLE_EQ(ex.gradient_x, 0.3);
+  EXPECT_DOUBLE_EQ(ex.gradient_y, 0.0);
+  // A step without a finite heading is bad input, not an example.
+  SlipMeasurement bad = step_at(2.2, 2.2, 5000000000, 1.0);
+  bad.heading_rad = std::nan("");
+  EXPECT_EQ(f.a.associate(bad, ex), Status::BadData);
+}
+
 TEST(TrainingAssociator, IgnoresCloseObservationsAndKeepsTheNewestDistantOne) {
   Fixture f;
   EXPECT_EQ(f.a.remember(-3.9, -0.1, dist(0, 0.9f), 0.0, 0.0, 1.0f, 10), Status::Empty);  // too close
@@ -73,7 +104,8 @@ TEST(TrainingAssociator, IgnoresCloseObservationsAndKeepsTheNewestDistantOne) {
   TrainingExample ex;
   ASSERT_EQ(f.a.associate(step_at(-3.61, -0.39, 100, 5.0), ex), Status::Ok);
   EXPECT_EQ(ex.classes.best, 2);
-  EXPECT_DOUBLE_EQ(ex.pitch_rad, 0.07);
+  EXPECT_DOUBLE_EQ(ex.gradient_x, 0.07);
+  EXPECT_DOUBLE_EQ(ex.pitch_rad, std::atan(0.07));
   // Evidence recorded after the step cannot supervise it.
   EXPECT_EQ(f.a.associate(step_at(-3.61, -0.39, 25, 5.0), ex), Status::Empty);
 }
