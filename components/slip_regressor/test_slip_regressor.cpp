@@ -209,7 +209,12 @@ TEST(SlipRegressorModelFile, EncodingIsByteOrderIndependent) {
                                  static_cast<std::uint8_t>((bytes.size() - 20) >> 8), 0, 0};
   for (int i = 0; i < 12; ++i) EXPECT_EQ(bytes[i], head[i]) << i;
   EXPECT_EQ(bytes.size(), 1268u);
-  EXPECT_EQ(crc32_ieee(bytes.data(), bytes.size()), 0x2144DF1Cu) << std::hex << crc32_ieee(bytes.data(), bytes.size());
+  // The CRC of everything before the stored CRC: the content itself. (Over the whole file, stored
+  // CRC included, CRC-32 gives its residue 0x2144DF1C for any intact file, which checks nothing
+  // about the content: that is the self-check below.)
+  const std::uint32_t content_crc = crc32_ieee(bytes.data(), bytes.size() - 4);
+  EXPECT_EQ(content_crc, 0x6ADA222Du) << std::hex << content_crc;
+  EXPECT_EQ(crc32_ieee(bytes.data(), bytes.size()), 0x2144DF1Cu) << "the stored CRC does not match the file";
   const std::uint8_t check[9] = {'1', '2', '3', '4', '5', '6', '7', '8', '9'};
   EXPECT_EQ(crc32_ieee(check, 9), 0xCBF43926u);
 }
