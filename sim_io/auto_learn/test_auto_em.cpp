@@ -179,8 +179,10 @@ TEST(AutoEm, CrossValidatedSelectionPicksTheBestHeldOutScore) {
               cv.restart_predictive_log_likelihoods[winner], predictive.predictive_log_likelihood);
   EXPECT_EQ(cv.winner, static_cast<int>(winner));
   EXPECT_EQ(cv.predictive_log_likelihood, cv.restart_predictive_log_likelihoods[winner]);
-  // Here the two rules pick different restarts (of the same partition: the same held-out figure).
-  EXPECT_NE(predictive.winner, cv.winner);
+  // (Which restart each rule picks is not asserted: here several restarts end on the same
+  // partition with scores equal to rounding, and on aarch64 the two rules picked the same one
+  // where on x86-64 they differ. The held-out-below-fit check below is what tells the rule apart
+  // from scoring the training fit.)
   for (std::size_t r = 0; r < s.size(); ++r) {
     EXPECT_TRUE(std::isfinite(s[r])) << r;
     EXPECT_LT(s[r], cv.restart_predictive_log_likelihoods[r]) << r;  // held out: worse than the fit's own
