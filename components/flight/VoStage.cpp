@@ -325,7 +325,7 @@ void VoStage::place_in_chain(const vo::VoOutput& out, Frame& f) {
   if (out.status == vo::FrameStatus::FirstFrame) return;
   const double var_m2 = out.covariance.block<3, 3>(3, 3).trace();
   if (!std::isfinite(var_m2) || var_m2 < 0.0) {
-    f.own_var_m2 = std::numeric_limits<double>::infinity();  // never backs a step
+    f.own_var_m2 = std::numeric_limits<double>::infinity();  // the loosest step: any limit refuses it
     return;
   }
   if (out.keyframe) {
@@ -345,12 +345,6 @@ bool VoStage::find_backed(std::int64_t start_ns, std::int64_t end_ns, const Fram
     if (frames_[i].stamp_ns == end_ns) *b = &frames_[i];
   }
   return *a != nullptr && *b != nullptr && (*a)->vo && (*b)->vo && (*a)->segment == (*b)->segment;
-}
-
-bool VoStage::backed(std::int64_t start_ns, std::int64_t end_ns) const {
-  const Frame* a = nullptr;
-  const Frame* b = nullptr;
-  return find_backed(start_ns, end_ns, &a, &b);
 }
 
 double VoStage::step_sigma_m(std::int64_t start_ns, std::int64_t end_ns) const {

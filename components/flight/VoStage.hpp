@@ -97,7 +97,6 @@ class VoStage final : public Component, public PoseBacking {
   // Camera side: a pair at stamp_ns (right.data == nullptr: the right image was dropped).
   void offer(std::int64_t stamp_ns, const ConstImageU8& left, const ConstImageU8& right);
 
-  bool backed(std::int64_t start_ns, std::int64_t end_ns) const override;
   // The VO's own 1-sigma translation uncertainty of the motion between two backed frames (from
   // each frame's covariance against its keyframe and the keyframe links between them); < 0 when
   // the step is not backed.

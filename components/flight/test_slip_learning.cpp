@@ -31,7 +31,6 @@ struct LearnRun {
 // A pose backing whose every third step (by end stamp) was measured to 1 cm, the others to 1 mm.
 class EveryThirdLoose final : public PoseBacking {
  public:
-  bool backed(std::int64_t, std::int64_t) const override { return true; }
   double step_sigma_m(std::int64_t, std::int64_t end_ns) const override {
     return (end_ns / 100000000LL) % 3 == 0 ? 0.01 : 0.001;
   }

@@ -23,10 +23,10 @@ class PoseHistory {
 class PoseBacking {
  public:
   virtual ~PoseBacking() = default;
-  virtual bool backed(std::int64_t start_ns, std::int64_t end_ns) const = 0;
   // The measurement's own 1-sigma translation uncertainty over the step (metres); < 0 when the
   // step is not backed.
   virtual double step_sigma_m(std::int64_t start_ns, std::int64_t end_ns) const = 0;
+  bool backed(std::int64_t start_ns, std::int64_t end_ns) const { return step_sigma_m(start_ns, end_ns) >= 0.0; }
 };
 
 }  // namespace slipnav

@@ -578,7 +578,7 @@ int run_replay(const ReplayOptions& opt, ReplaySummary* out_summary, std::string
   if (file_exists(slip_model_in)) fc.regressor.model_path = slip_model_in.c_str();
   fc.learning = opt.learn;
   fc.pose_source = opt.pose_source;
-  fc.max_step_slip_sigma_pct = opt.max_step_slip_sigma_pct;
+  if (opt.max_step_slip_sigma_pct >= 0.0) fc.max_step_slip_sigma_pct = opt.max_step_slip_sigma_pct;
   fc.regressor.min_class_probability = opt.learn_min_class_p;
   if (!load_auto_terrain(opt.models_dir, models, fc, why)) return fail(why);
 

@@ -28,8 +28,9 @@ struct ReplayOptions {
   // stream: pose.txt; vo: the rover's stereo VO (wheels + IMU when it fails), starting from
   // pose.txt's first pose; wheel: wheel odometry + IMU from there.
   PoseSourceMode pose_source = PoseSourceMode::Stream;
-  // FlightConfig::max_step_slip_sigma_pct: VO-backed steps measured more loosely are not learned.
-  double max_step_slip_sigma_pct = 0.0;
+  // FlightConfig::max_step_slip_sigma_pct: VO-backed steps measured more loosely are not learned;
+  // < 0: FlightConfig's own default (one default, not two that must agree).
+  double max_step_slip_sigma_pct = -1.0;
 };
 
 struct ReplaySummary {
