@@ -1,12 +1,17 @@
 # Stereo: rectification over fixed maps, census/SGM dense matching, reprojection to the levelled
 # rover frame. OpenCV only computes the rectification maps at init (and is the reference in tests).
+# The calibration file reader on its own: the stream reader (sim_io/stream) uses it too.
+add_library(slipnav_calibration_yaml STATIC CalibrationYaml.cpp)
+target_link_libraries(slipnav_calibration_yaml PUBLIC slipnav_base slipnav_warnings)
 add_library(slipnav_stereo STATIC SgmMatcher.cpp Rectifier.cpp Reprojector.cpp StereoPipeline.cpp
   StereoCalibration.cpp)
-target_link_libraries(slipnav_stereo PUBLIC slipnav_framework slipnav_interfaces opencv_core opencv_calib3d)
+target_link_libraries(slipnav_stereo PUBLIC slipnav_framework slipnav_interfaces slipnav_calibration_yaml opencv_core
+  opencv_calib3d)
 # The matcher's inner loops are written for the vectoriser (generic vectors, fixed trip counts).
 target_compile_options(slipnav_stereo PRIVATE $<$<CONFIG:Release>:-O3> $<$<CXX_COMPILER_ID:GNU>:-Wno-psabi>)
 
 slipnav_add_gtest(NAME test_stereo SOURCES test_sgm_matcher.cpp test_rectifier.cpp test_reprojector.cpp
+  test_calibration_yaml.cpp
   LIBS slipnav_stereo opencv_imgproc)
 slipnav_add_gtest(NAME test_noheap_stereo SOURCES test_noheap_stereo.cpp
   LIBS slipnav_stereo slipnav_counting_alloc LABELS "noheap")

@@ -1,5 +1,7 @@
-// calibration.yaml reading and writing with OpenCV FileStorage (init-time / ground only).
+// calibration.yaml reading (CalibrationYaml) and writing (OpenCV FileStorage, ground only).
 #include "components/stereo/StereoCalibration.hpp"
+
+#include "components/stereo/CalibrationYaml.hpp"
 
 #include <exception>
 
@@ -8,50 +10,48 @@
 namespace slipnav {
 namespace {
 
-bool read_mat(const cv::FileStorage& fs, const char* key, int rows, int max_cols, double* out) {
-  // The matrix header is checked before OpenCV allocates what it declares (fuzz_calibration: a
-  // "rows: 80000000" made it try 80 GB).
-  const cv::FileNode node = fs[key];
-  if (!node.isMap()) return false;
-  const long long r = static_cast<int>(node["rows"]), c = static_cast<int>(node["cols"]);
-  if (r <= 0 || c <= 0 || r * c > static_cast<long long>(rows) * max_cols) return false;
-  cv::Mat m;
-  node >> m;
-  if (m.empty() || m.total() > static_cast<std::size_t>(rows) * static_cast<std::size_t>(max_cols) || m.total() < static_cast<std::size_t>(rows)) {
+// A vector of 1..max_values coefficients, written as a row or a column (cv::stereoCalibrate gives
+// 1 x 5, 1 x 8, ...); unused trailing coefficients stay 0.
+bool read_vector(const CalYamlDoc& doc, const char* key, int max_values, double* out) {
+  const CalYamlEntry* e = doc.find(key);
+  if (e == nullptr || !e->is_matrix || (e->rows != 1 && e->cols != 1) || e->count < 1 || e->count > max_values) {
     return false;
   }
-  m.convertTo(m, CV_64F);
-  m = m.reshape(1, 1);
   // + 0.0 turns -0.0 into +0.0: OpenCV writes both as "0.", so without it a calibration saved and
   // loaded again would differ in a bit (fuzz_calibration's round-trip property found a "-0.0").
-  for (int i = 0; i < static_cast<int>(m.total()); ++i) out[i] = m.at<double>(0, i) + 0.0;
+  for (int i = 0; i < e->count; ++i) out[i] = e->values[i] + 0.0;
+  return true;
+}
+
+bool read_matrix(const CalYamlDoc& doc, const char* key, int rows, int cols, double* out) {
+  if (!doc.matrix(key, rows, cols, out)) return false;
+  for (int i = 0; i < rows * cols; ++i) out[i] += 0.0;
   return true;
 }
 
 }  // namespace
 
+// Read with the strict CalibrationYaml reader, not cv::FileStorage: OpenCV's parser spins forever on
+// some malformed files (fuzz_calibration), and this runs at the rover's start-up.
 Status load_stereo_calibration(const char* path, StereoCalibration* out) {
   if (path == nullptr || out == nullptr) return Status::InvalidArgument;
-  try {
-    cv::FileStorage fs(path, cv::FileStorage::READ);
-    if (!fs.isOpened()) return Status::IoError;
-    StereoCalibration c;
-    if (!read_mat(fs, "K1", 9, 1, c.k1) || !read_mat(fs, "K2", 9, 1, c.k2) || !read_mat(fs, "D1", 1, 8, c.d1) ||
-        !read_mat(fs, "D2", 1, 8, c.d2) || !read_mat(fs, "R", 9, 1, c.r) || !read_mat(fs, "T", 3, 1, c.t)) {
-      return Status::BadData;
-    }
-    c.image_width = static_cast<int>(fs["image_width"]);
-    c.image_height = static_cast<int>(fs["image_height"]);
-    if (!fs["rms_px"].empty()) c.rms_px = static_cast<double>(fs["rms_px"]);
-    if (!c.valid()) return Status::BadData;
-    *out = c;
-    return Status::Ok;
-  } catch (const cv::Exception&) {
-    return Status::BadData;
-  } catch (const std::exception&) {
-    // OpenCV's parser lets std::length_error escape on some malformed files (found by fuzz_calibration).
+  static CalYamlDoc doc;  // ~10 kB: not on the stack; init-time, one caller
+  const Status read = read_calibration_yaml(path, &doc);
+  if (!ok(read)) return read;
+  StereoCalibration c;
+  const bool t_ok = read_matrix(doc, "T", 3, 1, c.t) || read_matrix(doc, "T", 1, 3, c.t);
+  if (!read_matrix(doc, "K1", 3, 3, c.k1) || !read_matrix(doc, "K2", 3, 3, c.k2) || !read_vector(doc, "D1", 8, c.d1) ||
+      !read_vector(doc, "D2", 8, c.d2) || !read_matrix(doc, "R", 3, 3, c.r) || !t_ok) {
     return Status::BadData;
   }
+  long long w = 0, h = 0;
+  if (!doc.integer("image_width", 1, 1 << 16, &w) || !doc.integer("image_height", 1, 1 << 16, &h)) return Status::BadData;
+  c.image_width = static_cast<std::int32_t>(w);
+  c.image_height = static_cast<std::int32_t>(h);
+  if (doc.find("rms_px") != nullptr && !doc.number("rms_px", &c.rms_px)) return Status::BadData;
+  if (!c.valid()) return Status::BadData;
+  *out = c;
+  return Status::Ok;
 }
 
 namespace {

@@ -2,7 +2,8 @@
 // Stereo calibration: the two cameras' intrinsics and distortion and the right camera's pose in the
 // left camera's frame (OpenCV convention: x_right = R * x_left + T, T in metres). Stored as OpenCV
 // FileStorage YAML with keys K1 D1 K2 D2 R T image_width image_height (written by
-// `slipnav calibrate-stereo`). Loading is init-time only (it allocates).
+// `slipnav calibrate-stereo`). Loading is init-time only; it reads with the strict CalibrationYaml
+// reader (never cv::FileStorage, whose parser can hang on a corrupt file).
 #include <cstdint>
 
 #include "platform/base/Status.hpp"

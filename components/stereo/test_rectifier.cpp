@@ -15,6 +15,7 @@
 #include "components/stereo/Rectifier.hpp"
 #include "components/stereo/StereoCalibration.hpp"
 #include "components/stereo/test/StereoTestScene.hpp"
+#include "components/stereo/test/ExampleCalibration.hpp"
 
 namespace slipnav {
 namespace {
@@ -185,12 +186,7 @@ namespace slipnav {
 // A "-0.0" in a calibration file loads as +0.0: OpenCV saves both as "0.", so a -0.0 kept would make
 // the file saved and loaded again differ in a bit (found by fuzz_calibration's round-trip property).
 TEST(StereoCalibrationFile, NegativeZeroLoadsAsZeroSoSaveLoadIsBitIdentical) {
-  StereoCalibration c;
-  const double k[9] = {400.5, 0, 160.25, 0, 401.75, 120.125, 0, 0, 1};
-  for (int i = 0; i < 9; ++i) c.k1[i] = c.k2[i] = k[i];
-  c.t[0] = -0.12;
-  c.image_width = 320;
-  c.image_height = 240;
+  const StereoCalibration c = test::example_calibration();
   const std::string path = ::testing::TempDir() + "/slipnav_calibration_negzero.yaml";
   ASSERT_EQ(save_stereo_calibration(path.c_str(), c), Status::Ok);
   // Write the file again with a "-0.0" in D1 (OpenCV never writes one itself).

@@ -2,7 +2,7 @@
 # Ground side / I/O thread (may allocate), except StreamPlayer::deliver and StreamCanBus (no heap).
 add_library(slipnav_stream STATIC Candump.cpp MiniYaml.cpp StreamIo.cpp StreamPlayer.cpp)
 target_link_libraries(slipnav_stream PUBLIC slipnav_framework slipnav_interfaces slipnav_can_iface slipnav_can slipnav_os
-  opencv_core opencv_imgcodecs)
+  slipnav_calibration_yaml opencv_core opencv_imgcodecs)
 target_include_directories(slipnav_stream SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 
 slipnav_add_gtest(NAME test_stream SOURCES test_stream.cpp LIBS slipnav_stream LABELS "unit")

@@ -9,10 +9,12 @@
 #include <cinttypes>
 #include <cstring>
 #include <fstream>
+#include <memory>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
+#include "components/stereo/CalibrationYaml.hpp"
 #include "sim_io/stream/Candump.hpp"
 #include "sim_io/stream/MiniYaml.hpp"
 
@@ -334,68 +336,50 @@ bool write_calibration(const std::string& path, const StereoCalibration& c) {
   }
 }
 
+// Read with the strict CalibrationYaml reader, never cv::FileStorage: OpenCV's parser spins forever
+// on some malformed files (fuzz_calibration), and the flight program reads this file at start-up.
 bool read_calibration(const std::string& path, StereoCalibration& c, std::vector<StreamFault>& faults) {
   if (!file_exists(path)) {
     fault(faults, path, 0, "missing (stereo images cannot be used without it)");
     return false;
   }
-  try {
-    cv::FileStorage fs(path, cv::FileStorage::READ);
-    if (!fs.isOpened()) {
-      fault(faults, path, 0, "not a readable OpenCV FileStorage file");
-      return false;
-    }
-    bool good = true;
-    auto mat = [&](const char* key, double* dst, int rows, int cols) {
-      // Header first: OpenCV would allocate whatever rows x cols the file declares.
-      const cv::FileNode node = fs[key];
-      const bool header_ok = node.isMap() && static_cast<long long>(static_cast<int>(node["rows"])) *
-                                                     static_cast<int>(node["cols"]) == static_cast<long long>(rows) * cols;
-      cv::Mat m;
-      if (header_ok) node >> m;
-      if (!header_ok || m.empty() || m.rows * m.cols != rows * cols) {
-        fault(faults, path, 0, std::string("missing or mis-sized matrix '") + key + "' (expected " +
-                                   std::to_string(rows) + "x" + std::to_string(cols) + ")");
-        good = false;
-        return;
-      }
-      cv::Mat d;
-      m.convertTo(d, CV_64F);
-      for (int i = 0; i < rows * cols; ++i) dst[i] = d.at<double>(i / cols, i % cols);
-    };
-    auto pose = [&](const char* key, Pose3& p) {
-      double m[16];
-      mat(key, m, 4, 4);
-      if (!good) return;
-      Eigen::Matrix3d r;
-      for (int i = 0; i < 3; ++i) {
-        for (int j = 0; j < 3; ++j) r(i, j) = m[i * 4 + j];
-        p.t[i] = m[i * 4 + 3];
-      }
-      p.q = Eigen::Quaterniond(r).normalized();
-    };
-    int w = 0, h = 0;
-    fs["image_width"] >> w;
-    fs["image_height"] >> h;
-    if (w <= 0 || h <= 0) {
-      fault(faults, path, 0, "missing or bad image_width/image_height");
-      good = false;
-    }
-    c.width = w;
-    c.height = h;
-    mat("K1", c.K1, 3, 3);
-    mat("D1", c.D1, 1, 5);
-    mat("K2", c.K2, 3, 3);
-    mat("D2", c.D2, 1, 5);
-    mat("R", c.R, 3, 3);
-    mat("T", c.T, 3, 1);
-    pose("T_rover_left", c.rover_from_left);
-    pose("T_rover_right", c.rover_from_right);
-    return good;
-  } catch (const std::exception& e) {
-    fault(faults, path, 0, std::string("parse error: ") + e.what());
+  auto doc = std::make_unique<CalYamlDoc>();
+  if (!ok(read_calibration_yaml(path.c_str(), doc.get()))) {
+    fault(faults, path, 0, std::string("not a calibration file: ") + doc->why);
     return false;
   }
+  bool good = true;
+  auto mat = [&](const char* key, double* dst, int rows, int cols) {
+    if (doc->matrix(key, rows, cols, dst)) return true;
+    fault(faults, path, 0, std::string("missing or mis-sized matrix '") + key + "' (expected " +
+                               std::to_string(rows) + "x" + std::to_string(cols) + ")");
+    good = false;
+    return false;
+  };
+  auto pose = [&](const char* key, Pose3& p) {
+    double m[16];
+    if (!mat(key, m, 4, 4)) return;
+    Eigen::Matrix3d r;
+    for (int i = 0; i < 3; ++i) {
+      for (int j = 0; j < 3; ++j) r(i, j) = m[i * 4 + j];
+      p.t[i] = m[i * 4 + 3];
+    }
+    p.q = Eigen::Quaterniond(r).normalized();
+  };
+  long long w = 0, h = 0;
+  if (!doc->integer("image_width", 1, 1 << 16, &w) || !doc->integer("image_height", 1, 1 << 16, &h)) {
+    fault(faults, path, 0, "missing or bad image_width/image_height");
+    good = false;
+  }
+  c.width = static_cast<std::int32_t>(w);
+  c.height = static_cast<std::int32_t>(h);
+  // Every matrix is looked at (not && short-circuited) so that each bad one is reported.
+  const bool matrices[] = {mat("K1", c.K1, 3, 3), mat("D1", c.D1, 1, 5), mat("K2", c.K2, 3, 3),
+                           mat("D2", c.D2, 1, 5), mat("R", c.R, 3, 3),   mat("T", c.T, 3, 1)};
+  for (const bool m : matrices) good = good && m;
+  pose("T_rover_left", c.rover_from_left);
+  pose("T_rover_right", c.rover_from_right);
+  return good;
 }
 
 // ---------------------------------------------------------------- can.log

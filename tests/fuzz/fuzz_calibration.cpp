@@ -1,12 +1,16 @@
-// libFuzzer target: OpenCV FileStorage stereo calibration, through both readers that take one:
-// the flight loader (components/stereo load_stereo_calibration, calibrate-stereo's output) and the
-// stream reader's calibration.yaml (sim_io/stream read_calibration, with the extrinsics).
+// libFuzzer target: the OpenCV FileStorage YAML stereo calibration, through both readers that take
+// one (both over components/stereo CalibrationYaml): the flight loader (load_stereo_calibration,
+// calibrate-stereo's output) and the stream reader's calibration.yaml (sim_io/stream
+// read_calibration, with the extrinsics; what the flight program loads).
 // Properties (a violation traps): no crash, UB, unbounded loop or escaping exception; a stream
-// calibration refused carries a fault; an accepted flight calibration is valid(), and saved and
-// loaded again it gives back exactly the same numbers.
+// calibration refused carries a fault; an accepted flight calibration is valid(), saved and loaded
+// again it gives back exactly the same numbers, and cv::FileStorage (the reference; in memory,
+// where it does not hang) reads the same numbers from the same bytes.
 #include <cstring>
 #include <string>
 #include <vector>
+
+#include <opencv2/core.hpp>
 
 #include "components/stereo/StereoCalibration.hpp"
 #include "sim_io/stream/StreamIo.hpp"
@@ -22,6 +26,32 @@ bool same(const StereoCalibration& a, const StereoCalibration& b) {
          std::memcmp(a.r, b.r, sizeof a.r) == 0 && std::memcmp(a.t, b.t, sizeof a.t) == 0 &&
          a.image_width == b.image_width && a.image_height == b.image_height;
 }
+// OpenCV's reading of a matrix, compared bit for bit with ours (a -0.0 is read as +0.0 by ours).
+bool opencv_reads(const cv::FileStorage& fs, const char* key, const double* ours, int n) {
+  cv::Mat m;
+  fs[key] >> m;
+  if (m.empty() || static_cast<int>(m.total()) < n) return false;
+  m.convertTo(m, CV_64F);
+  m = m.reshape(1, 1);
+  for (int i = 0; i < n; ++i) {
+    const double v = m.at<double>(0, i) + 0.0;
+    if (std::memcmp(&v, &ours[i], sizeof v) != 0) return false;
+  }
+  return true;
+}
+
+void check_against_opencv(const std::uint8_t* data, std::size_t size, const StereoCalibration& cal) {
+  const std::string text(reinterpret_cast<const char*>(data), size);
+  try {
+    cv::FileStorage fs(text, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
+    check(fs.isOpened());
+    check(opencv_reads(fs, "K1", cal.k1, 9) && opencv_reads(fs, "K2", cal.k2, 9) && opencv_reads(fs, "R", cal.r, 9) &&
+          opencv_reads(fs, "T", cal.t, 3));
+    check(static_cast<int>(fs["image_width"]) == cal.image_width);
+  } catch (const std::exception&) {
+    check(false);  // a file ours accepts must be one OpenCV reads
+  }
+}
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
@@ -30,6 +60,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   StereoCalibration cal;
   if (load_stereo_calibration(path.c_str(), &cal) == Status::Ok) {
     check(cal.valid());
+    check_against_opencv(data, size, cal);
     const std::string again = fuzz::scratch_dir() + "/calibration-again.yaml";
     check(save_stereo_calibration(again.c_str(), cal) == Status::Ok);
     StereoCalibration back;
