@@ -89,6 +89,8 @@ void SlipPredictionStage::visit(std::int32_t cell, const Pose3& rover, std::int6
       r.best_class = classes.best;
       r.pitch_rad = static_cast<float>(slope.pitch_rad);
       r.roll_rad = static_cast<float>(slope.roll_rad);
+      r.gradient_x = static_cast<float>(slope.gradient_x);
+      r.gradient_y = static_cast<float>(slope.gradient_y);
       r.slip_x_pct = static_cast<float>(prediction.slip_pct[0]);
       r.slip_yaw_pct = static_cast<float>(prediction.slip_pct[2]);
       r.sigma_x_pct = static_cast<float>(prediction.sigma_pct[0]);

@@ -28,7 +28,10 @@ struct PredictionRecord {
   float p[kMaxTerrainClasses] = {};
   std::int32_t class_count = 0;
   std::int32_t best_class = kNoClass;
-  float pitch_rad = 0, roll_rad = 0;
+  float pitch_rad = 0, roll_rad = 0;  // along / across the rover's heading when seen (the prediction's)
+  // The cell's plane gradient (dz/dx, dz/dy) when seen, heading independent: with the classes
+  // above, the prediction at any heading (the ground scores it at the heading later driven).
+  float gradient_x = 0, gradient_y = 0;
   float slip_x_pct = 0, slip_yaw_pct = 0, sigma_x_pct = 0;
   bool known = false;
 };
@@ -63,6 +66,9 @@ class SlipPredictionStage final : public Component, public CellEvidence {
   std::size_t object_bytes() const override { return sizeof(*this); }
 
   const SlipMap& slip_map() const { return slip_map_; }
+  // The model the stage asks (the ground evaluates a frozen one again at other headings).
+  const SlipModel& model() const { return model_; }
+  const SlipPredictorConfig& predictor_config() const { return config_.predictor; }
   using RecordOut = RecordChannel<PredictionRecord, kRecordQueue>;
   RecordOut& records() { return records_; }
   std::uint64_t predictions_known() const { return known_; }

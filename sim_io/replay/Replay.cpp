@@ -252,9 +252,12 @@ PredictionRecord to_scored_record(const slipnav::PredictionRecord& r) {
   e.cell_y_m = r.cell_y_m;
   e.range_m = r.range_m;
   for (int c = 0; c < kMaxTerrainClasses; ++c) e.p[static_cast<std::size_t>(c)] = r.p[c];
+  e.class_count = r.class_count;
   e.best_class = r.best_class;
   e.pitch_deg = r.pitch_rad * kRadToDeg;
   e.roll_deg = r.roll_rad * kRadToDeg;
+  e.gradient_x = r.gradient_x;
+  e.gradient_y = r.gradient_y;
   e.slip_x_pct = r.slip_x_pct;
   e.slip_yaw_pct = r.slip_yaw_pct;
   e.sigma_x_pct = r.sigma_x_pct;
@@ -340,7 +343,8 @@ bool write_text(const std::string& path, const std::string& text) {
 }
 
 std::string predictions_csv(const std::vector<PredictionRecord>& records, const terrain::TerrainClassifier& classifier) {
-  std::string csv = setup::prediction_csv_header(classifier) + ",true_class,true_slip_x_pct,true_slip_yaw_pct\n";
+  std::string csv = setup::prediction_csv_header(classifier) +
+                    ",true_class,true_slip_x_pct,true_slip_yaw_pct,driven_heading_deg,driven_slip_x_pct\n";
   char buf[64];
   for (const PredictionRecord& e : records) {
     setup::PredictionFields f;
@@ -360,11 +364,23 @@ std::string predictions_csv(const std::vector<PredictionRecord>& records, const 
     csv += ",";
     if (e.true_class >= 0) csv += classifier.class_name(e.true_class);
     if (e.has_true_slip) {
-      std::snprintf(buf, sizeof(buf), ",%.3f,%.3f\n", e.true_slip_x_pct, e.true_slip_yaw_pct);
+      std::snprintf(buf, sizeof(buf), ",%.3f,%.3f", e.true_slip_x_pct, e.true_slip_yaw_pct);
     } else {
-      std::snprintf(buf, sizeof(buf), ",,\n");
+      std::snprintf(buf, sizeof(buf), ",,");
     }
     csv += buf;
+    // The prediction from afar at the heading the arrival step was driven on (frozen models only).
+    if (std::isfinite(e.driven_heading_rad)) {
+      std::snprintf(buf, sizeof(buf), ",%.2f,", e.driven_heading_rad * kRadToDeg);
+      csv += buf;
+    } else {
+      csv += ",,";
+    }
+    if (e.driven_known) {
+      std::snprintf(buf, sizeof(buf), "%.3f", e.driven_slip_x_pct);
+      csv += buf;
+    }
+    csv += "\n";
   }
   return csv;
 }
@@ -454,6 +470,19 @@ void add_counters(ground::JsonObject& j, const ReplayOptions& opt, const ReplayM
       .add("steps_weak_vo", sys.learning().steps_weak_vo());
 }
 
+// One pairing's slip figure, overall and within 6 m (null when it scored nothing).
+void add_slip_rmse(ground::JsonObject& j, const char* key, const char* key_6m, bool scored, double rmse_pct,
+                   double rmse_6m_pct, std::uint64_t pairs, double& sum_rmse_pct, std::uint64_t& sum_pairs) {
+  if (!scored) {
+    j.add_null(key);
+    return;
+  }
+  sum_rmse_pct = rmse_pct;
+  sum_pairs = pairs;
+  j.add(key, rmse_pct);
+  j.add(key_6m, rmse_6m_pct);
+}
+
 void add_scores(ground::JsonObject& j, ReplaySummary& sum, const Scores& scores, bool has_truth) {
   if (has_truth && scores.class_cells > 0) {
     sum.terrain_accuracy = scores.terrain_accuracy;
@@ -461,33 +490,38 @@ void add_scores(ground::JsonObject& j, ReplaySummary& sum, const Scores& scores,
   } else {
     j.add_null("terrain_accuracy");
   }
-  if (has_truth && scores.slip_pairs > 0) {
-    sum.slip_x_rmse_pct = scores.slip_x_rmse_pct;
-    sum.slip_pairs = scores.slip_pairs;
-    j.add("slip_x_rmse_pct", scores.slip_x_rmse_pct);
-    j.add("slip_x_rmse_within_6m_pct", scores.slip_x_rmse_within_6m_pct);
+  add_slip_rmse(j, "slip_x_rmse_pct", "slip_x_rmse_within_6m_pct", has_truth && scores.slip_pairs > 0,
+                scores.slip_x_rmse_pct, scores.slip_x_rmse_within_6m_pct, scores.slip_pairs, sum.slip_x_rmse_pct,
+                sum.slip_pairs);
+  // The same evidence asked at the heading driven on arrival; null when the models learned during
+  // the replay (the model that made a prediction is gone by the time it is scored).
+  add_slip_rmse(j, "slip_x_rmse_driven_heading_pct", "slip_x_rmse_driven_heading_within_6m_pct",
+                has_truth && scores.has_driven && scores.driven_slip_pairs > 0, scores.driven_slip_x_rmse_pct,
+                scores.driven_slip_x_rmse_within_6m_pct, scores.driven_slip_pairs, sum.driven_slip_x_rmse_pct,
+                sum.driven_slip_pairs);
+  j.add("predictions_scored_driven_heading", scores.driven_slip_pairs);
+}
+
+// A per-band figure, null where the band scored nothing.
+void add_band_value(ground::JsonObject& o, int band, bool scored, double value) {
+  if (scored) {
+    o.add(band_name(band), value);
   } else {
-    j.add_null("slip_x_rmse_pct");
+    o.add_null(band_name(band));
   }
 }
 
 void add_bands(ground::JsonObject& j, const Scores& scores, bool has_truth) {
-  ground::JsonObject bands_rmse, bands_acc, bands_n;
+  ground::JsonObject bands_rmse, bands_driven, bands_acc, bands_n;
   for (int b = 0; b < kRangeBands; ++b) {
     const BandScore& bs = scores.by_band[static_cast<std::size_t>(b)];
-    if (has_truth && bs.slip_pairs > 0) {
-      bands_rmse.add(band_name(b), bs.slip_x_rmse_pct);
-    } else {
-      bands_rmse.add_null(band_name(b));
-    }
-    if (has_truth && bs.class_cells > 0) {
-      bands_acc.add(band_name(b), bs.terrain_accuracy);
-    } else {
-      bands_acc.add_null(band_name(b));
-    }
+    add_band_value(bands_rmse, b, has_truth && bs.slip_pairs > 0, bs.slip_x_rmse_pct);
+    add_band_value(bands_driven, b, has_truth && bs.driven_slip_pairs > 0, bs.driven_slip_x_rmse_pct);
+    add_band_value(bands_acc, b, has_truth && bs.class_cells > 0, bs.terrain_accuracy);
     bands_n.add(band_name(b), bs.slip_pairs);
   }
   j.add_raw("slip_x_rmse_pct_by_range", bands_rmse.str(0));
+  j.add_raw("slip_x_rmse_driven_heading_pct_by_range", bands_driven.str(0));
   j.add_raw("terrain_accuracy_by_range", bands_acc.str(0));
   j.add_raw("scored_pairs_by_range", bands_n.str(0));
 }
@@ -522,7 +556,7 @@ std::vector<std::int32_t> truth_classes_in_model(const StreamTruth& truth, const
 }
 
 Scores score_outputs(ReplayOutputs& out, const StreamTruth& truth, bool has_truth,
-                     const std::vector<std::int32_t>& truth_to_model) {
+                     const std::vector<std::int32_t>& truth_to_model, const DrivenHeadingPredictor* driven) {
   struct TruthCtx {
     const StreamTruth* truth;
     const std::vector<std::int32_t>* map;
@@ -538,7 +572,7 @@ Scores score_outputs(ReplayOutputs& out, const StreamTruth& truth, bool has_trut
     return (*c->map)[static_cast<std::size_t>(t)];
   };
   return score(out.records, has_truth ? truth.steps : std::vector<TruthStep>{}, 0.4,
-               has_truth ? +truth_class : nullptr, &tctx);
+               has_truth ? +truth_class : nullptr, &tctx, driven);
 }
 
 }  // namespace
@@ -617,7 +651,11 @@ int run_replay(const ReplayOptions& opt, ReplaySummary* out_summary, std::string
   std::fclose(events_file);
 
   // ---- scoring and outputs ----
-  const Scores scores = score_outputs(out, truth, has_truth, truth_classes_in_model(truth, classifier));
+  // Frozen models are the ones every prediction was made with: the driven-heading score asks them
+  // again. A learning replay changed them since (no driven-heading score).
+  const DrivenHeadingPredictor driven(sys->prediction().model(), sys->prediction().predictor_config());
+  const Scores scores =
+      score_outputs(out, truth, has_truth, truth_classes_in_model(truth, classifier), opt.learn ? nullptr : &driven);
   const std::string csv = predictions_csv(out.records, classifier);
   if (!write_text(opt.out_dir + "/slip_predictions.csv", csv)) return fail("cannot write slip_predictions.csv");
   double measured_err2 = 0;

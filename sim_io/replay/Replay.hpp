@@ -42,6 +42,10 @@ struct ReplaySummary {
   std::uint64_t steps_without_vo = 0;
   std::uint64_t steps_weak_vo = 0;  // VO-backed, but measured too loosely to learn from
   std::uint64_t slip_pairs = 0;  // predictions scored against the slip measured on arrival
+  // slip_x_rmse_pct / slip_pairs score the flight's prediction (slopes along the heading the cell
+  // was seen from); these the same evidence at the heading driven on arrival (frozen models only).
+  double driven_slip_x_rmse_pct = -1;
+  std::uint64_t driven_slip_pairs = 0;
   std::string output_digest;
 };
 

@@ -51,7 +51,14 @@ void print_summary(const replay::ReplaySummary& s, const std::string& out) {
               static_cast<unsigned long long>(s.cells_classified), static_cast<unsigned long long>(s.steps_measured),
               static_cast<unsigned long long>(s.examples_learned));
   if (s.terrain_accuracy >= 0) std::printf("; terrain accuracy %.1f%%", 100.0 * s.terrain_accuracy);
-  if (s.slip_x_rmse_pct >= 0) std::printf("; slip X RMSE %.1f%%", s.slip_x_rmse_pct);
+  if (s.driven_slip_x_rmse_pct >= 0) {
+    std::printf("; slip X RMSE at the heading driven %.1f%% (%llu)", s.driven_slip_x_rmse_pct,
+                static_cast<unsigned long long>(s.driven_slip_pairs));
+  }
+  if (s.slip_x_rmse_pct >= 0) {
+    std::printf("; slip X RMSE at the heading seen %.1f%% (%llu)", s.slip_x_rmse_pct,
+                static_cast<unsigned long long>(s.slip_pairs));
+  }
   if (s.measured_slip_x_rmse_pct >= 0) std::printf("; measured slip X vs truth %.1f%%", s.measured_slip_x_rmse_pct);
   std::printf("\n  -> %s/summary.json\n", out.c_str());
 }
@@ -263,12 +270,19 @@ int run_demo(const std::string& out, double duration, const std::string& scenari
     if (!run_demo_chain(chains[c], train, streams[2], out, c == 0, elapsed, held_out[c])) return 1;
   }
   const replay::ReplaySummary& s = held_out[0];
-  std::printf("slipnav demo: held-out slip X RMSE %.1f%% with pose source vo (the rover's own stereo VO; %llu of %llu "
-              "steps without a VO-backed pose, not learned from), bound %.1f%% with the stream's true poses; measured "
-              "slip X against the truth: %.1f%% (vo), %.1f%% (stream)\n",
-              held_out[0].slip_x_rmse_pct, static_cast<unsigned long long>(held_out[0].steps_without_vo),
-              static_cast<unsigned long long>(held_out[0].steps_measured), held_out[1].slip_x_rmse_pct,
-              held_out[0].measured_slip_x_rmse_pct, held_out[1].measured_slip_x_rmse_pct);
+  // Headline: each cell's evidence from afar asked at the heading it was then driven on (the
+  // planner's question); beside it the flight's own prediction at the heading it was seen from.
+  std::printf("slipnav demo: held-out slip X RMSE at the heading driven %.1f%% (%llu scored) with pose source vo (the "
+              "rover's own stereo VO; %llu of %llu steps without a VO-backed pose, not learned from), bound %.1f%% "
+              "(%llu) with the stream's true poses; at the heading seen %.1f%% (%llu) vo, %.1f%% (%llu) stream; "
+              "measured slip X against the truth: %.1f%% (vo), %.1f%% (stream)\n",
+              held_out[0].driven_slip_x_rmse_pct, static_cast<unsigned long long>(held_out[0].driven_slip_pairs),
+              static_cast<unsigned long long>(held_out[0].steps_without_vo),
+              static_cast<unsigned long long>(held_out[0].steps_measured), held_out[1].driven_slip_x_rmse_pct,
+              static_cast<unsigned long long>(held_out[1].driven_slip_pairs), held_out[0].slip_x_rmse_pct,
+              static_cast<unsigned long long>(held_out[0].slip_pairs), held_out[1].slip_x_rmse_pct,
+              static_cast<unsigned long long>(held_out[1].slip_pairs), held_out[0].measured_slip_x_rmse_pct,
+              held_out[1].measured_slip_x_rmse_pct);
   // The rover's first minute on the sandy slope: it drives the direct route, measures its slip and
   // learns it (starting from the models above), then the planner is asked again.
   replay::ReplayOptions slope;

@@ -225,10 +225,13 @@ bool write_slip_vs_truth(const std::string& path, const FigureInputs& in) {
 }
 
 bool write_error_by_range(const std::string& path, const FigureInputs& in) {
-  report::Series rmse, acc;
+  report::Series rmse, driven, acc;
   rmse.kind = report::Series::Kind::Bars;
-  rmse.label = "slip X RMS error (%)";
+  rmse.label = in.scores->has_driven ? "slip X RMS error, at the heading seen (%)" : "slip X RMS error (%)";
   rmse.colour = report::palette(0);
+  driven.kind = report::Series::Kind::Bars;
+  driven.label = "slip X RMS error, at the heading driven (%)";
+  driven.colour = report::palette(1);
   acc.kind = report::Series::Kind::Bars;
   acc.label = "terrain accuracy (% of cells)";
   acc.colour = report::palette(2);
@@ -237,10 +240,17 @@ bool write_error_by_range(const std::string& path, const FigureInputs& in) {
     const BandScore& bs = in.scores->by_band[static_cast<std::size_t>(b)];
     rmse.x.push_back(b);
     rmse.y.push_back(bs.slip_pairs > 0 ? bs.slip_x_rmse_pct : std::nan(""));
+    driven.x.push_back(b);
+    driven.y.push_back(bs.driven_slip_pairs > 0 ? bs.driven_slip_x_rmse_pct : std::nan(""));
     acc.x.push_back(b);
     acc.y.push_back(bs.class_cells > 0 ? 100.0 * bs.terrain_accuracy : std::nan(""));
-    char name[48];
-    std::snprintf(name, sizeof(name), "%s (n=%llu)", band_name(b), static_cast<unsigned long long>(bs.slip_pairs));
+    char name[64];
+    if (in.scores->has_driven) {
+      std::snprintf(name, sizeof(name), "%s (n=%llu / %llu)", band_name(b), static_cast<unsigned long long>(bs.slip_pairs),
+                    static_cast<unsigned long long>(bs.driven_slip_pairs));
+    } else {
+      std::snprintf(name, sizeof(name), "%s (n=%llu)", band_name(b), static_cast<unsigned long long>(bs.slip_pairs));
+    }
     spec.x_category_names.push_back(name);
   }
   spec.title = "Error by range at the time of prediction";
@@ -252,7 +262,8 @@ bool write_error_by_range(const std::string& path, const FigureInputs& in) {
   spec.fixed_x = true;
   spec.x_min = -0.6;
   spec.x_max = kRangeBands - 0.4;
-  return report::write_plot(path, spec, {rmse, acc});
+  if (!in.scores->has_driven) return report::write_plot(path, spec, {rmse, acc});
+  return report::write_plot(path, spec, {rmse, driven, acc});
 }
 
 bool write_disparity(const std::string& path, const FigureInputs& in) {

@@ -161,6 +161,7 @@ bool load_truth(const std::string& dir, StreamTruth& t, std::string* err) {
   const int c_end = col("end_ns"), c_valid = col("valid"), c_x = col("x_m"), c_y = col("y_m"),
             c_sx = col("slip_x_pct"), c_sy = col("slip_y_pct"), c_syaw = col("slip_yaw_pct");
   const int c_start = col("start_ns"), c_pitch = col("pitch_rad"), c_roll = col("roll_rad"), c_cls = col("class");
+  const int c_yaw = col("yaw_rad"), c_act_yaw = col("act_yaw_rad");
   if (c_end < 0 || c_x < 0 || c_y < 0 || c_sx < 0) {
     if (err) *err = td + "/steps.csv: missing columns";
     return false;
@@ -183,6 +184,10 @@ bool load_truth(const std::string& dir, StreamTruth& t, std::string* err) {
     if (has(c_pitch)) s.pitch_rad = std::atof(f[static_cast<std::size_t>(c_pitch)].c_str());
     if (has(c_roll)) s.roll_rad = std::atof(f[static_cast<std::size_t>(c_roll)].c_str());
     if (has(c_cls)) s.cls = std::atoi(f[static_cast<std::size_t>(c_cls)].c_str());
+    if (has(c_yaw) && has(c_act_yaw)) {  // the heading driven, as SlipMeasurement's for the step
+      s.heading_rad = step_heading_rad(std::atof(f[static_cast<std::size_t>(c_yaw)].c_str()),
+                                       std::atof(f[static_cast<std::size_t>(c_act_yaw)].c_str()));
+    }
     if (!t.steps.empty() && s.end_ns <= t.steps.back().end_ns) continue;
     t.steps.push_back(s);
   }
