@@ -83,7 +83,8 @@ run "$slipnav" replay "$out/demo-13" --out "$out/demo-held" --models "$out/demo-
 python3 - "$out/demo-held/summary.json" <<'PY'
 import json, sys
 h = json.load(open(sys.argv[1]))
-print("held-out (demo chain, stream poses):", {k: h[k] for k in ("predictions_scored", "slip_x_rmse_pct", "terrain_accuracy",
+print("held-out (demo chain, stream poses):", {k: h[k] for k in ("predictions_scored", "slip_x_rmse_pct",
+      "predictions_scored_driven_heading", "slip_x_rmse_driven_heading_pct", "terrain_accuracy",
       "patches_classified", "deadline_overruns")})
 fails = []
 # Measured: 25 predictions scored at 6.0 % slip X RMSE (docs/reliability.md). Floor 15: the RMSE of
@@ -96,6 +97,12 @@ if h["predictions_scored"] < 15:
     fails.append("held-out predictions scored %s < 15" % h["predictions_scored"])
 if h["slip_x_rmse_pct"] is None or h["slip_x_rmse_pct"] > 12.0:
     fails.append("held-out slip X RMSE %s > 12 %%" % h["slip_x_rmse_pct"])
+# The same predictions asked at the heading each cell was then driven on (the planner's question;
+# measured in make demo's stream chain: 30 at 3.4 %, docs/planning.md): the same floors.
+if h["predictions_scored_driven_heading"] < 15:
+    fails.append("held-out predictions scored at the heading driven %s < 15" % h["predictions_scored_driven_heading"])
+if h["slip_x_rmse_driven_heading_pct"] is None or h["slip_x_rmse_driven_heading_pct"] > 12.0:
+    fails.append("held-out slip X RMSE at the heading driven %s > 12 %%" % h["slip_x_rmse_driven_heading_pct"])
 if h["deadline_overruns"] != 0 or h["heap_allocations_after_init"] != 0:
     fails.append("held-out overruns %s, heap %s" % (h["deadline_overruns"], h["heap_allocations_after_init"]))
 if fails:
