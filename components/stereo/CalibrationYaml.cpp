@@ -6,6 +6,8 @@
 #include <cstdlib>
 #include <cstring>
 
+#include "platform/base/LeBytes.hpp"
+
 namespace slipnav {
 namespace {
 
@@ -354,24 +356,133 @@ Status parse_calibration_yaml(const char* text, std::size_t size, CalYamlDoc* do
   return complete ? Status::Ok : Status::BadData;
 }
 
-Status read_calibration_yaml(const char* path, CalYamlDoc* doc) {
-  if (path == nullptr || doc == nullptr) return Status::InvalidArgument;
-  doc->count = 0;
+namespace {
+
+// One file's bytes, at most kCalYamlMaxBytes + 1 (one more than the limit tells a file of exactly
+// the limit from a larger one). Static: 64 KiB is too much for a thread's stack, and calibration is
+// read at init, or written by a ground tool, by one caller at a time.
+struct FileBytes {
+  char data[kCalYamlMaxBytes + 2];
+  std::size_t size;
+};
+FileBytes g_file;
+
+Status read_file(const char* path, CalYamlDoc* doc) {
   std::FILE* f = std::fopen(path, "rb");
   if (f == nullptr) {
     set_why(doc, "cannot be opened");
     return Status::IoError;
   }
-  // One byte more than the limit tells a file of exactly the limit from a larger one. Static: 64 KiB
-  // is too much for a thread's stack, and calibration is read once, at init, by one caller.
-  static char buffer[kCalYamlMaxBytes + 1];
-  const std::size_t n = std::fread(buffer, 1, sizeof buffer, f);
+  g_file.size = std::fread(g_file.data, 1, kCalYamlMaxBytes + 1, f);
   const bool read_error = std::ferror(f) != 0;
   if (std::fclose(f) != 0 || read_error) {
     set_why(doc, "cannot be read");
     return Status::IoError;
   }
-  return parse_calibration_yaml(buffer, n, doc);
+  return Status::Ok;
+}
+
+// Where text's last line begins (its final '\n' not counted), and that line's length.
+std::size_t last_line(const char* text, std::size_t size, std::size_t* len) {
+  std::size_t end = size;
+  if (end > 0 && text[end - 1] == '\n') --end;
+  std::size_t begin = end;
+  while (begin > 0 && text[begin - 1] != '\n') --begin;
+  *len = end - begin;
+  if (*len > 0 && text[end - 1] == '\r') --*len;
+  return begin;
+}
+
+bool is_crc_line(const char* line, std::size_t len, std::uint32_t* crc) {
+  const std::size_t prefix = sizeof kCalYamlCrcPrefix - 1;
+  if (len != prefix + 8 || std::strncmp(line, kCalYamlCrcPrefix, prefix) != 0) return false;
+  std::uint32_t v = 0;
+  for (std::size_t i = prefix; i < len; ++i) {
+    const char c = line[i];
+    const int digit = c >= '0' && c <= '9' ? c - '0' : c >= 'a' && c <= 'f' ? c - 'a' + 10 : -1;
+    if (digit < 0) return false;
+    v = (v << 4) | static_cast<std::uint32_t>(digit);
+  }
+  *crc = v;
+  return true;
+}
+
+std::uint32_t crc_of(const char* text, std::size_t size) {
+  return crc32_ieee(reinterpret_cast<const std::uint8_t*>(text), size);
+}
+
+Status check_version(CalYamlDoc* doc) {
+  long long version = 0;
+  if (!doc->integer("format_version", 0, 1 << 30, &version)) {
+    set_why(doc, "no format_version");
+    return Status::BadData;
+  }
+  if (version != kCalibrationFormatVersion) {
+    char why[kCalYamlWhyChars];
+    const int n = std::snprintf(why, sizeof why, "format_version %lld, this software reads version %d", version,
+                                kCalibrationFormatVersion);
+    set_why(doc, n > 0 ? why : "another format_version");
+    return Status::VersionMismatch;
+  }
+  return Status::Ok;
+}
+
+}  // namespace
+
+Status check_calibration_crc(const char* text, std::size_t size, CalYamlDoc* doc) {
+  if (text == nullptr || doc == nullptr) return Status::InvalidArgument;
+  std::size_t len = 0;
+  const std::size_t begin = last_line(text, size, &len);
+  std::uint32_t stored = 0;
+  if (!is_crc_line(text + begin, len, &stored)) {
+    set_why(doc, "the last line is not '# crc32: <8 hex digits>' (stamp it: calibrate-stereo --stamp)");
+    return Status::BadData;
+  }
+  const std::uint32_t content = crc_of(text, begin);
+  if (content == stored) return Status::Ok;
+  char why[kCalYamlWhyChars];
+  const int n = std::snprintf(why, sizeof why, "checksum %08x in the file, %08x of its content", stored, content);
+  set_why(doc, n > 0 ? why : "checksum mismatch");
+  return Status::ChecksumMismatch;
+}
+
+Status read_calibration_yaml(const char* path, CalYamlDoc* doc) {
+  if (path == nullptr || doc == nullptr) return Status::InvalidArgument;
+  doc->count = 0;
+  const Status read = read_file(path, doc);
+  if (!ok(read)) return read;
+  const Status shape = parse_calibration_yaml(g_file.data, g_file.size, doc);
+  if (!ok(shape)) return shape;
+  const Status crc = check_calibration_crc(g_file.data, g_file.size, doc);
+  return ok(crc) ? check_version(doc) : crc;
+}
+
+Status stamp_calibration_crc(const char* path, CalYamlDoc* doc) {
+  if (path == nullptr || doc == nullptr) return Status::InvalidArgument;
+  const Status read = read_file(path, doc);
+  if (!ok(read)) return read;
+  const Status shape = parse_calibration_yaml(g_file.data, g_file.size, doc);
+  if (!ok(shape)) return shape;
+  std::size_t len = 0, size = g_file.size;
+  const std::size_t begin = last_line(g_file.data, size, &len);
+  std::uint32_t old = 0;
+  if (is_crc_line(g_file.data + begin, len, &old)) size = begin;
+  if (size > 0 && g_file.data[size - 1] != '\n') g_file.data[size++] = '\n';  // room: data has 2 spare bytes
+  char line[32];
+  const int n = std::snprintf(line, sizeof line, "%s%08x\n", kCalYamlCrcPrefix, crc_of(g_file.data, size));
+  std::FILE* f = std::fopen(path, "wb");
+  if (n <= 0 || f == nullptr) {
+    if (f != nullptr) static_cast<void>(std::fclose(f));
+    set_why(doc, "cannot be written");
+    return Status::IoError;
+  }
+  const bool written = std::fwrite(g_file.data, 1, size, f) == size &&
+                       std::fwrite(line, 1, static_cast<std::size_t>(n), f) == static_cast<std::size_t>(n);
+  if (std::fclose(f) != 0 || !written) {
+    set_why(doc, "cannot be written");
+    return Status::IoError;
+  }
+  return Status::Ok;
 }
 
 }  // namespace slipnav

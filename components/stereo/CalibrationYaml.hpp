@@ -15,6 +15,10 @@
 // byte after "---"), and a corrupt calibration must be refused with a message, never hang the rover
 // at start-up. OpenCV stays the writer and the reference this reader is tested against. Every loop is
 // bounded by the text's length; capacities are fixed (no allocation); printable ASCII only.
+// Integrity: the file's last line is "# crc32: " and the CRC-32 (IEEE, 8 lowercase hex digits) of
+// every byte before that line, a comment, so cv::FileStorage still reads the file; and it carries
+// format_version: kCalibrationFormatVersion. Both writers add them; after a hand edit,
+// `slipnav calibrate-stereo --stamp FILE` checks the shape and writes the checksum line again.
 // Limits: at most kCalYamlMaxEntries top-level keys, matrices of at most kCalYamlMaxValues values
 // (the largest calibration matrix is a 4x4 pose), no nested maps or sequences, no non-finite values.
 #include <cstddef>
@@ -29,6 +33,8 @@ constexpr int kCalYamlMaxKeyChars = 31;
 constexpr int kCalYamlMaxScalarChars = 63;
 constexpr std::size_t kCalYamlMaxBytes = 64 * 1024;  // a calibration file is about 3 kB
 constexpr std::size_t kCalYamlWhyChars = 128;
+constexpr int kCalibrationFormatVersion = 1;
+constexpr char kCalYamlCrcPrefix[] = "# crc32: ";
 
 struct CalYamlEntry {
   char key[kCalYamlMaxKeyChars + 1] = {};
@@ -57,8 +63,18 @@ struct CalYamlDoc {
 // Parses text[0, size). Ok, or BadData with doc->why set ("line N: reason").
 Status parse_calibration_yaml(const char* text, std::size_t size, CalYamlDoc* doc);
 
-// Reads a whole file (at most kCalYamlMaxBytes) and parses it. IoError when it cannot be opened or
-// read, BadData when it is too large or malformed (doc->why says which).
+// Ok when text's last line is a checksum line that matches the bytes before it; BadData when there is
+// none, ChecksumMismatch when it differs (doc->why says which).
+Status check_calibration_crc(const char* text, std::size_t size, CalYamlDoc* doc);
+
+// Reads a whole file (at most kCalYamlMaxBytes), parses it, then checks its checksum line and its
+// format_version. IoError when it cannot be opened or read, BadData when it is too large or
+// malformed, ChecksumMismatch, VersionMismatch (doc->why says which).
 Status read_calibration_yaml(const char* path, CalYamlDoc* doc);
+
+// The writers' last step (ground, not the periodic path): parses the file at path and, when its shape
+// is good, rewrites it ending with the checksum line of its content (replacing a checksum line that
+// ends it already). BadData (doc->why set) leaves the file as it was.
+Status stamp_calibration_crc(const char* path, CalYamlDoc* doc);
 
 }  // namespace slipnav

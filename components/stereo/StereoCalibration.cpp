@@ -65,6 +65,7 @@ Status save_stereo_calibration(const char* path, const StereoCalibration& c) {
   try {
     cv::FileStorage fs(path, cv::FileStorage::WRITE);
     if (!fs.isOpened()) return Status::IoError;
+    fs << "format_version" << kCalibrationFormatVersion;
     fs << "K1" << cv::Mat(3, 3, CV_64F, const_cast<double*>(c.k1));
     fs << "D1" << cv::Mat(1, distortion_count(c.d1), CV_64F, const_cast<double*>(c.d1));
     fs << "K2" << cv::Mat(3, 3, CV_64F, const_cast<double*>(c.k2));
@@ -73,12 +74,14 @@ Status save_stereo_calibration(const char* path, const StereoCalibration& c) {
     fs << "T" << cv::Mat(3, 1, CV_64F, const_cast<double*>(c.t));
     fs << "image_width" << c.image_width << "image_height" << c.image_height;
     fs << "rms_px" << c.rms_px;
-    return Status::Ok;
+    fs.release();
   } catch (const cv::Exception&) {
     return Status::IoError;
   } catch (const std::exception&) {
     return Status::IoError;
   }
+  static CalYamlDoc doc;  // as in load_stereo_calibration
+  return stamp_calibration_crc(path, &doc);
 }
 
 }  // namespace slipnav

@@ -175,6 +175,59 @@ TEST(CalibrationYaml, CapacitiesAreRefusedNotOverrun) {
   EXPECT_EQ(read_calibration_yaml((::testing::TempDir() + "/no-such-calibration.yaml").c_str(), &doc), Status::IoError);
 }
 
+std::string read_text(const std::string& path) {
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  EXPECT_NE(f, nullptr) << path;
+  if (f == nullptr) return {};
+  std::string text(1 << 16, '\0');
+  text.resize(std::fread(&text[0], 1, text.size(), f));
+  EXPECT_EQ(std::fclose(f), 0);
+  return text;
+}
+
+// Both writers end the file with its checksum line and carry format_version; a byte changed, the line
+// removed or another version is refused, naming what; --stamp's function makes an edit loadable again.
+TEST(CalibrationYaml, ChecksumLineAndVersionAreWrittenAndChecked) {
+  const std::string path = ::testing::TempDir() + "/calibration_crc.yaml";
+  ASSERT_EQ(save_stereo_calibration(path.c_str(), test::example_calibration()), Status::Ok);
+  const std::string good = read_text(path);
+  ASSERT_GT(good.size(), 30u);
+  EXPECT_EQ(good.compare(good.rfind('\n', good.size() - 2) + 1, 9, kCalYamlCrcPrefix), 0) << good;
+  StereoCalibration cal;
+  CalYamlDoc doc;
+  ASSERT_EQ(load_stereo_calibration(path.c_str(), &cal), Status::Ok);
+  std::string edited = good;
+  const std::size_t k1 = edited.find("4.0050000000000000e+02");
+  ASSERT_NE(k1, std::string::npos) << good;
+  edited[k1 + 4] = '6';  // 400.5 -> 400.6: a valid file, but not the one that was written
+  EXPECT_EQ(load_stereo_calibration(write_file("calibration_crc.yaml", edited).c_str(), &cal), Status::ChecksumMismatch);
+  EXPECT_EQ(read_calibration_yaml(path.c_str(), &doc), Status::ChecksumMismatch);
+  EXPECT_NE(std::string(doc.why).find("in the file,"), std::string::npos) << doc.why;
+  ASSERT_EQ(stamp_calibration_crc(path.c_str(), &doc), Status::Ok) << doc.why;
+  ASSERT_EQ(load_stereo_calibration(path.c_str(), &cal), Status::Ok);
+  EXPECT_EQ(cal.k1[0], 400.6);
+  const std::string stamped = read_text(path);
+  ASSERT_EQ(stamp_calibration_crc(path.c_str(), &doc), Status::Ok);
+  EXPECT_EQ(read_text(path), stamped) << "stamping twice must give the same file";
+  const std::string unstamped = good.substr(0, good.rfind('\n', good.size() - 2) + 1);
+  EXPECT_EQ(read_calibration_yaml(write_file("calibration_crc.yaml", unstamped).c_str(), &doc), Status::BadData);
+  EXPECT_NE(std::string(doc.why).find("the last line is not '# crc32:"), std::string::npos) << doc.why;
+  std::string v2 = unstamped;
+  const std::size_t version = v2.find("format_version: 1");
+  ASSERT_NE(version, std::string::npos) << good;
+  v2[version + 16] = '2';
+  ASSERT_EQ(stamp_calibration_crc(write_file("calibration_crc.yaml", v2).c_str(), &doc), Status::Ok);
+  EXPECT_EQ(read_calibration_yaml(path.c_str(), &doc), Status::VersionMismatch);
+  EXPECT_STREQ(doc.why, "format_version 2, this software reads version 1");
+  v2.erase(version, 18);
+  ASSERT_EQ(stamp_calibration_crc(write_file("calibration_crc.yaml", v2).c_str(), &doc), Status::Ok);
+  EXPECT_EQ(read_calibration_yaml(path.c_str(), &doc), Status::BadData);
+  EXPECT_STREQ(doc.why, "no format_version");
+  EXPECT_EQ(stamp_calibration_crc(write_file("calibration_crc.yaml", "%YAML:1.0\n---\na:\tb\n").c_str(), &doc),
+            Status::BadData);
+  EXPECT_EQ(read_text(path), "%YAML:1.0\n---\na:\tb\n") << "a refused stamp leaves the file as it was";
+}
+
 // Every prefix of a good file either parses or is refused; none reads past its end (ASan) or hangs.
 TEST(CalibrationYaml, EveryPrefixOfAGoodFileParsesOrIsRefused) {
   const StereoCalibration c = test::example_calibration();

@@ -12,6 +12,7 @@
 #include <opencv2/imgproc.hpp>
 #include <vector>
 
+#include "components/stereo/CalibrationYaml.hpp"
 #include "components/stereo/Rectifier.hpp"
 #include "components/stereo/StereoCalibration.hpp"
 #include "components/stereo/test/StereoTestScene.hpp"
@@ -205,6 +206,12 @@ TEST(StereoCalibrationFile, NegativeZeroLoadsAsZeroSoSaveLoadIsBitIdentical) {
   ASSERT_EQ(text.compare(first, 2, "0."), 0) << text.substr(open, 20);
   text.insert(first, "-");
   std::ofstream(path) << text;
+  {
+    CalYamlDoc doc;
+    StereoCalibration edited;
+    ASSERT_EQ(load_stereo_calibration(path.c_str(), &edited), Status::ChecksumMismatch);  // edited by hand
+    ASSERT_EQ(stamp_calibration_crc(path.c_str(), &doc), Status::Ok) << doc.why;
+  }
   StereoCalibration back;
   ASSERT_EQ(load_stereo_calibration(path.c_str(), &back), Status::Ok);
   EXPECT_FALSE(std::signbit(back.d1[0])) << "d1[0] " << back.d1[0];

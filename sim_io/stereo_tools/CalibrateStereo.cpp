@@ -13,6 +13,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "components/stereo/CalibrationYaml.hpp"
 #include "sim_io/app/Commands.hpp"
 #include "sim_io/ground/GroundWriters.hpp"
 
@@ -167,9 +168,18 @@ namespace slipnav::app {
 namespace {
 
 struct CalibrateOptions {
-  std::string list, dir, board = "9x6", out = "calibration.yaml";
+  std::string list, dir, board = "9x6", out = "calibration.yaml", stamp;
   double square_m = 0.025;
 };
+
+// --stamp: a calibration edited by hand gets its checksum line again, once its shape is checked.
+int stamp_command(const std::string& path) {
+  const auto doc = std::make_unique<CalYamlDoc>();  // ~10 kB: not on the stack
+  const Status s = stamp_calibration_crc(path.c_str(), doc.get());
+  if (!ok(s)) std::fprintf(stderr, "calibrate-stereo: %s: %s (%s)\n", path.c_str(), doc->why, to_string(s));
+  if (ok(s)) std::printf("calibrate-stereo: %s: checksum line written\n", path.c_str());
+  return ok(s) ? 0 : 1;
+}
 
 // "COLSxROWS" inner corners, each 2..100.
 bool parse_board(const std::string& text, int& cols, int& rows) {
@@ -184,6 +194,10 @@ int calibrate_command(const CLI::App& cmd, const CalibrateOptions& options) {
   const double square = options.square_m;
   const std::string& out = options.out;
   int bw = 0, bh = 0;
+  if (!options.stamp.empty()) {
+    if (!list.empty() || !dir.empty()) return refuse_usage(cmd, "--stamp takes no images");
+    return stamp_command(options.stamp);
+  }
   if (list.empty() == dir.empty()) return refuse_usage(cmd, "give exactly one of --list and --dir");
   if (!parse_board(options.board, bw, bh)) return refuse_usage(cmd, "--board expects COLSxROWS inner corners, e.g. 9x6");
   std::vector<std::pair<std::string, std::string>> pairs;
@@ -236,6 +250,8 @@ Job declare_calibrate_stereo(CLI::App& cmd) {
       "COLSxROWS"));
   cmd.add_option("--square-m", o->square_m, "chessboard square size")->check(CLI::Range(0.001, 1.0));
   cmd.add_option("--out", o->out, "calibration YAML to write (and .json beside it with the errors)");
+  cmd.add_option("--stamp", o->stamp,
+                 "only check the shape of calibration FILE (edited by hand) and write its checksum line again");
   return [o, &cmd] { return calibrate_command(cmd, *o); };
 }
 

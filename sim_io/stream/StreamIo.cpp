@@ -310,7 +310,7 @@ bool write_calibration(const std::string& path, const StereoCalibration& c) {
   try {
     cv::FileStorage fs(path, cv::FileStorage::WRITE | cv::FileStorage::FORMAT_YAML);
     if (!fs.isOpened()) return false;
-    fs << "format_version" << kStreamFormatVersion;
+    fs << "format_version" << kCalibrationFormatVersion;
     fs << "image_width" << c.width << "image_height" << c.height;
     fs << "K1" << cv::Mat(3, 3, CV_64F, const_cast<double*>(c.K1)) << "D1"
        << cv::Mat(1, 5, CV_64F, const_cast<double*>(c.D1));
@@ -330,7 +330,8 @@ bool write_calibration(const std::string& path, const StereoCalibration& c) {
     fs.writeComment("camera-to-rover extrinsics: p_rover = T_rover_cam * p_cam (4x4)");
     fs << "T_rover_left" << pose_mat(c.rover_from_left) << "T_rover_right" << pose_mat(c.rover_from_right);
     fs.release();
-    return true;
+    auto doc = std::make_unique<CalYamlDoc>();
+    return ok(stamp_calibration_crc(path.c_str(), doc.get()));
   } catch (const cv::Exception&) {
     return false;
   }
@@ -344,8 +345,9 @@ bool read_calibration(const std::string& path, StereoCalibration& c, std::vector
     return false;
   }
   auto doc = std::make_unique<CalYamlDoc>();
-  if (!ok(read_calibration_yaml(path.c_str(), doc.get()))) {
-    fault(faults, path, 0, std::string("not a calibration file: ") + doc->why);
+  const Status read = read_calibration_yaml(path.c_str(), doc.get());
+  if (!ok(read)) {
+    fault(faults, path, 0, std::string("refused (") + to_string(read) + "): " + doc->why);
     return false;
   }
   bool good = true;

@@ -72,6 +72,7 @@ arv-tool-0.8 | tee "$out/discovery.txt"
 # Refusals at start. A calibration 2056 pixels wide: the fake camera delivers 2048 at most.
 sed -e 's/^image_width: .*/image_width: 2056/' -e 's/^image_height: .*/image_height: 120/' \
   "$out/stream/calibration.yaml" >"$out/big-calibration.yaml"
+"$slipnav" calibrate-stereo --stamp "$out/big-calibration.yaml" >/dev/null  # edited: its checksum again
 config big Mono8 1 "$out/big-calibration.yaml" 1
 set +e
 "$slipnav" run --config "$out/big.yaml" >"$out/big.log" 2>&1
@@ -79,6 +80,7 @@ rc=$?
 set -e
 [[ $rc -eq 2 ]] || { cat "$out/big.log"; fail "a calibration the camera cannot deliver: exit $rc, expected 2"; }
 grep -q "key 'models.stereo_calibration'" "$out/big.log" || fail "size refusal does not name the key: $(cat "$out/big.log")"
+grep -q "outside the camera's" "$out/big.log" || fail "refused, but not for the size: $(cat "$out/big.log")"
 echo "refused: $(grep -o "key 'models.stereo_calibration'.*" "$out/big.log")"
 config mono3 Mono8 3 "$out/stream/calibration.yaml" 1
 set +e

@@ -5,14 +5,19 @@
 // Properties (a violation traps): no crash, UB, unbounded loop or escaping exception; a stream
 // calibration refused carries a fault; an accepted flight calibration is valid(), saved and loaded
 // again it gives back exactly the same numbers, and cv::FileStorage (the reference; in memory,
-// where it does not hang) reads the same numbers from the same bytes.
+// where it does not hang) reads the same numbers from the same bytes. The raw input goes to the
+// parser and the checksum check; the file readers get it with a correct checksum line put last
+// (a mutated input almost never carries one, and the readers would stop there).
+#include <cstdio>
 #include <cstring>
 #include <string>
 #include <vector>
 
 #include <opencv2/core.hpp>
 
+#include "components/stereo/CalibrationYaml.hpp"
 #include "components/stereo/StereoCalibration.hpp"
+#include "platform/base/LeBytes.hpp"
 #include "sim_io/stream/StreamIo.hpp"
 #include "tests/fuzz/FuzzSupport.hpp"
 
@@ -52,15 +57,35 @@ void check_against_opencv(const std::uint8_t* data, std::size_t size, const Ster
     check(false);  // a file ours accepts must be one OpenCV reads
   }
 }
+// The input with any final checksum line replaced by the one of its content (as the writers do).
+std::string stamped(const std::uint8_t* data, std::size_t size) {
+  std::string text(reinterpret_cast<const char*>(data), size);
+  std::size_t end = text.size();
+  if (end > 0 && text[end - 1] == '\n') --end;
+  const std::size_t begin = text.rfind('\n', end == 0 ? 0 : end - 1);
+  const std::size_t last = begin == std::string::npos ? 0 : begin + 1;
+  if (text.compare(last, sizeof kCalYamlCrcPrefix - 1, kCalYamlCrcPrefix) == 0) text.resize(last);
+  if (!text.empty() && text.back() != '\n') text += '\n';
+  char line[32];
+  const std::uint32_t crc = crc32_ieee(reinterpret_cast<const std::uint8_t*>(text.data()), text.size());
+  check(std::snprintf(line, sizeof line, "%s%08x\n", kCalYamlCrcPrefix, crc) > 0);
+  return text + line;
+}
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  static CalYamlDoc doc;
+  const Status shape = parse_calibration_yaml(reinterpret_cast<const char*>(data), size, &doc);
+  check(shape == Status::Ok || (shape == Status::BadData && doc.why[0] != '\0'));
+  const Status crc = check_calibration_crc(reinterpret_cast<const char*>(data), size, &doc);
+  check(crc == Status::Ok || crc == Status::BadData || crc == Status::ChecksumMismatch);
+  const std::string text = stamped(data, size);
   const std::string path = fuzz::scratch_dir() + "/calibration.yaml";
-  check(fuzz::write_file(path, data, size));
+  check(fuzz::write_file(path, reinterpret_cast<const std::uint8_t*>(text.data()), text.size()));
   StereoCalibration cal;
   if (load_stereo_calibration(path.c_str(), &cal) == Status::Ok) {
     check(cal.valid());
-    check_against_opencv(data, size, cal);
+    check_against_opencv(reinterpret_cast<const std::uint8_t*>(text.data()), text.size(), cal);
     const std::string again = fuzz::scratch_dir() + "/calibration-again.yaml";
     check(save_stereo_calibration(again.c_str(), cal) == Status::Ok);
     StereoCalibration back;
