@@ -292,6 +292,13 @@ bool fit_em(const EmData& d, const EmConfig& cfg, EmResult& out) {
   if (cfg.supervision == Supervision::Labels) c.components = 1;  // validated per class below
   if (!detail::validate(d, c, auto_terrain::kMaxAutoDims, true, out.error)) return false;
   if (cfg.supervision == Supervision::Labels) return fit_labels(d, cfg, out);
+  if (cfg.gate == EmConfig::Gate::Discriminative) {
+    if (cfg.supervision != Supervision::Slip || cfg.select != EmConfig::Select::Predictive) {
+      out.error = "the discriminative gate is fitted with slip supervision and chooses its restart by its own objective";
+      return false;
+    }
+    return fit_gated(d, cfg, out);
+  }
   if (!cfg.start_classes.empty()) {  // the diagnostic class start: refused up front, not as a failed restart
     sim::Rng probe(0);
     Eigen::MatrixXd init;

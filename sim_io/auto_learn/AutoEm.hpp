@@ -69,6 +69,18 @@ struct EmConfig {
   // class c in component start_classes[c] (-1: that class's examples start nowhere: refused), at
   // full slip weight. Tells a search problem (a better optimum EM never reaches) from a model one.
   std::vector<int> start_classes;
+  // Slip, fit_em: how P(j | x) is learned (docs/slip.md §7, "A gate trained for the predictive
+  // likelihood"). Generative: the Gaussian mixture's posterior, fitted with the slip for the joint
+  // likelihood p(x, z | y). Discriminative: a mixture of experts, g_j(x) = softmax_j(w_j·x + b_j)
+  // fitted for the conditional likelihood Σ_i log Σ_j g_j(x_i) N(z_i; f_j(y_i), σ_j²) − gate_prior/2 Σ|w_j|²
+  // by generalised EM (gate: at most gate_newton_steps checked Newton steps per M-step; experts:
+  // the weighted ridge least squares and residual variance, kept only when they raise their part
+  // of the EM bound). Written to the flight file as the tied-covariance Gaussian posterior it
+  // equals: μ_j = w_j, Σ = I, log π_j = b_j + |w_j|²/2 − logsumexp.
+  enum class Gate { Generative, Discriminative } gate = Gate::Generative;
+  double gate_prior = 1.0;          // precision of the Gaussian prior on each w_j (standardised features)
+  int gate_newton_steps = 5;
+  bool gate_generative_start = true;  // Discriminative: one more start, the generative fit's responsibilities
   bool monotone = false;       // slip curve non-decreasing in pitch (fit_mfa sets it: chapter 4)
   int latent_dims = 2;         // fit_mfa: q, latent dimensions per factor analyser
   double psi_floor = 0.05;     // fit_mfa: noise variance floor on the standardised features
@@ -100,6 +112,16 @@ struct EmResult {
   std::vector<double> restart_log_likelihoods;
   std::vector<double> restart_predictive_log_likelihoods;
   std::vector<double> restart_cv_log_likelihoods;  // Select::CrossValidated: every restart's score
+  // Gate::Discriminative (the winner's): the softmax gate, its objective per iteration (the
+  // penalised conditional log-likelihood; log_likelihood is its final value), iterations on which
+  // it fell (outside re-seeding: 0 unless something is wrong), expert updates refused because they
+  // would have lowered the bound, and Newton steps taken.
+  Eigen::MatrixXd gate_w;  // K x d
+  Eigen::VectorXd gate_b;  // K
+  std::vector<double> objective_trace;
+  int objective_decreases = 0;
+  int expert_updates_refused = 0;
+  int gate_newton_steps = 0;
   std::vector<std::string> label_names;  // Labels: component j is true class label_classes[j]
   std::vector<int> label_classes;
   std::string error;
@@ -107,6 +129,14 @@ struct EmResult {
 
 // Fits the mixture. False (and result.error) on bad input or when no restart succeeded.
 bool fit_em(const EmData& data, const EmConfig& config, EmResult& result);
+
+// Gate::Discriminative's fit (fit_em calls it after validating the input; AutoGate.cpp).
+bool fit_gated(const EmData& data, const EmConfig& config, EmResult& result);
+// Σ_i log Σ_j g_j(x_i) N(z_i; f_j(y_i), σ_j²) of a gate (K x d weights, K biases) and its
+// experts (their curves as fitted: the pitch range is ignored); n x K responsibilities into resp
+// when not null.
+double gate_conditional_ll(const EmData& data, const Eigen::MatrixXd& w, const Eigen::VectorXd& b,
+                           const std::vector<EmComponent>& experts, Eigen::MatrixXd* resp = nullptr);
 
 // Chapter 4 (thesis 4.3-4.4, ALGORITHMS.md §7): a mixture of factor analysers over the full
 // (standardised) feature vector, x | j ~ N(μ_j, W_j W_jᵀ + Ψ_j), with the same slip factor, anneal,

@@ -455,6 +455,10 @@ bool learn_auto(const LearnAutoOptions& o, LearnAutoReport& rep, std::string* er
     if (err) *err = "--method " + o.method + ": gmm (thesis chapter 3) or mfa (chapter 4)";
     return false;
   }
+  if (o.em.gate == EmConfig::Gate::Discriminative && (mfa || o.em.supervision != Supervision::Slip)) {
+    if (err) *err = "--gate discriminative: with --method gmm and --supervision slip only";
+    return false;
+  }
   if (o.train_streams.empty()) {
     if (err) *err = "no training streams";
     return false;
@@ -627,6 +631,15 @@ bool learn_auto(const LearnAutoOptions& o, LearnAutoReport& rep, std::string* er
                      : o.em.select == EmConfig::Select::CrossValidated ? "cv"
                                                                        : "predictive")
       .add("cv_folds", o.em.cv_folds)
+      .add("gate", o.em.gate == EmConfig::Gate::Discriminative ? "discriminative" : "generative");
+  if (o.em.gate == EmConfig::Gate::Discriminative) {
+    j.add("gate_prior", o.em.gate_prior)
+        .add("gate_generative_start", o.em.gate_generative_start)
+        .add("objective_decreases", rep.fit.objective_decreases)
+        .add("expert_updates_refused", rep.fit.expert_updates_refused)
+        .add("gate_newton_steps", rep.fit.gate_newton_steps);
+  }
+  j
       .add("start_classes", o.start_classes)
       .add_raw("restart_log_likelihoods", json_number_array(rep.fit.restart_log_likelihoods))
       .add_raw("restart_predictive_log_likelihoods", json_number_array(rep.fit.restart_predictive_log_likelihoods))

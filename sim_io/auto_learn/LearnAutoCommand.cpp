@@ -1,7 +1,8 @@
 // `slipnav learn-auto --streams A,B,... --out MODELDIR --components K --supervision none|slip|labels
 //  [--method gmm|mfa] [--latent-dims Q] [--psi-floor F] [--test C,D] [--seed N] [--restarts R] [--histogram-dims H] [--textons T] [--no-replay]
 //  [--residual-starts 0|1] [--residual-seed-weight W] [--select predictive|joint|cv] [--cv-folds 5] [--anneal-iterations N]
-//  [--max-iterations N] [--start-classes a+b,c,d]`
+//  [--max-iterations N] [--start-classes a+b,c,d] [--gate generative|discriminative] [--gate-prior L]
+//  [--gate-generative-start 0|1]`
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -32,7 +33,7 @@ std::vector<std::string> comma_list(const std::string& s) {
 
 Job declare_learn_auto(CLI::App& cmd) {
   struct Options {
-    std::string streams, test, supervision = "slip", select = "predictive";
+    std::string streams, test, supervision = "slip", select = "predictive", gate = "generative";
     bool no_replay = false;
     auto_learn::LearnAutoOptions learn;
   };
@@ -71,6 +72,15 @@ Job declare_learn_auto(CLI::App& cmd) {
   cmd.add_option("--start-classes", o->learn.start_classes,
                  "diagnostic: restart 0 starts from the true classes grouped into components, e.g. "
                  "soil+gravel,loose-sand,crusted-sand (component per comma, classes joined by +)");
+  cmd.add_option("--gate", o->gate,
+                 "slip, gmm: P(j|x) from the Gaussian mixture fitted for the joint likelihood (generative) or a "
+                 "softmax gate fitted for the predictive likelihood of the slip (discriminative, docs/slip.md §7)")
+      ->check(one_of({"generative", "discriminative"}));
+  cmd.add_option("--gate-prior", o->learn.em.gate_prior,
+                 "discriminative gate: precision of the Gaussian prior on its weights (standardised features)")
+      ->check(CLI::Range(0.0, 1e6));
+  cmd.add_option("--gate-generative-start", o->learn.em.gate_generative_start,
+                 "discriminative gate: one more start from the generative fit's responsibilities (1) or not (0)");
   cmd.add_option("--cov-prior", o->learn.em.cov_prior_examples,
                  "covariance shrinkage toward the pooled covariance, in examples (0: none)")
       ->check(CLI::Range(0.0, 1e6));
@@ -87,6 +97,8 @@ Job declare_learn_auto(CLI::App& cmd) {
     l.em.select = o->select == "joint" ? auto_learn::EmConfig::Select::Joint
                   : o->select == "cv"  ? auto_learn::EmConfig::Select::CrossValidated
                                        : auto_learn::EmConfig::Select::Predictive;
+    l.em.gate = o->gate == "discriminative" ? auto_learn::EmConfig::Gate::Discriminative
+                                            : auto_learn::EmConfig::Gate::Generative;
     auto_learn::LearnAutoReport rep;
     std::string err;
     if (!auto_learn::learn_auto(l, rep, &err)) {

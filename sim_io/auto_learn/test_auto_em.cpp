@@ -278,6 +278,155 @@ TEST(AutoEm, BadInputIsAClearErrorNeverANaNModel) {
   EXPECT_TRUE(to_flight_components(r, *m, &err)) << err;
 }
 
+// The discriminative gate (EmConfig::Gate::Discriminative): a softmax over vision fitted with the
+// experts for the conditional likelihood of the slip (AutoGate.cpp).
+EmConfig gated(int k, double prior = 1.0) {
+  EmConfig c;
+  c.components = k;
+  c.supervision = Supervision::Slip;
+  c.gate = EmConfig::Gate::Discriminative;
+  c.gate_prior = prior;
+  return c;
+}
+
+// softmax_j(w_j·x + b_j) of the fitted gate.
+std::vector<double> gate_of(const EmResult& r, const Eigen::VectorXd& x) {
+  const Eigen::VectorXd a = r.gate_w * x + r.gate_b;
+  double top = -std::numeric_limits<double>::infinity(), s = 0;
+  for (Eigen::Index j = 0; j < a.size(); ++j) top = std::max(top, a[j]);
+  std::vector<double> g(static_cast<std::size_t>(a.size()));
+  for (Eigen::Index j = 0; j < a.size(); ++j) s += (g[static_cast<std::size_t>(j)] = std::exp(a[j] - top));
+  for (double& v : g) v /= s;
+  return g;
+}
+
+// Generalised EM: every iteration's E-step ends at a conditional log-likelihood (minus the gate
+// prior) no lower than the one before, and the reported objective is that of the final model.
+TEST(AutoGate, ConditionalLikelihoodNeverDecreases) {
+  for (const int k : {3, 4}) {
+    const EmData d = make(11, 60);
+    EmResult r;
+    ASSERT_TRUE(fit_em(d, gated(k), r)) << r.error;
+    ASSERT_GE(r.objective_trace.size(), 3u);
+    for (std::size_t t = 1; t < r.objective_trace.size(); ++t) {
+      const double before = r.objective_trace[t - 1], after = r.objective_trace[t];
+      EXPECT_GE(after, before - 1e-9 * (1.0 + std::fabs(before))) << "K " << k << " iteration " << t;
+    }
+    EXPECT_EQ(r.objective_decreases, 0);
+    EXPECT_TRUE(r.converged);
+    EXPECT_EQ(r.restarts_run, 9);  // 8 k-means starts + the generative fit's responsibilities
+    const double prior = 0.5 * r.gate_w.squaredNorm() + 0.5e-6 * r.gate_b.squaredNorm();
+    EXPECT_NEAR(gate_conditional_ll(d, r.gate_w, r.gate_b, r.components) - prior, r.log_likelihood,
+                1e-6 * std::fabs(r.log_likelihood));
+    std::printf("K = %d: %zu iterations, objective %.3f -> %.3f, %d expert updates refused, %d Newton steps\n", k,
+                r.objective_trace.size(), r.objective_trace.front(), r.objective_trace.back(), r.expert_updates_refused,
+                r.gate_newton_steps);
+  }
+}
+
+// The thesis's K = 3 case of ResidualStartsFindTheSlipPartitionVisionStartsMiss: the generative EM
+// from vision starts stays in vision's partition {0 + 1} {2} {3}; the gate fitted for the slip's
+// predictive likelihood, from the same starts, separates the look-alikes 0 and 1.
+TEST(AutoGate, SeparatesTheLookAlikesTheGenerativeEmMerges) {
+  const EmData train = make(11, 60), test = make(12, 200);
+  EmConfig c = gated(3);
+  EmResult generative, discriminative;
+  c.gate = EmConfig::Gate::Generative;
+  ASSERT_TRUE(fit_em(train, c, generative)) << generative.error;
+  c.gate = EmConfig::Gate::Discriminative;
+  ASSERT_TRUE(fit_em(train, c, discriminative)) << discriminative.error;
+  const double r_gen = heldout_rmse(generative, test), r_dis = heldout_rmse(discriminative, test);
+  std::printf("K = 3 held-out RMSE: generative %.2f, discriminative gate %.2f (winner %d)\n", r_gen, r_dis,
+              discriminative.winner);
+  EXPECT_EQ(majority_component(generative, train, 0), majority_component(generative, train, 1));
+  EXPECT_NE(majority_component(discriminative, train, 0), majority_component(discriminative, train, 1));
+  EXPECT_LT(r_dis, 0.85 * r_gen) << r_dis << " vs " << r_gen;
+}
+
+// Flight needs no new file: the gate goes into auto_terrain.model version 1 as the Gaussian
+// posterior it equals (μ_j = w_j, Σ = I, log π_j = b_j + |w_j|²/2 − logsumexp), and the decoded
+// file's vision_posterior answers the gate's g_j(x) to float rounding, also far from the data.
+TEST(AutoGate, FlightFileAnswersTheGate) {
+  const EmData d = make(11, 60), test = make(13, 50);
+  EmResult r;
+  ASSERT_TRUE(fit_em(d, gated(3), r)) << r.error;
+  auto m = std::make_unique<auto_terrain::AutoTerrainModel>();
+  m->dims = 2;  // x given directly: two "histogram" rows of a 2-value feature vector, unit scale
+  m->feature_length = 2;
+  m->histogram_dims = 2;
+  m->projection[0] = m->projection[3] = 1.0;
+  m->scale[0] = m->scale[1] = 1.0;
+  std::string err;
+  ASSERT_TRUE(to_flight_components(r, *m, &err)) << err;
+  std::vector<std::uint8_t> bytes(auto_terrain::auto_model_bytes(*m));
+  ASSERT_EQ(auto_terrain::encode_auto_model(*m, bytes.data(), bytes.size()), bytes.size());
+  auto back = std::make_unique<auto_terrain::AutoTerrainModel>();
+  char why[200] = {};
+  ASSERT_EQ(auto_terrain::decode_auto_model(bytes.data(), bytes.size(), *back, why, sizeof why), Status::Ok) << why;
+  EXPECT_EQ(back->kind, auto_terrain::kAutoGaussian);
+  Eigen::MatrixXd xs = test.x;
+  xs.conservativeResize(xs.rows() + 2, Eigen::NoChange);
+  xs.row(xs.rows() - 2) << 12.0, -9.0;  // far outside the training data
+  xs.row(xs.rows() - 1) << -7.0, 15.0;
+  for (Eigen::Index i = 0; i < xs.rows(); ++i) {
+    const Eigen::VectorXd xi = xs.row(i).transpose();
+    const std::vector<double> g = gate_of(r, xi);
+    ClassDistribution p;
+    ASSERT_TRUE(auto_terrain::vision_posterior(*back, xi.data(), p));
+    for (std::size_t j = 0; j < g.size(); ++j) EXPECT_NEAR(p.p[j], g[j], 1e-6) << "example " << i << " component " << j;
+  }
+}
+
+TEST(AutoGate, BadInputIsAClearErrorOrAFiniteModel) {
+  EmData d = make(4, 40);
+  EmResult r;
+  d.slip_pct[7] = NAN;
+  EXPECT_FALSE(fit_em(d, gated(3), r));
+  EXPECT_NE(r.error.find("non-finite slip"), std::string::npos) << r.error;
+  d = make(4, 3);
+  EXPECT_FALSE(fit_em(d, gated(3), r));
+  EXPECT_NE(r.error.find("too few"), std::string::npos) << r.error;
+  d = make(4, 40);
+  EXPECT_FALSE(fit_em(d, gated(3, -1.0), r));
+  EXPECT_NE(r.error.find("gate prior"), std::string::npos) << r.error;
+  EmConfig none = gated(3);
+  none.supervision = Supervision::None;
+  EXPECT_FALSE(fit_em(d, none, r));
+  EXPECT_NE(r.error.find("slip supervision"), std::string::npos) << r.error;
+  // A constant feature (2.0: confounded with the biases, whose prior is 1e-6 of the weights'):
+  // its weights stay near the prior's 0, the model finite.
+  d = make(5, 30);
+  d.x.col(1).setConstant(2.0);
+  ASSERT_TRUE(fit_em(d, gated(4), r)) << r.error;
+  EXPECT_TRUE(r.gate_w.allFinite());
+  EXPECT_NEAR(r.gate_w.col(1).norm(), 0.0, 1e-4);
+  for (const EmComponent& e : r.components) {
+    EXPECT_TRUE(e.mean.allFinite());
+    EXPECT_GE(e.sigma_pct, 0.5);
+    for (double t : e.theta) EXPECT_TRUE(std::isfinite(t));
+  }
+  // No prior on terrains vision separates perfectly: the softmax's weights grow every M-step
+  // (the likelihood has no maximum). Bounded iterations end either in a finite model or in the
+  // saturation error, never in a NaN or underflowed weight.
+  d = make(6, 40, 6.0);
+  for (Eigen::Index i = 0; i < d.x.rows(); ++i) d.x.row(i) *= 30.0;
+  EmConfig sat = gated(4, 0.0);
+  sat.max_iterations = 300;
+  const bool ok = fit_em(d, sat, r);
+  std::printf("unregularised separable gate: %s, |w| %.1f\n", ok ? "fitted" : r.error.c_str(),
+              ok ? r.gate_w.norm() : 0.0);
+  if (ok) {
+    EXPECT_TRUE(r.gate_w.allFinite());
+    for (const EmComponent& e : r.components) EXPECT_GT(e.weight, 0.0);
+    auto m = std::make_unique<auto_terrain::AutoTerrainModel>();
+    m->dims = 2;
+    std::string err;
+    EXPECT_TRUE(to_flight_components(r, *m, &err)) << err;
+  } else {
+    EXPECT_NE(r.error.find("saturated"), std::string::npos) << r.error;
+  }
+}
+
 // Chapter 4 data: the same four terrains, their 2-D visual position z seen through a D = 40
 // feature vector x = A z + b + noise (a factor structure: loadings A, per-value noise of its own
 // level), as a texton histogram is a redundant high-dimensional view of a few terrain properties.
