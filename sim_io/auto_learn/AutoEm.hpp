@@ -73,9 +73,10 @@ struct EmConfig {
   // likelihood"). Generative: the Gaussian mixture's posterior, fitted with the slip for the joint
   // likelihood p(x, z | y). Discriminative: a mixture of experts, g_j(x) = softmax_j(w_j·x + b_j)
   // fitted for the conditional likelihood Σ_i log Σ_j g_j(x_i) N(z_i; f_j(y_i), σ_j²) − gate_prior/2 Σ|w_j|²
-  // by generalised EM (gate: at most gate_newton_steps checked Newton steps per M-step; experts:
-  // the weighted ridge least squares and residual variance, kept only when they raise their part
-  // of the EM bound). Written to the flight file as the tied-covariance Gaussian posterior it
+  // − Σ_j ridge|θ_j'|²/(2σ_j²) (the chapter-3 ridge as its conjugate prior) by generalised EM
+  // (gate: at most gate_newton_steps checked Newton steps per M-step; experts: the weighted ridge
+  // least squares, then σ_j² = (weighted residual sum of squares + ridge|θ_j'|²)/Σ_i h_ij: exact
+  // coordinate ascent, each checked). Written to the flight file as the tied-covariance Gaussian posterior it
   // equals: μ_j = w_j, Σ = I, log π_j = b_j + |w_j|²/2 − logsumexp.
   enum class Gate { Generative, Discriminative } gate = Gate::Generative;
   double gate_prior = 1.0;          // precision of the Gaussian prior on each w_j (standardised features)

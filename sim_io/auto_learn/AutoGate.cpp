@@ -2,16 +2,19 @@
 // (EmConfig::Gate::Discriminative; docs/slip.md §7). The generative EM maximises p(x, z | y), in
 // which the 6-D vision density outweighs the slip; flight uses only P(j | x) f_j(y), so here the
 // gate is fitted for exactly that:
-//   L = Σ_i log Σ_j g_j(x_i) N(z_i; f_j(y_i), σ_j²) − λ/2 Σ_j |w_j|² − ε/2 |b|²,
+//   L = Σ_i log Σ_j g_j(x_i) N(z_i; f_j(y_i), σ_j²) − λ/2 Σ_j |w_j|² − ε/2 |b|² − Σ_j ρ |θ_j'|² / (2σ_j²),
 //   g_j(x) = softmax_j(w_j·x + b_j),
 // λ = EmConfig::gate_prior (a Gaussian prior on the weights), ε a tiny prior on the biases that
-// only removes the softmax's common shift from Newton's system. Generalised EM: E-step
-// h_ij ∝ g_j(x_i) N(z_i; f_j(y_i), σ_j²); M-step (each block checked not to lower the EM bound
-// Σ h log g + Σ h log N − prior): the gate by at most gate_newton_steps Newton steps, each halved
-// until the gate's part does not fall; the experts by the chapter-3 weighted ridge least squares
-// and the weighted residual variance, a new expert kept only when it raises Σ_i h_ij log N_ij (the
-// ridge is a regulariser of that fit, not a term of L). While fitting, a curve is evaluated
-// unclamped (the pitch range is a flight-side guard, set from the final responsibilities).
+// only removes the softmax's common shift from Newton's system, and the chapter-3 ridge ρ on the
+// curves' non-constant θ' written as the conjugate prior it is (θ_j' ~ N(0, σ_j²/ρ): ridge
+// regression's MAP; 1e-9 on the constant, as detail::fit_slip). Generalised EM: E-step
+// h_ij ∝ g_j(x_i) N(z_i; f_j(y_i), σ_j²); M-step, each block raising the EM bound: the gate by at
+// most gate_newton_steps Newton steps, each halved until the gate's part does not fall; each
+// expert's θ_j by the chapter-3 weighted ridge least squares (the exact maximiser, whatever σ_j),
+// then σ_j² = (weighted residual sum of squares + ρ|θ_j'|²) / Σ_i h_ij, floored (exact given θ_j).
+// A new expert that would lower its part of the bound anyway (rounding, the 1e-12 weights the fit
+// skips) is refused and counted. While fitting, a curve is evaluated unclamped (the pitch range is
+// a flight-side guard, set from the final responsibilities).
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -129,17 +132,24 @@ int newton_gate(const Eigen::MatrixXd& x, const Eigen::MatrixXd& h, double lambd
   return taken;
 }
 
-// Σ_i h_ij log N(z_i; f_j(y_i), σ_j²): expert j's part of the EM bound.
-double expert_bound(const EmData& d, const Eigen::VectorXd& h, const EmComponent& c) {
+// ρ|θ'|² + 1e-9 θ_0²: the ridge detail::fit_slip adds.
+double theta_ridge(const EmConfig& cfg, const EmComponent& c) {
+  double t2 = 0;
+  for (int k = 1; k < auto_terrain::kSlipBasis; ++k) t2 += c.theta[k] * c.theta[k];
+  return cfg.ridge * t2 + 1e-9 * c.theta[0] * c.theta[0];
+}
+
+// Expert j's part of the EM bound: Σ_i h_ij log N(z_i; f_j(y_i), σ_j²) − theta_ridge / (2σ_j²).
+double expert_bound(const EmData& d, const EmConfig& cfg, const Eigen::VectorXd& h, const EmComponent& c) {
   double q = 0;
   for (Eigen::Index i = 0; i < h.size(); ++i) {
     if (h[i] > 0) q += h[i] * detail::log_slip(c, d.pitch_deg[static_cast<std::size_t>(i)], d.slip_pct[static_cast<std::size_t>(i)]);
   }
-  return q;
+  return q - 0.5 * theta_ridge(cfg, c) / (c.sigma_pct * c.sigma_pct);
 }
 
-// The chapter-3 expert fit (weighted ridge least squares) with the residual variance of the
-// unclamped curve; kept when `check` is off or it raises expert_bound. True when kept.
+// θ_j by the chapter-3 weighted ridge least squares, then σ_j from the unclamped curve's weighted
+// residuals and the prior's term; kept when `check` is off or it raises expert_bound. True when kept.
 bool m_expert(const EmData& d, const EmConfig& cfg, const Eigen::VectorXd& h, bool check, EmComponent& c) {
   EmComponent next = c;
   detail::fit_slip(d, h, cfg, next);
@@ -152,8 +162,9 @@ bool m_expert(const EmData& d, const EmConfig& cfg, const Eigen::VectorXd& h, bo
     sse += h[i] * e * e;
     wsum += h[i];
   }
-  next.sigma_pct = std::max(cfg.min_sigma_pct, wsum > 0 ? std::sqrt(sse / wsum) : cfg.min_sigma_pct);
-  if (check && !(expert_bound(d, h, next) >= expert_bound(d, h, c))) return false;
+  const double var = wsum > 0 ? (sse + theta_ridge(cfg, next)) / wsum : 0.0;
+  next.sigma_pct = std::max(cfg.min_sigma_pct, std::sqrt(var));
+  if (check && !(expert_bound(d, cfg, h, next) >= expert_bound(d, cfg, h, c))) return false;
   c = next;
   return true;
 }
@@ -170,13 +181,20 @@ struct GateRun {
   const char* why = "not run";
 };
 
+double theta_penalty(const EmConfig& cfg, const std::vector<EmComponent>& comps) {
+  double p = 0;
+  for (const EmComponent& c : comps) p += 0.5 * theta_ridge(cfg, c) / (c.sigma_pct * c.sigma_pct);
+  return p;
+}
+
 // One M-step (gate, then experts) and the E-step after it; the objective L.
 double gem_step(const EmData& d, const EmConfig& cfg, int newton_steps, bool check, GateRun& f) {
   f.newton += newton_gate(d.x, f.resp, cfg.gate_prior, newton_steps, f.gate);
   for (std::size_t j = 0; j < f.comps.size(); ++j) {
     if (!m_expert(d, cfg, f.resp.col(static_cast<Eigen::Index>(j)), check, f.comps[j])) ++f.refused;
   }
-  return gate_conditional_ll(d, f.gate.w, f.gate.b, f.comps, &f.resp) - prior_penalty(f.gate, cfg.gate_prior);
+  return gate_conditional_ll(d, f.gate.w, f.gate.b, f.comps, &f.resp) - prior_penalty(f.gate, cfg.gate_prior) -
+         theta_penalty(cfg, f.comps);
 }
 
 // Per example the log of its best component's g N: re-seeding gives an emptied component the

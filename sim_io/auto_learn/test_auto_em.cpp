@@ -315,7 +315,12 @@ TEST(AutoGate, ConditionalLikelihoodNeverDecreases) {
     EXPECT_EQ(r.objective_decreases, 0);
     EXPECT_TRUE(r.converged);
     EXPECT_EQ(r.restarts_run, 9);  // 8 k-means starts + the generative fit's responsibilities
-    const double prior = 0.5 * r.gate_w.squaredNorm() + 0.5e-6 * r.gate_b.squaredNorm();
+    double prior = 0.5 * r.gate_w.squaredNorm() + 0.5e-6 * r.gate_b.squaredNorm();
+    for (const EmComponent& e : r.components) {
+      double t2 = 1e-9 * e.theta[0] * e.theta[0];
+      for (int b = 1; b < auto_terrain::kSlipBasis; ++b) t2 += e.theta[b] * e.theta[b];
+      prior += 0.5 * t2 / (e.sigma_pct * e.sigma_pct);
+    }
     EXPECT_NEAR(gate_conditional_ll(d, r.gate_w, r.gate_b, r.components) - prior, r.log_likelihood,
                 1e-6 * std::fabs(r.log_likelihood));
     std::printf("K = %d: %zu iterations, objective %.3f -> %.3f, %d expert updates refused, %d Newton steps\n", k,
