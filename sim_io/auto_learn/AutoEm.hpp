@@ -79,7 +79,7 @@ struct EmConfig {
   // coordinate ascent, each checked). Written to the flight file as the tied-covariance Gaussian posterior it
   // equals: μ_j = w_j, Σ = I, log π_j = b_j + |w_j|²/2 − logsumexp.
   enum class Gate { Generative, Discriminative } gate = Gate::Generative;
-  double gate_prior = 1.0;          // precision of the Gaussian prior on each w_j (standardised features)
+  double gate_prior = 0.01;  // precision of the Gaussian prior on each w_j (standardised features; chosen on the development sets with --histogram-dims 1, docs/slip.md §7)
   int gate_newton_steps = 5;
   bool gate_generative_start = true;  // Discriminative: one more start, the generative fit's responsibilities
   bool monotone = false;       // slip curve non-decreasing in pitch (fit_mfa sets it: chapter 4)
