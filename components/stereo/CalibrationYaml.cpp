@@ -6,7 +6,7 @@
 #include <cstdlib>
 #include <cstring>
 
-#include "platform/base/LeBytes.hpp"
+#include "platform/base/TextChecksum.hpp"
 
 namespace slipnav {
 namespace {
@@ -382,35 +382,6 @@ Status read_file(const char* path, CalYamlDoc* doc) {
   return Status::Ok;
 }
 
-// Where text's last line begins (its final '\n' not counted), and that line's length.
-std::size_t last_line(const char* text, std::size_t size, std::size_t* len) {
-  std::size_t end = size;
-  if (end > 0 && text[end - 1] == '\n') --end;
-  std::size_t begin = end;
-  while (begin > 0 && text[begin - 1] != '\n') --begin;
-  *len = end - begin;
-  if (*len > 0 && text[end - 1] == '\r') --*len;
-  return begin;
-}
-
-bool is_crc_line(const char* line, std::size_t len, std::uint32_t* crc) {
-  const std::size_t prefix = sizeof kCalYamlCrcPrefix - 1;
-  if (len != prefix + 8 || std::strncmp(line, kCalYamlCrcPrefix, prefix) != 0) return false;
-  std::uint32_t v = 0;
-  for (std::size_t i = prefix; i < len; ++i) {
-    const char c = line[i];
-    const int digit = c >= '0' && c <= '9' ? c - '0' : c >= 'a' && c <= 'f' ? c - 'a' + 10 : -1;
-    if (digit < 0) return false;
-    v = (v << 4) | static_cast<std::uint32_t>(digit);
-  }
-  *crc = v;
-  return true;
-}
-
-std::uint32_t crc_of(const char* text, std::size_t size) {
-  return crc32_ieee(reinterpret_cast<const std::uint8_t*>(text), size);
-}
-
 Status check_version(CalYamlDoc* doc) {
   long long version = 0;
   if (!doc->integer("format_version", 0, 1 << 30, &version)) {
@@ -431,17 +402,14 @@ Status check_version(CalYamlDoc* doc) {
 
 Status check_calibration_crc(const char* text, std::size_t size, CalYamlDoc* doc) {
   if (text == nullptr || doc == nullptr) return Status::InvalidArgument;
-  std::size_t len = 0;
-  const std::size_t begin = last_line(text, size, &len);
-  std::uint32_t stored = 0;
-  if (!is_crc_line(text + begin, len, &stored)) {
+  const TextCrc crc = text_crc(text, size);
+  if (!crc.present) {
     set_why(doc, "the last line is not '# crc32: <8 hex digits>' (stamp it: calibrate-stereo --stamp)");
     return Status::BadData;
   }
-  const std::uint32_t content = crc_of(text, begin);
-  if (content == stored) return Status::Ok;
+  if (crc.matches()) return Status::Ok;
   char why[kCalYamlWhyChars];
-  const int n = std::snprintf(why, sizeof why, "checksum %08x in the file, %08x of its content", stored, content);
+  const int n = std::snprintf(why, sizeof why, "checksum %08x in the file, %08x of its content", crc.stored, crc.content);
   set_why(doc, n > 0 ? why : "checksum mismatch");
   return Status::ChecksumMismatch;
 }
@@ -463,21 +431,19 @@ Status stamp_calibration_crc(const char* path, CalYamlDoc* doc) {
   if (!ok(read)) return read;
   const Status shape = parse_calibration_yaml(g_file.data, g_file.size, doc);
   if (!ok(shape)) return shape;
-  std::size_t len = 0, size = g_file.size;
-  const std::size_t begin = last_line(g_file.data, size, &len);
-  std::uint32_t old = 0;
-  if (is_crc_line(g_file.data + begin, len, &old)) size = begin;
+  std::size_t size = text_crc(g_file.data, g_file.size).content_size;
   if (size > 0 && g_file.data[size - 1] != '\n') g_file.data[size++] = '\n';  // room: data has 2 spare bytes
-  char line[32];
-  const int n = std::snprintf(line, sizeof line, "%s%08x\n", kCalYamlCrcPrefix, crc_of(g_file.data, size));
+  char line[kTextCrcLineChars + 1];
+  const std::uint32_t crc = crc32_ieee(reinterpret_cast<const std::uint8_t*>(g_file.data), size);
+  const std::size_t n = text_crc_line(crc, line, sizeof line);
   std::FILE* f = std::fopen(path, "wb");
-  if (n <= 0 || f == nullptr) {
+  if (n == 0 || f == nullptr) {
     if (f != nullptr) static_cast<void>(std::fclose(f));
     set_why(doc, "cannot be written");
     return Status::IoError;
   }
   const bool written = std::fwrite(g_file.data, 1, size, f) == size &&
-                       std::fwrite(line, 1, static_cast<std::size_t>(n), f) == static_cast<std::size_t>(n);
+                       std::fwrite(line, 1, n, f) == n;
   if (std::fclose(f) != 0 || !written) {
     set_why(doc, "cannot be written");
     return Status::IoError;

@@ -15,8 +15,8 @@
 // byte after "---"), and a corrupt calibration must be refused with a message, never hang the rover
 // at start-up. OpenCV stays the writer and the reference this reader is tested against. Every loop is
 // bounded by the text's length; capacities are fixed (no allocation); printable ASCII only.
-// Integrity: the file's last line is "# crc32: " and the CRC-32 (IEEE, 8 lowercase hex digits) of
-// every byte before that line, a comment, so cv::FileStorage still reads the file; and it carries
+// Integrity: the file ends with its checksum line (platform/base/TextChecksum.hpp: "# crc32: " and
+// the CRC-32 of every byte before it, a comment, so cv::FileStorage still reads the file); it carries
 // format_version: kCalibrationFormatVersion. Both writers add them; after a hand edit,
 // `slipnav calibrate-stereo --stamp FILE` checks the shape and writes the checksum line again.
 // Limits: at most kCalYamlMaxEntries top-level keys, matrices of at most kCalYamlMaxValues values
@@ -34,7 +34,6 @@ constexpr int kCalYamlMaxScalarChars = 63;
 constexpr std::size_t kCalYamlMaxBytes = 64 * 1024;  // a calibration file is about 3 kB
 constexpr std::size_t kCalYamlWhyChars = 128;
 constexpr int kCalibrationFormatVersion = 1;
-constexpr char kCalYamlCrcPrefix[] = "# crc32: ";
 
 struct CalYamlEntry {
   char key[kCalYamlMaxKeyChars + 1] = {};

@@ -15,6 +15,7 @@
 
 #include "components/stereo/CalibrationYaml.hpp"
 #include "components/stereo/StereoCalibration.hpp"
+#include "platform/base/TextChecksum.hpp"
 #include "components/stereo/test/ExampleCalibration.hpp"
 
 namespace slipnav {
@@ -192,7 +193,7 @@ TEST(CalibrationYaml, ChecksumLineAndVersionAreWrittenAndChecked) {
   ASSERT_EQ(save_stereo_calibration(path.c_str(), test::example_calibration()), Status::Ok);
   const std::string good = read_text(path);
   ASSERT_GT(good.size(), 30u);
-  EXPECT_EQ(good.compare(good.rfind('\n', good.size() - 2) + 1, 9, kCalYamlCrcPrefix), 0) << good;
+  EXPECT_EQ(good.compare(good.rfind('\n', good.size() - 2) + 1, 9, kTextCrcPrefix), 0) << good;
   StereoCalibration cal;
   CalYamlDoc doc;
   ASSERT_EQ(load_stereo_calibration(path.c_str(), &cal), Status::Ok);

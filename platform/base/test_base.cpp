@@ -3,6 +3,7 @@
 // init arena refuses what does not fit and everything after seal(), the ring keeps the last N.
 #include <gtest/gtest.h>
 
+#include <cctype>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -13,6 +14,7 @@
 #include "platform/base/LeBytes.hpp"
 #include "platform/base/RingBuffer.hpp"
 #include "platform/base/Status.hpp"
+#include "platform/base/TextChecksum.hpp"
 
 namespace slipnav {
 namespace {
@@ -217,6 +219,42 @@ TEST(RingBufferDeathTest, NewestOfAnEmptyRingIsAFault) {
   GTEST_FLAG_SET(death_test_style, "threadsafe");
   RingBuffer<int, 2> ring;
   EXPECT_DEATH(static_cast<void>(ring.newest()), "size_ > 0");
+}
+
+// The checksum line: found only as the last line, exactly "# crc32: " + 8 lowercase hex digits, with
+// or without a final newline or CR; the CRC covers every byte before the line.
+TEST(TextChecksum, TheLastLineCarriesTheCrcOfEverythingBeforeIt) {
+  const std::string content = "a: 1\nb: 2\n";
+  char line[kTextCrcLineChars + 1];
+  const std::uint32_t crc = crc32_ieee(reinterpret_cast<const std::uint8_t*>(content.data()), content.size());
+  ASSERT_EQ(text_crc_line(crc, line, sizeof line), kTextCrcLineChars);
+  const std::string file = content + line;
+  TextCrc r = text_crc(file.data(), file.size());
+  EXPECT_TRUE(r.present);
+  EXPECT_TRUE(r.matches()) << std::hex << r.stored << " " << r.content;
+  EXPECT_EQ(r.content_size, content.size());
+  const std::string no_newline = file.substr(0, file.size() - 1);
+  EXPECT_TRUE(text_crc(no_newline.data(), no_newline.size()).matches());
+  const std::string crlf = no_newline + "\r\n";
+  EXPECT_TRUE(text_crc(crlf.data(), crlf.size()).matches());
+  std::string changed = file;
+  changed[3] = '7';
+  r = text_crc(changed.data(), changed.size());
+  EXPECT_TRUE(r.present);
+  EXPECT_FALSE(r.matches());
+  std::string upper = file;
+  for (std::size_t i = content.size() + 9; i < upper.size(); ++i) upper[i] = static_cast<char>(std::toupper(upper[i]));
+  EXPECT_EQ(upper == file, std::string(line).find_first_of("abcdef") == std::string::npos);
+  if (upper != file) {
+    EXPECT_FALSE(text_crc(upper.data(), upper.size()).present) << upper;
+  }
+  const std::string after = file + "c: 3\n";  // not the last line: not a checksum line
+  r = text_crc(after.data(), after.size());
+  EXPECT_FALSE(r.present);
+  EXPECT_EQ(r.content_size, after.size());
+  EXPECT_FALSE(text_crc("", 0).present);
+  EXPECT_FALSE(text_crc(line, kTextCrcLineChars - 2).present);  // a digit short
+  EXPECT_EQ(text_crc_line(crc, line, kTextCrcLineChars), 0u);   // no room for the NUL
 }
 
 }  // namespace

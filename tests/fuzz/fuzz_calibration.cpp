@@ -17,7 +17,7 @@
 
 #include "components/stereo/CalibrationYaml.hpp"
 #include "components/stereo/StereoCalibration.hpp"
-#include "platform/base/LeBytes.hpp"
+#include "platform/base/TextChecksum.hpp"
 #include "sim_io/stream/StreamIo.hpp"
 #include "tests/fuzz/FuzzSupport.hpp"
 
@@ -60,15 +60,11 @@ void check_against_opencv(const std::uint8_t* data, std::size_t size, const Ster
 // The input with any final checksum line replaced by the one of its content (as the writers do).
 std::string stamped(const std::uint8_t* data, std::size_t size) {
   std::string text(reinterpret_cast<const char*>(data), size);
-  std::size_t end = text.size();
-  if (end > 0 && text[end - 1] == '\n') --end;
-  const std::size_t begin = text.rfind('\n', end == 0 ? 0 : end - 1);
-  const std::size_t last = begin == std::string::npos ? 0 : begin + 1;
-  if (text.compare(last, sizeof kCalYamlCrcPrefix - 1, kCalYamlCrcPrefix) == 0) text.resize(last);
+  text.resize(text_crc(text.data(), text.size()).content_size);
   if (!text.empty() && text.back() != '\n') text += '\n';
-  char line[32];
+  char line[kTextCrcLineChars + 1];
   const std::uint32_t crc = crc32_ieee(reinterpret_cast<const std::uint8_t*>(text.data()), text.size());
-  check(std::snprintf(line, sizeof line, "%s%08x\n", kCalYamlCrcPrefix, crc) > 0);
+  check(text_crc_line(crc, line, sizeof line) == kTextCrcLineChars);
   return text + line;
 }
 }  // namespace
