@@ -21,6 +21,7 @@ realtime:
 record:
   out_dir: $work/rec
 YAML
+"$slipnav" run --config "$work/rover.yaml" --stamp >/dev/null
 
 # Parses one program's summary.json (static memory per component) and callgrind output (inclusive
 # instructions of every Class::on_step and of Scheduler::run_next_tick) into the two tables.

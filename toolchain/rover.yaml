@@ -56,3 +56,4 @@ models:
 
 pose:
   source: vo                 # vo (stereo VO; wheels + IMU where it fails) | wheel (wheels + IMU) | stream (image_dir's pose.txt)
+# crc32: c746eae7

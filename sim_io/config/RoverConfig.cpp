@@ -1,6 +1,10 @@
 #include "sim_io/config/RoverConfig.hpp"
 #include "sim_io/config/YamlShape.hpp"
 
+#include <cstdio>
+
+#include "platform/base/TextChecksum.hpp"
+
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -388,23 +392,75 @@ bool parse_rover_config(const std::string& yaml, const std::string& name, RoverC
   return validate_rover_config(out, error);
 }
 
-bool load_rover_config(const std::string& path, RoverConfig& out, ConfigError& error) {
+namespace {
+// The file's text; false with error set (its file named) when it cannot be read.
+bool read_config_file(const std::string& path, std::string& text, ConfigError& error) {
   error = ConfigError{};
   error.file = path;
   std::ifstream in(path, std::ios::binary);
-  if (!in) {
+  std::ostringstream all;
+  if (in) all << in.rdbuf();
+  text = all.str();
+  if (!in || in.bad()) {
     error.reason = "cannot open the file";
     return false;
   }
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (text.str().find_first_not_of(" \t\r\n") == std::string::npos) {
-    // An empty file means "all defaults"; still validated.
+  return true;
+}
+
+// The file's checksum line (platform/base/TextChecksum.hpp) must match; text keeps the content.
+bool checked_content(std::string& text, ConfigError& error) {
+  const TextCrc crc = text_crc(text.data(), text.size());
+  char why[160];
+  if (!crc.present) {
+    error.reason = "the last line is not '# crc32: <8 hex digits>' (after editing: slipnav run --config FILE --stamp)";
+    return false;
+  }
+  if (!crc.matches()) {
+    const int n = std::snprintf(why, sizeof why,
+                                "checksum %08x in the file, %08x of its content (after editing: slipnav run --config FILE --stamp)",
+                                static_cast<unsigned>(crc.stored), static_cast<unsigned>(crc.content));
+    error.reason = n > 0 ? why : "checksum mismatch";
+    return false;
+  }
+  text.resize(crc.content_size);
+  return true;
+}
+
+bool parse_content(const std::string& text, const std::string& path, RoverConfig& out, ConfigError& error) {
+  if (text.find_first_not_of(" \t\r\n") == std::string::npos) {
+    // An empty content means "all defaults"; still validated.
     out = RoverConfig{};
     out.source_path = path;
     return validate_rover_config(out, error);
   }
-  return parse_rover_config(text.str(), path, out, error);
+  return parse_rover_config(text, path, out, error);
+}
+}  // namespace
+
+bool load_rover_config(const std::string& path, RoverConfig& out, ConfigError& error) {
+  std::string text;
+  if (!read_config_file(path, text, error)) return false;
+  if (!checked_content(text, error)) return false;
+  return parse_content(text, path, out, error);
+}
+
+bool stamp_rover_config(const std::string& path, ConfigError& error) {
+  std::string text;
+  if (!read_config_file(path, text, error)) return false;
+  text.resize(text_crc(text.data(), text.size()).content_size);
+  if (!text.empty() && text.back() != '\n') text += '\n';
+  char line[kTextCrcLineChars + 1];
+  const std::size_t n =
+      text_crc_line(crc32_ieee(reinterpret_cast<const std::uint8_t*>(text.data()), text.size()), line, sizeof line);
+  std::ofstream outf(path, std::ios::binary | std::ios::trunc);
+  outf << text << std::string(line, n);
+  outf.close();
+  if (n == 0 || !outf) {
+    error.reason = "cannot write the file";
+    return false;
+  }
+  return true;
 }
 
 }  // namespace slipnav::config

@@ -102,9 +102,16 @@ struct ConfigError {
   std::string file;
 };
 
-// Reads and validates `path`. On success fills `out` and returns true; on failure fills `error`
-// (out is left in an unspecified but valid state) and returns false. Never throws.
+// Reads and validates `path`: its checksum line first (platform/base/TextChecksum.hpp: the last
+// line "# crc32: <8 hex>" over every byte before it; a file without one, or edited since, is
+// refused), then the content (empty content: all defaults). On success fills `out` and returns
+// true; on failure fills `error` (out is left in an unspecified but valid state) and returns false.
+// Never throws.
 bool load_rover_config(const std::string& path, RoverConfig& out, ConfigError& error);
+// `slipnav run --config FILE --stamp`: rewrites the file ending with the checksum line of its content
+// (replacing one that ends it). It does not judge the content: the caller loads the file afterwards
+// for the verdict (a refused key still refuses the file, now for its own reason).
+bool stamp_rover_config(const std::string& path, ConfigError& error);
 // Same, from YAML text in memory (tests); `name` labels messages.
 bool parse_rover_config(const std::string& yaml, const std::string& name, RoverConfig& out, ConfigError& error);
 // Checks the cross-key rules and the model files of an already filled config (the loaders call it).

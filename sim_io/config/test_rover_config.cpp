@@ -3,6 +3,7 @@
 
 #include <cstdio>
 #include <fstream>
+#include <sstream>
 #include <string>
 
 #include "sim_io/config/RoverConfig.hpp"
@@ -253,7 +254,9 @@ TEST(RoverConfig, LocatesModelFilesFromTheModelsDirAndRefusesMissingOnes) {
   rmdir(dir.c_str());
 }
 
-TEST(RoverConfig, EmptyFileMeansDefaults) {
+// An empty file has no checksum line: refused (it may be a truncated one). A file whose content is
+// empty and which carries its checksum line means all defaults.
+TEST(RoverConfig, EmptyContentMeansDefaultsAnEmptyFileIsRefused) {
   const std::string dir = temp_dir();
   const std::string path = dir + "/empty.yaml";
   {
@@ -261,8 +264,55 @@ TEST(RoverConfig, EmptyFileMeansDefaults) {
   }
   RoverConfig c;
   ConfigError e;
+  EXPECT_FALSE(load_rover_config(path, c, e));
+  EXPECT_NE(e.reason.find("the last line is not '# crc32:"), std::string::npos) << e.message();
+  ASSERT_TRUE(stamp_rover_config(path, e)) << e.message();
   EXPECT_TRUE(load_rover_config(path, c, e)) << e.message();
   EXPECT_EQ(c.tick_hz, 100);
+  std::remove(path.c_str());
+  rmdir(dir.c_str());
+}
+
+std::string file_text(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream all;
+  all << in.rdbuf();
+  return all.str();
+}
+
+// The checksum line: a value changed by hand is refused naming both checksums; --stamp's function
+// makes the edit loadable and replaces (not adds) a line; a bad content stamped is still refused.
+TEST(RoverConfig, AFileEditedSinceItsChecksumLineIsRefusedUntilStamped) {
+  const std::string dir = temp_dir();
+  const std::string path = dir + "/rover.yaml";
+  {
+    std::ofstream(path) << "config_version: 1\ntick_hz: 100\n";
+  }
+  ConfigError e;
+  ASSERT_TRUE(stamp_rover_config(path, e)) << e.message();
+  RoverConfig c;
+  ASSERT_TRUE(load_rover_config(path, c, e)) << e.message();
+  std::string text = file_text(path);
+  text.replace(text.find("tick_hz: 100"), 12, "tick_hz: 200");
+  {
+    std::ofstream(path, std::ios::binary) << text;
+  }
+  EXPECT_FALSE(load_rover_config(path, c, e));
+  EXPECT_NE(e.reason.find(" in the file, "), std::string::npos) << e.message();
+  EXPECT_NE(e.reason.find("slipnav run --config FILE --stamp"), std::string::npos) << e.message();
+  ASSERT_TRUE(stamp_rover_config(path, e)) << e.message();
+  ASSERT_TRUE(load_rover_config(path, c, e)) << e.message();
+  EXPECT_EQ(c.tick_hz, 200);
+  const std::string stamped = file_text(path);
+  ASSERT_TRUE(stamp_rover_config(path, e)) << e.message();
+  EXPECT_EQ(file_text(path), stamped);
+  {
+    std::ofstream(path, std::ios::binary) << "tick_hz: -3";  // no final newline: the stamp adds one
+  }
+  ASSERT_TRUE(stamp_rover_config(path, e)) << e.message();
+  EXPECT_EQ(file_text(path).rfind("tick_hz: -3\n# crc32: ", 0), 0u) << file_text(path);
+  EXPECT_FALSE(load_rover_config(path, c, e));  // stamped, and still refused for its own reason
+  EXPECT_EQ(e.key, "tick_hz") << e.message();
   std::remove(path.c_str());
   rmdir(dir.c_str());
 }

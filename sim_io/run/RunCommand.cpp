@@ -24,7 +24,7 @@ constexpr Program kPrograms[] = {
 
 struct RunCliOptions {
   std::string config = "/etc/slipnav/rover.yaml";
-  bool check = false, sim_clock = false;
+  bool check = false, sim_clock = false, stamp = false;
   double duration_s = 0.0;
   bool duration_given = false;
   std::string out, run_name, program = kPrograms[0].name;
@@ -39,6 +39,13 @@ int run_mode(const CLI::App& cmd, const RunCliOptions& o) {
 
   config::RoverConfig cfg;
   config::ConfigError error;
+  if (o.stamp) {
+    if (!config::stamp_rover_config(o.config, error)) {
+      std::fprintf(stderr, "slipnav run: not stamped: %s\n", error.message().c_str());
+      return kExitUsage;
+    }
+    std::printf("slipnav run: %s: checksum line written\n", o.config.c_str());
+  }
   if (!config::load_rover_config(o.config, cfg, error)) {
     std::fprintf(stderr, "slipnav run: refusing to start: %s\n", error.message().c_str());
     return kExitUsage;
@@ -52,7 +59,7 @@ int run_mode(const CLI::App& cmd, const RunCliOptions& o) {
       return kExitUsage;
     }
   }
-  if (o.check) {
+  if (o.check || o.stamp) {
     std::printf("slipnav run: %s: configuration ok\n", o.config.c_str());
     return kExitOk;
   }
@@ -73,6 +80,8 @@ Job declare_run(CLI::App& cmd) {
   for (const Program& p : kPrograms) programs.push_back(p.name);
   cmd.add_option("--config", o->config, "the rover configuration (docs/deploy.md)");
   cmd.add_flag("--check", o->check, "load and validate the configuration, print the verdict, exit (0 good, 2 bad)");
+  cmd.add_flag("--stamp", o->stamp,
+               "write the checksum line of the configuration (after editing it), then --check it");
   CLI::Option* duration = cmd.add_option("--duration-s", o->duration_s, "override duration_s (0: until SIGINT/SIGTERM)")
                               ->check(CLI::NonNegativeNumber);
   cmd.add_option("--out", o->out, "override record.out_dir");

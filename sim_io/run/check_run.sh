@@ -9,21 +9,34 @@ slipnav=$1 out=$2 default_yaml=$3
 rm -rf "$out"
 mkdir -p "$out"
 fail() { echo "FAIL: $*" >&2; exit 1; }
+# A config written here gets its checksum line (the verdict is each phase's: some are meant to fail).
+stamp() { "$slipnav" run --config "$1" --stamp >/dev/null 2>&1 || true; grep -q '^# crc32: ' "$1" || fail "$1 not stamped"; }
 
+# refused NAME PATTERN: `slipnav run` on OUT/NAME.yaml exits 2 before anything starts, saying PATTERN.
+refused() {
+  set +e
+  "$slipnav" run --config "$out/$1.yaml" --out "$out/rec" 2>"$out/$1.err"
+  local rc=$?
+  set -e
+  [[ $rc -eq 2 ]] || fail "$1: exit $rc, expected 2"
+  grep -q "$2" "$out/$1.err" || fail "$1: the message does not say '$2': $(cat "$out/$1.err")"
+  [[ ! -e $out/rec ]] || fail "$1: something started (record dir created)"
+  echo "refusal: $(cat "$out/$1.err")"
+}
+
+# A file without its checksum line (or edited since) is refused.
+printf 'tick_hz: 100\n' >"$out/unstamped.yaml"
+refused unstamped "the last line is not '# crc32:"
+# A bad value is refused naming the key.
 printf 'tick_hz: 100\ncan:\n  interface: ""\n' >"$out/bad.yaml"
-set +e
-"$slipnav" run --config "$out/bad.yaml" --out "$out/rec" 2>"$out/bad.err"
-rc=$?
-set -e
-[[ $rc -eq 2 ]] || fail "bad config: exit $rc, expected 2"
-grep -q "key 'can.interface'" "$out/bad.err" || fail "bad config message does not name the key: $(cat "$out/bad.err")"
-[[ ! -e $out/rec ]] || fail "bad config: something started (record dir created)"
-echo "refusal: $(cat "$out/bad.err")"
+stamp "$out/bad.yaml"
+refused bad "key 'can.interface'"
 
 "$slipnav" run --config "$default_yaml" --check >/dev/null || fail "the shipped rover.yaml fails --check"
 
 # The flight program (the default) refuses to initialise without its models, naming the key.
 printf 'record:\n  out_dir: %s/rec\n  run_name: nomodels\nrealtime:\n  fifo_priority: 0\n  lock_memory: false\n' "$out" >"$out/nomodels.yaml"
+stamp "$out/nomodels.yaml"
 set +e
 "$slipnav" run --config "$out/nomodels.yaml" 2>"$out/nomodels.err"
 rc=$?
@@ -42,6 +55,7 @@ record:
   telemetry_period_s: 0.2
 arena_bytes: 1048576
 YAML
+stamp "$out/good.yaml"
 "$slipnav" run --config "$out/good.yaml" --program reference >"$out/run.log" 2>&1 &
 pid=$!
 # Readiness, not a fixed delay: on a loaded machine start-up alone can take over a second. Wait (up

@@ -60,6 +60,9 @@ models:
   learn_online: false
 duration_s: $5
 YAML
+  # Its checksum line (the verdict is each phase's business: some are meant to be refused).
+  "$slipnav" run --config "$out/$1.yaml" --stamp >/dev/null 2>&1 || true
+  grep -q "^# crc32: " "$out/$1.yaml" || fail "config $1: not stamped"
 }
 run() {  # name: runs the flight program, its log in OUT/NAME.log
   "$slipnav" run --config "$out/$1.yaml" >"$out/$1.log" 2>&1 || { cat "$out/$1.log"; fail "phase $1: slipnav run exited $?"; }

@@ -46,7 +46,7 @@ models:
   stereo_calibration: $out/stream/calibration.yaml
   learn_online: false
 YAML
-"$slipnav" run --config "$out/rover.yaml" --check
+"$slipnav" run --config "$out/rover.yaml" --stamp  # its checksum line, then the --check verdict
 set +e
 bash "$uml" "$out/uml" 240 bash "$here/run_guest.sh" "$slipnav" "$out/rover.yaml" "$out/stream" "$out/guest"
 rc=$?
