@@ -86,7 +86,8 @@ void PlannerStage::start_replan(const Pose3& rover, std::int64_t now_ns) {
 
 // The slip cost of move heading k into a classified cell with plane gradient (gx, gy): the model's
 // answer; else (no valid answer) no_answer_cost, raised for an uphill move to the cost of the
-// first answer at a gentler pitch without roll (a lower bound, PlannerConfig).
+// first answer at a gentler pitch without roll (a lower bound, PlannerConfig); or, with
+// cost.no_answer_nearest, the nearest answer's price (TraversalCost.hpp; counted as bounded).
 float PlannerStage::move_slip_cost(const ClassDistribution& classes, double gx, double gy, int k) {
   double pitch = 0.0, roll = 0.0;
   slope_along(gx, gy, move_heading_rad(k), pitch, roll);
@@ -98,6 +99,23 @@ float PlannerStage::move_slip_cost(const ClassDistribution& classes, double gx, 
     return c;
   }
   ++priced_no_answer_;
+  if (config_.cost.no_answer_nearest) {
+    bool answered = false;
+    auto ask = [&](double rung_pitch, double rung_roll, double& slip_pct, double& sigma_pct) {
+      SlipPrediction q;
+      if (!predict_cell_slip(classes, rung_pitch, rung_roll, model_, config_.predictor, q)) return false;
+      slip_pct = q.slip_pct[0];
+      sigma_pct = q.sigma_pct[0];
+      answered = true;
+      return true;
+    };
+    const float c = no_answer_nearest_cost(config_.cost, pitch, roll, ask, extra_units_);
+    if (answered) {
+      ++priced_bounded_;
+      if (!(c < kLethalCost)) ++priced_bounded_lethal_;
+    }
+    return c;
+  }
   const float c = static_cast<float>(config_.cost.no_answer_cost);
   if (!(pitch > 0.0)) return c;  // downhill or level: no bound from gentler slopes
   for (int i = 0; i < PlannerConfig::kBoundSteps; ++i) {

@@ -56,7 +56,8 @@ struct PlannerConfig {
   // outside (0, 1] ends the list). Forward slip grows with the uphill pitch and does not fall with
   // the roll across the move, so that answer is a lower bound for the move's slip: the move costs
   // the larger of its slip cost and no_answer_cost, and is lethal when the bound is. One work unit
-  // a question. {0}: no_answer_cost alone (the rule before).
+  // a question. {0}: no_answer_cost alone (the rule before). Only with cost.no_answer_nearest
+  // false: the nearest-answer rule (TraversalCost.hpp) replaces it.
   static constexpr int kBoundSteps = kNoAnswerBoundSteps;
   double no_answer_bound_factors[kBoundSteps] = {kNoAnswerBoundFactors[0], kNoAnswerBoundFactors[1],
                                                  kNoAnswerBoundFactors[2], kNoAnswerBoundFactors[3]};
@@ -88,7 +89,8 @@ class PlannerStage final : public Component {
   std::uint64_t moves_predicted() const { return priced_known_; }
   std::uint64_t moves_lethal() const { return priced_lethal_; }
   std::uint64_t moves_no_answer() const { return priced_no_answer_; }
-  // Of the moves without a valid answer: priced by a gentler pitch's answer (of which lethal).
+  // Of the moves without a valid answer: priced by a gentler pitch's answer, or with
+  // cost.no_answer_nearest by the nearest answer (of which lethal).
   std::uint64_t moves_bounded() const { return priced_bounded_; }
   std::uint64_t moves_bounded_lethal() const { return priced_bounded_lethal_; }
   PlanState state() const { return path_.state; }

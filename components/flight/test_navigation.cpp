@@ -221,19 +221,40 @@ TEST(Navigation, DirectionalSlipDiffersForUphillAndCrossSlopeMovesOnTheSameCell)
 // planner goes around.
 TEST(Navigation, NoAnswerUphillIsBoundedByTheAnswerAtAGentlerPitch) {
   SupportLimitedSlip learned;
-  PlannerConfig without;
+  PlannerConfig with;
+  with.cost.no_answer_nearest = false;  // the rule before the nearest answer
+  PlannerConfig without = with;
   without.no_answer_bound_factors[0] = 0.0;
   Rig plain(true, 20.0, 0.0, &learned, without);
   plain.run(100);
   ASSERT_EQ(plain.planner->state(), PlanState::Following);
   EXPECT_TRUE(plain.path_enters_slope());
   EXPECT_EQ(plain.planner->moves_bounded(), 0u);
-  Rig bounded(true, 20.0, 0.0, &learned);
+  Rig bounded(true, 20.0, 0.0, &learned, with);
   bounded.run(100);
   ASSERT_EQ(bounded.planner->state(), PlanState::Following);
   EXPECT_FALSE(bounded.path_enters_slope());
   EXPECT_GT(bounded.planner->moves_bounded_lethal(), 0u);
   EXPECT_GT(bounded.planner->moves_no_answer(), bounded.planner->moves_bounded());  // downhill: no bound
+}
+
+// The nearest-answer rule (TraversalCostConfig::no_answer_nearest) on the same ridge and model:
+// the 25-degree sand is answered at 12.5 degrees (62.5 % + σ: a lethal lower bound), the
+// cross-slope moves at no roll, so the planner goes around; every question is charged and a
+// replan still fits its second (the same replan count as without the rule).
+TEST(Navigation, NoAnswerNearestSendsThePlannerAroundTheRidgeWithinTheReplanBudget) {
+  SupportLimitedSlip learned;
+  PlannerConfig nearest;
+  nearest.cost.no_answer_nearest = true;
+  Rig r(true, 20.0, 0.0, &learned, nearest);
+  r.run(100);
+  ASSERT_EQ(r.planner->state(), PlanState::Following);
+  EXPECT_FALSE(r.path_enters_slope());
+  EXPECT_GT(r.planner->moves_bounded_lethal(), 0u);
+  EXPECT_GT(r.planner->moves_bounded(), r.planner->moves_bounded_lethal());  // priced, not only lethal
+  r.run(300);
+  EXPECT_GE(r.planner->replans(), 3u);
+  EXPECT_LE(r.max_used, 3000u + 8u * kNearestRungs);  // one cell's questions past the budget at most
 }
 
 TEST(Navigation, ReplanIsChargedAndSpansRuns) {

@@ -33,6 +33,11 @@ struct TraversalCostConfig {
   double no_answer_cost = 2.0;             // seen, but the learned models cannot say: like ~40 % slip
   double obstacle_trust_range_m = 4.0;
   double distant_hazard_cost = 3.0;
+  // A "no valid answer" move priced from the nearest answer (no_answer_nearest_cost below); false:
+  // no_answer_cost with the uphill bound (PlannerConfig::no_answer_bound_factors), the rule before
+  // (docs/planning.md "No-answer moves priced from the nearest answer": measured on both).
+  bool no_answer_nearest = true;
+  double no_answer_penalty_pct_per_deg = 2.0;  // slip assumed added per degree the slopes were moved
   SlipCostConfig slip{};
 };
 
@@ -42,6 +47,44 @@ struct TraversalCostConfig {
 // the ground tool plan-eval so both price a no-answer move by the same rule.
 constexpr int kNoAnswerBoundSteps = 4;
 constexpr double kNoAnswerBoundFactors[kNoAnswerBoundSteps] = {1.0, 0.75, 0.5, 0.25};
+
+// The nearest-answer rule for a "no valid answer" move (TraversalCostConfig::no_answer_nearest;
+// docs/planning.md "No-answer moves priced from the nearest answer"). The model is asked again for
+// the same class at the move's slopes moved toward the ground it was driven on (no roll; pitch × 1,
+// 0.5, 0: rungs already asked are skipped). The first answer, made pessimistic for the distance
+// moved, prices the move:
+//   slip = max(0, μ + k σ) + rate × |roll| + max(rate, μ / rung pitch) × (pitch − rung pitch),
+// rate = no_answer_penalty_pct_per_deg; the second term for an uphill move answered at an uphill
+// rung: forward slip grows at least as fast as it did from level to the rung (it is convex in the
+// uphill pitch, the physics the uphill bound uses; the rule never reads the simulator's curves).
+// Capped at the lethal slip's cost (a guess is no proof), lethal only for an uphill move whose
+// answer itself is lethal (a lower bound, as the uphill bound). No rung answers: no_answer_cost.
+constexpr int kNearestRungs = 3;
+constexpr double kNearestRungFactors[kNearestRungs] = {1.0, 0.5, 0.0};
+
+// One rung's price (slopes in radians; slip_pct, sigma_pct: the model's forward slip μ, σ at the rung).
+float nearest_answer_cost(const TraversalCostConfig& config, double pitch_rad, double roll_rad, double rung_pitch_rad,
+                          double slip_pct, double sigma_pct);
+
+// The rule over the rungs: ask(pitch_rad, roll_rad, slip_pct, sigma_pct) -> bool is the model's
+// question (one work unit each, counted in `questions`). Bounded: at most kNearestRungs questions.
+template <class Ask>
+float no_answer_nearest_cost(const TraversalCostConfig& config, double pitch_rad, double roll_rad, Ask&& ask,
+                             std::uint32_t& questions) {
+  double last_pitch = pitch_rad, last_roll = roll_rad;  // the question already asked
+  for (int i = 0; i < kNearestRungs; ++i) {
+    const double rung = pitch_rad * kNearestRungFactors[i];
+    if (rung == last_pitch && last_roll == 0.0) continue;
+    last_pitch = rung;
+    last_roll = 0.0;
+    ++questions;
+    double slip_pct = 0.0, sigma_pct = 0.0;
+    if (ask(rung, 0.0, slip_pct, sigma_pct)) {
+      return nearest_answer_cost(config, pitch_rad, roll_rad, rung, slip_pct, sigma_pct);
+    }
+  }
+  return static_cast<float>(config.no_answer_cost);
+}
 
 // Geometric cost of a cell from its plane gradient (dz/dx, dz/dy). kLethalCost when not traversable.
 float geometric_cost(const TraversalCostConfig& config, bool slope_known, bool obstacle, double gx, double gy);

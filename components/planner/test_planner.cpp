@@ -6,6 +6,7 @@
 
 #include "components/planner/CostToGoMemory.hpp"
 #include "components/planner/GridPlanner.hpp"
+#include "components/planner/TraversalCost.hpp"
 #include "platform/alloc/CountingAllocator.hpp"
 
 namespace slipnav {
@@ -214,4 +215,89 @@ TEST(CostToGoMemory, ValuesRiseAliasesReplaceAndNeighboursBound) {
   EXPECT_FALSE(m.lookup(1e300, 0.0, v));
 }
 
+}  // namespace slipnav
+
+namespace slipnav {
+namespace {
+
+constexpr double kDegPerRad = 57.29577951308232;
+
+// A learned model's support, as the rover's are: sand answered only up to 10 degrees of pitch
+// without roll (3 % a degree uphill), soil only within 5 degrees of level (3 %). Forward slip, σ 2 %.
+struct SupportLimited {
+  int terrain = 0;  // 0 soil, 1 sand
+  int* asked = nullptr;
+  bool operator()(double pitch_rad, double roll_rad, double& slip_pct, double& sigma_pct) const {
+    if (asked != nullptr) ++*asked;
+    const double p = pitch_rad * kDegPerRad, r = std::fabs(roll_rad * kDegPerRad);
+    sigma_pct = 2.0;
+    if (terrain == 1) {
+      if (p > 10.0 + 1e-9 || r > 1.0) return false;
+      slip_pct = 3.0 * (p > 0.0 ? p : 0.0);
+      return true;
+    }
+    if (std::fabs(p) > 5.0 || r > 5.0) return false;
+    slip_pct = 3.0;
+    return true;
+  }
+};
+
+// The task's case: a 16 m crossing of 20-degree sand the model has no answer for, against an 11 m
+// detour over soil it has no answer for either (8 degrees of roll). The flat rule prices both at
+// 2.0 a cell length (48 against 33); the nearest-answer rule at 3.0 (the sand answered at 10
+// degrees: 30 % + σ, rising at least 3 % a degree beyond: capped at the lethal 60 %) and 1.05
+// (level soil: 3 % + σ + 2 % a degree of the 8 moved), so the crossing costs over twice the detour.
+TEST(TraversalCost, NoAnswerNearestPricesUnknownSandUphillWellAboveASoilDetour) {
+  TraversalCostConfig c;
+  c.no_answer_nearest = true;
+  std::uint32_t questions = 0;
+  const float sand = no_answer_nearest_cost(c, 20.0 / kDegPerRad, 0.0, SupportLimited{1}, questions);
+  EXPECT_EQ(questions, 1u);  // (20, 0) was the question already asked: 10 degrees answers
+  const float soil = no_answer_nearest_cost(c, 0.0, 8.0 / kDegPerRad, SupportLimited{0}, questions);
+  EXPECT_EQ(questions, 2u);  // (0, 0): one question (the rungs at pitch 0 coincide)
+  EXPECT_FLOAT_EQ(sand, 3.0f);
+  EXPECT_NEAR(soil, 0.05 * (3.0 + 2.0 + 2.0 * 8.0), 1e-6);
+  const double crossing = 16.0 * (1.0 + sand), detour = 11.0 * (1.0 + soil);
+  EXPECT_GT(crossing, 2.0 * detour);
+  EXPECT_LT(16.0 * 3.0, 2.0 * 11.0 * 3.0);  // the flat rule: not even twice
+}
+
+// Uphill beyond the support: the slip grows at least as fast as it did from level to the rung
+// answered (the secant, here 3 % a degree), not only at the base rate (2 %): 15 degrees of sand
+// answered at 7.5 (22.5 % + σ) costs 0.05 × (24.5 + 3 × 7.5) = 2.35, above the flat 2.0 (at the
+// base rate it would be 1.975, below it).
+TEST(TraversalCost, NoAnswerNearestExtrapolatesUphillAtLeastAlongTheSecant) {
+  TraversalCostConfig c;
+  c.no_answer_nearest = true;
+  std::uint32_t questions = 0;
+  const float sand = no_answer_nearest_cost(c, 15.0 / kDegPerRad, 0.0, SupportLimited{1}, questions);
+  EXPECT_NEAR(sand, 0.05 * (24.5 + 3.0 * 7.5), 1e-5);
+  EXPECT_GT(sand, static_cast<float>(c.no_answer_cost));
+}
+
+// A lethal answer at a gentler uphill pitch is a lower bound: lethal. Downhill the same answer
+// (the rung is less downhill, so more slip than the move's) is priced, capped, never lethal; no
+// rung answering (an untrained class) is no_answer_cost; at most kNearestRungs questions.
+TEST(TraversalCost, NoAnswerNearestIsLethalOnlyOnALethalUphillBoundAndBounded) {
+  TraversalCostConfig c;
+  c.no_answer_nearest = true;
+  auto lethal = [](double, double, double& s, double& g) {
+    s = 90.0;
+    g = 1.0;
+    return true;
+  };
+  std::uint32_t q = 0;
+  EXPECT_GE(no_answer_nearest_cost(c, 20.0 / kDegPerRad, 0.1, lethal, q), kLethalCost);
+  EXPECT_FLOAT_EQ(no_answer_nearest_cost(c, -20.0 / kDegPerRad, 0.1, lethal, q),
+                  static_cast<float>(0.05 * c.slip.lethal_slip_pct));
+  int asked = 0;
+  auto none = [&](double, double, double&, double&) {
+    ++asked;
+    return false;
+  };
+  EXPECT_FLOAT_EQ(no_answer_nearest_cost(c, 20.0 / kDegPerRad, 0.1, none, q), static_cast<float>(c.no_answer_cost));
+  EXPECT_EQ(asked, kNearestRungs);
+}
+
+}  // namespace
 }  // namespace slipnav

@@ -118,6 +118,27 @@ int run_plan_eval(const PlanEvalOptions& o, std::string* report, std::string* er
   cost_cfg.lethal_slip_pct = o.lethal_slip_pct;
   cost_model.set_config(cost_cfg);
   std::uint64_t unknown_moves = 0, moves = 0, bounded_moves = 0;
+  TraversalCostConfig nearest_cfg;
+  nearest_cfg.slip = cost_cfg;
+  nearest_cfg.no_answer_cost = o.unknown_slip_cost;
+  // The nearest-answer rule (TraversalCost.hpp): < 0 when no rung answers.
+  auto no_answer_nearest = [&](double pitch, double roll, int sim_class) -> float {
+    const int m = sim_class >= 0 && static_cast<std::size_t>(sim_class) < sim_to_model.size()
+                      ? sim_to_model[static_cast<std::size_t>(sim_class)]
+                      : -1;
+    if (m < 0) return -1.0f;
+    bool answered = false;
+    auto ask = [&](double rung_pitch, double rung_roll, double& slip_pct, double& sigma_pct) {
+      const SlipAxisPrediction a = regressor->predict(m, rung_pitch * kDeg, rung_roll * kDeg, SlipAxis::X);
+      slip_pct = a.slip_pct;
+      sigma_pct = a.sigma_pct;
+      answered = a.valid;
+      return a.valid;
+    };
+    std::uint32_t questions = 0;
+    const float c = no_answer_nearest_cost(nearest_cfg, pitch, roll, ask, questions);
+    return answered ? c : -1.0f;
+  };
   // The first valid answer at pitch x kNoAnswerBoundFactors[i], no roll, as a slip cost; -1: none
   // (or a downhill/level move: no bound).
   auto no_answer_bound = [&](double pitch, double roll, int sim_class) -> float {
@@ -174,10 +195,18 @@ int run_plan_eval(const PlanEvalOptions& o, std::string* report, std::string* er
           ++unknown_moves;
           // The flight planner's rule (TraversalCost.hpp, PlannerStage): an uphill move without a
           // valid answer costs at least the answer at a gentler pitch without roll.
-          const float bound = learned ? no_answer_bound(pitch, roll, cls[idx]) : -1.0f;
-          if (bound >= 0.0f) {
-            ++bounded_moves;
-            c = std::max(c, bound);
+          if (learned && o.no_answer_nearest) {
+            const float nearest = no_answer_nearest(pitch, roll, cls[idx]);
+            if (nearest >= 0.0f) {
+              ++bounded_moves;
+              c = nearest;
+            }
+          } else {
+            const float bound = learned ? no_answer_bound(pitch, roll, cls[idx]) : -1.0f;
+            if (bound >= 0.0f) {
+              ++bounded_moves;
+              c = std::max(c, bound);
+            }
           }
         }
         slip_dir[static_cast<std::size_t>(k) * n + idx] = c;
@@ -267,6 +296,7 @@ int run_plan_eval(const PlanEvalOptions& o, std::string* report, std::string* er
       .add("slip_model", learned ? "learned (" + o.models_dir + "/slip.model)" : "oracle (simulator curves)")
       .add("unknown_slip_fraction", moves ? static_cast<double>(unknown_moves) / static_cast<double>(moves) : 0.0)
       .add("unknown_slip_bounded_fraction", moves ? static_cast<double>(bounded_moves) / static_cast<double>(moves) : 0.0)
+      .add("no_answer_nearest", o.no_answer_nearest)
       .add("stuck_rule", "true slip >= " + std::to_string(static_cast<int>(o.stuck_slip_pct)) + "% for >= " +
                              std::to_string(o.stuck_distance_m) + " m")
       .add_raw("geometric_only", to_json(geo_score, plan_cost[0], paths[0].size()))
@@ -326,12 +356,16 @@ namespace slipnav::app {
 
 Job declare_plan_eval(CLI::App& cmd) {
   auto o = std::make_shared<planning::PlanEvalOptions>();
+  auto flat = std::make_shared<bool>(false);
   cmd.add_option("--scenario", o->scenario, "scenario with a goal to plan to")->check(one_of(sim::scenario_list()));
   cmd.add_option("--seed", o->seed, "scenario seed");
   cmd.add_option("--out", o->out_dir, "output directory: metrics.json, plan.png");
   cmd.add_option("--models", o->models_dir, "slip.model + terrain.model to plan with (empty: the simulator's curves)");
   cmd.add_option("--lethal-slip-pct", o->lethal_slip_pct, "a move whose slip + sigma exceeds this is never made");
-  return [o] {
+  cmd.add_flag("--no-answer-flat", *flat,
+               "price a move the model has no answer for by the rule before (2.0 and the uphill bound), not its nearest answer");
+  return [o, flat] {
+    o->no_answer_nearest = !*flat;
     std::string report, err;
     if (planning::run_plan_eval(*o, &report, &err) != 0) {
       std::fprintf(stderr, "slipnav: plan-eval: %s\n", err.c_str());

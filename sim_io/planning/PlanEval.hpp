@@ -27,11 +27,15 @@ struct PlanEvalOptions {
   // traversable with a mild penalty (one extra cell length per 30 degrees), steeper ones lethal.
   double max_slope_deg = 30.0;
   double slope_cost_per_deg = 1.0 / 30.0;
-  // Cost of a move whose slip the model cannot answer; an uphill one costs at least the answer at
-  // a gentler pitch without roll (the flight planner's rule, kNoAnswerBoundFactors).
+  // Cost of a move whose slip the model cannot answer (no rung of the nearest-answer rule answers;
+  // with no_answer_nearest false: any, and an uphill one costs at least the answer at a gentler
+  // pitch without roll, kNoAnswerBoundFactors).
   double unknown_slip_cost = 2.0;
   // A move whose pessimistic slip (slip + sigma) exceeds this is lethal (SlipCostConfig's rule).
   double lethal_slip_pct = 60.0;
+  // A no-answer move priced from the nearest answer instead (the flight rule with
+  // TraversalCostConfig::no_answer_nearest, no_answer_nearest_cost).
+  bool no_answer_nearest = true;  // false: unknown_slip_cost with the uphill bound (the rule before)
 };
 
 int run_plan_eval(const PlanEvalOptions& options, std::string* report, std::string* err);

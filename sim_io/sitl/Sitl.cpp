@@ -197,6 +197,7 @@ int run_sitl(const SitlOptions& o, SitlSummary* out_summary, std::string* err) {
   fc.navigation.planner.goal_y_m = goal_y;
   fc.navigation.planner.use_slip = o.planner != "geometric";
   fc.navigation.planner.memory_side = o.planner_memory ? 64 : 0;
+  fc.navigation.planner.cost.no_answer_nearest = o.no_answer_nearest;
   fc.navigation.follower.max_speed_mps = speed;
   if (o.planner == "oracle") fc.navigation.planner_model = &oracle;
 
@@ -416,6 +417,7 @@ int run_sitl(const SitlOptions& o, SitlSummary* out_summary, std::string* err) {
       .add("pose_source", o.pose_source)
       .add("learning", o.learn)
       .add("planner_memory", o.planner_memory)
+      .add("no_answer_nearest", o.no_answer_nearest)
       .add("goal_x_m", goal_x)
       .add("goal_y_m", goal_y)
       .add("reached_goal", s.reached_goal)

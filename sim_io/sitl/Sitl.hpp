@@ -30,6 +30,7 @@ struct SitlOptions {
   std::string pose_source = "stream";
   bool learn = false;            // learn slip online (else the models are frozen)
   bool planner_memory = false;   // the planner's cost-to-go memory (PlannerConfig::memory_side)
+  bool no_answer_nearest = true;  // no-answer moves priced from the nearest answer (TraversalCostConfig)
   double camera_hz = 2.0;
   bool write_images = true;      // false: stereo pairs are rendered and flown but not stored
 };

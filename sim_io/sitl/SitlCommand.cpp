@@ -30,6 +30,7 @@ Job declare_sitl(CLI::App& cmd) {
     sitl::SitlOptions sitl;
     std::string goal;
     bool no_images = false;
+    bool no_answer_flat = false;
   };
   auto o = std::make_shared<Options>();
   sitl::SitlOptions& c = o->sitl;
@@ -46,12 +47,16 @@ Job declare_sitl(CLI::App& cmd) {
   cmd.add_flag("--learn", c.learn, "learn slip online while driving (else the models are frozen)");
   cmd.add_flag("--planner-memory", c.planner_memory,
                "the planner remembers the cost to go found where it has been (LRTA*; docs/planning.md)");
+  cmd.add_flag("--no-answer-flat", o->no_answer_flat,
+               "price a move the slip model has no answer for by the rule before (2.0 and the uphill bound) "
+               "instead of its nearest answer (docs/planning.md)");
   cmd.add_option("--save-models", c.save_models_dir, "write the learned slip.model here at the end (with --learn)");
   cmd.add_option("--camera-hz", c.camera_hz, "stereo pairs per second")->check(CLI::Range(0.2, 10.0));
   cmd.add_flag("--no-images", o->no_images, "fly the stereo pairs but do not store them in the stream");
   return [o, &cmd] {
     sitl::SitlOptions cfg = o->sitl;
     cfg.write_images = !o->no_images;
+    cfg.no_answer_nearest = !o->no_answer_flat;
     if (!o->goal.empty()) {
       if (!parse_xy(o->goal, cfg.goal_x_m, cfg.goal_y_m)) return refuse_usage(cmd, "--goal wants X,Y (metres)");
       cfg.has_goal = true;

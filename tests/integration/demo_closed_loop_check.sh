@@ -7,7 +7,8 @@ demo=$1
 # demo learned, here from 16 s traverses): as measured at this duration, the geometric planner
 # drives up the sand and gets stuck (70.9 s), the oracle (the simulator's curves) reaches the goal
 # (198.2 s); the slip-aware planner with models that drove only 16 s on the slope gets stuck too
-# (87.1 s; with the 60 s of `make demo` it reaches the goal: docs/planning.md). Every drive ends
+# (83.6 s, 87.1 s before the nearest-answer pricing; with the 60 s of `make demo` it reaches the
+# goal: docs/planning.md). Every drive ends
 # before its time limit, with a summary, a path.png, no heap after init and no deadline overrun.
 key() { sed -nE "s/.*\"$2\": *\"?([^,\"]*)\"?,?$/\1/p" "$demo/closed-loop-$1/summary.json" | head -1; }
 for p in geometric slip oracle; do
