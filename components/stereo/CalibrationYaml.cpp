@@ -61,8 +61,11 @@ bool bytes_are_text(const char* text, std::size_t size, Parser* ps) {
   return true;
 }
 
-// A number exactly as YAML floats/ints are written: [+-] digits [. digits] [e [+-] digits], or
-// [+-] . digits ...; finite.
+// A number as cv::FileStorage writes it and reads it the same way: [+-] digits [. digits]
+// [e [+-] digits], or [+-] . digits ...; finite. Refused, because OpenCV (the reference) reads them
+// otherwise (fuzz_calibration): a leading zero before another digit (OpenCV reads "010" as octal 8
+// and refuses "-08002"), an upper-case 'E' (it refuses "1E5"), and an integer (no '.', no 'e')
+// outside int32 (it reads "12345678901234567890" as -1).
 bool parse_number(const char* s, std::size_t len, double* out, const char** reason) {
   *reason = "not a number";
   if (len == 0 || len > 40) return false;
@@ -71,14 +74,21 @@ bool parse_number(const char* s, std::size_t len, double* out, const char** reas
     *reason = "a non-finite value";
     return false;
   }
+  if (i + 1 < len && s[i] == '0' && s[i + 1] >= '0' && s[i + 1] <= '9') {
+    *reason = "a number with a leading zero (read as octal by OpenCV)";
+    return false;
+  }
   std::size_t digits = 0;
+  bool integer = true;
   while (i < len && s[i] >= '0' && s[i] <= '9') ++i, ++digits;
   if (i < len && s[i] == '.') {
+    integer = false;
     ++i;
     while (i < len && s[i] >= '0' && s[i] <= '9') ++i, ++digits;
   }
   if (digits == 0) return false;
-  if (i < len && (s[i] == 'e' || s[i] == 'E')) {
+  if (i < len && s[i] == 'e') {
+    integer = false;
     ++i;
     if (i < len && (s[i] == '+' || s[i] == '-')) ++i;
     std::size_t exp_digits = 0;
@@ -92,7 +102,7 @@ bool parse_number(const char* s, std::size_t len, double* out, const char** reas
   char* end = nullptr;
   const double v = std::strtod(buf, &end);
   if (end != buf + len) return false;
-  if (!std::isfinite(v)) {
+  if (!std::isfinite(v) || (integer && (v > 2147483647.0 || v < -2147483648.0))) {
     *reason = "a value out of range";
     return false;
   }
@@ -103,6 +113,7 @@ bool parse_number(const char* s, std::size_t len, double* out, const char** reas
 bool parse_int_text(const char* s, std::size_t len, long long lo, long long hi, long long* out) {
   std::size_t i = (len > 0 && (s[0] == '+' || s[0] == '-')) ? 1 : 0;
   if (i == len || len > 18) return false;  // 18 digits cannot overflow a long long
+  if (i + 1 < len && s[i] == '0') return false;  // a leading zero: OpenCV reads it as octal
   long long v = 0;
   for (std::size_t k = i; k < len; ++k) {
     if (s[k] < '0' || s[k] > '9') return false;
@@ -216,7 +227,9 @@ bool read_matrix_line(Parser* ps, const Line& l, std::size_t i) {
       ps->field = MatrixField::Dt;
       return true;
     case MatrixField::Dt:
-      if (end - v != 1 || std::strchr("ucwsifd", l.p[v]) == nullptr) return ps->fail("dt must be one of u c w s i f d");
+      // Only 64-bit floats (what the writers write): OpenCV would round 'f' data to float and 'i'
+      // data to integers, so the same text would give other numbers than this reader's.
+      if (end - v != 1 || l.p[v] != 'd') return ps->fail("dt must be d (64-bit floats)");
       m->dt = l.p[v];
       ps->field = MatrixField::Data;
       return true;
@@ -235,6 +248,7 @@ bool read_scalar(Parser* ps, const Line& l, std::size_t v, CalYamlEntry* e) {
     if (end - v < 2 || l.p[end - 1] != '"') return ps->fail("an unterminated quoted string");
     from = v + 1;
     to = end - 1;
+    e->quoted = true;
     for (std::size_t k = from; k < to; ++k) {
       if (l.p[k] == '"' || l.p[k] == '\\') return ps->fail("a quote or backslash inside a quoted string");
     }
@@ -242,6 +256,14 @@ bool read_scalar(Parser* ps, const Line& l, std::size_t v, CalYamlEntry* e) {
     if (end == v) return ps->fail("a key without a value (nested maps are not part of a calibration)");
     for (std::size_t k = v; k < end; ++k) {
       if (!is_word_char(l.p[k])) return ps->fail("a value that is not a number, a word or a quoted string");
+    }
+    // OpenCV refuses a plain value that starts like a number and is not one ("745ce5e8", "1.5.3":
+    // fuzz_calibration's comparison), so this reader does too.
+    const char c = l.p[v];
+    double number = 0.0;
+    const char* reason = nullptr;
+    if (((c >= '0' && c <= '9') || c == '+' || c == '-' || c == '.') && !parse_number(l.p + v, end - v, &number, &reason)) {
+      return ps->fail("a value that starts like a number and is not one");
     }
   }
   if (to - from > static_cast<std::size_t>(kCalYamlMaxScalarChars)) return ps->fail("a value longer than 63 characters");
@@ -304,13 +326,13 @@ const CalYamlEntry* CalYamlDoc::find(const char* key) const {
 
 bool CalYamlDoc::integer(const char* key, long long lo, long long hi, long long* out) const {
   const CalYamlEntry* e = find(key);
-  return e != nullptr && !e->is_matrix && parse_int_text(e->scalar, std::strlen(e->scalar), lo, hi, out);
+  return e != nullptr && !e->is_matrix && !e->quoted && parse_int_text(e->scalar, std::strlen(e->scalar), lo, hi, out);
 }
 
 bool CalYamlDoc::number(const char* key, double* out) const {
   const CalYamlEntry* e = find(key);
   const char* reason = nullptr;
-  return e != nullptr && !e->is_matrix && parse_number(e->scalar, std::strlen(e->scalar), out, &reason);
+  return e != nullptr && !e->is_matrix && !e->quoted && parse_number(e->scalar, std::strlen(e->scalar), out, &reason);
 }
 
 bool CalYamlDoc::matrix(const char* key, int rows, int cols, double* out) const {

@@ -39,6 +39,7 @@ struct CalYamlEntry {
   char key[kCalYamlMaxKeyChars + 1] = {};
   bool is_matrix = false;
   char scalar[kCalYamlMaxScalarChars + 1] = {};  // a scalar's text, quotes removed
+  bool quoted = false;                            // a "string": never read as a number
   int rows = 0;
   int cols = 0;
   char dt = 0;
@@ -52,7 +53,8 @@ struct CalYamlDoc {
   char why[kCalYamlWhyChars] = {};  // "line N: reason" when parsing failed
 
   const CalYamlEntry* find(const char* key) const;
-  // A scalar that is a whole integer in [lo, hi] / a finite number. False when absent or not one.
+  // A scalar that is a whole integer in [lo, hi] / a finite number (not quoted: OpenCV reads "320"
+  // as a string). False when absent or not one.
   bool integer(const char* key, long long lo, long long hi, long long* out) const;
   bool number(const char* key, double* out) const;
   // A matrix of exactly rows x cols values, copied row-major. False when absent or of another size.

@@ -119,6 +119,7 @@ TEST(CalibrationYaml, RefusesEveryOtherShapeWithTheLineItStoppedAt) {
       {"%YAML:1.0\n---\nK1: !!opencv-matrix\n   rows: 0\n", "line 4: rows / cols must be 1 to 16"},
       {"%YAML:1.0\n---\nK1: !!opencv-matrix\n   rows: 5\n   cols: 4\n", "line 5: a matrix of more values"},
       {"%YAML:1.0\n---\nK1: !!opencv-matrix\n   rows: 1\n   cols: 1\n   dt: 3d\n", "line 6: dt must be"},
+      {"%YAML:1.0\n---\nK1: !!opencv-matrix\n   rows: 1\n   cols: 1\n   dt: f\n", "line 6: dt must be d"},
       {"%YAML:1.0\n---\nK1: !!opencv-matrix\n   rows: 1\n   cols: 2\nT: 1\n", "line 6: a matrix that ends before"},
       {"%YAML:1.0\n---\nK1: !!opencv-matrix\n   rows: 1\n   cols: 2\n   dt: d\n", "line 6: the file ends inside a matrix"},
   };
@@ -145,6 +146,16 @@ TEST(CalibrationYaml, RefusesEveryOtherShapeWithTheLineItStoppedAt) {
       {"   data: [ 1., 0x10 ]\n", "line 7: not a number"},
       {"   data: [ 1., 1e ]\n", "line 7: not a number"},
       {"   data: [ 1., . ]\n", "line 7: not a number"},
+      // What OpenCV reads otherwise than strtod (fuzz_calibration's comparison found "-08002").
+      {"   data: [ 1., 010 ]\n", "line 7: a number with a leading zero"},
+      {"   data: [ 1., -08002 ]\n", "line 7: a number with a leading zero"},
+      {"   data: [ 1., 00.5 ]\n", "line 7: a number with a leading zero"},
+      {"   data: [ 0., 0.5 ]\n", nullptr},
+      {"   data: [ 1., 1E5 ]\n", "line 7: not a number"},
+      {"   data: [ 1., 12345678901234567890 ]\n", "line 7: a value out of range"},
+      {"   data: [ 1., 2147483648 ]\n", "line 7: a value out of range"},
+      {"   data: [ -2147483648, 2147483647 ]\n", nullptr},
+      {"   data: [ 1., 2147483648. ]\n", nullptr},
   };
   for (const Malformed& c : data_cases) {
     CalYamlDoc doc;
@@ -157,6 +168,25 @@ TEST(CalibrationYaml, RefusesEveryOtherShapeWithTheLineItStoppedAt) {
     EXPECT_EQ(s, Status::BadData) << text;
     EXPECT_NE(std::string(doc.why).find(c.why), std::string::npos) << "text:\n" << text << "\nwhy: " << doc.why;
   }
+}
+
+// A quoted "320" is a string to OpenCV: never an integer or a number here either; a plain value
+// that starts like a number must be one.
+TEST(CalibrationYaml, AQuotedScalarIsNotANumber) {
+  CalYamlDoc doc;
+  ASSERT_EQ(parse("%YAML:1.0\n---\nw: \"320\"\nv: 320\n", &doc), Status::Ok) << doc.why;
+  long long v = 0;
+  double d = 0.0;
+  EXPECT_FALSE(doc.integer("w", 0, 1000, &v));
+  EXPECT_FALSE(doc.number("w", &d));
+  EXPECT_TRUE(doc.integer("v", 0, 1000, &v));
+  EXPECT_EQ(v, 320);
+  // Plain values OpenCV refuses or reads otherwise: refused here too.
+  for (const char* value : {"010", "745ce5e8", "1.5.3", "-.x", "+1E5"}) {
+    EXPECT_EQ(parse(std::string("%YAML:1.0\n---\nz: ") + value + "\n", &doc), Status::BadData) << value;
+    EXPECT_NE(std::string(doc.why).find("line 3: a value that starts like a number"), std::string::npos) << doc.why;
+  }
+  EXPECT_EQ(parse("%YAML:1.0\n---\nz: -\n", &doc), Status::BadData);
 }
 
 TEST(CalibrationYaml, CapacitiesAreRefusedNotOverrun) {
