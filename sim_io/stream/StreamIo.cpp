@@ -523,33 +523,6 @@ void read_pose_tum(const std::string& path, std::vector<Pose3>& poses, std::vect
   }
 }
 
-// ---------------------------------------------------------------- images
-
-Status decode_png_into(const std::string& path, const ImageU8& dst, std::string* error) {
-  if (!dst.valid()) return Status::InvalidArgument;
-  try {
-    const cv::Mat img = cv::imread(path, dst.channels == 1 ? cv::IMREAD_GRAYSCALE : cv::IMREAD_COLOR);
-    if (img.empty()) {
-      if (error != nullptr) *error = "cannot decode image (missing, truncated or not an image)";
-      return Status::BadData;
-    }
-    if (img.cols != dst.width || img.rows != dst.height || img.channels() != dst.channels) {
-      if (error != nullptr) {
-        *error = "image is " + std::to_string(img.cols) + "x" + std::to_string(img.rows) + "x" +
-                 std::to_string(img.channels()) + ", expected " + std::to_string(dst.width) + "x" +
-                 std::to_string(dst.height) + "x" + std::to_string(dst.channels);
-      }
-      return Status::BadData;
-    }
-    const std::size_t row_bytes = static_cast<std::size_t>(dst.width) * static_cast<std::size_t>(dst.channels);
-    for (int y = 0; y < dst.height; ++y) std::memcpy(dst.row(y), img.ptr(y), row_bytes);
-    return Status::Ok;
-  } catch (const std::exception& e) {
-    if (error != nullptr) *error = std::string("OpenCV: ") + e.what();
-    return Status::BadData;
-  }
-}
-
 bool read_stream(const std::string& dir, StreamData& d, const ReadOptions& options) {
   d = StreamData{};
   d.dir = dir;

@@ -9,6 +9,7 @@
 #include "components/interfaces/Image.hpp"
 #include "platform/base/Status.hpp"
 #include "platform/can/CanFrame.hpp"
+#include "sim_io/stream/PngImage.hpp"
 #include "sim_io/stream/StreamFormat.hpp"
 
 namespace slipnav::stream {
@@ -45,9 +46,6 @@ bool write_stream_yaml(const std::string& path, const StreamMeta& meta);
 bool write_calibration(const std::string& path, const StereoCalibration& calib);
 // One TUM line: "sec.nanosec tx ty tz qx qy qz qw".
 std::string format_tum_line(const Pose3& pose);
-
-// Decodes a PNG into a caller-provided image (exact size and channel count required). I/O side.
-Status decode_png_into(const std::string& path, const ImageU8& dst, std::string* error);
 
 // PoseWriter: pose.txt (TUM, one line a pose, flushed) with its header naming the source.
 class PoseWriter {
