@@ -384,7 +384,7 @@ namespace {
 // the limit from a larger one). Static: 64 KiB is too much for a thread's stack, and calibration is
 // read at init, or written by a ground tool, by one caller at a time.
 struct FileBytes {
-  char data[kCalYamlMaxBytes + 2];
+  char data[kCalYamlMaxBytes + 2 + kTextCrcLineChars];  // + room for stamp_text
   std::size_t size;
 };
 FileBytes g_file;
@@ -436,36 +436,34 @@ Status check_calibration_crc(const char* text, std::size_t size, CalYamlDoc* doc
   return Status::ChecksumMismatch;
 }
 
-Status read_calibration_yaml(const char* path, CalYamlDoc* doc) {
+namespace {
+// The file into g_file, its shape checked into doc (both callers below need the two).
+Status read_and_parse(const char* path, CalYamlDoc* doc) {
   if (path == nullptr || doc == nullptr) return Status::InvalidArgument;
   doc->count = 0;
   const Status read = read_file(path, doc);
-  if (!ok(read)) return read;
-  const Status shape = parse_calibration_yaml(g_file.data, g_file.size, doc);
+  return ok(read) ? parse_calibration_yaml(g_file.data, g_file.size, doc) : read;
+}
+}  // namespace
+
+Status read_calibration_yaml(const char* path, CalYamlDoc* doc) {
+  const Status shape = read_and_parse(path, doc);
   if (!ok(shape)) return shape;
   const Status crc = check_calibration_crc(g_file.data, g_file.size, doc);
   return ok(crc) ? check_version(doc) : crc;
 }
 
 Status stamp_calibration_crc(const char* path, CalYamlDoc* doc) {
-  if (path == nullptr || doc == nullptr) return Status::InvalidArgument;
-  const Status read = read_file(path, doc);
-  if (!ok(read)) return read;
-  const Status shape = parse_calibration_yaml(g_file.data, g_file.size, doc);
+  const Status shape = read_and_parse(path, doc);
   if (!ok(shape)) return shape;
-  std::size_t size = text_crc(g_file.data, g_file.size).content_size;
-  if (size > 0 && g_file.data[size - 1] != '\n') g_file.data[size++] = '\n';  // room: data has 2 spare bytes
-  char line[kTextCrcLineChars + 1];
-  const std::uint32_t crc = crc32_ieee(reinterpret_cast<const std::uint8_t*>(g_file.data), size);
-  const std::size_t n = text_crc_line(crc, line, sizeof line);
-  std::FILE* f = std::fopen(path, "wb");
-  if (n == 0 || f == nullptr) {
+  const std::size_t size = stamp_text(g_file.data, g_file.size, sizeof g_file.data);
+  std::FILE* f = size == 0 ? nullptr : std::fopen(path, "wb");  // never truncate what cannot be stamped
+  if (f == nullptr) {
     if (f != nullptr) static_cast<void>(std::fclose(f));
     set_why(doc, "cannot be written");
     return Status::IoError;
   }
-  const bool written = std::fwrite(g_file.data, 1, size, f) == size &&
-                       std::fwrite(line, 1, n, f) == n;
+  const bool written = std::fwrite(g_file.data, 1, size, f) == size;
   if (std::fclose(f) != 0 || !written) {
     set_why(doc, "cannot be written");
     return Status::IoError;

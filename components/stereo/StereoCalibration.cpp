@@ -31,11 +31,17 @@ bool read_matrix(const CalYamlDoc& doc, const char* key, int rows, int cols, dou
 
 }  // namespace
 
+namespace {
+// The parsed document of the one calibration being loaded or stamped: ~10 kB, not on the stack;
+// used at init (load) or by a ground tool (save), one caller at a time.
+CalYamlDoc g_calibration_doc;
+}  // namespace
+
 // Read with the strict CalibrationYaml reader, not cv::FileStorage: OpenCV's parser spins forever on
 // some malformed files (fuzz_calibration), and this runs at the rover's start-up.
 Status load_stereo_calibration(const char* path, StereoCalibration* out) {
   if (path == nullptr || out == nullptr) return Status::InvalidArgument;
-  static CalYamlDoc doc;  // ~10 kB: not on the stack; init-time, one caller
+  CalYamlDoc& doc = g_calibration_doc;
   const Status read = read_calibration_yaml(path, &doc);
   if (!ok(read)) return read;
   StereoCalibration c;
@@ -80,8 +86,7 @@ Status save_stereo_calibration(const char* path, const StereoCalibration& c) {
   } catch (const std::exception&) {
     return Status::IoError;
   }
-  static CalYamlDoc doc;  // as in load_stereo_calibration
-  return stamp_calibration_crc(path, &doc);
+  return stamp_calibration_crc(path, &g_calibration_doc);
 }
 
 }  // namespace slipnav

@@ -65,4 +65,19 @@ inline std::size_t text_crc_line(std::uint32_t crc, char* line, std::size_t cap)
   return n == static_cast<int>(kTextCrcLineChars) ? kTextCrcLineChars : 0;
 }
 
+// Stamps text in place: drops an old checksum line, ends the content with '\n' and appends the
+// line for it. text has room for cap bytes; returns the new size, 0 when it does not fit
+// (content + 1 + kTextCrcLineChars + 1 for snprintf's terminator).
+inline std::size_t stamp_text(char* text, std::size_t size, std::size_t cap) {
+  std::size_t content = text_crc(text, size).content_size;
+  if (content > 0 && text[content - 1] != '\n') {
+    if (content + 1 > cap) return 0;
+    text[content++] = '\n';
+  }
+  if (content + kTextCrcLineChars + 1 > cap) return 0;
+  const std::uint32_t crc = crc32_ieee(reinterpret_cast<const std::uint8_t*>(text), content);
+  const std::size_t n = text_crc_line(crc, text + content, cap - content);
+  return n == 0 ? 0 : content + n;
+}
+
 }  // namespace slipnav

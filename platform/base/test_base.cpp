@@ -257,5 +257,28 @@ TEST(TextChecksum, TheLastLineCarriesTheCrcOfEverythingBeforeIt) {
   EXPECT_EQ(text_crc_line(crc, line, kTextCrcLineChars), 0u);   // no room for the NUL
 }
 
+// stamp_text: the same stamped text whatever the old line said; content gains a final newline;
+// a buffer without room refuses (0) rather than writing part of a line.
+TEST(TextChecksum, StampingReplacesTheOldLineAndIsIdempotent) {
+  char buf[64] = "a: 1\nb: 2";
+  const std::size_t content = std::strlen(buf);
+  const std::size_t n = stamp_text(buf, content, sizeof buf);
+  ASSERT_EQ(n, content + 1 + kTextCrcLineChars);
+  const std::string once(buf, n);
+  EXPECT_EQ(once.substr(0, content + 1), "a: 1\nb: 2\n");
+  EXPECT_TRUE(text_crc(once.data(), once.size()).matches()) << once;
+  EXPECT_EQ(stamp_text(buf, n, sizeof buf), n);
+  EXPECT_EQ(std::string(buf, n), once);
+  buf[n - 2] = buf[n - 2] == '0' ? '1' : '0';  // a stale line is replaced, not kept
+  ASSERT_FALSE(text_crc(buf, n).matches());
+  EXPECT_EQ(stamp_text(buf, n, sizeof buf), n);
+  EXPECT_EQ(std::string(buf, n), once);
+  char empty[kTextCrcLineChars + 1];
+  EXPECT_EQ(stamp_text(empty, 0, sizeof empty), kTextCrcLineChars);
+  EXPECT_TRUE(text_crc(empty, kTextCrcLineChars).matches());
+  char tight[16] = "a: 1";
+  EXPECT_EQ(stamp_text(tight, 4, sizeof tight), 0u);
+}
+
 }  // namespace
 }  // namespace slipnav

@@ -448,15 +448,17 @@ bool load_rover_config(const std::string& path, RoverConfig& out, ConfigError& e
 bool stamp_rover_config(const std::string& path, ConfigError& error) {
   std::string text;
   if (!read_config_file(path, text, error)) return false;
-  text.resize(text_crc(text.data(), text.size()).content_size);
-  if (!text.empty() && text.back() != '\n') text += '\n';
-  char line[kTextCrcLineChars + 1];
-  const std::size_t n =
-      text_crc_line(crc32_ieee(reinterpret_cast<const std::uint8_t*>(text.data()), text.size()), line, sizeof line);
+  const std::size_t size = text.size();
+  text.resize(size + 1 + kTextCrcLineChars + 1);
+  text.resize(stamp_text(&text[0], size, text.size()));
+  if (text.empty()) {
+    error.reason = "cannot stamp the file";
+    return false;
+  }
   std::ofstream outf(path, std::ios::binary | std::ios::trunc);
-  outf << text << std::string(line, n);
+  outf << text;
   outf.close();
-  if (n == 0 || !outf) {
+  if (!outf) {
     error.reason = "cannot write the file";
     return false;
   }
