@@ -1,6 +1,6 @@
 # The flight topology and its glue stages (perception, slip learning, slip prediction).
 add_library(slipnav_flight STATIC DriveCommandMonitor.cpp PoseSource.cpp PerceptionStage.cpp SlipLearning.cpp
-  SlipPredictionStage.cpp PlannerStage.cpp PathFollower.cpp PosePropagator.cpp VoStage.cpp FlightSystem.cpp)
+  SlipPredictionStage.cpp PlannerStage.cpp PathFollower.cpp SlipCheck.cpp PosePropagator.cpp VoStage.cpp FlightSystem.cpp)
 target_link_libraries(slipnav_flight PUBLIC slipnav_framework slipnav_interfaces slipnav_drivers slipnav_rover_can
   slipnav_stereo slipnav_map slipnav_image_ring slipnav_patch_index slipnav_slip slipnav_slip_map slipnav_slip_regressor
   slipnav_can_monitor slipnav_planner slipnav_vo)
@@ -11,6 +11,8 @@ slipnav_add_gtest(NAME test_slip_learning SOURCES test_slip_learning.cpp
   LIBS slipnav_flight slipnav_counting_alloc LABELS "unit;noheap")
 slipnav_add_gtest(NAME test_navigation SOURCES test_navigation.cpp
   LIBS slipnav_flight slipnav_counting_alloc LABELS "unit;noheap")
+slipnav_add_gtest(NAME test_slip_check SOURCES test_slip_check.cpp LIBS slipnav_flight slipnav_counting_alloc
+  LABELS "unit;noheap")
 slipnav_add_gtest(NAME test_pose_propagator SOURCES test_pose_propagator.cpp LIBS slipnav_flight slipnav_counting_alloc
   LABELS "unit;noheap")
 slipnav_add_gtest(NAME test_vo_stage SOURCES test_vo_stage.cpp LIBS slipnav_flight slipnav_counting_alloc

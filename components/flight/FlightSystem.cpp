@@ -88,7 +88,8 @@ FlightSystem::FlightSystem(Clock& clock, CanBus& bus, PatchClassifier& classifie
                config.navigation.planner_model != nullptr ? *config.navigation.planner_model
                                                           : active_slip_model(config, slip_model_),
                config.navigation.planner),
-      follower_(navigation_poses(), config.navigation.follower) {
+      follower_(navigation_poses(), config.navigation.follower),
+      slip_check_(navigation_poses(), config.navigation.slip_check) {
   slip_model_.set_frozen(!config.learning);
 }
 
@@ -134,6 +135,8 @@ Status FlightSystem::build_topology() {
       {config_.pose_source != PoseSourceMode::Stream ? &vo_ : nullptr, kVo, 0, config_.vo, 1000000000},
       // After the PoseSource (same order, later row), before the follower.
       {nav && config_.navigation.propagate_pose ? &propagator_ : nullptr, kFast, 4, propagate, 0},
+      // After SlipLearning (same order, later row), before the follower.
+      {slip_check_flies() ? &slip_check_ : nullptr, kFast, 6, light, 100000000},
   };
   for (const Row& r : rows) {
     if (r.component == nullptr) continue;
@@ -178,6 +181,12 @@ Status FlightSystem::init(std::size_t arena_bytes) {
   // Navigation commands the drive: without the publisher its commands would go nowhere.
   if (config_.navigation.enabled && !config_.command_drive) return Status::InvalidArgument;
   follower_.connect(planner_.path());
+  if (slip_check_flies()) {
+    learning_.set_backed_output(true);
+    slip_check_.connect(learning_.backed_steps());
+    follower_.connect_slip_check(slip_check_.state());
+    planner_.connect_slip_check(slip_check_.hazards());
+  }
   drive_publisher_.connect(config_.navigation.enabled ? follower_.commands() : drive_requests_);
   if (config_.pose_source != PoseSourceMode::Stream) {
     vo_.connect(poses_, *this);

@@ -30,6 +30,7 @@
 #include "components/flight/PosePropagator.hpp"
 #include "components/flight/PoseSource.hpp"
 #include "components/flight/RegressorSlipModel.hpp"
+#include "components/flight/SlipCheck.hpp"
 #include "components/flight/SlipLearning.hpp"
 #include "components/flight/SlipPredictionStage.hpp"
 #include "components/flight/VoStage.hpp"
@@ -68,6 +69,9 @@ struct NavigationConfig {
   // false: the PoseSource's newest pose as it is.
   bool propagate_pose = true;
   PosePropagatorConfig propagation{};
+  // The slip check (SlipCheck: stop, mark the slipped cells lethal, back out, replan; give up
+  // after max_trips). limit_pct 0: not flown.
+  SlipCheckConfig slip_check{};
 };
 
 struct FlightConfig {
@@ -158,6 +162,8 @@ class FlightSystem final : private PosedPairSink {
   const SlipPredictionStage& prediction() const { return prediction_; }
   const PlannerStage& planner() const { return planner_; }
   const PathFollower& follower() const { return follower_; }
+  const SlipCheck& slip_check() const { return slip_check_; }
+  bool slip_check_flies() const { return config_.navigation.enabled && config_.navigation.slip_check.limit_pct > 0.0; }
   const PosePropagator& propagator() const { return propagator_; }
   const DriveCommandPublisher& drive_publisher() const { return drive_publisher_; }
   const DriveCommandMonitor& drive_monitor() const { return drive_; }
@@ -210,6 +216,7 @@ class FlightSystem final : private PosedPairSink {
   PosePropagator propagator_;
   PlannerStage planner_;
   PathFollower follower_;
+  SlipCheck slip_check_;
   // The rate groups; the table's group column names them, the scheduler runs them in this order.
   enum Group : std::uint8_t { kFast = 0, kVo, kPerception, kSlopes, kIndex, kPredict, kSlow, kPlan, kGroups };
   RateGroup groups_[kGroups] = {

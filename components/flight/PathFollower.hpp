@@ -11,6 +11,10 @@
 // NoPath / GoalReached / NoGoal, when the path or the pose is older than its timeout (a planner
 // or a pose stream that stops), or before the first path; each reason raises one event when it
 // starts. No heap.
+// Slip check (SlipCheck's state topic, when connected): while it says BackingOut the follower
+// ignores the plan and drives backward through the back-out path (the path driven, nearest point
+// first) by the same pursuit with the rover's rear as its heading (forward speed negative, slower
+// near the end); GaveUp: STOP for good (reason SlipCheckGaveUp).
 #include <cstdint>
 
 #include "components/framework/Component.hpp"
@@ -37,7 +41,9 @@ namespace follower_event {
 constexpr std::uint8_t kStop = 0x01;  // args: reason (StopReason), plan id
 }  // namespace follower_event
 
-enum class StopReason : std::uint8_t { None = 0, NoPlanYet, NoGoal, NoPath, GoalReached, StalePath, StalePose };
+enum class StopReason : std::uint8_t {
+  None = 0, NoPlanYet, NoGoal, NoPath, GoalReached, StalePath, StalePose, SlipCheckGaveUp
+};
 
 class PathFollower final : public Component {
  public:
@@ -47,6 +53,8 @@ class PathFollower final : public Component {
   EventTable event_table() const override;
 
   void connect(const Topic<PlannedPath>& path) { path_in_.subscribe(path); }
+  void connect_slip_check(const Topic<SlipCheckState>& state) { check_in_.subscribe(state); }
+  bool backing_out() const { return check_.mode == SlipCheckMode::BackingOut; }
   const Topic<DriveCommand>& commands() const { return commands_; }
   StopReason stop_reason() const { return stop_; }
   std::uint64_t commands_sent() const { return sent_; }
@@ -56,12 +64,23 @@ class PathFollower final : public Component {
   void on_step(const CycleContext& ctx) override;
 
  private:
+  // The points pursued: the plan's path, or backing out the slip check's back-out path.
+  struct Track {
+    const float* x_m;
+    const float* y_m;
+    std::int32_t count;
+    bool slow_at_end;  // slow down near the last point (the goal, the back-out's end)
+    bool reverse;      // drive backward: the rover's rear leads
+  };
   StopReason check(std::int64_t now_ns) const;
-  DriveCommand pursue(const Pose3& rover, std::int64_t now_ns);
+  DriveCommand pursue(const Track& track, const Pose3& rover, std::int64_t now_ns);
 
   const PoseHistory& poses_;
   PathFollowerConfig config_;
   Subscription<PlannedPath> path_in_;
+  Subscription<SlipCheckState> check_in_;
+  SlipCheckState check_{};
+  std::int32_t back_nearest_ = 0;
   PlannedPath path_;
   bool have_path_ = false;
   std::int32_t nearest_ = 0;

@@ -132,6 +132,28 @@ float PlannerStage::move_slip_cost(const ClassDistribution& classes, double gx, 
   return c;
 }
 
+// True when (x, y) lies within a live learned hazard (at most SlipHazards::kMaxHazards checks).
+bool PlannerStage::in_slip_hazard(double x_m, double y_m) const {
+  for (std::int32_t i = 0; i < hazards_.count && i < SlipHazards::kMaxHazards; ++i) {
+    if (hazards_.until_ns[i] <= now_ns_) continue;
+    const double r = static_cast<double>(hazards_.radius_m[i]);
+    const double dx = x_m - static_cast<double>(hazards_.x_m[i]);
+    const double dy = y_m - static_cast<double>(hazards_.y_m[i]);
+    if (dx * dx + dy * dy <= r * r) return true;
+  }
+  return false;
+}
+
+// New hazards: the pass in hand priced the cells without them, so it starts again now, and the
+// progress window starts afresh (the rover backs out, then takes another way).
+void PlannerStage::take_hazards(std::int64_t now_ns) {
+  now_ns_ = now_ns;
+  if (!hazards_in_.update(hazards_)) return;
+  phase_ = Phase::Idle;
+  last_start_ns_ = -1;
+  progress_count_ = 0;
+}
+
 // Prices one cell of the snapshot window (window-relative index) as TraversalCost.hpp says.
 void PlannerStage::cost_cell(std::int32_t cell) {
   const std::int32_t ix = cell % n_;
@@ -146,6 +168,10 @@ void PlannerStage::cost_cell(std::int32_t cell) {
   float geo = geometric_cost(config_.cost, slope.known, slope.obstacle, slope.gx, slope.gy);
   if (!(geo < kLethalCost) && storage >= 0 && map_.cell(storage).min_range_m > config_.cost.obstacle_trust_range_m) {
     geo = static_cast<float>(config_.cost.distant_hazard_cost);
+  }
+  if (geo < kLethalCost && in_slip_hazard(cx, cy)) {
+    geo = kLethalCost;
+    ++cells_hazard_;
   }
   cell_cost_[cell] = geo;
   if (slope.known) ++known_cells_;
@@ -271,6 +297,7 @@ void PlannerStage::on_step(const CycleContext& ctx) {
     return;
   }
   if (!poses_.has_pose() || path_.state == PlanState::GoalReached || gave_up_) return;
+  take_hazards(ctx.now_ns);
   const Pose3& rover = poses_.latest();
   const double to_goal = std::hypot(config_.goal_x_m - rover.t.x(), config_.goal_y_m - rover.t.y());
   if (to_goal <= config_.goal_tolerance_m) {

@@ -11,6 +11,10 @@
 // distance still to go at the unknown-cell rate (GridPlanner exit costs).
 // Outputs: path() (PlannedPath: state Following / NoPath / GoalReached / NoGoal), events.
 // Refuses a non-finite goal or one farther than max_goal_range_m (NoGoal, event, never drives).
+// Slip check (connect_slip_check()): every map cell within a live learned hazard's radius
+// (SlipHazards: where the rover measured slip over the check's limit) is lethal, for either
+// planner; new hazards restart the costing pass (the path in hand crossed them) and the progress
+// window (the rover is about to back out).
 // Memory: cost layers (9 × cells) and the planner's buffers from the InitArena; no heap after init.
 #include <cstdint>
 
@@ -82,6 +86,8 @@ class PlannerStage final : public Component {
   EventTable event_table() const override;
 
   const Topic<PlannedPath>& path() const { return path_topic_; }
+  void connect_slip_check(const Topic<SlipHazards>& hazards) { hazards_in_.subscribe(hazards); }
+  std::uint64_t cells_slip_hazard() const { return cells_hazard_; }  // cells priced lethal by a hazard, all replans
   const PlannedPath& latest_path() const { return path_; }
   std::uint64_t replans() const { return replans_; }
   std::uint64_t no_path_plans() const { return no_path_; }
@@ -112,6 +118,8 @@ class PlannerStage final : public Component {
   bool no_progress(const Pose3& rover, double& moved_m);
   void start_replan(const Pose3& rover, std::int64_t now_ns);
   void cost_cell(std::int32_t cell);
+  bool in_slip_hazard(double x_m, double y_m) const;
+  void take_hazards(std::int64_t now_ns);
   float move_slip_cost(const ClassDistribution& classes, double gx, double gy, int k);
   void search(const CycleContext& ctx);
   void remember(const PlanResult& r);
@@ -148,6 +156,10 @@ class PlannerStage final : public Component {
   std::uint64_t priced_known_ = 0, priced_lethal_ = 0, priced_no_answer_ = 0;
   std::uint64_t priced_bounded_ = 0, priced_bounded_lethal_ = 0;
   std::uint64_t exits_remembered_ = 0;
+  Subscription<SlipHazards> hazards_in_;
+  SlipHazards hazards_{};
+  std::int64_t now_ns_ = 0;  // of the run pricing cells (hazards held until a stamp)
+  std::uint64_t cells_hazard_ = 0;
   std::uint32_t extra_units_ = 0;  // bound questions of the cell just priced (charged by on_step)
   ChannelId ch_state_ = kInvalidChannel, ch_cost_ = kInvalidChannel;
 };

@@ -36,14 +36,23 @@ void SlipLearning::on_step(const CycleContext&) {
     out.measurement = m;
     out.vo_sigma_m = backing_ == nullptr ? 0.0 : backing_->step_sigma_m(m.start_ns, m.end_ns);
     out.vo_backed = out.vo_sigma_m >= 0.0;
+    bool usable = out.vo_backed;
     if (!out.vo_backed) {
       ++without_vo_;
       emit(Severity::Info, learning_event::kStepWithoutVo, m.start_ns, m.end_ns);
     } else if (too_weak(m, out.vo_sigma_m)) {
+      usable = false;
       ++weak_vo_;
       const double cpct = 10000.0 * out.vo_sigma_m / m.commanded_forward_m;
       emit(Severity::Info, learning_event::kWeakVoStep, m.start_ns, static_cast<std::int64_t>(std::fmin(cpct, 1e9)));
-    } else if (associator_.associate(m, out.example) == Status::Ok) {
+    }
+    // A full channel counts the drop (backed_steps().dropped()); learning goes on.
+    if (usable && backed_output_) (void)backed_.publish(m);
+    if (usable && m.commanded_forward_m < 0.0) {
+      usable = false;
+      ++reversing_;
+    }
+    if (usable && associator_.associate(m, out.example) == Status::Ok) {
       out.paired = true;
       ++paired_;
       if (learning_ && model_ != nullptr && model_->learn(out.example) == Status::Ok) {

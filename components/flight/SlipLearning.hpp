@@ -37,6 +37,7 @@ class SlipLearning final : public Component {
   static constexpr std::size_t kOutput = 256;
   using MeasurementChannel = RecordChannel<SlipMeasurement, kInput>;
   using StepChannel = RecordChannel<MeasuredStep, kOutput>;
+  using BackedChannel = RecordChannel<SlipMeasurement, kInput>;
 
   SlipLearning(TrainingAssociator& associator, OnlineSlipModel* model,
                const TrainingAssociatorConfig& associator_config = TrainingAssociatorConfig{})
@@ -52,6 +53,13 @@ class SlipLearning final : public Component {
     backing_ = backing;
     max_slip_sigma_pct_ = max_slip_sigma_pct;
   }
+  // The backed steps (the ones it would learn from, weak ones left out) also go out on
+  // backed_steps() for the slip check (SlipCheck), once set_backed_output(true) says one reads them.
+  // Steps driven backward (a negative commanded distance) are neither paired nor learned: their
+  // slip is that of the slope along the travel, not along the heading the model is asked for.
+  void set_backed_output(bool on) { backed_output_ = on; }
+  BackedChannel& backed_steps() { return backed_; }
+  std::uint64_t steps_reversing() const { return reversing_; }
   std::uint64_t steps_without_vo() const { return without_vo_; }
   std::uint64_t steps_weak_vo() const { return weak_vo_; }
   EventTable event_table() const override;
@@ -75,7 +83,9 @@ class SlipLearning final : public Component {
 
   const PoseBacking* backing_ = nullptr;
   double max_slip_sigma_pct_ = 0.0;
-  std::uint64_t without_vo_ = 0, weak_vo_ = 0;
+  std::uint64_t without_vo_ = 0, weak_vo_ = 0, reversing_ = 0;
+  bool backed_output_ = false;
+  BackedChannel backed_;
   bool learning_ = true;
   StepChannel output_;
   std::uint64_t measured_ = 0, paired_ = 0, learned_ = 0;

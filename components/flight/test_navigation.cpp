@@ -6,10 +6,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <vector>
 
 #include "components/flight/PathFollower.hpp"
 #include "components/flight/PlannerStage.hpp"
+#include "components/flight/test/SetPose.hpp"
 #include "components/map/test/TestHarness.hpp"
 #include "platform/alloc/CountingAllocator.hpp"
 
@@ -72,16 +74,7 @@ class SupportLimitedSlip final : public SlipModel {
   }
 };
 
-class FixedPose final : public PoseHistory {
- public:
-  bool has_pose() const override { return true; }
-  const Pose3& latest() const override { return pose; }
-  bool pose_at(std::int64_t, Pose3& out) const override {
-    out = pose;
-    return true;
-  }
-  Pose3 pose;
-};
+using FixedPose = testing_support::SetPose;
 
 struct Rig {
   explicit Rig(bool use_slip, double goal_x = 20.0, double goal_y = 0.0, const SlipModel* model = nullptr,
@@ -517,6 +510,60 @@ TEST(Navigation, CostToGoMemoryLeadsTheRoverOutOfABoxItSeesOneEndOfAtATime) {
   EXPECT_GE(out_s, 0);
   EXPECT_GT(remembering.planner->exits_remembered(), 0u);
   EXPECT_EQ(remembering.planner->state(), PlanState::Following);
+}
+
+// The slip check's hazards: the geometric planner drives straight over the ridge (x 2..4.5) to
+// the goal 20 m east; a learned hazard on its path (where a rover slipped) is lethal to it, so the
+// next plan keeps every point out of the hazard's radius; the pass in hand restarts at once.
+TEST(Navigation, SlipHazardIsLethalAndTheFollowerBacksOutWhileTheCheckSaysSo) {
+  Rig r(false);
+  Topic<SlipHazards> hazards;
+  Topic<SlipCheckState> check;
+  r.planner->connect_slip_check(hazards);
+  r.follower->connect_slip_check(check);
+  r.run(40);
+  ASSERT_EQ(r.planner->state(), PlanState::Following);
+  auto crosses = [&](double x, double y, double radius) {
+    const PlannedPath& p = r.planner->latest_path();
+    for (int i = 0; i < p.count; ++i) {
+      if (std::hypot(p.x_m[i] - x, p.y_m[i] - y) < radius) return true;
+    }
+    return false;
+  };
+  ASSERT_TRUE(crosses(3.0, 0.0, 1.0));
+  SlipHazards h;
+  h.count = 1;
+  h.x_m[0] = 3.0f;
+  h.y_m[0] = 0.0f;
+  h.radius_m[0] = 1.0f;
+  h.until_ns[0] = std::numeric_limits<std::int64_t>::max();
+  hazards.publish(h, 0);
+  const std::uint64_t replans = r.planner->replans();
+  r.run(40);
+  EXPECT_GE(r.planner->replans(), replans + 1);
+  EXPECT_EQ(r.planner->state(), PlanState::Following);
+  EXPECT_FALSE(crosses(3.0, 0.0, 1.0 - 0.2));  // cell centres: within half a cell of the radius
+  EXPECT_GT(r.planner->cells_slip_hazard(), 0u);
+  // Backing out: the follower drives backward toward the back-out path behind the rover (its
+  // rear leads), whatever the plan says; GaveUp: STOP for good.
+  SlipCheckState st;
+  st.mode = SlipCheckMode::BackingOut;
+  st.back_count = 3;
+  for (int i = 0; i < 3; ++i) st.back_x_m[i] = -0.5f * static_cast<float>(i + 1);
+  check.publish(st, 0);
+  r.run(10);
+  EXPECT_TRUE(r.follower->commands().latest().valid);
+  EXPECT_LT(r.follower->commands().latest().forward_mps, 0.0);
+  EXPECT_NEAR(r.follower->commands().latest().yaw_rate_rad_s, 0.0, 1e-9);
+  st.mode = SlipCheckMode::Clear;
+  check.publish(st, 0);
+  r.run(10);
+  EXPECT_GT(r.follower->commands().latest().forward_mps, 0.0);
+  st.mode = SlipCheckMode::GaveUp;
+  check.publish(st, 0);
+  r.run(10);
+  EXPECT_FALSE(r.follower->commands().latest().valid);
+  EXPECT_EQ(r.follower->stop_reason(), StopReason::SlipCheckGaveUp);
 }
 
 TEST(Navigation, NoHeapAfterInit) {

@@ -30,6 +30,34 @@ struct PlannedPath {
   bool reaches_goal = false;              // false: the path ends on the window edge towards the goal
 };
 
+// The slip check's learned hazards (SlipCheck -> PlannerStage, a Topic value): places where the
+// rover measured slip above its limit. The planner prices every map cell whose centre lies within
+// radius_m of a live hazard lethal, for any planner, until until_ns (INT64_MAX: for ever).
+struct SlipHazards {
+  static constexpr int kMaxHazards = 32;
+  std::int32_t count = 0;
+  float x_m[kMaxHazards] = {};        // world frame
+  float y_m[kMaxHazards] = {};
+  float radius_m[kMaxHazards] = {};
+  std::int64_t until_ns[kMaxHazards] = {};
+};
+
+// What the slip check asks of the drive (SlipCheck -> PathFollower, a Topic value).
+enum class SlipCheckMode : std::uint8_t {
+  Clear = 0,       // follow the planner's paths
+  BackingOut = 1,  // drive backward through back_x_m / back_y_m (nearest first), ignoring the plan
+  GaveUp = 2,      // tripped more than its limit: STOP for good
+};
+
+struct SlipCheckState {
+  static constexpr int kMaxBackPoints = 64;
+  SlipCheckMode mode = SlipCheckMode::Clear;
+  std::uint32_t trips = 0;
+  std::int32_t back_count = 0;        // points of the back-out path (the path driven, newest first)
+  float back_x_m[kMaxBackPoints] = {};
+  float back_y_m[kMaxBackPoints] = {};
+};
+
 // The terrain evidence of one map cell (storage index of the ElevationMap): P(T | A) as the slip
 // predictor uses it (voted with its neighbours). False: the cell is not classified.
 class CellEvidence {

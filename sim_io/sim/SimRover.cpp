@@ -164,7 +164,10 @@ void SimRover::advance(double vo_drift_pct) {
   const double dt = 0.01;
   const int cls = sc_.terrain.class_at(st_.x, st_.y);
   const ClassSlip& cs = sc_.terrain.classes[static_cast<std::size_t>(cls)].slip;
-  const SlipPct ms = model_slip(cs, st_.pitch, st_.roll);
+  // Slip follows the slope along the direction of travel: a rover backing down the slope it
+  // climbed (a negative command) slips as one driving down it, not up.
+  const bool reversing = v_cmd_ < 0.0;
+  const SlipPct ms = model_slip(cs, reversing ? -st_.pitch : st_.pitch, reversing ? -st_.roll : st_.roll);
   noise_x_ = ar * noise_x_ + ar_s * rng_.normal(0, cs.noise_pct);
   noise_y_ = ar * noise_y_ + ar_s * rng_.normal(0, 0.5 * cs.noise_pct);
   noise_yaw_ = ar * noise_yaw_ + ar_s * rng_.normal(0, 0.5 * cs.noise_pct);

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "platform/rover_can/RoverMessages.hpp"
+#include "sim_io/sim/SimRover.hpp"
 #include "sim_io/sim/Simulator.hpp"
 #include "sim_io/stream/StreamIo.hpp"
 
@@ -422,4 +423,28 @@ TEST(Scenario, AutoSupervisionClassesShareTheSlopes) {
     EXPECT_GE(std::min(hi1, hi2) - std::max(lo1, lo2), 2.0)
         << "seed " << seed << ": loose-sand " << lo1 << ".." << hi1 << ", crusted-sand " << lo2 << ".." << hi2;
   }
+}
+
+// Slip follows the slope along the direction of travel: on the sand slope of sandy-slope, where
+// the rover climbing it slips over 30 %, the same rover backing down it (facing uphill, a
+// negative command) skids as one driving downhill: it moves about as far as commanded (the
+// horizontal distance is the commanded one times cos(pitch), 0.97 at 13 degrees).
+TEST(SimRover, BackingDownASlopeSlipsAsDrivingDownIt) {
+  sim::Scenario sc;
+  ASSERT_TRUE(sim::make_scenario("sandy-slope", 2, sc));
+  sc.start_x = -5.1;
+  sc.start_y = -0.2;
+  sc.start_yaw = 0.1;
+  RoverModel rover;
+  rover.wheel_count = 6;
+  double moved_m[2] = {0.0, 0.0};
+  for (int reverse = 0; reverse < 2; ++reverse) {
+    sim::SimRover rov(sc, rover, 7);
+    const double x0 = rov.state().x, y0 = rov.state().y;
+    rov.set_command(reverse != 0 ? -0.2 : 0.2, 0.0);
+    for (int k = 0; k < 200; ++k) rov.advance(0.0);  // 2 s: 0.4 m commanded
+    moved_m[reverse] = std::hypot(rov.state().x - x0, rov.state().y - y0);
+  }
+  EXPECT_LT(moved_m[0], 0.4 * 0.7) << moved_m[0];   // uphill: slip over 30 %
+  EXPECT_GE(moved_m[1], 0.4 * 0.95) << moved_m[1];  // backing down: no forward slip (noise: 2 %)
 }

@@ -200,6 +200,11 @@ int run_sitl(const SitlOptions& o, SitlSummary* out_summary, std::string* err) {
   fc.navigation.planner.cost.no_answer_nearest = o.no_answer_nearest;
   fc.navigation.follower.max_speed_mps = speed;
   if (o.planner == "oracle") fc.navigation.planner_model = &oracle;
+  if (o.slip_check_pct >= 0.0) {
+    fc.navigation.slip_check.limit_pct = o.slip_check_pct;
+  } else if (o.planner == "geometric") {
+    fc.navigation.slip_check.limit_pct = 0.0;
+  }
 
   SimClock clock(0);
   LoopbackCanBus bus(&clock);
@@ -262,6 +267,7 @@ int run_sitl(const SitlOptions& o, SitlSummary* out_summary, std::string* err) {
   double stuck_run_m = 0;
   std::vector<double> progress_x, progress_y, progress_cmd;  // per second: position, commanded metres
   double cmd_this_second = 0;
+  std::uint32_t trips_seen = 0;
   bool stuck = false, reached = false;
   std::string end_reason = "duration";
   std::int64_t reached_tick = -1, no_path_since = -1;
@@ -337,6 +343,14 @@ int run_sitl(const SitlOptions& o, SitlSummary* out_summary, std::string* err) {
       stuck_run_m = rov.last_slip_x_pct() >= kStuckSlipPct ? stuck_run_m + rov.last_commanded_m() : 0.0;
     }
     cmd_this_second += rov.last_commanded_m();
+    // A slip-check trip starts a deliberate reversal (back out, replan): the no-progress window
+    // starts afresh then, as the planner's own does; the check gives up by itself after its trips.
+    if (sys->slip_check().trips() != trips_seen) {
+      trips_seen = sys->slip_check().trips();
+      progress_x.clear();
+      progress_y.clear();
+      progress_cmd.clear();
+    }
     if (k % 100 == 99) {
       progress_x.push_back(rov.state().x);
       progress_y.push_back(rov.state().y);
@@ -359,6 +373,11 @@ int run_sitl(const SitlOptions& o, SitlSummary* out_summary, std::string* err) {
     }
     if (stuck) break;
     const PlanState ps = sys->planner().state();
+    if (sys->slip_check().gave_up()) {
+      end_reason = "the flight software stopped: slip check tripped " + std::to_string(sys->slip_check().trips()) +
+                   " times (slip_check.gave_up)";
+      break;
+    }
     if (sys->planner().gave_up()) {
       end_reason = "the flight software stopped: no progress (planner.no_progress)";
       break;
@@ -437,6 +456,11 @@ int run_sitl(const SitlOptions& o, SitlSummary* out_summary, std::string* err) {
       .add("moves_slip_no_answer_bounded_lethal", sys->planner().moves_bounded_lethal())
       .add("exits_priced_by_memory", sys->planner().exits_remembered())
       .add("memory_places", static_cast<std::uint64_t>(sys->planner().memory().places()))
+      .add("slip_check_limit_pct", fc.navigation.slip_check.limit_pct)
+      .add("slip_check_trips", static_cast<std::uint64_t>(sys->slip_check().trips()))
+      .add("slip_check_back_outs", sys->slip_check().back_outs())
+      .add("slip_check_back_out_timeouts", sys->slip_check().back_out_timeouts())
+      .add("cells_priced_slip_hazard", sys->planner().cells_slip_hazard())
       .add("deadline_overruns", s.deadline_overruns)
       .add("heap_allocations_after_init", s.heap_allocations_after_init)
       .add("heap_counting_active", heap::counting_works())

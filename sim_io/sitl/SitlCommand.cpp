@@ -50,6 +50,10 @@ Job declare_sitl(CLI::App& cmd) {
   cmd.add_flag("--no-answer-flat", o->no_answer_flat,
                "price a move the slip model has no answer for by the rule before (2.0 and the uphill bound) "
                "instead of its nearest answer (docs/planning.md)");
+  cmd.add_option("--slip-check-pct", c.slip_check_pct,
+                 "slip check limit (slip X % over 0.6 m commanded: stop, mark, back out, replan; 0: off; "
+                 "default: the flight's 40 with --planner slip or oracle, off with geometric)")
+      ->check(CLI::Range(0.0, 100.0));
   cmd.add_option("--save-models", c.save_models_dir, "write the learned slip.model here at the end (with --learn)");
   cmd.add_option("--camera-hz", c.camera_hz, "stereo pairs per second")->check(CLI::Range(0.2, 10.0));
   cmd.add_flag("--no-images", o->no_images, "fly the stereo pairs but do not store them in the stream");
