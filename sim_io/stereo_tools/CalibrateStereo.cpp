@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <fstream>
 #include <memory>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
@@ -16,6 +17,7 @@
 #include "components/stereo/CalibrationYaml.hpp"
 #include "sim_io/app/Commands.hpp"
 #include "sim_io/ground/GroundWriters.hpp"
+#include "sim_io/stereo_tools/ImageList.hpp"
 
 namespace slipnav::ground {
 namespace {
@@ -49,33 +51,30 @@ void copy_mat(const cv::Mat& m, double* out, int n) {
 
 bool read_image_list(const std::string& path, std::vector<std::pair<std::string, std::string>>* pairs,
                      std::string* error) {
-  try {
-    cv::FileStorage fs(path, cv::FileStorage::READ);
-    if (!fs.isOpened()) {
-      *error = "cannot open " + path;
-      return false;
-    }
-    const cv::FileNode n = fs.getFirstTopLevelNode();
-    if (n.type() != cv::FileNode::SEQ) {
-      *error = path + ": not an image list";
-      return false;
-    }
-    std::vector<std::string> names;
-    for (const auto& it : n) names.push_back(static_cast<std::string>(it));
-    if (names.size() < 2 || names.size() % 2 != 0) {
-      *error = path + ": the list needs left/right pairs";
-      return false;
-    }
-    const std::string dir = folder_of(path);
-    for (std::size_t i = 0; i + 1 < names.size(); i += 2) {
-      auto resolve = [&dir](const std::string& f) { return f.empty() || f[0] == '/' ? f : dir + "/" + f; };
-      pairs->emplace_back(resolve(names[i]), resolve(names[i + 1]));
-    }
-    return true;
-  } catch (const cv::Exception& e) {
-    *error = std::string("OpenCV: ") + e.what();
+  std::ifstream in(path, std::ios::binary);
+  std::string text(kImageListMaxBytes + 1, '\0');
+  if (!in) {
+    *error = "cannot open " + path;
     return false;
   }
+  in.read(&text[0], static_cast<std::streamsize>(text.size()));
+  text.resize(static_cast<std::size_t>(in.gcount()));
+  std::vector<std::string> names;
+  std::string why;
+  if (in.bad() || !parse_image_list(text, &names, &why)) {
+    *error = path + ": not an image list (" + (in.bad() ? std::string("read error") : why) + ")";
+    return false;
+  }
+  if (names.size() < 2 || names.size() % 2 != 0) {
+    *error = path + ": the list needs left/right pairs";
+    return false;
+  }
+  const std::string dir = folder_of(path);
+  for (std::size_t i = 0; i + 1 < names.size(); i += 2) {
+    auto resolve = [&dir](const std::string& f) { return f[0] == '/' ? f : dir + "/" + f; };
+    pairs->emplace_back(resolve(names[i]), resolve(names[i + 1]));
+  }
+  return true;
 }
 
 bool list_folder_pairs(const std::string& dir, std::vector<std::pair<std::string, std::string>>* pairs,

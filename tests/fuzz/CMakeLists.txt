@@ -15,6 +15,7 @@ slipnav_add_fuzzer(NAME fuzz_slip_model SOURCES ${_d}/fuzz_slip_model.cpp
   LIBS slipnav_slip_regressor slipnav_lwpr slipnav_os)
 slipnav_add_fuzzer(NAME fuzz_calibration SOURCES ${_d}/fuzz_calibration.cpp
   ${PROJECT_SOURCE_DIR}/components/stereo/StereoCalibration.cpp LIBS slipnav_stream)
+slipnav_add_fuzzer(NAME fuzz_image_list SOURCES ${_d}/fuzz_image_list.cpp LIBS slipnav_image_list opencv_core)
 slipnav_add_fuzzer(NAME fuzz_png SOURCES ${_d}/fuzz_png.cpp LIBS slipnav_stream)
 slipnav_add_fuzzer(NAME fuzz_dbc SOURCES ${_d}/fuzz_dbc.cpp LIBS slipnav_dbc)
 slipnav_add_fuzzer(NAME fuzz_vo SOURCES ${_d}/fuzz_vo.cpp LIBS slipnav_vo)

@@ -1,0 +1,1 @@
+<opencv_storage><l><x>a</x></l></opencv_storage>

@@ -1,0 +1,4 @@
+%YAML:1.0
+---
+image:
+   - left                                                      -$left0</1

@@ -1,0 +1,3 @@
+%YAML:1.
+image:
+- aaaaaaaaaaaaaaaaaaaa   - - ight 0

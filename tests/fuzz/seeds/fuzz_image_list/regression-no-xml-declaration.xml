@@ -1,0 +1,5 @@
+<opencv_storage>
+<imagelist>
+"g"
+</imagelist>
+</opencv_storage>
