@@ -56,4 +56,11 @@ models:
 
 pose:
   source: vo                 # vo (stereo VO; wheels + IMU where it fails) | wheel (wheels + IMU) | stream (image_dir's pose.txt)
-# crc32: c746eae7
+
+navigation:
+  enabled: false             # true: the onboard planner drives to the goal (DRIVE_CMD on the bus); false: the drive controller does
+  # goal_x_m: 10.0           # the goal, world frame (m); both required when enabled
+  # goal_y_m: 0.0
+  max_speed_mps: 0.2         # the path follower's top speed, (0, 5] m/s
+  slip_check_pct: 40         # stop, back out and replan when slip over 0.6 m exceeds this; 0 = no slip check
+# crc32: c57cfa62

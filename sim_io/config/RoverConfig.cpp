@@ -250,7 +250,39 @@ void read_all(Reader& r, RoverConfig& c) {
   r.read_string("models.stereo_calibration", c.models.stereo_calibration);
   r.read_bool("models.learn_online", c.models.learn_online);
   r.read_choice("pose.source", c.pose.source, {"vo", "wheel", "stream"});
+
+  r.read_bool("navigation.enabled", c.navigation.enabled);
+  r.read_double("navigation.goal_x_m", c.navigation.goal_x_m, -1e6, 1e6);
+  r.read_double("navigation.goal_y_m", c.navigation.goal_y_m, -1e6, 1e6);
+  r.read_double("navigation.max_speed_mps", c.navigation.max_speed_mps, 0.0, 5.0, true);
+  r.read_double("navigation.slip_check_pct", c.navigation.slip_check_pct, 0.0, 100.0);
   r.check_unknown();
+}
+
+// The navigation keys' cross rules (the reader checked each value's range; a config filled in code,
+// as by `slipnav run --out`, is checked here again).
+bool validate_navigation(const NavigationKeys& n, ConfigError& error) {
+  auto fail = [&](const char* key, const std::string& reason) {
+    error.key = key;
+    error.reason = reason;
+    return false;
+  };
+  const bool x_given = n.goal_x_m == n.goal_x_m, y_given = n.goal_y_m == n.goal_y_m;  // not NaN
+  if (x_given && (!std::isfinite(n.goal_x_m) || std::fabs(n.goal_x_m) > 1e6)) {
+    return fail("navigation.goal_x_m", "must be a finite number of metres in [-1e6, 1e6]");
+  }
+  if (y_given && (!std::isfinite(n.goal_y_m) || std::fabs(n.goal_y_m) > 1e6)) {
+    return fail("navigation.goal_y_m", "must be a finite number of metres in [-1e6, 1e6]");
+  }
+  if (x_given != y_given) {
+    return fail(x_given ? "navigation.goal_y_m" : "navigation.goal_x_m", "the goal needs both goal_x_m and goal_y_m");
+  }
+  if (n.enabled && !x_given) return fail("navigation.goal_x_m", "required when navigation.enabled (the goal, world frame)");
+  if (!(n.max_speed_mps > 0.0 && n.max_speed_mps <= 5.0)) return fail("navigation.max_speed_mps", "must be in (0, 5]");
+  if (!(n.slip_check_pct >= 0.0 && n.slip_check_pct <= 100.0)) {
+    return fail("navigation.slip_check_pct", "must be in [0, 100] (0: no slip check)");
+  }
+  return true;
 }
 
 }  // namespace
@@ -305,6 +337,7 @@ bool validate_rover_config(const RoverConfig& c, ConfigError& error) {
   if (c.pose.source == "stream" && c.camera.source != "image_dir") {
     return fail("pose.source", "stream needs camera.source image_dir (its pose.txt); use vo or wheel");
   }
+  if (!validate_navigation(c.navigation, error)) return false;
   if (c.record.enabled && c.record.out_dir.empty()) return fail("record.out_dir", "required when record.enabled");
   if (c.record.run_name.find('/') != std::string::npos) return fail("record.run_name", "must not contain '/'");
   const struct {

@@ -15,6 +15,7 @@
 // Adding a key: a field here with its default, one read_*() line in RoverConfig.cpp (which also
 // makes it a known key), a line in toolchain/rover.yaml and docs/deploy.md.
 #include <cstdint>
+#include <limits>
 #include <string>
 
 namespace slipnav::config {
@@ -76,6 +77,18 @@ struct PoseConfig {
   std::string source = "vo";  // vo (stereo VO, wheels + IMU when it fails) | wheel | stream (image_dir pose.txt)
 };
 
+// Onboard navigation (FlightConfig::navigation): the planner plans to the goal and the path follower
+// sends its commands on the bus (DRIVE_CMD, DriveCommandPublisher). Off by default: with it off the
+// rover's own drive controller commands the wheels, as before.
+struct NavigationKeys {
+  bool enabled = false;
+  double goal_x_m = std::numeric_limits<double>::quiet_NaN();  // world frame; NaN: not given
+  double goal_y_m = std::numeric_limits<double>::quiet_NaN();  // required when enabled
+  double max_speed_mps = 0.2;   // = PathFollowerConfig's default, (0, 5]
+  double slip_check_pct = 40.0;  // = SlipCheckConfig::limit_pct's default; 0: no slip check, [0, 100]
+  bool has_goal() const { return goal_x_m == goal_x_m && goal_y_m == goal_y_m; }  // neither NaN
+};
+
 struct RoverConfig {
   int config_version = 1;           // must be 1
   std::string source_path;          // the file this was read from (empty for defaults)
@@ -90,6 +103,7 @@ struct RoverConfig {
   RecordConfig record;
   ModelsConfig models;
   PoseConfig pose;
+  NavigationKeys navigation;
 
   // A model file's full path: name as is when absolute, else models.dir/name; "" when name is "".
   std::string model_path(const std::string& name) const;

@@ -3,6 +3,7 @@
 
 #include <cstdio>
 #include <fstream>
+#include <limits>
 #include <sstream>
 #include <string>
 
@@ -144,6 +145,60 @@ TEST(RoverConfig, TheShippedDefaultFileIsValidAndEqualsTheBuiltInDefaults) {
   EXPECT_EQ(c.rover.ticks_per_rev, d.rover.ticks_per_rev);
   EXPECT_EQ(c.camera.channels, d.camera.channels);
   EXPECT_EQ(c.camera.sync, d.camera.sync);
+  EXPECT_FALSE(c.navigation.enabled);
+  EXPECT_FALSE(c.navigation.has_goal());
+  EXPECT_EQ(c.navigation.max_speed_mps, d.navigation.max_speed_mps);
+  EXPECT_EQ(c.navigation.slip_check_pct, d.navigation.slip_check_pct);
+}
+
+TEST(RoverConfig, ReadsTheNavigationKeys) {
+  const RoverConfig off = parse_ok("tick_hz: 100\n");
+  EXPECT_FALSE(off.navigation.enabled);
+  EXPECT_FALSE(off.navigation.has_goal());
+  EXPECT_DOUBLE_EQ(off.navigation.max_speed_mps, 0.2);
+  EXPECT_DOUBLE_EQ(off.navigation.slip_check_pct, 40.0);
+  const RoverConfig c = parse_ok(
+      "navigation:\n  enabled: true\n  goal_x_m: 12.5\n  goal_y_m: -3\n  max_speed_mps: 0.15\n  slip_check_pct: 0\n");
+  EXPECT_TRUE(c.navigation.enabled);
+  ASSERT_TRUE(c.navigation.has_goal());
+  EXPECT_DOUBLE_EQ(c.navigation.goal_x_m, 12.5);
+  EXPECT_DOUBLE_EQ(c.navigation.goal_y_m, -3.0);
+  EXPECT_DOUBLE_EQ(c.navigation.max_speed_mps, 0.15);
+  EXPECT_DOUBLE_EQ(c.navigation.slip_check_pct, 0.0);
+  // A goal without navigation is kept (and does nothing): switching navigation on is one key.
+  const RoverConfig g = parse_ok("navigation:\n  goal_x_m: 1\n  goal_y_m: 2\n");
+  EXPECT_FALSE(g.navigation.enabled);
+  EXPECT_TRUE(g.navigation.has_goal());
+}
+
+TEST(RoverConfig, RefusesBadNavigationKeysNamingTheKey) {
+  const std::string on = "navigation:\n  enabled: true\n";
+  expect_refused(on, "navigation.goal_x_m", "required when navigation.enabled");
+  expect_refused(on + "  goal_x_m: 3\n", "navigation.goal_y_m", "both goal_x_m and goal_y_m");
+  expect_refused(on + "  goal_y_m: 3\n", "navigation.goal_x_m", "both goal_x_m and goal_y_m");
+  expect_refused(on + "  goal_x_m: .nan\n  goal_y_m: 0\n", "navigation.goal_x_m", "must be in");
+  expect_refused(on + "  goal_x_m: 0\n  goal_y_m: .inf\n", "navigation.goal_y_m", "must be in");
+  expect_refused(on + "  goal_x_m: 2e6\n  goal_y_m: 0\n", "navigation.goal_x_m", "must be in");
+  expect_refused(on + "  goal_x_m: east\n  goal_y_m: 0\n", "navigation.goal_x_m", "expects a number");
+  expect_refused(on + "  goal_x_m: 1\n  goal_y_m: 0\n  max_speed_mps: -0.1\n", "navigation.max_speed_mps", "(0, 5]");
+  expect_refused(on + "  goal_x_m: 1\n  goal_y_m: 0\n  max_speed_mps: 0\n", "navigation.max_speed_mps", "(0, 5]");
+  expect_refused(on + "  goal_x_m: 1\n  goal_y_m: 0\n  slip_check_pct: -1\n", "navigation.slip_check_pct", "[0, 100]");
+  expect_refused(on + "  goal_x_m: 1\n  goal_y_m: 0\n  slip_check_pct: 150\n", "navigation.slip_check_pct", "[0, 100]");
+  expect_refused("navigation:\n  enabled: maybe\n", "navigation.enabled", "true/false");
+  expect_refused("navigation:\n  goal: 1\n", "navigation.goal", "unknown key");
+  expect_refused("navigation: on\n", "navigation", "expects a map");
+  // A config filled in code (slipnav run --out re-validates) is held to the same rules.
+  RoverConfig c;
+  c.navigation.enabled = true;
+  ConfigError e;
+  EXPECT_FALSE(validate_rover_config(c, e));
+  EXPECT_EQ(e.key, "navigation.goal_x_m");
+  c.navigation.goal_x_m = 1.0;
+  c.navigation.goal_y_m = std::numeric_limits<double>::infinity();
+  EXPECT_FALSE(validate_rover_config(c, e));
+  EXPECT_EQ(e.key, "navigation.goal_y_m");
+  c.navigation.goal_y_m = 0.0;
+  EXPECT_TRUE(validate_rover_config(c, e)) << e.message();
 }
 
 TEST(RoverConfig, RefusesBadValuesNamingTheKey) {

@@ -86,6 +86,7 @@ class FlightSystemProgram final : public FlightProgram {
   std::uint64_t pose_write_errors_ = 0;
   bool recording_ = false;
   bool learning_ = true;
+  bool navigation_ = false;
   PoseSourceMode pose_source_ = PoseSourceMode::Vo;
   std::string record_dir_;
   std::string startup_note_;
@@ -156,6 +157,18 @@ bool FlightSystemProgram::init(const OnboardContext& ctx, std::string& why) {
   (void)parse_pose_source(cfg.pose.source.c_str(), &fc.pose_source);  // validated: vo | wheel | stream
   pose_source_ = fc.pose_source;
   fc.learning = learning_;
+  // navigation: the planner plans to the goal, the follower's commands leave as DRIVE_CMD.
+  const config::NavigationKeys& nav = cfg.navigation;
+  navigation_ = nav.enabled;
+  fc.command_drive = nav.enabled;
+  fc.navigation.enabled = nav.enabled;
+  if (nav.enabled) {
+    fc.navigation.planner.has_goal = true;
+    fc.navigation.planner.goal_x_m = nav.goal_x_m;
+    fc.navigation.planner.goal_y_m = nav.goal_y_m;
+    fc.navigation.follower.max_speed_mps = nav.max_speed_mps;
+    fc.navigation.slip_check.limit_pct = nav.slip_check_pct;
+  }
 
   // CAN: SocketCAN, then (recording) every received frame to can.log, then the playback anchor.
   iface_ = cfg.can.interface;
@@ -459,6 +472,16 @@ void FlightSystemProgram::summarize(ground::JsonObject& j) const {
         .add("vo_pose_records_dropped", s.vo_pose_records().dropped())
         .add("vo_pose_write_errors", pose_write_errors_)
         .add("vo_failures", s.vo().engine().counters().failures);
+  }
+  j.add("navigation", navigation_);
+  if (navigation_) {
+    const DrivePublisherStats& d = s.drive_publisher().stats();
+    j.add("planner_replans", s.planner().replans())
+        .add("planner_no_path_plans", s.planner().no_path_plans())
+        .add("drive_commands_sent", d.commands_sent)
+        .add("drive_send_failures", d.send_failures)
+        .add("drive_timeouts", d.timeouts)
+        .add("slip_check_trips", static_cast<std::uint64_t>(s.slip_check().trips()));
   }
   j.add("slip_model_fields", static_cast<std::uint64_t>(system_->regressor().total_fields()))
       .add("slip_model_saved", slip_model_saved_)

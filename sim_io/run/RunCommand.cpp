@@ -61,6 +61,15 @@ int run_mode(const CLI::App& cmd, const RunCliOptions& o) {
   }
   if (o.check || o.stamp) {
     std::printf("slipnav run: %s: configuration ok\n", o.config.c_str());
+    const config::NavigationKeys& nav = cfg.navigation;
+    if (nav.enabled) {
+      char check[32] = "off";
+      if (nav.slip_check_pct > 0.0) std::snprintf(check, sizeof check, "%.1f %%", nav.slip_check_pct);
+      std::printf("slipnav run: navigation on: goal (%.3f, %.3f) m (world frame), max speed %.3f m/s, slip check %s\n",
+                  nav.goal_x_m, nav.goal_y_m, nav.max_speed_mps, check);
+    } else {
+      std::printf("slipnav run: navigation off (the rover's drive controller commands the wheels)\n");
+    }
     return kExitOk;
   }
   run::RunOptions options;

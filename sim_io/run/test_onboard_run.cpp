@@ -8,6 +8,7 @@
 #include <string>
 #include <thread>
 
+#include "components/flight/FlightSystem.hpp"
 #include "platform/alloc/CountingAllocator.hpp"
 #include "sim_io/run/OnboardRun.hpp"
 
@@ -184,6 +185,16 @@ TEST(OnboardRun, UncreatableRecordDirIsRefused) {
 
 namespace slipnav::run {
 namespace {
+
+// rover.yaml's navigation defaults are the flight topology's own (a file without the keys flies as sitl).
+TEST(FlightProgram, NavigationKeysDefaultToTheFlightDefaults) {
+  const config::NavigationKeys keys;
+  EXPECT_FALSE(keys.enabled);
+  EXPECT_FALSE(keys.has_goal());
+  EXPECT_EQ(keys.max_speed_mps, PathFollowerConfig{}.max_speed_mps);
+  EXPECT_EQ(keys.slip_check_pct, SlipCheckConfig{}.limit_pct);
+  EXPECT_FALSE(FlightConfig{}.navigation.enabled);
+}
 
 // The flight program refuses what it cannot fly before it opens anything, naming the key; the run
 // then exits 2 (a refused configuration) and never reaches the loop.
