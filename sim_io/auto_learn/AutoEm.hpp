@@ -17,7 +17,7 @@
 // Regularisation (documented in docs/slip.md): covariance + cov_floor·I (features standardised
 // to unit spread); σ_j ≥ min_sigma_pct; ridge λ on the non-constant θ; a component whose weight
 // falls below min_component_examples is re-seeded at the worst-explained example (counted), at most
-// max_reseeds times per restart. Bad input (non-finite values, fewer than min_examples_per_component
+// max_reseeds times per restart (Gate::Discriminative drops it instead: K effective < K). Bad input (non-finite values, fewer than min_examples_per_component
 // · K examples, K out of range) is refused with a message, never a NaN model.
 #include <cstdint>
 #include <string>
@@ -110,6 +110,7 @@ struct EmResult {
   int restarts_run = 0;
   int winner = -1;                 // index of the winning restart (labels: 0)
   int reseeded = 0;                // components re-seeded in the winning restart
+  int components_dropped = 0;      // Gate::Discriminative: components that emptied and were dropped (K effective = components.size())
   std::vector<double> restart_log_likelihoods;
   std::vector<double> restart_predictive_log_likelihoods;
   std::vector<double> restart_cv_log_likelihoods;  // Select::CrossValidated: every restart's score

@@ -176,7 +176,7 @@ struct GateRun {
   double objective = -kInf;
   double predictive_ll = -kInf;
   std::vector<double> trace;
-  int iterations = 0, reseeded = 0, decreases = 0, refused = 0, newton = 0;
+  int iterations = 0, dropped = 0, decreases = 0, refused = 0, newton = 0;
   bool converged = false, ok = false;
   const char* why = "not run";
 };
@@ -195,21 +195,6 @@ double gem_step(const EmData& d, const EmConfig& cfg, int newton_steps, bool che
   }
   return gate_conditional_ll(d, f.gate.w, f.gate.b, f.comps, &f.resp) - prior_penalty(f.gate, cfg.gate_prior) -
          theta_penalty(cfg, f.comps);
-}
-
-// Per example the log of its best component's g N: re-seeding gives an emptied component the
-// worst-explained examples.
-Eigen::VectorXd best_log(const EmData& d, const GateRun& f) {
-  const Eigen::MatrixXd lg = log_gate(d.x, f.gate);
-  Eigen::VectorXd best = Eigen::VectorXd::Constant(d.x.rows(), -kInf);
-  for (Eigen::Index i = 0; i < d.x.rows(); ++i) {
-    for (std::size_t j = 0; j < f.comps.size(); ++j) {
-      const double v = lg(i, static_cast<Eigen::Index>(j)) +
-                       detail::log_slip(f.comps[j], d.pitch_deg[static_cast<std::size_t>(i)], d.slip_pct[static_cast<std::size_t>(i)]);
-      best[i] = std::max(best[i], v);
-    }
-  }
-  return best;
 }
 
 // The pitch range each expert learned from (responsibility > 0.5; none: every example's), as
@@ -244,8 +229,40 @@ double clamped_predictive_ll(const EmData& d, const GateRun& f) {
   return total;
 }
 
+// Drops every component whose responsibilities sum to less than cfg.min_examples_per_component:
+// its column of the responsibilities (each example's rest renormalised), its gate row and its
+// expert. The conditional likelihood lets a component the experts do not need lose its gate mass;
+// re-seeding it with the worst-explained examples (the generative fit's rule) only resurrected it
+// until the limit and refused the fit (docs/slip.md §7: mars-yard 301,302/401 at K = 5). Keeps at
+// least one component. Returns how many were dropped.
+int drop_empty(const EmConfig& cfg, GateRun& f) {
+  int dropped = 0;
+  for (Eigen::Index j = f.resp.cols() - 1; j >= 0 && f.resp.cols() > 1; --j) {
+    if (detail::sum_of(f.resp.col(j)) >= cfg.min_examples_per_component) continue;
+    const Eigen::Index k = f.resp.cols(), tail = k - 1 - j;
+    f.resp.block(0, j, f.resp.rows(), tail) = f.resp.rightCols(tail).eval();
+    f.resp.conservativeResize(Eigen::NoChange, k - 1);
+    f.gate.w.block(j, 0, tail, f.gate.w.cols()) = f.gate.w.bottomRows(tail).eval();
+    f.gate.w.conservativeResize(k - 1, Eigen::NoChange);
+    f.gate.b.segment(j, tail) = f.gate.b.tail(tail).eval();
+    f.gate.b.conservativeResize(k - 1);
+    f.comps.erase(f.comps.begin() + j);
+    ++dropped;
+  }
+  for (Eigen::Index i = 0; dropped > 0 && i < f.resp.rows(); ++i) {
+    const double s = detail::sum_of(f.resp.row(i).transpose());
+    if (s > 0) {
+      f.resp.row(i) /= s;
+    } else {
+      f.resp.row(i).setConstant(1.0 / static_cast<double>(f.resp.cols()));
+    }
+  }
+  return dropped;
+}
+
 // Generalised EM from a start's responsibilities, until L changes by less than cfg.tolerance of
-// itself (at most cfg.max_iterations). A decrease of L outside a re-seeding is counted.
+// itself (at most cfg.max_iterations). A component that empties is dropped (drop_empty); a
+// decrease of L outside a drop is counted.
 GateRun run_gate(const EmData& d, const EmConfig& cfg, const Eigen::MatrixXd& init) {
   GateRun f;
   const Eigen::Index k = init.cols();
@@ -256,10 +273,8 @@ GateRun run_gate(const EmData& d, const EmConfig& cfg, const Eigen::MatrixXd& in
   double prev = gem_step(d, cfg, kFirstNewtonSteps, false, f);
   f.trace.push_back(prev);
   for (int it = 0; it < cfg.max_iterations; ++it) {
-    const int r = detail::reseed_empty(cfg, best_log(d, f), f.resp);
-    f.reseeded += r;
-    f.why = "components kept emptying";
-    if (f.reseeded > cfg.max_reseeds) return f;
+    const int r = drop_empty(cfg, f);
+    f.dropped += r;
     const double obj = gem_step(d, cfg, cfg.gate_newton_steps, r == 0, f);
     f.iterations = it + 1;
     f.why = "the conditional log-likelihood is not finite";
@@ -383,7 +398,7 @@ bool fit_gated(const EmData& d, const EmConfig& cfg, EmResult& out) {
   out.predictive_log_likelihood = best.predictive_ll;
   out.iterations = best.iterations;
   out.converged = best.converged;
-  out.reseeded = best.reseeded;
+  out.components_dropped = best.dropped;
   out.gate_w = best.gate.w;
   out.gate_b = best.gate.b;
   out.objective_trace = best.trace;

@@ -574,7 +574,7 @@ bool learn_auto(const LearnAutoOptions& o, LearnAutoReport& rep, std::string* er
   }
 
   // Held-out streams through the flight topology, model frozen.
-  double sse = 0;
+  double sse = 0, driven_sse = 0;
   std::string per_stream = "{";
   if (o.replay_test) {
     for (const std::string& s : o.test_streams) {
@@ -599,6 +599,13 @@ bool learn_auto(const LearnAutoOptions& o, LearnAutoReport& rep, std::string* er
       // Through the JSON writer: a stream with no scored pair has a NaN RMSE, which must be null.
       ground::JsonObject sj;
       sj.add("slip_x_rmse_pct", sum.slip_x_rmse_pct).add("slip_pairs", static_cast<std::uint64_t>(sum.slip_pairs));
+      if (sum.driven_slip_pairs > 0) sj.add("slip_x_rmse_driven_heading_pct", sum.driven_slip_x_rmse_pct);
+      else sj.add_null("slip_x_rmse_driven_heading_pct");
+      sj.add("driven_slip_pairs", static_cast<std::uint64_t>(sum.driven_slip_pairs));
+      if (sum.driven_slip_pairs > 0) {
+        driven_sse += sum.driven_slip_x_rmse_pct * sum.driven_slip_x_rmse_pct * static_cast<double>(sum.driven_slip_pairs);
+        rep.driven_slip_pairs += sum.driven_slip_pairs;
+      }
       per_stream += (per_stream.size() > 1 ? ", " : "") + ground::json_string(base_name(s)) + ": " + sj.str(0);
       if (sum.slip_pairs > 0) {
         sse += sum.slip_x_rmse_pct * sum.slip_x_rmse_pct * static_cast<double>(sum.slip_pairs);
@@ -606,16 +613,23 @@ bool learn_auto(const LearnAutoOptions& o, LearnAutoReport& rep, std::string* er
       }
     }
     if (rep.slip_pairs > 0) rep.slip_x_rmse_pct = std::sqrt(sse / static_cast<double>(rep.slip_pairs));
+    if (rep.driven_slip_pairs > 0) {
+      rep.driven_slip_x_rmse_pct = std::sqrt(driven_sse / static_cast<double>(rep.driven_slip_pairs));
+    }
   }
   per_stream += "}";
 
   ground::JsonObject j;
   j.add("supervision", supervision_name(o.em.supervision))
       .add("method", o.method)
-      .add("components", static_cast<int>(rep.fit.components.size()));
+      .add("components", static_cast<int>(rep.fit.components.size()))
+      .add("components_requested", o.em.components);
   if (rep.slip_x_rmse_pct >= 0) j.add("slip_x_rmse_pct", rep.slip_x_rmse_pct);
   else j.add_null("slip_x_rmse_pct");
   j.add("slip_pairs", rep.slip_pairs).add_raw("slip_x_rmse_pct_by_stream", per_stream);
+  if (rep.driven_slip_x_rmse_pct >= 0) j.add("slip_x_rmse_driven_heading_pct", rep.driven_slip_x_rmse_pct);
+  else j.add_null("slip_x_rmse_driven_heading_pct");
+  j.add("driven_slip_pairs", rep.driven_slip_pairs);
   if (rep.terrain_agreement >= 0) j.add("terrain_agreement", rep.terrain_agreement);
   else j.add_null("terrain_agreement");
   j.add("train_terrain_agreement", rep.train_terrain_agreement)
@@ -637,7 +651,8 @@ bool learn_auto(const LearnAutoOptions& o, LearnAutoReport& rep, std::string* er
         .add("gate_generative_start", o.em.gate_generative_start)
         .add("objective_decreases", rep.fit.objective_decreases)
         .add("expert_updates_refused", rep.fit.expert_updates_refused)
-        .add("gate_newton_steps", rep.fit.gate_newton_steps);
+        .add("gate_newton_steps", rep.fit.gate_newton_steps)
+        .add("components_dropped", rep.fit.components_dropped);
   }
   j
       .add("start_classes", o.start_classes)

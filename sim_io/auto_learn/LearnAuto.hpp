@@ -67,6 +67,10 @@ struct LearnAutoReport {
   std::size_t train_examples = 0, test_examples = 0;
   double slip_x_rmse_pct = -1;          // replay-scored, pooled over the test streams
   std::uint64_t slip_pairs = 0;
+  // The same predictions asked at the heading driven on arrival (replay's slip_x_rmse_driven_heading_pct:
+  // the fair figure for a direction-dependent slope), pooled over its pairs.
+  double driven_slip_x_rmse_pct = -1;
+  std::uint64_t driven_slip_pairs = 0;
   double example_slip_x_rmse_pct = -1;  // per held-out example (features from afar, slope on arrival)
   double knn3_slip_x_rmse_pct = -1;     // baseline: k-NN (k = 3) on (reduced x, pitch) -> slip
   double lwpr_slip_x_rmse_pct = -1;     // baseline: LWPR on (3 PC scores, pitch) -> slip

@@ -348,6 +348,36 @@ TEST(AutoGate, SeparatesTheLookAlikesTheGenerativeEmMerges) {
   EXPECT_LT(r_dis, 0.85 * r_gen) << r_dis << " vs " << r_gen;
 }
 
+// More components than the slip needs, on few examples (docs/slip.md §7: mars-yard 301,302/401, K = 5
+// for 69 examples): the conditional likelihood lets a component the experts do not need lose its
+// gate mass. It is dropped (K effective < K, counted) and the fit goes on; re-seeding it with the
+// worst-explained examples (the generative fit's rule) resurrected it until the limit and refused
+// the fit ("components kept emptying").
+TEST(AutoGate, AComponentThatEmptiesIsDroppedNotReseeded) {
+  const EmData train = make(21, 15), test = make(22, 200);
+  EmConfig c = gated(8, 0.01);
+  EmResult r;
+  ASSERT_TRUE(fit_em(train, c, r)) << r.error;
+  const int k_eff = static_cast<int>(r.components.size());
+  std::printf("K = 8 on %d examples: %d components kept, %d dropped, %d iterations, held-out RMSE %.2f\n",
+              static_cast<int>(train.x.rows()), k_eff, r.components_dropped, r.iterations, heldout_rmse(r, test));
+  EXPECT_LT(k_eff, 8);
+  EXPECT_GE(k_eff, 1);
+  EXPECT_GT(r.components_dropped, 0);
+  EXPECT_EQ(r.gate_w.rows(), k_eff);
+  EXPECT_EQ(r.gate_b.size(), k_eff);
+  EXPECT_EQ(r.resp.cols(), k_eff);
+  for (Eigen::Index j = 0; j < r.resp.cols(); ++j) EXPECT_GE(r.resp.col(j).sum(), c.min_examples_per_component);
+  EXPECT_EQ(r.objective_decreases, 0);
+  EXPECT_TRUE(std::isfinite(r.log_likelihood));
+  EXPECT_LT(heldout_rmse(r, test), 12.0);
+  auto m = std::make_unique<auto_terrain::AutoTerrainModel>();
+  m->dims = 2;
+  std::string err;
+  EXPECT_TRUE(to_flight_components(r, *m, &err)) << err;
+  EXPECT_EQ(m->components, k_eff);
+}
+
 // Flight needs no new file: the gate goes into auto_terrain.model version 1 as the Gaussian
 // posterior it equals (μ_j = w_j, Σ = I, log π_j = b_j + |w_j|²/2 − logsumexp), and the decoded
 // file's vision_posterior answers the gate's g_j(x) to float rounding, also far from the data.
