@@ -15,13 +15,17 @@ true class; learn-auto's basis and ridge, as terrain_oracle.py), one curve for e
 per true class (a class absent from training falls back on the single curve) and scores them on the
 same held-out examples: what knowing the terrain perfectly could be worth on this set.
 Usage: slip_error_budget.py OUT SCENARIO "TRAIN,TRAIN/TEST ..." [SUPERVISIONS]  (default "labels";
-       a supervision may name another OUT as OTHER_OUT:sup, as common_examples.py)."""
+       a supervision may name another OUT as OTHER_OUT:sup, as common_examples.py).
+       slip_error_budget.py --truth STREAMS_ROOT SCENARIO "TRAIN,TRAIN/TEST ..."  (streams at
+       ROOT/SCENARIO-SEED, `slipnav simulate --no-images` is enough): the truth-only part from
+       truth/steps.csv (the first valid step into each new 0.4 m cell, as terrain_oracle.py), plus the
+       noise floor: the measured slip against the simulator's own noise-free slip of that step."""
 import csv
 import glob
 import math
 import sys
 
-from terrain_oracle import fit, predict
+from terrain_oracle import fit, load, predict
 
 
 def model_dir(out, scenario, seed_set, sup, method='gmm'):
@@ -69,7 +73,42 @@ def budget(errors):
     return line
 
 
+def report(rows, pooled):
+    for name, errs in rows:
+        print('  %-26s %s' % (name, budget(errs)))
+        pooled.setdefault(name, []).extend(errs)
+
+
+def report_pooled(pooled):
+    print('pooled:')
+    for name, errs in pooled.items():
+        print('  %-26s %s' % (name, budget(errs)))
+
+
+def truth_main(root, scenario, sets):
+    pooled = {}
+    for seed_set in sets:
+        train_seeds, test_seeds = seed_set.split('/')
+        train = sum((load('%s/%s-%s' % (root, scenario, s), model_slip=True) for s in train_seeds.split(',')), [])
+        test = sum((load('%s/%s-%s' % (root, scenario, s), model_slip=True) for s in test_seeds.split(',')), [])
+        span = spans([(c, y, z) for c, y, z, _ in train])
+        one = fit([(y, z) for _, y, z, _ in train])
+        per = {c: fit([(y, z) for k, y, z, _ in train if k == c]) for c in span}
+        rows = [('one curve', [(predict(one, y) - z, tags(c, y, z, span)) for c, y, z, _ in test]),
+                ('true-class curves', [(predict(per.get(c, one), y) - z, tags(c, y, z, span)) for c, y, z, _ in test]),
+                ('noise floor', [(m - z, tags(c, y, z, span)) for c, y, z, m in test])]
+        counts = {c: sum(1 for k, *_ in train if k == c) for c in sorted(span)}
+        print('%s train %d test %d; train per class %s; test unseen %d; test slip >= 50 %%: %d' % (
+            seed_set, len(train), len(test), counts, sum(1 for c, *_ in test if c not in span),
+            sum(1 for _, _, z, _ in test if z >= 50)))
+        report(rows, pooled)
+    report_pooled(pooled)
+
+
 def main():
+    if sys.argv[1] == '--truth':
+        truth_main(sys.argv[2], sys.argv[3], sys.argv[4].split())
+        return
     out, scenario, sets = sys.argv[1], sys.argv[2], sys.argv[3].split()
     sups = (sys.argv[4] if len(sys.argv) > 4 else 'labels').split()
     pooled = {}
@@ -92,14 +131,15 @@ def main():
                 if r['predicted_slip_x_pct']:
                     ex.append((float(r['predicted_slip_x_pct']) - z, tags(c, y, z, span)))
             rows.append((sup + ' per example', ex))
-            # Replay: the true class by name; learn-auto's class ids are the scenario's order.
-            names = scenario_classes(d)
+            # Replay: the true class of the cell from the held-out stream's truth (the class of the
+            # first step into it; replay's own true_class column names only the classifier's classes).
             rp, seen, driven = [], [], []
             for f in sorted(glob.glob(d + '/replay-*/slip_predictions.csv')):
+                cls = cell_classes('%s/streams/%s' % (out, f.split('/replay-')[1].split('/')[0]))
                 for r in csv.DictReader(open(f)):
                     if r['known'] != '1' or not r['true_slip_x_pct']:
                         continue
-                    c = names.get(r['true_class'], -1)
+                    c = cls.get(cell_of(float(r['cell_x_m']), float(r['cell_y_m'])), -1)
                     z = float(r['true_slip_x_pct'])
                     rp.append((float(r['pred_slip_x_pct']) - z, tags(c, float(r['pitch_deg']), z, span)))
                     if r['driven_slip_x_pct']:
@@ -108,19 +148,20 @@ def main():
             rows.append((sup + ' replay', rp))
             rows.append((sup + ' replay, driven pairs', seen))
             rows.append((sup + ' replay at driven heading', driven))
-        for name, errs in rows:
-            print('  %-26s %s' % (name, budget(errs)))
-            pooled.setdefault(name, []).extend(errs)
-    print('pooled:')
-    for name, errs in pooled.items():
-        print('  %-26s %s' % (name, budget(errs)))
+        report(rows, pooled)
+    report_pooled(pooled)
 
 
-def scenario_classes(d):
-    """true class name -> id, from metrics.json's true_classes (learn-auto's vocabulary: the scenario's
-    class order, which examples.csv's ids index)."""
-    import json
-    return {n: i for i, n in enumerate(json.load(open(d + '/metrics.json'))['true_classes'])}
+def cell_of(x, y):
+    return math.floor(x / 0.4), math.floor(y / 0.4)
+
+
+def cell_classes(stream):
+    """0.4 m cell -> true class of the first step into it."""
+    out = {}
+    for r in csv.DictReader(open(stream + '/truth/steps.csv')):
+        out.setdefault(cell_of(float(r['x_m']), float(r['y_m'])), int(r['class']))
+    return out
 
 
 if __name__ == '__main__':

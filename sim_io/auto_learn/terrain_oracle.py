@@ -57,13 +57,16 @@ def predict(model, y):
     return sum(t * v for t, v in zip(theta, basis(min(max(y, lo), hi))))
 
 
-def load(stream):
+def load(stream, model_slip=False):
+    """(class, pitch deg, slip X %) of the first valid step into each new cell; with model_slip also the
+    simulator's noise-free slip X of that step."""
     out, previous = [], None
     for r in csv.DictReader(open(stream + '/truth/steps.csv')):
         cell = (math.floor(float(r['x_m']) / 0.4), math.floor(float(r['y_m']) / 0.4))
         new, previous = cell != previous, cell
         if r['valid'] == '1' and new:
-            out.append((int(r['class']), math.degrees(float(r['pitch_rad'])), float(r['slip_x_pct'])))
+            e = (int(r['class']), math.degrees(float(r['pitch_rad'])), float(r['slip_x_pct']))
+            out.append(e + (float(r['model_slip_x_pct']),) if model_slip else e)
     return out
 
 
