@@ -34,3 +34,10 @@ add_test(NAME socketcan.run_vs_replay
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_vs_replay.sh $<TARGET_FILE:slipnav> ${_out}/run_vs_replay ${_uml})
 set_tests_properties(socketcan.run_vs_replay PROPERTIES LABELS "socketcan" SKIP_RETURN_CODE 77 TIMEOUT 420
   RUN_SERIAL TRUE)
+
+# rover.yaml's navigation on: `slipnav run` plans and sends its own DRIVE_CMD frames on vcan0; off:
+# none (run_navigation.sh; two short runs in one boot).
+add_test(NAME socketcan.run_navigation
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_navigation.sh $<TARGET_FILE:slipnav> ${_out}/run_navigation ${_uml})
+set_tests_properties(socketcan.run_navigation PROPERTIES LABELS "socketcan" SKIP_RETURN_CODE 77 TIMEOUT 300
+  RUN_SERIAL TRUE)
