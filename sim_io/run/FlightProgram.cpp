@@ -116,6 +116,11 @@ bool FlightSystemProgram::init(const OnboardContext& ctx, std::string& why) {
           "another camera plugs in as a CameraSource, sim_io/run/CameraSource.hpp; docs/deploy.md)";
     return false;
   }
+  if (cfg.navigation.enabled && cfg.camera.source == "none") {
+    // The planner prices the map the cameras build: without one it would drive blind.
+    why = "key 'navigation.enabled': the planner needs a camera (camera.source image_dir or aravis) to map the terrain";
+    return false;
+  }
   if (cfg.camera.source == "image_dir" && dynamic_cast<MonotonicClock*>(&clock_) == nullptr) {
     why = "key 'camera.source': image_dir plays on the monotonic clock (simulated time: `slipnav replay`)";
     return false;

@@ -207,6 +207,11 @@ TEST(FlightProgram, RefusesWhatItCannotFlyNamingTheKey) {
       {"key 'tick_hz'", [](config::RoverConfig& c) { c.tick_hz = 50; }},
       {"key 'can.backend'", [](config::RoverConfig& c) { c.can.backend = "loopback"; }},
       {"key 'camera.source'", [](config::RoverConfig& c) { c.camera.source = "v4l2"; }},
+      {"key 'navigation.enabled'", [](config::RoverConfig& c) {
+         c.navigation.enabled = true;  // with camera.source none: nothing to plan over
+         c.navigation.goal_x_m = 5.0;
+         c.navigation.goal_y_m = 0.0;
+       }},
       {"key 'models.terrain'", [](config::RoverConfig&) {}},
       {"key 'models.terrain'", [](config::RoverConfig& c) {
          c.models.terrain = "/nonexistent/terrain.model";
