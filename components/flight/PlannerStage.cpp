@@ -113,8 +113,9 @@ float PlannerStage::move_slip_cost(const ClassDistribution& classes, double gx, 
     if (answered) {
       ++priced_bounded_;
       if (!(c < kLethalCost)) ++priced_bounded_lethal_;
+      return c;
     }
-    return c;
+    return config_.cost.no_answer_unlearned_worst ? unlearned_cost(classes, pitch, roll) : c;
   }
   const float c = static_cast<float>(config_.cost.no_answer_cost);
   if (!(pitch > 0.0)) return c;  // downhill or level: no bound from gentler slopes
@@ -129,6 +130,21 @@ float PlannerStage::move_slip_cost(const ClassDistribution& classes, double gx, 
     if (!(bound < kLethalCost)) ++priced_bounded_lethal_;
     return bound > c ? bound : c;
   }
+  return c;
+}
+
+// A move no rung answers for (its classes never learned): the worst learned class's price there
+// (TraversalCost.hpp no_answer_unlearned_cost; each class asked alone, forward slip, bounded).
+float PlannerStage::unlearned_cost(const ClassDistribution& classes, double pitch, double roll) {
+  auto ask_class = [&](std::int32_t c, double p, double r, double& slip_pct, double& sigma_pct) {
+    if (!model_.predict(c, SlipAxis::X, p, r, slip_pct, sigma_pct)) return false;
+    if (slip_pct > kMaxSlipPct) slip_pct = kMaxSlipPct;  // the predictor's physical bound
+    return true;
+  };
+  bool answered = false;
+  const float c = no_answer_unlearned_cost(config_.cost, pitch, roll, classes.class_count, ask_class, extra_units_,
+                                           answered);
+  if (answered) ++priced_unlearned_;
   return c;
 }
 

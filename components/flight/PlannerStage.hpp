@@ -99,6 +99,8 @@ class PlannerStage final : public Component {
   // cost.no_answer_nearest by the nearest answer (of which lethal).
   std::uint64_t moves_bounded() const { return priced_bounded_; }
   std::uint64_t moves_bounded_lethal() const { return priced_bounded_lethal_; }
+  // Of those no rung answered: priced by the worst learned class (cost.no_answer_unlearned_worst).
+  std::uint64_t moves_unlearned() const { return priced_unlearned_; }
   PlanState state() const { return path_.state; }
   bool gave_up() const { return gave_up_; }
   // Ground side (figures): the cost layers of the last costing pass, window-relative.
@@ -121,6 +123,7 @@ class PlannerStage final : public Component {
   bool in_slip_hazard(double x_m, double y_m) const;
   void take_hazards(std::int64_t now_ns);
   float move_slip_cost(const ClassDistribution& classes, double gx, double gy, int k);
+  float unlearned_cost(const ClassDistribution& classes, double pitch, double roll);
   void search(const CycleContext& ctx);
   void remember(const PlanResult& r);
   void publish_state(PlanState state, std::int64_t now_ns);
@@ -154,7 +157,7 @@ class PlannerStage final : public Component {
   bool gave_up_ = false;
   std::uint64_t replans_ = 0, no_path_ = 0;
   std::uint64_t priced_known_ = 0, priced_lethal_ = 0, priced_no_answer_ = 0;
-  std::uint64_t priced_bounded_ = 0, priced_bounded_lethal_ = 0;
+  std::uint64_t priced_bounded_ = 0, priced_bounded_lethal_ = 0, priced_unlearned_ = 0;
   std::uint64_t exits_remembered_ = 0;
   Subscription<SlipHazards> hazards_in_;
   SlipHazards hazards_{};

@@ -250,6 +250,50 @@ TEST(Navigation, NoAnswerNearestSendsThePlannerAroundTheRidgeWithinTheReplanBudg
   EXPECT_LE(r.max_used, 3000u + 8u * kNearestRungs);  // one cell's questions past the budget at most
 }
 
+// Never-driven terrain (TraversalCostConfig::no_answer_unlearned_worst): a model that learned sand
+// only (SupportLimitedSlip's class 1), so soil has no field at all. Without the rule every soil move
+// costs 2.0; with it soil is priced as the worst learned class (sand) would be there: level soil
+// 0.05 (0 % + σ 1 %), uphill on the 25-degree soil ridge 3.0 (sand's lethal answer at 12.5 degrees,
+// capped: never lethal), counted, every question charged.
+TEST(Navigation, NeverDrivenTerrainIsPricedByTheWorstLearnedClassAndCounted) {
+  struct SandOnly final : public SlipModel {
+    SupportLimitedSlip inner;
+    bool predict(std::int32_t c, SlipAxis axis, double pitch, double roll, double& slip, double& sigma) const override {
+      return c == 1 && inner.predict(c, axis, pitch, roll, slip, sigma);
+    }
+  } learned;
+  PlannerConfig flat, worst;
+  worst.cost.no_answer_unlearned_worst = true;
+  Rig a(true, 20.0, 0.0, &learned, flat);
+  Rig b(true, 20.0, 0.0, &learned, worst);
+  a.run(100);
+  b.run(100);
+  ASSERT_EQ(b.planner->state(), PlanState::Following);
+  EXPECT_EQ(a.planner->moves_unlearned(), 0u);
+  EXPECT_GT(b.planner->moves_unlearned(), 0u);
+  const std::int32_t n = b.planner->window_cells();
+  const auto cells = static_cast<std::size_t>(n) * static_cast<std::size_t>(n);
+  auto cost = [&](const Rig& r, double x, double y, int k) {
+    const double h = r.map.cell_m();
+    const auto ix = static_cast<std::int32_t>(std::floor(x / h) - static_cast<double>(r.map.origin_gx()));
+    const auto iy = static_cast<std::int32_t>(std::floor(y / h) - static_cast<double>(r.map.origin_gy()));
+    EXPECT_TRUE(ix > 0 && iy > 0 && ix < n && iy < n);
+    return r.planner->directional_costs()[static_cast<std::size_t>(k) * cells + static_cast<std::size_t>(iy * n + ix)];
+  };
+  int up = -1;
+  for (int k = 0; k < 8; ++k) {
+    if (kMoveDx[k] == 1 && kMoveDy[k] == 0) up = k;
+  }
+  ASSERT_GE(up, 0);
+  EXPECT_FLOAT_EQ(cost(a, -2.9, -4.9, up), 2.0f);  // level soil, flat rule
+  EXPECT_NEAR(cost(b, -2.9, -4.9, up), 0.05f, 1e-6);
+  EXPECT_FLOAT_EQ(cost(a, 3.1, -4.9, up), 2.0f);  // up the soil ridge
+  EXPECT_FLOAT_EQ(cost(b, 3.1, -4.9, up), 3.0f);
+  b.run(300);
+  EXPECT_GE(b.planner->replans(), 3u);
+  EXPECT_LE(b.max_used, 3000u + 8u * (kNearestRungs + 2u * (1u + kNearestRungs)));  // one cell's questions past
+}
+
 TEST(Navigation, ReplanIsChargedAndSpansRuns) {
   Rig r(true);
   r.run(10);  // one planner run: 3000 units cost 333 of 900 cells, no plan yet

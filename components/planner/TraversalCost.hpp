@@ -18,9 +18,11 @@
 // (then it is lethal). A planner that trusted far false obstacles boxed itself in.
 // A lethal move is never made: the planner does not enter a cell along a heading whose
 // pessimistic predicted slip exceeds lethal_slip_pct.
+#include <cmath>
 #include <cstdint>
 
 #include "components/interfaces/Slip.hpp"
+#include "components/interfaces/Terrain.hpp"
 #include "components/slip_map/SlipMap.hpp"
 
 namespace slipnav {
@@ -38,6 +40,11 @@ struct TraversalCostConfig {
   // (docs/planning.md "No-answer moves priced from the nearest answer": measured on both).
   bool no_answer_nearest = true;
   double no_answer_penalty_pct_per_deg = 2.0;  // slip assumed added per degree the slopes were moved
+  // A "no valid answer" move no rung answers either (a class the model never learned) priced by
+  // the worst answer of any learned class (no_answer_unlearned_cost below); false: no_answer_cost
+  // (docs/planning.md "Never-driven terrain priced from the worst learned class": measured on both).
+  bool no_answer_unlearned_worst = false;
+  double unlearned_floor_cost = 0.0;  // that price is at least this (no_answer_cost: it only raises)
   SlipCostConfig slip{};
 };
 
@@ -84,6 +91,50 @@ float no_answer_nearest_cost(const TraversalCostConfig& config, double pitch_rad
     }
   }
   return static_cast<float>(config.no_answer_cost);
+}
+
+// Never-driven terrain (TraversalCostConfig::no_answer_unlearned_worst; docs/planning.md "Never-driven
+// terrain priced from the worst learned class"): a move whose classes no rung answers for is priced
+// as the worst learned class would be there. Each class c < class_count is asked alone
+// (ask_class(c, pitch, roll, slip_pct, sigma_pct) -> bool, one work unit each, in `questions`) at the
+// move's own slopes (slip cost weight · max(0, μ + k σ)), else at the nearest rungs (as
+// no_answer_nearest_cost); the dearest answer prices the move, capped at the lethal slip's cost and
+// never lethal (what other terrain does is no proof), at least unlearned_floor_cost. Stops once a
+// class reaches the cap. No class
+// answers: no_answer_cost, answered false. Bounded: at most (1 + kNearestRungs) questions a class.
+template <class AskClass>
+float no_answer_unlearned_cost(const TraversalCostConfig& config, double pitch_rad, double roll_rad,
+                               std::int32_t class_count, AskClass&& ask_class, std::uint32_t& questions,
+                               bool& answered) {
+  const SlipCostConfig& s = config.slip;
+  const float cap = static_cast<float>(s.weight_per_pct * s.lethal_slip_pct);
+  const std::int32_t n = class_count < kMaxTerrainClasses ? class_count : kMaxTerrainClasses;
+  float worst = 0.0f;
+  answered = false;
+  for (std::int32_t c = 0; c < n && !(worst >= cap); ++c) {
+    ++questions;
+    double slip_pct = 0.0, sigma_pct = 0.0;
+    float cost = 0.0f;
+    bool got = ask_class(c, pitch_rad, roll_rad, slip_pct, sigma_pct);
+    if (got) {
+      const double pess = slip_pct + s.sigma_weight * sigma_pct;
+      cost = std::isfinite(pess) ? static_cast<float>(s.weight_per_pct * (pess > 0.0 ? pess : 0.0)) : cap;
+    } else {
+      auto ask = [&](double p, double r, double& m, double& g) {
+        if (!ask_class(c, p, r, m, g)) return false;
+        got = true;
+        return true;
+      };
+      cost = no_answer_nearest_cost(config, pitch_rad, roll_rad, ask, questions);
+    }
+    if (!got) continue;
+    answered = true;
+    if (!(cost <= cap)) cost = cap;  // capped, never lethal
+    if (cost > worst) worst = cost;
+  }
+  if (!answered) return static_cast<float>(config.no_answer_cost);
+  const auto floor = static_cast<float>(config.unlearned_floor_cost);
+  return worst > floor ? worst : floor;
 }
 
 // Geometric cost of a cell from its plane gradient (dz/dx, dz/dy). kLethalCost when not traversable.

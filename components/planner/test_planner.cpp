@@ -299,5 +299,57 @@ TEST(TraversalCost, NoAnswerNearestIsLethalOnlyOnALethalUphillBoundAndBounded) {
   EXPECT_EQ(asked, kNearestRungs);
 }
 
+
+// Never-driven terrain (no_answer_unlearned_cost): classes 0 soil and 1 sand learned as
+// SupportLimited, class 2 never. Each class is asked alone; the dearest learned answer prices the
+// move, capped at the lethal slip's cost and never lethal. Level ground across 4 degrees of roll:
+// soil answers at the move's slopes (3 % + σ 2 = 0.25), sand only at no roll (0 + σ + 2 % a degree
+// of the 4 dropped = 0.5): 0.5, dearer than soil, below the flat 2.0. 20 degrees uphill: sand's
+// nearest answer is capped at 3.0 (not lethal), and the search stops there (class 2 not asked).
+TEST(TraversalCost, NoAnswerUnlearnedIsPricedByTheWorstLearnedClassCappedNotLethal) {
+  TraversalCostConfig c;
+  c.no_answer_unlearned_worst = true;
+  int asked_never = 0;
+  auto ask_class = [&](std::int32_t cls, double p, double r, double& m, double& g) {
+    if (cls == 2) {
+      ++asked_never;
+      return false;
+    }
+    return SupportLimited{cls}(p, r, m, g);
+  };
+  std::uint32_t q = 0;
+  bool answered = false;
+  const float level = no_answer_unlearned_cost(c, 0.0, 4.0 / kDegPerRad, 3, ask_class, q, answered);
+  EXPECT_TRUE(answered);
+  EXPECT_NEAR(level, 0.05 * (0.0 + 2.0 + 2.0 * 4.0), 1e-6);
+  EXPECT_LT(level, static_cast<float>(c.no_answer_cost));
+  EXPECT_EQ(asked_never, 2);  // (0, 4°), then (0, 0) once: the rungs at pitch 0 coincide
+  TraversalCostConfig floored = c;  // unlearned_floor_cost: the price only raises the flat one
+  floored.unlearned_floor_cost = c.no_answer_cost;
+  EXPECT_FLOAT_EQ(no_answer_unlearned_cost(floored, 0.0, 4.0 / kDegPerRad, 3, ask_class, q, answered),
+                  static_cast<float>(c.no_answer_cost));
+  q = 0;
+  asked_never = 0;
+  const float up = no_answer_unlearned_cost(c, 20.0 / kDegPerRad, 0.0, 3, ask_class, q, answered);
+  EXPECT_FLOAT_EQ(up, static_cast<float>(0.05 * c.slip.lethal_slip_pct));
+  EXPECT_LT(up, kLethalCost);
+  EXPECT_EQ(asked_never, 0);  // the cap was reached at sand
+  // A class answering lethal slip at the move's slopes: capped at the lethal slip's cost, not lethal.
+  auto lethal = [](std::int32_t, double, double, double& m, double& g) {
+    m = 90.0;
+    g = 1.0;
+    return true;
+  };
+  EXPECT_FLOAT_EQ(no_answer_unlearned_cost(c, 20.0 / kDegPerRad, 0.0, 3, lethal, q, answered),
+                  static_cast<float>(0.05 * c.slip.lethal_slip_pct));
+  // No class answers: no_answer_cost, answered false, at most 1 + kNearestRungs questions a class.
+  auto none = [](std::int32_t, double, double, double&, double&) { return false; };
+  q = 0;
+  EXPECT_FLOAT_EQ(no_answer_unlearned_cost(c, 20.0 / kDegPerRad, 0.1, kMaxTerrainClasses + 5, none, q, answered),
+                  static_cast<float>(c.no_answer_cost));
+  EXPECT_FALSE(answered);
+  EXPECT_EQ(q, static_cast<std::uint32_t>(kMaxTerrainClasses * (1 + kNearestRungs)));
+}
+
 }  // namespace
 }  // namespace slipnav

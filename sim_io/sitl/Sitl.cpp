@@ -198,6 +198,8 @@ int run_sitl(const SitlOptions& o, SitlSummary* out_summary, std::string* err) {
   fc.navigation.planner.use_slip = o.planner != "geometric";
   fc.navigation.planner.memory_side = o.planner_memory ? 64 : 0;
   fc.navigation.planner.cost.no_answer_nearest = o.no_answer_nearest;
+  fc.navigation.planner.cost.no_answer_unlearned_worst = o.no_answer_unlearned_worst;
+  fc.navigation.planner.cost.unlearned_floor_cost = o.unlearned_floor_cost;
   fc.navigation.follower.max_speed_mps = speed;
   if (o.planner == "oracle") fc.navigation.planner_model = &oracle;
   if (o.slip_check_pct >= 0.0) {
@@ -437,6 +439,8 @@ int run_sitl(const SitlOptions& o, SitlSummary* out_summary, std::string* err) {
       .add("learning", o.learn)
       .add("planner_memory", o.planner_memory)
       .add("no_answer_nearest", o.no_answer_nearest)
+      .add("no_answer_unlearned_worst", o.no_answer_unlearned_worst)
+      .add("unlearned_floor_cost", o.unlearned_floor_cost)
       .add("goal_x_m", goal_x)
       .add("goal_y_m", goal_y)
       .add("reached_goal", s.reached_goal)
@@ -454,6 +458,7 @@ int run_sitl(const SitlOptions& o, SitlSummary* out_summary, std::string* err) {
       .add("moves_slip_no_answer", sys->planner().moves_no_answer())
       .add("moves_slip_no_answer_bounded", sys->planner().moves_bounded())
       .add("moves_slip_no_answer_bounded_lethal", sys->planner().moves_bounded_lethal())
+      .add("moves_slip_no_answer_unlearned", sys->planner().moves_unlearned())
       .add("exits_priced_by_memory", sys->planner().exits_remembered())
       .add("memory_places", static_cast<std::uint64_t>(sys->planner().memory().places()))
       .add("slip_check_limit_pct", fc.navigation.slip_check.limit_pct)

@@ -31,6 +31,8 @@ struct SitlOptions {
   bool learn = false;            // learn slip online (else the models are frozen)
   bool planner_memory = false;   // the planner's cost-to-go memory (PlannerConfig::memory_side)
   bool no_answer_nearest = true;  // no-answer moves priced from the nearest answer (TraversalCostConfig)
+  bool no_answer_unlearned_worst = false;  // never-learned classes priced by the worst learned class
+  double unlearned_floor_cost = 0.0;       // ... at least this (TraversalCostConfig)
   // The slip check's limit (SlipCheckConfig::limit_pct; 0: off). < 0: the flight default with the
   // slip-aware and oracle planners, off with the geometric one (the baseline without slip
   // knowledge, and the protocol's training drives, which must reach high slip to learn it).

@@ -50,6 +50,12 @@ Job declare_sitl(CLI::App& cmd) {
   cmd.add_flag("--no-answer-flat", o->no_answer_flat,
                "price a move the slip model has no answer for by the rule before (2.0 and the uphill bound) "
                "instead of its nearest answer (docs/planning.md)");
+  cmd.add_flag("--unlearned-worst-class", c.no_answer_unlearned_worst,
+               "price a move over a terrain class the slip model never learned by the worst answer of any "
+               "learned class there (capped at the lethal slip's cost) instead of 2.0 (docs/planning.md)");
+  cmd.add_option("--unlearned-floor", c.unlearned_floor_cost,
+                 "with --unlearned-worst-class: that price is at least this (2: it only raises the flat 2.0)")
+      ->check(CLI::Range(0.0, 3.0));
   cmd.add_option("--slip-check-pct", c.slip_check_pct,
                  "slip check limit (slip X % over 0.6 m commanded: stop, mark, back out, replan; 0: off; "
                  "default: the flight's 40 with --planner slip or oracle, off with geometric)")
